@@ -1,0 +1,132 @@
+#pragma once
+// The plugin interfaces. Cold interfaces (boundary, integrator, time step, observer, EOS) are
+// called once per pass; hot pair terms run their own neighbour loop per pass, with the
+// dimension fixed at compile time inside, so there is no virtual call per pair.
+#include <array>
+#include <cstddef>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "sphlab/neighbours.hpp"
+#include "sphlab/particles.hpp"
+#include "sphlab/registry.hpp"
+
+namespace sphlab {
+
+class Simulation;
+
+/// A face of the domain box that acts as a wall. Names: left/right (x), bottom/top (y),
+/// back/front (z); y is vertical by convention (gravity is a scene vector, though).
+struct Wall {
+  std::string name;
+  int axis = 0;
+  int side = 0;  ///< 0: the min face, 1: the max face
+  double position = 0;
+  double outward_normal_sign() const { return side == 0 ? -1.0 : 1.0; }
+};
+
+/// Values derived from the scene before any plugin runs; every plugin constructor gets it.
+struct SceneContext {
+  int dimension = 2;
+  std::array<double, 3> domain_lo{0, 0, 0};
+  std::array<double, 3> domain_hi{0, 0, 0};
+  std::vector<Wall> walls;
+  double spacing = 0;         ///< dx, particle spacing of the fluid blocks [m]
+  double h = 0;               ///< smoothing length [m]
+  double support_radius = 0;  ///< kappa * h [m]
+  double rho0 = 1000;         ///< reference density [kg/m^3]
+  double c0 = 0;              ///< reference sound speed [m/s]
+  double v_max = 0;           ///< sqrt(2 g H) of the tallest fluid block [m/s]
+  std::array<double, 3> gravity{0, 0, 0};
+  double fluid_height = 0;    ///< H, height of the tallest fluid block [m]
+  double fluid_width = 0;     ///< extent along x of the first fluid block [m]
+  double fluid_base = 0;      ///< lowest y of the fluid blocks [m]
+  double particle_mass = 0;   ///< rho0 dx^D [kg]
+  std::size_t fluid_count = 0;
+  double output_interval = 0;  ///< default observer interval [s]
+  std::vector<std::string> output_formats;
+  std::filesystem::path output_dir;  ///< empty when only checking
+  double gravity_magnitude() const;
+  bool has_wall(const std::string& name) const;
+  const Wall* wall(const std::string& name) const;
+};
+
+class Kernel : public Plugin {
+ public:
+  virtual double support_factor() const = 0;   ///< kappa: W = 0 for r >= kappa h
+  virtual double value(double r) const = 0;    ///< W(r, h)
+  virtual double gradient_factor(double r) const = 0;  ///< (dW/dr) / r, 0 at r = 0
+  /// Fills list.W and list.F for every pair of the list.
+  virtual void evaluate(const ParticleSet& particles, NeighbourList& list) const = 0;
+};
+
+class EquationOfState : public Plugin {
+ public:
+  virtual double pressure(double rho) const = 0;
+  virtual double density(double pressure) const = 0;  ///< inverse of pressure()
+  virtual double sound_speed(double rho) const = 0;
+  /// p[i] = pressure(rho[i]) (and c[i] = sound_speed(rho[i]) when c is not null), i < n.
+  virtual void update(const double* rho, double* p, double* c, std::size_t n) const = 0;
+};
+
+/// A pair term: one pass over the neighbour list per rate evaluation, accumulating into
+/// particle fields (rates, corrections or diagnostics). Density rate, pressure gradient,
+/// viscosity treatments and trackers all have this shape.
+class PairTerm : public Plugin {
+ public:
+  /// Adds the fields this term reads or writes (called once, before the run).
+  virtual void add_fields(ParticleSet& particles) const { (void)particles; }
+  /// Fields the solver must zero before each evaluation (the term accumulates into them).
+  virtual std::vector<std::string> accumulated_fields(int dimension) const {
+    (void)dimension;
+    return {};
+  }
+  /// Whether the term needs the per-particle sound speed field "c".
+  virtual bool needs_sound_speed() const { return false; }
+  virtual void accumulate(Simulation& simulation) const = 0;
+};
+
+class Boundary : public Plugin {
+ public:
+  /// Rebuilds ghosts/halo particles from the fluid state (called whenever positions change).
+  virtual void update_ghosts(ParticleSet& particles) const = 0;
+  /// Adds wall forces to the accelerations (for boundaries that act by forces).
+  virtual void add_forces(Simulation& simulation) const { (void)simulation; }
+};
+
+class Integrator : public Plugin {
+ public:
+  virtual void add_fields(ParticleSet& particles) { (void)particles; }
+  /// Advances by dt. On entry the simulation is refreshed at the current state; the
+  /// integrator calls compute_rates() and refresh() as its stages need.
+  virtual void step(Simulation& simulation, double dt) = 0;
+  virtual int rate_evaluations_per_step() const = 0;
+};
+
+class TimeStep : public Plugin {
+ public:
+  virtual double next_dt(const Simulation& simulation) const = 0;
+  /// The largest dt the scheme takes (for the check report).
+  virtual double nominal_dt() const = 0;
+};
+
+class Observer : public Plugin {
+ public:
+  /// Called once before the first observation; output_dir exists.
+  virtual void start(Simulation& simulation) { (void)simulation; }
+  /// Called at t = 0 and every interval() seconds of simulated time, on a refreshed state.
+  virtual void observe(Simulation& simulation) = 0;
+  /// Called once after the last observation (also when the run stops early).
+  virtual void finish(Simulation& simulation) { (void)simulation; }
+  virtual double interval() const = 0;
+  /// Fields the observer needs filled by trackers (checked at scene validation).
+  virtual std::vector<std::string> required_fields() const { return {}; }
+};
+
+/// The "every" parameter all observers share: interval in simulated seconds.
+ParamSpec observer_interval_param();
+/// `every` if > 0, else the scene's output interval.
+double observer_interval(const Params& params, const SceneContext& context);
+
+}  // namespace sphlab

@@ -1,0 +1,47 @@
+#pragma once
+// Output files are written under a temporary name and renamed, so a crash never leaves a
+// torn file: each file is complete or absent.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "sphlab/particles.hpp"
+
+namespace sphlab {
+
+/// Writes `content` to `path` atomically (temporary file in the same folder, then rename).
+void write_file_atomic(const std::filesystem::path& path, const std::string& content);
+
+/// A CSV time series: a header row, then one row per observation. Every append rewrites the
+/// file atomically, so a killed run leaves every row written so far.
+class CsvSeries {
+ public:
+  CsvSeries() = default;
+  CsvSeries(std::filesystem::path path, const std::vector<std::string>& columns);
+  void append(const std::vector<double>& values);
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+  std::size_t columns_ = 0;
+  std::string content_;
+};
+
+/// A full-precision number for text output (round-trips a double).
+std::string format_number(double value);
+
+/// VTK XML UnstructuredGrid of particles [0, count) as vertices, with the named scalar
+/// fields as point data (ASCII, readable by ParaView and by read_vtu_points below).
+std::string vtu_text(const ParticleSet& particles, std::size_t count, const std::vector<std::string>& fields);
+/// A ParaView .pvd collection listing (time, file) pairs.
+std::string pvd_text(const std::vector<std::pair<double, std::string>>& frames);
+
+/// Parsed VTU content (used by tests and tools): points and named point-data arrays.
+struct VtuData {
+  std::vector<double> points;  ///< 3 per point
+  std::vector<std::pair<std::string, std::vector<double>>> arrays;
+  const std::vector<double>& array(const std::string& name) const;
+};
+VtuData parse_vtu(const std::string& text);
+
+}  // namespace sphlab

@@ -1,0 +1,99 @@
+#pragma once
+// The solver loop: composes the plugins a scene selects and advances the particles.
+//
+// One step: the integrator calls compute_rates() (pair terms, body force, wall forces) and
+// refresh() (EOS, ghosts, neighbour search, kernel values) as its stages need; after the
+// step the state is refreshed, checked by the stability monitor and, when due, observed.
+#include <atomic>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sphlab/interfaces.hpp"
+#include "sphlab/scene.hpp"
+
+namespace sphlab {
+
+struct RunOptions {
+  bool show_progress = true;
+  double progress_seconds = 5.0;     ///< wall time between progress lines
+};
+
+struct RunSummary {
+  int exit_code = kExitOk;
+  std::size_t steps = 0;
+  double time = 0;
+  double wall_seconds = 0;
+  std::string breach;  ///< first stability breach, empty if none
+};
+
+/// Set by SIGINT/SIGTERM handlers: the run finishes its step, writes its output and stops.
+extern std::atomic<bool> g_stop_requested;
+
+class Simulation {
+ public:
+  /// Composes the selected plugins; their context checks raise InputError with JSON pointers.
+  explicit Simulation(Scene scene);
+  ~Simulation();
+
+  /// Allocates and places the particles (lattice per fluid block) and refreshes.
+  void initialise();
+  /// Runs to run.t_end, writing output into context().output_dir (which must exist).
+  RunSummary run(const RunOptions& options);
+  /// Advances one step (no observers, no monitor); for tests and benchmarks.
+  void advance();
+
+  /// EOS, ghosts, neighbour search, kernel values for the current positions. Resizes the
+  /// ghost range, so raw field pointers taken before it are invalid after it.
+  void refresh();
+  /// Zeroes the accumulated fields, then body force, pair terms and wall forces.
+  void compute_rates();
+  /// Runs the trackers (diagnostic pair terms) on the refreshed state.
+  void update_trackers();
+
+  ParticleSet& particles() { return particles_; }
+  const ParticleSet& particles() const { return particles_; }
+  const NeighbourList& neighbours() const { return neighbours_; }
+  const CellGrid& grid() const { return grid_; }
+  const SceneContext& context() const { return scene_.context; }
+  const Scene& scene() const { return scene_; }
+  const Kernel& kernel() const { return *kernel_; }
+  const EquationOfState& equation_of_state() const { return *eos_; }
+  double time() const { return time_; }
+  double dt() const { return dt_; }
+  std::size_t step_count() const { return steps_; }
+
+  /// The composed solver: each slot's plugin and parameters, and the derived values.
+  json composition() const;
+
+ private:
+  void check_stability();
+  /// Potential (relative to the lowest fluid point at the start) plus kinetic energy.
+  double monitored_energy(double* potential_out = nullptr) const;
+  void observe_due(bool force);
+
+  Scene scene_;
+  ParticleSet particles_;
+  CellGrid grid_;
+  NeighbourList neighbours_;
+  std::unique_ptr<Kernel> kernel_;
+  std::unique_ptr<EquationOfState> eos_;
+  std::vector<std::unique_ptr<PairTerm>> rate_terms_;
+  std::vector<std::unique_ptr<PairTerm>> trackers_;
+  std::unique_ptr<Boundary> boundary_;
+  std::unique_ptr<Integrator> integrator_;
+  std::unique_ptr<TimeStep> time_step_;
+  std::vector<std::unique_ptr<Observer>> observers_;
+  std::vector<double> next_observation_;
+  std::vector<std::string> accumulated_fields_;
+  bool needs_sound_speed_ = false;
+  double time_ = 0;
+  double dt_ = 0;
+  std::size_t steps_ = 0;
+
+  struct Monitor;
+  std::unique_ptr<Monitor> monitor_;
+};
+
+}  // namespace sphlab

@@ -1,0 +1,79 @@
+#include "sphlab/registry.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace sphlab {
+
+json PluginInfo::to_json() const {
+  json p = json::array();
+  for (const auto& spec : params) p.push_back(spec.to_json());
+  return {{"category", category}, {"name", name}, {"description", description}, {"reference", reference},
+          {"params", p}};
+}
+
+Registry& Registry::instance() {
+  static Registry registry;
+  return registry;
+}
+
+const std::vector<CategoryInfo>& Registry::categories() {
+  static const std::vector<CategoryInfo> list = {
+      {"kernel", "smoothing kernel W(r, h) and its gradient"},
+      {"equation_of_state", "pressure from density"},
+      {"density_rate", "pair term giving d rho / dt"},
+      {"pressure_gradient", "pair term giving the pressure acceleration"},
+      {"viscosity", "dissipative pair terms: artificial or physical viscosity, position corrections (a list)"},
+      {"boundary", "wall treatment"},
+      {"tracker", "per-particle diagnostic fields computed from neighbours (a list)"},
+      {"integrator", "time integration scheme"},
+      {"time_step", "time-step control"},
+      {"observer", "diagnostics and output written while the run goes (a list)"},
+  };
+  return list;
+}
+
+void Registry::add(PluginInfo info) {
+  const auto& cats = categories();
+  if (std::none_of(cats.begin(), cats.end(), [&](const CategoryInfo& c) { return c.name == info.category; }))
+    throw std::logic_error("plugin '" + info.name + "' registers in unknown category '" + info.category + "'");
+  auto& table = tables_[info.category];
+  if (table.count(info.name) != 0)
+    throw std::logic_error("duplicate " + info.category + " plugin name '" + info.name + "'");
+  std::string name = info.name;
+  table.emplace(std::move(name), std::move(info));
+}
+
+bool Registry::contains(const std::string& category, const std::string& name) const {
+  auto it = tables_.find(category);
+  return it != tables_.end() && it->second.count(name) != 0;
+}
+
+std::vector<std::string> Registry::names(const std::string& category) const {
+  std::vector<std::string> list;
+  if (auto it = tables_.find(category); it != tables_.end())
+    for (const auto& entry : it->second) list.push_back(entry.first);
+  return list;
+}
+
+const PluginInfo& Registry::find(const std::string& category, const std::string& name,
+                                 const std::string& pointer) const {
+  if (auto it = tables_.find(category); it != tables_.end())
+    if (auto model = it->second.find(name); model != it->second.end()) return model->second;
+  const auto available = names(category);
+  throw InputError(pointer, "unknown " + category + " '" + name + "'; available: " + join(available) +
+                                did_you_mean(name, available),
+                   "use one of the names listed (sphlab plugins " + category + ")");
+}
+
+std::vector<const PluginInfo*> Registry::all(const std::string& category) const {
+  std::vector<const PluginInfo*> list;
+  for (const auto& cat : categories()) {
+    if (!category.empty() && cat.name != category) continue;
+    if (auto it = tables_.find(cat.name); it != tables_.end())
+      for (const auto& entry : it->second) list.push_back(&entry.second);
+  }
+  return list;
+}
+
+}  // namespace sphlab

@@ -1,0 +1,565 @@
+#include "sphlab/scene.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <fstream>
+#include <sstream>
+
+#include "sphlab/registry.hpp"
+
+namespace sphlab {
+
+const std::vector<SlotInfo>& scene_slots() {
+  static const std::vector<SlotInfo> slots = {
+      {"/models/kernel", "kernel", false, "cubic_spline"},
+      {"/models/equation_of_state", "equation_of_state", false, "tait"},
+      {"/models/density_rate", "density_rate", false, "continuity"},
+      {"/models/pressure_gradient", "pressure_gradient", false, "symmetric"},
+      {"/models/viscosity", "viscosity", true, json::array()},
+      {"/models/boundary", "boundary", false, "ghost_mirror"},
+      {"/models/trackers", "tracker", true, json::array()},
+      {"/models/integrator", "integrator", false, "improved_euler"},
+      {"/models/observers", "observer", true, json::array()},
+      {"/run/time_step", "time_step", false, nullptr},
+  };
+  return slots;
+}
+
+const json& Scene::slot(const SlotInfo& slot) const { return resolved.at(json::json_pointer(slot.pointer)); }
+
+json parse_json_text(const std::string& text, const std::string& source) {
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    std::size_t line = 1, column = 1;
+    const std::size_t end = std::min<std::size_t>(e.byte > 0 ? e.byte - 1 : 0, text.size());
+    for (std::size_t k = 0; k < end; ++k) {
+      if (text[k] == '\n') {
+        ++line;
+        column = 1;
+      } else {
+        ++column;
+      }
+    }
+    std::string what = e.what();
+    if (auto pos = what.find("syntax error"); pos != std::string::npos) what = what.substr(pos);
+    throw InputError(fmt::format("{}line {}, column {}", source.empty() ? "" : source + ": ", line, column),
+                     "malformed JSON: " + what, "correct the JSON syntax at that position");
+  }
+}
+
+json read_json_file(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec))
+    throw InputError(path.string(), "scene file does not exist", "give the path of a scene (see scenes/)");
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(path.string(), "is a directory, not a scene file", "give the path of a .json scene");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string(), "scene file cannot be read", "check its permissions");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return parse_json_text(buffer.str(), path.string());
+}
+
+// ---------------------------------------------------------------------------------- overrides
+
+static bool parse_index(const std::string& token, std::size_t& index) {
+  if (token.empty() || !std::all_of(token.begin(), token.end(), ::isdigit)) return false;
+  index = std::stoul(token);
+  return true;
+}
+
+void apply_override(json& scene, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  const std::string where = "--set " + assignment;
+  if (eq == std::string::npos || eq == 0)
+    throw InputError(where, "expected KEY=VALUE", "write e.g. --set run.t_end=0.5");
+  const std::string path = assignment.substr(0, eq);
+  const std::string text = assignment.substr(eq + 1);
+  json value;
+  try {
+    value = json::parse(text);
+  } catch (const json::parse_error&) {
+    value = text;  // bare words are strings
+  }
+  std::vector<std::string> keys;
+  std::stringstream stream(path);
+  for (std::string key; std::getline(stream, key, '.');) keys.push_back(key);
+  json* node = &scene;
+  std::string pointer;
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    const std::string& key = keys[k];
+    const bool last = k + 1 == keys.size();
+    if (key.empty()) throw InputError(where, "empty key in path '" + path + "'", "write keys separated by single dots");
+    if (node->is_array()) {
+      std::size_t index = 0;
+      if (!parse_index(key, index) || index >= node->size())
+        throw InputError(where, fmt::format("'{}' is not an index of {} (size {})", key, pointer.empty() ? "/" : pointer, node->size()),
+                         fmt::format("use an index from 0 to {}", node->size() == 0 ? 0 : node->size() - 1));
+      node = &(*node)[index];
+    } else {
+      if (node->is_null()) *node = json::object();
+      if (!node->is_object())
+        throw InputError(where, "'" + (pointer.empty() ? "/" : pointer) + "' is a value, not an object or list",
+                         "set " + pointer + " itself");
+      if (!node->contains(key) && !last) {
+        // A missing object on the way is created; scene validation reports unknown keys.
+        (*node)[key] = json::object();
+      }
+      node = &(*node)[key];
+    }
+    pointer += "/" + key;
+  }
+  *node = value;
+}
+
+// ----------------------------------------------------------------------------------- helpers
+
+namespace {
+
+using Vec = std::array<double, 3>;
+
+const char* kAxisNames[3] = {"x", "y", "z"};
+
+struct WallName {
+  const char* name;
+  int axis;
+  int side;
+};
+const WallName kWallNames[6] = {{"left", 0, 0}, {"right", 0, 1}, {"bottom", 1, 0},
+                                {"top", 1, 1},  {"back", 2, 0},  {"front", 2, 1}};
+
+std::vector<std::string> wall_choices(int dimension) {
+  std::vector<std::string> names;
+  for (const auto& w : kWallNames)
+    if (w.axis < dimension) names.push_back(w.name);
+  return names;
+}
+
+void check_keys(const json& object, const std::vector<std::string>& allowed, const std::string& pointer,
+                IssueList& issues) {
+  for (const auto& [key, value] : object.items())
+    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end())
+      issues.add(pointer + "/" + key, "unknown key '" + key + "'" + did_you_mean(key, allowed),
+                 "remove it or use one of " + join(allowed, ", "));
+}
+
+/// Reads a D-vector of finite numbers; returns false (and adds an issue) when invalid.
+bool read_vector(const json& object, const std::string& key, int dimension, const std::string& pointer,
+                 IssueList& issues, Vec& out, const char* fix_example) {
+  const std::string where = pointer + "/" + key;
+  if (!object.contains(key)) {
+    issues.add(where, "missing required " + std::to_string(dimension) + "-vector '" + key + "'",
+               std::string("give e.g. \"") + key + "\": " + fix_example);
+    return false;
+  }
+  const json& v = object[key];
+  if (!v.is_array() || v.size() != static_cast<std::size_t>(dimension)) {
+    issues.add(where, fmt::format("expected a list of {} numbers, got {}", dimension, v.dump()),
+               fmt::format("give {} numbers (dimension is {})", dimension, dimension));
+    return false;
+  }
+  out = {0, 0, 0};
+  bool ok = true;
+  for (int d = 0; d < dimension; ++d) {
+    if (!v[d].is_number() || !std::isfinite(v[d].get<double>())) {
+      issues.add(where + "/" + std::to_string(d), "expected a finite number, got " + v[d].dump(), "give a number");
+      ok = false;
+    } else {
+      out[d] = v[d].get<double>();
+    }
+  }
+  return ok;
+}
+
+json vector_json(const Vec& v, int dimension) {
+  json a = json::array();
+  for (int d = 0; d < dimension; ++d) a.push_back(v[d]);
+  return a;
+}
+
+const json& section(const json& raw, const std::string& key, IssueList& issues, bool required) {
+  static const json empty = json::object();
+  if (!raw.contains(key)) {
+    if (required) issues.add("/" + key, "missing required section '" + key + "'", "add \"" + key + "\": {...} (docs/scene-format.md)");
+    return empty;
+  }
+  return raw[key];
+}
+
+/// Resolves one model selection (string shorthand or object with "type").
+json resolve_selection(const SlotInfo& slot, const json& given, const std::string& pointer, IssueList& issues) {
+  json object = given.is_string() ? json{{"type", given}} : given;
+  const auto available = Registry::instance().names(slot.category);
+  if (!object.is_object() || !object.contains("type") || !object["type"].is_string()) {
+    issues.add(pointer, "expected a model name or an object with a \"type\" string, got " + given.dump(),
+               "give e.g. {\"type\": \"" + (available.empty() ? std::string("name") : available.front()) +
+                   "\"}; available: " + join(available));
+    return json::object();
+  }
+  const std::string name = object["type"];
+  if (!Registry::instance().contains(slot.category, name)) {
+    issues.add(pointer + "/type",
+               "unknown " + slot.category + " '" + name + "'; available: " + join(available) + did_you_mean(name, available),
+               "use one of " + join(available) + " (sphlab plugins " + slot.category + ")");
+    return object;
+  }
+  const PluginInfo& info = Registry::instance().find(slot.category, name);
+  json resolved = resolve_params(info.params, object, pointer, issues);
+  json ordered = {{"type", name}};
+  for (const auto& [key, value] : resolved.items())
+    if (key != "type") ordered[key] = value;
+  return ordered;
+}
+
+json resolve_slot(const SlotInfo& slot, const json* given, IssueList& issues) {
+  if (given == nullptr) {
+    if (slot.default_value.is_null()) {
+      issues.add(slot.pointer, "missing required " + slot.category + " selection",
+                 "add e.g. \"time_step\": {\"type\": \"fixed\", \"dt\": 1e-4}; available: " +
+                     join(Registry::instance().names(slot.category)));
+      return json::object();
+    }
+    return slot.is_list ? json::array() : resolve_selection(slot, slot.default_value, slot.pointer, issues);
+  }
+  if (!slot.is_list) return resolve_selection(slot, *given, slot.pointer, issues);
+  if (!given->is_array()) {
+    issues.add(slot.pointer, "expected a list of " + slot.category + " models, got " + given->dump(),
+               "write [ {\"type\": ...}, ... ] (an empty list selects none)");
+    return json::array();
+  }
+  json list = json::array();
+  for (std::size_t k = 0; k < given->size(); ++k)
+    list.push_back(resolve_selection(slot, (*given)[k], slot.pointer + "/" + std::to_string(k), issues));
+  return list;
+}
+
+std::size_t physical_memory_bytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES);
+  const long page_size = sysconf(_SC_PAGESIZE);
+  return pages > 0 && page_size > 0 ? static_cast<std::size_t>(pages) * static_cast<std::size_t>(page_size) : 0;
+}
+
+}  // namespace
+
+std::size_t estimate_memory_bytes(const SceneContext& c) {
+  // Per particle: about 24 double fields; per pair: index + W + F (20 bytes). Ghosts and
+  // slack: x1.5. Neighbour count from the support volume in units of dx^D.
+  const double ratio = c.support_radius / c.spacing;
+  const double neighbours = c.dimension == 2 ? M_PI * ratio * ratio : 4.0 / 3.0 * M_PI * ratio * ratio * ratio;
+  const double per_particle = 24 * 8 + 20 * neighbours;
+  return static_cast<std::size_t>(1.5 * per_particle * static_cast<double>(c.fluid_count));
+}
+
+// ---------------------------------------------------------------------------------- resolve
+
+Scene resolve_scene(const json& raw, const std::string& source) {
+  IssueList issues;
+  Scene scene;
+  scene.source = source;
+  SceneContext& c = scene.context;
+  if (!raw.is_object()) throw InputError("/", "a scene is a JSON object, got " + std::string(raw.type_name()), "see docs/scene-format.md");
+  check_keys(raw, {"name", "description", "dimension", "domain", "fluid", "material", "models", "run", "output"}, "", issues);
+
+  json& out = scene.resolved;
+  out = json::object();
+  {
+    const json header = resolve_params(
+        {ParamSpec::string("name", "unnamed", "scene name (default output folder results/NAME)"),
+         ParamSpec::string("description", "", "free text"),
+         ParamSpec::integer("dimension", nullptr, 2, 3, "2 or 3").must_be_given()},
+        json{{"name", raw.value("name", json(nullptr))},
+             {"description", raw.value("description", json(nullptr))},
+             {"dimension", raw.value("dimension", json(nullptr))}},
+        "", issues);
+    out["name"] = header["name"];
+    out["description"] = header["description"];
+    out["dimension"] = header["dimension"];
+  }
+  const bool dimension_ok = out["dimension"].is_number_integer() &&
+                            (out["dimension"] == 2 || out["dimension"] == 3);
+  const int D = dimension_ok ? out["dimension"].get<int>() : 2;
+  c.dimension = D;
+  if (!dimension_ok) {
+    issues.throw_if_any();
+  }
+  const char* example_vector = D == 2 ? "[0, 0]" : "[0, 0, 0]";
+
+  // domain
+  bool domain_ok = false;
+  {
+    const json& d = section(raw, "domain", issues, true);
+    if (!d.is_object()) {
+      issues.add("/domain", "expected an object", "give {\"min\": [...], \"max\": [...], \"walls\": [...]}");
+    } else {
+      const json walls = resolve_params(
+          {ParamSpec::choice_list("walls", json{"left", "right", "bottom"}, wall_choices(D),
+                                  "domain faces that are solid walls; the others are open")},
+          d, "/domain", issues, {"min", "max"});
+      domain_ok = read_vector(d, "min", D, "/domain", issues, c.domain_lo, example_vector) &
+                  read_vector(d, "max", D, "/domain", issues, c.domain_hi, example_vector);
+      for (int a = 0; domain_ok && a < D; ++a)
+        if (!(c.domain_hi[a] > c.domain_lo[a])) {
+          issues.add("/domain/max/" + std::to_string(a), fmt::format("domain max {} must exceed min {} along {}", c.domain_hi[a], c.domain_lo[a], kAxisNames[a]),
+                     "give max > min");
+          domain_ok = false;
+        }
+      out["domain"] = {{"min", vector_json(c.domain_lo, D)}, {"max", vector_json(c.domain_hi, D)}, {"walls", walls["walls"]}};
+      if (walls["walls"].is_array()) {
+        std::vector<std::string> seen;
+        for (const auto& w : walls["walls"]) {
+          if (!w.is_string()) continue;
+          const std::string name = w;
+          if (std::find(seen.begin(), seen.end(), name) != seen.end()) {
+            issues.add("/domain/walls", "wall '" + name + "' listed twice", "list each wall once");
+            continue;
+          }
+          seen.push_back(name);
+          for (const auto& wn : kWallNames)
+            if (name == wn.name && wn.axis < D)
+              c.walls.push_back({name, wn.axis, wn.side, wn.side == 0 ? c.domain_lo[wn.axis] : c.domain_hi[wn.axis]});
+        }
+      }
+    }
+  }
+
+  // material
+  std::optional<double> given_c0;
+  double c0_factor = 10;
+  {
+    const json& m = section(raw, "material", issues, false);
+    const json r = resolve_params(
+        {ParamSpec::positive("rho0", 1000.0, "kg/m^3", "reference density"),
+         ParamSpec::positive("c0", nullptr, "m/s", "reference sound speed; null: c0_factor * sqrt(2 g H)"),
+         ParamSpec::positive("c0_factor", 10.0, "-", "c0 = c0_factor * v_max, v_max = sqrt(2 g H) (paper: 10)")},
+        m, "/material", issues, {"gravity"});
+    Vec gravity{0, -9.81, 0};
+    if (m.is_object() && m.contains("gravity")) read_vector(m, "gravity", D, "/material", issues, gravity, D == 2 ? "[0, -9.81]" : "[0, -9.81, 0]");
+    if (D == 2) gravity[2] = 0;
+    c.gravity = gravity;
+    if (r.value("rho0", json()).is_number()) c.rho0 = r["rho0"];
+    if (r.value("c0", json()).is_number()) given_c0 = r["c0"].get<double>();
+    if (r.value("c0_factor", json()).is_number()) c0_factor = r["c0_factor"];
+    out["material"] = {{"rho0", r.value("rho0", json())}, {"gravity", vector_json(gravity, D)},
+                       {"c0", r.value("c0", json())}, {"c0_factor", r.value("c0_factor", json())}};
+  }
+
+  // fluid blocks
+  struct Block {
+    Vec lo, hi;
+    std::array<std::size_t, 3> n{1, 1, 1};
+    bool ok = false;
+  };
+  std::vector<Block> blocks;
+  {
+    const json& f = section(raw, "fluid", issues, true);
+    out["fluid"] = json::array();
+    if (!f.is_array() || f.empty()) {
+      if (raw.contains("fluid"))
+        issues.add("/fluid", "expected a non-empty list of fluid blocks", "give [{\"min\": [...], \"max\": [...], \"spacing\": dx}]");
+    } else {
+      for (std::size_t k = 0; k < f.size(); ++k) {
+        const std::string p = "/fluid/" + std::to_string(k);
+        const json& b = f[k];
+        Block block;
+        const json r = resolve_params(
+            {ParamSpec::positive("spacing", nullptr, "m", "particle spacing dx (the same for every block)").must_be_given(),
+             ParamSpec::choice("initial_density", "uniform", {"uniform", "hydrostatic"},
+                               "uniform: rho0 everywhere; hydrostatic: rho from the EOS at p = rho0 g depth")},
+            b, p, issues, {"min", "max", "velocity"});
+        if (!b.is_object()) {
+          blocks.push_back(block);
+          out["fluid"].push_back(json::object());
+          continue;
+        }
+        Vec velocity{0, 0, 0};
+        block.ok = read_vector(b, "min", D, p, issues, block.lo, example_vector) &
+                   read_vector(b, "max", D, p, issues, block.hi, example_vector);
+        if (b.contains("velocity")) block.ok &= read_vector(b, "velocity", D, p, issues, velocity, example_vector);
+        const bool spacing_ok = r.value("spacing", json()).is_number() && r["spacing"].get<double>() > 0;
+        if (spacing_ok) {
+          const double dx = r["spacing"];
+          if (c.spacing == 0) c.spacing = dx;
+          else if (std::abs(dx - c.spacing) > 1e-12 * c.spacing) {
+            issues.add(p + "/spacing", fmt::format("spacing {} differs from the first block's {}", dx, c.spacing),
+                       "use one spacing for all blocks");
+            block.ok = false;
+          }
+        } else {
+          block.ok = false;
+        }
+        if (block.ok) {
+          for (int a = 0; a < D; ++a) {
+            const double extent = block.hi[a] - block.lo[a];
+            const double cells = extent / c.spacing;
+            if (!(extent > 0) || cells < 0.5) {
+              issues.add(p + "/max/" + std::to_string(a),
+                         fmt::format("block is {} m along {}, less than half a particle spacing ({} m)", extent, kAxisNames[a], c.spacing),
+                         "make max > min + spacing");
+              block.ok = false;
+            } else {
+              block.n[a] = static_cast<std::size_t>(std::llround(cells));
+              if (std::abs(cells - std::round(cells)) > 1e-6)
+                issues.add(p + "/spacing", fmt::format("the block's {} extent {} m is not a whole number of spacings ({:.4f})", kAxisNames[a], extent, cells),
+                           "choose spacing = extent / N for an integer N");
+            }
+          }
+        }
+        blocks.push_back(block);
+        out["fluid"].push_back({{"min", vector_json(block.lo, D)}, {"max", vector_json(block.hi, D)},
+                                {"velocity", vector_json(velocity, D)}, {"spacing", r.value("spacing", json())},
+                                {"initial_density", r.value("initial_density", json())}});
+      }
+    }
+  }
+
+  // models
+  {
+    const json& m = section(raw, "models", issues, false);
+    if (!m.is_object()) issues.add("/models", "expected an object", "give {\"kernel\": ..., \"viscosity\": [...], ...}");
+    std::vector<std::string> model_keys;
+    for (const auto& slot : scene_slots())
+      if (slot.pointer.rfind("/models/", 0) == 0) model_keys.push_back(slot.pointer.substr(8));
+    if (m.is_object()) check_keys(m, model_keys, "/models", issues);
+    out["models"] = json::object();
+    for (const auto& slot : scene_slots()) {
+      if (slot.pointer.rfind("/models/", 0) != 0) continue;
+      const std::string key = slot.pointer.substr(8);
+      const json* given = m.is_object() && m.contains(key) ? &m[key] : nullptr;
+      out["models"][key] = resolve_slot(slot, given, issues);
+    }
+  }
+
+  // run
+  double t_end = 0;
+  {
+    const json& r = section(raw, "run", issues, true);
+    const json resolved = resolve_params({ParamSpec::positive("t_end", nullptr, "s", "simulated end time").must_be_given()}, r,
+                                         "/run", issues, {"time_step", "monitor"});
+    if (resolved.value("t_end", json()).is_number()) t_end = resolved["t_end"];
+    out["run"] = {{"t_end", resolved.value("t_end", json())}};
+    const SlotInfo& ts = scene_slots().back();
+    out["run"]["time_step"] = resolve_slot(ts, r.is_object() && r.contains("time_step") ? &r["time_step"] : nullptr, issues);
+    const json monitor_given = r.is_object() && r.contains("monitor") ? r["monitor"] : json::object();
+    out["run"]["monitor"] = resolve_params(
+        {ParamSpec::number("density_band", 0.2, 0, 10, "-", "breach when |rho/rho0 - 1| exceeds this"),
+         ParamSpec::positive("speed_factor", 3.0, "-", "breach when a speed exceeds speed_factor * v_max"),
+         ParamSpec::number("energy_rise", 0.01, 0, 1e9, "-",
+                           "breach when total energy exceeds its start by this fraction of the start's potential energy"),
+         ParamSpec::choice("action", "stop", {"stop", "record"},
+                           "stop: end the run at the first breach; record: log each criterion's first breach and go on")},
+        monitor_given, "/run/monitor", issues, {});
+  }
+
+  // output
+  {
+    const json& o = section(raw, "output", issues, false);
+    const json r = resolve_params(
+        {ParamSpec::string("folder", nullptr, "output folder; null: results/NAME; --out overrides"),
+         ParamSpec::positive("interval", 0.02, "s", "default interval of the observers (simulated time)"),
+         ParamSpec::choice_list("formats", json{"vtu"}, {"vtu", "csv"}, "particle snapshot formats")},
+        o, "/output", issues, {});
+    out["output"] = r;
+    if (r.value("interval", json()).is_number()) c.output_interval = r["interval"];
+    if (r.value("formats", json()).is_array())
+      for (const auto& f : r["formats"])
+        if (f.is_string()) c.output_formats.push_back(f);
+  }
+
+  // consistency of geometry
+  if (domain_ok) {
+    for (std::size_t k = 0; k < blocks.size(); ++k) {
+      const Block& b = blocks[k];
+      if (!b.ok) continue;
+      for (int a = 0; a < D; ++a) {
+        const double tolerance = 1e-9 * (c.domain_hi[a] - c.domain_lo[a]);
+        if (b.lo[a] < c.domain_lo[a] - tolerance || b.hi[a] > c.domain_hi[a] + tolerance)
+          issues.add("/fluid/" + std::to_string(k),
+                     fmt::format("fluid block spans [{}, {}] along {}, outside the domain [{}, {}] (it would overlap or cross a wall)",
+                                 b.lo[a], b.hi[a], kAxisNames[a], c.domain_lo[a], c.domain_hi[a]),
+                     "move the block inside the domain");
+      }
+      for (std::size_t l = 0; l < k; ++l) {
+        if (!blocks[l].ok) continue;
+        bool overlap = true;
+        for (int a = 0; a < D; ++a)
+          overlap &= std::min(b.hi[a], blocks[l].hi[a]) - std::max(b.lo[a], blocks[l].lo[a]) > 0.5 * c.spacing;
+        if (overlap)
+          issues.add("/fluid/" + std::to_string(k), fmt::format("fluid block overlaps block {}", l), "make blocks disjoint");
+      }
+    }
+  }
+  issues.throw_if_any();
+
+  // derived values
+  for (const auto& b : blocks) {
+    std::size_t n = 1;
+    for (int a = 0; a < D; ++a) n *= b.n[a];
+    c.fluid_count += n;
+    c.fluid_height = std::max(c.fluid_height, b.hi[1] - b.lo[1]);
+  }
+  c.fluid_width = blocks.front().hi[0] - blocks.front().lo[0];
+  c.fluid_base = blocks.front().lo[1];
+  for (const auto& b : blocks) c.fluid_base = std::min(c.fluid_base, b.lo[1]);
+  c.particle_mass = c.rho0 * std::pow(c.spacing, D);
+  c.v_max = std::sqrt(2 * c.gravity_magnitude() * c.fluid_height);
+  c.c0 = given_c0 ? *given_c0 : c0_factor * c.v_max;
+  if (!(c.c0 > 0))
+    issues.add("/material/c0", "cannot derive c0 from v_max = sqrt(2 g H) = 0 (no gravity)", "give material.c0 in m/s");
+  const json& kernel = out["models"]["kernel"];
+  c.h = kernel.value("h_factor", 1.3) * c.spacing;
+  c.support_radius = Registry::instance().create<Kernel>("kernel", kernel["type"], Params(kernel), c)->support_factor() * c.h;
+  if (c.fluid_count > (std::size_t{1} << 30))
+    issues.add("/fluid", fmt::format("{} particles is beyond the supported 2^30", c.fluid_count), "use a coarser spacing");
+  const std::size_t memory = estimate_memory_bytes(c);
+  const std::size_t available = physical_memory_bytes();
+  if (available > 0 && memory > available)
+    issues.add("/fluid", fmt::format("the run needs about {:.1f} GiB, more than this machine's {:.1f} GiB", memory / 1073741824.0, available / 1073741824.0),
+               "use a coarser spacing or a smaller fluid volume");
+  if (t_end > 0 && c.output_interval > t_end)
+    issues.add("/output/interval", fmt::format("interval {} s exceeds run.t_end {} s", c.output_interval, t_end), "give an interval <= t_end");
+  issues.throw_if_any();
+  return scene;
+}
+
+Scene load_scene(const std::filesystem::path& path, const std::vector<std::string>& overrides) {
+  json raw = read_json_file(path);
+  std::vector<InputIssue> problems;
+  for (const auto& assignment : overrides) {
+    try {
+      apply_override(raw, assignment);
+    } catch (const InputError& e) {
+      problems.insert(problems.end(), e.issues().begin(), e.issues().end());
+    }
+  }
+  if (!problems.empty()) throw InputError(problems);
+  return resolve_scene(raw, path.string());
+}
+
+// ---------------------------------------------------------------------------- SceneContext
+
+double SceneContext::gravity_magnitude() const {
+  return std::sqrt(gravity[0] * gravity[0] + gravity[1] * gravity[1] + gravity[2] * gravity[2]);
+}
+
+bool SceneContext::has_wall(const std::string& name) const { return wall(name) != nullptr; }
+
+const Wall* SceneContext::wall(const std::string& name) const {
+  for (const auto& w : walls)
+    if (w.name == name) return &w;
+  return nullptr;
+}
+
+ParamSpec observer_interval_param() {
+  return ParamSpec::number("every", 0.0, 0, 1e9, "s", "interval in simulated time; 0: the scene's output.interval");
+}
+
+double observer_interval(const Params& params, const SceneContext& context) {
+  const double every = params.number("every");
+  return every > 0 ? every : context.output_interval;
+}
+
+}  // namespace sphlab

@@ -1,0 +1,391 @@
+#include "sphlab/simulation.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <fmt/format.h>
+#include <limits>
+
+#include "sphlab/output.hpp"
+#include "sphlab/version.hpp"
+
+namespace sphlab {
+
+std::atomic<bool> g_stop_requested{false};
+
+namespace {
+
+template <class Interface>
+std::unique_ptr<Interface> make_plugin(const SlotInfo& slot, const json& selection, const std::string& pointer,
+                                       const SceneContext& context, IssueList& issues) {
+  try {
+    return Registry::instance().create<Interface>(slot.category, selection.at("type"), Params(selection), context);
+  } catch (const InputError& e) {
+    for (const auto& issue : e.issues()) issues.add(pointer + issue.pointer, issue.message, issue.fix);
+  }
+  return nullptr;
+}
+
+const SlotInfo& slot_named(const std::string& pointer) {
+  for (const auto& slot : scene_slots())
+    if (slot.pointer == pointer) return slot;
+  throw std::logic_error("no scene slot " + pointer);
+}
+
+}  // namespace
+
+// Stability monitor: cheap checks on every step (NaN/Inf, density band, speed, leaving the
+// domain, total energy rising); the first breach of each criterion is recorded.
+struct Simulation::Monitor {
+  struct Breach {
+    std::string criterion;
+    std::string detail;
+    double time = 0;
+    std::size_t step = 0;
+    std::size_t particle = 0;
+    std::array<double, 3> position{0, 0, 0};
+    std::size_t neighbours = 0;
+  };
+  double density_band = 0.2;
+  double speed_limit = 0;
+  double energy_rise = 0.01;
+  bool stop_on_breach = true;
+  double initial_energy = 0;
+  double initial_potential = 0;
+  std::vector<Breach> breaches;
+
+  bool recorded(const std::string& criterion) const {
+    for (const auto& b : breaches)
+      if (b.criterion == criterion) return true;
+    return false;
+  }
+  json to_json() const {
+    json list = json::array();
+    for (const auto& b : breaches)
+      list.push_back({{"criterion", b.criterion}, {"detail", b.detail}, {"time", b.time}, {"step", b.step},
+                      {"particle", b.particle}, {"position", b.position}, {"neighbours", b.neighbours}});
+    return {{"density_band", density_band}, {"speed_limit", speed_limit}, {"energy_rise", energy_rise},
+            {"initial_energy", initial_energy}, {"breaches", list}};
+  }
+};
+
+Simulation::Simulation(Scene scene) : scene_(std::move(scene)), particles_(scene_.context.dimension) {
+  const SceneContext& c = scene_.context;
+  IssueList issues;
+  const json& models = scene_.resolved["models"];
+  kernel_ = make_plugin<Kernel>(slot_named("/models/kernel"), models["kernel"], "/models/kernel", c, issues);
+  eos_ = make_plugin<EquationOfState>(slot_named("/models/equation_of_state"), models["equation_of_state"],
+                                      "/models/equation_of_state", c, issues);
+  for (const char* key : {"density_rate", "pressure_gradient"}) {
+    const std::string pointer = std::string("/models/") + key;
+    if (auto term = make_plugin<PairTerm>(slot_named(pointer), models[key], pointer, c, issues))
+      rate_terms_.push_back(std::move(term));
+  }
+  for (std::size_t k = 0; k < models["viscosity"].size(); ++k) {
+    const std::string pointer = "/models/viscosity/" + std::to_string(k);
+    if (auto term = make_plugin<PairTerm>(slot_named("/models/viscosity"), models["viscosity"][k], pointer, c, issues))
+      rate_terms_.push_back(std::move(term));
+  }
+  for (std::size_t k = 0; k < models["trackers"].size(); ++k) {
+    const std::string pointer = "/models/trackers/" + std::to_string(k);
+    if (auto term = make_plugin<PairTerm>(slot_named("/models/trackers"), models["trackers"][k], pointer, c, issues))
+      trackers_.push_back(std::move(term));
+  }
+  boundary_ = make_plugin<Boundary>(slot_named("/models/boundary"), models["boundary"], "/models/boundary", c, issues);
+  integrator_ = make_plugin<Integrator>(slot_named("/models/integrator"), models["integrator"], "/models/integrator", c, issues);
+  time_step_ = make_plugin<TimeStep>(slot_named("/run/time_step"), scene_.resolved["run"]["time_step"], "/run/time_step", c, issues);
+  for (std::size_t k = 0; k < models["observers"].size(); ++k) {
+    const std::string pointer = "/models/observers/" + std::to_string(k);
+    if (auto observer = make_plugin<Observer>(slot_named("/models/observers"), models["observers"][k], pointer, c, issues))
+      observers_.push_back(std::move(observer));
+  }
+  issues.throw_if_any();
+
+  // Observers that need tracker fields: the tracker must be selected.
+  ParticleSet probe(c.dimension);
+  for (const auto& t : trackers_) t->add_fields(probe);
+  for (std::size_t k = 0; k < observers_.size(); ++k)
+    for (const auto& field : observers_[k]->required_fields())
+      if (!probe.has_field(field))
+        issues.add("/models/observers/" + std::to_string(k),
+                   "this observer needs the particle field '" + field + "', which no selected tracker provides",
+                   "add the tracker that provides it to /models/trackers (e.g. {\"type\": \"free_surface\"})");
+  issues.throw_if_any();
+
+  const json& m = scene_.resolved["run"]["monitor"];
+  monitor_ = std::make_unique<Monitor>();
+  monitor_->density_band = m["density_band"];
+  monitor_->speed_limit = m["speed_factor"].get<double>() * c.v_max;
+  monitor_->energy_rise = m["energy_rise"];
+  monitor_->stop_on_breach = m["action"] == "stop";
+}
+
+Simulation::~Simulation() = default;
+
+void Simulation::initialise() {
+  const SceneContext& c = scene_.context;
+  const int D = c.dimension;
+  ParticleSet& p = particles_;
+  for (int d = 0; d < D; ++d) {
+    p.add_field(ParticleSet::position_names()[d]);
+    p.add_field(ParticleSet::velocity_names()[d]);
+    p.add_field(ParticleSet::acceleration_names()[d]);
+  }
+  for (const char* name : {"rho", "p", "mass", "drho"}) p.add_field(name);
+  for (const auto& term : rate_terms_) {
+    term->add_fields(p);
+    needs_sound_speed_ |= term->needs_sound_speed();
+  }
+  for (const auto& term : trackers_) term->add_fields(p);
+  if (needs_sound_speed_) p.add_field("c");
+  integrator_->add_fields(p);
+  accumulated_fields_ = {"drho"};
+  for (const auto& term : rate_terms_)
+    for (const auto& f : term->accumulated_fields(D)) accumulated_fields_.push_back(f);
+
+  p.resize_fluid(c.fluid_count);
+  auto x = p.vector_field(ParticleSet::position_names());
+  auto v = p.vector_field(ParticleSet::velocity_names());
+  double* rho = p.field("rho");
+  double* mass = p.field("mass");
+  std::size_t i = 0;
+  const double dx = c.spacing;
+  const double g = c.gravity_magnitude();
+  for (const auto& block : scene_.resolved["fluid"]) {
+    std::array<double, 3> lo{0, 0, 0}, hi{0, 0, 0}, vel{0, 0, 0};
+    std::array<std::size_t, 3> n{1, 1, 1};
+    for (int d = 0; d < D; ++d) {
+      lo[d] = block["min"][d];
+      hi[d] = block["max"][d];
+      vel[d] = block["velocity"][d];
+      n[d] = static_cast<std::size_t>(std::llround((hi[d] - lo[d]) / dx));
+    }
+    const bool hydrostatic = block["initial_density"] == "hydrostatic";
+    for (std::size_t k = 0; k < n[2]; ++k)
+      for (std::size_t jy = 0; jy < n[1]; ++jy)
+        for (std::size_t ix = 0; ix < n[0]; ++ix, ++i) {
+          const std::size_t index[3] = {ix, jy, k};
+          for (int d = 0; d < D; ++d) {
+            x[d][i] = lo[d] + (static_cast<double>(index[d]) + 0.5) * dx;
+            v[d][i] = vel[d];
+          }
+          mass[i] = c.particle_mass;
+          // Hydrostatic start: p = rho0 g (top - y), rho from the inverse EOS (y is vertical).
+          rho[i] = hydrostatic ? eos_->density(c.rho0 * g * (hi[1] - x[1][i])) : c.rho0;
+        }
+  }
+  std::array<double, 3> lo = c.domain_lo, hi = c.domain_hi;
+  for (int d = 0; d < D; ++d) {
+    lo[d] -= c.support_radius;
+    hi[d] += c.support_radius;
+  }
+  grid_.configure(D, lo, hi, c.support_radius);
+  time_ = 0;
+  steps_ = 0;
+  dt_ = time_step_->nominal_dt();
+  refresh();
+
+  double potential = 0;
+  monitor_->initial_energy = monitored_energy(&potential);
+  monitor_->initial_potential = potential;
+}
+
+void Simulation::refresh() {
+  ParticleSet& p = particles_;
+  eos_->update(p.field("rho"), p.field("p"), needs_sound_speed_ ? p.field("c") : nullptr, p.fluid_count());
+  boundary_->update_ghosts(p);
+  grid_.build(p, p.total_count());
+  build_neighbour_list(grid_, p, p.fluid_count(), scene_.context.support_radius, neighbours_);
+  kernel_->evaluate(p, neighbours_);
+}
+
+void Simulation::compute_rates() {
+  ParticleSet& p = particles_;
+  const std::size_t n = p.fluid_count();
+  for (const auto& name : accumulated_fields_) std::fill_n(p.field(name), n, 0.0);
+  for (int d = 0; d < p.dimension(); ++d) std::fill_n(p.field(ParticleSet::acceleration_names()[d]), n, scene_.context.gravity[d]);
+  for (const auto& term : rate_terms_) term->accumulate(*this);
+  boundary_->add_forces(*this);
+}
+
+void Simulation::update_trackers() {
+  for (const auto& t : trackers_) t->accumulate(*this);
+}
+
+void Simulation::advance() {
+  dt_ = time_step_->next_dt(*this);
+  integrator_->step(*this, dt_);
+  time_ += dt_;
+  ++steps_;
+  refresh();
+}
+
+double Simulation::monitored_energy(double* potential_out) const {
+  const ParticleSet& p = particles_;
+  const SceneContext& c = scene_.context;
+  const auto x = p.vector_field(ParticleSet::position_names());
+  const auto v = p.vector_field(ParticleSet::velocity_names());
+  const double* mass = p.field("mass");
+  double potential = 0, kinetic = 0;
+  for (std::size_t i = 0; i < p.fluid_count(); ++i) {
+    double gx = 0, v2 = 0;
+    for (int d = 0; d < c.dimension; ++d) {
+      gx += c.gravity[d] * (x[d][i] - (d == 1 ? c.fluid_base : 0.0));
+      v2 += v[d][i] * v[d][i];
+    }
+    potential -= mass[i] * gx;
+    kinetic += 0.5 * mass[i] * v2;
+  }
+  if (potential_out != nullptr) *potential_out = potential;
+  return potential + kinetic;
+}
+
+void Simulation::check_stability() {
+  const ParticleSet& p = particles_;
+  const SceneContext& c = scene_.context;
+  const int D = c.dimension;
+  const auto x = p.vector_field(ParticleSet::position_names());
+  const auto v = p.vector_field(ParticleSet::velocity_names());
+  const double* rho = p.field("rho");
+  Monitor& m = *monitor_;
+  auto record = [&](const std::string& criterion, std::size_t i, const std::string& detail) {
+    if (m.recorded(criterion)) return;
+    Monitor::Breach b{criterion, detail, time_, steps_, i, {x[0][i], x[1][i], D == 3 ? x[2][i] : 0.0},
+                      neighbours_.offsets[i + 1] - neighbours_.offsets[i]};
+    m.breaches.push_back(b);
+    spdlog::warn("stability: {} at t = {:.5f} s (step {}), particle {} at ({:.4g}, {:.4g}{}), {} neighbours: {}",
+                 criterion, time_, steps_, i, b.position[0], b.position[1], D == 3 ? fmt::format(", {:.4g}", b.position[2]) : "",
+                 b.neighbours, detail);
+  };
+  for (std::size_t i = 0; i < p.fluid_count(); ++i) {
+    double v2 = 0;
+    bool finite = std::isfinite(rho[i]);
+    bool inside = true;
+    for (int d = 0; d < D; ++d) {
+      finite &= std::isfinite(x[d][i]) && std::isfinite(v[d][i]);
+      inside &= x[d][i] >= c.domain_lo[d] && x[d][i] <= c.domain_hi[d];
+      v2 += v[d][i] * v[d][i];
+    }
+    if (!finite) record("not_finite", i, "NaN or Inf in position, velocity or density");
+    if (!inside) record("left_domain", i, "particle outside the domain box");
+    if (std::abs(rho[i] / c.rho0 - 1.0) > m.density_band)
+      record("density", i, fmt::format("rho = {:.6g} outside rho0 (1 +- {})", rho[i], m.density_band));
+    if (v2 > m.speed_limit * m.speed_limit)
+      record("speed", i, fmt::format("|v| = {:.4g} m/s above {:.4g} m/s", std::sqrt(v2), m.speed_limit));
+  }
+  const double energy = monitored_energy();
+  if (energy > m.initial_energy + m.energy_rise * std::abs(m.initial_potential))
+    record("energy_rise", 0, fmt::format("total energy {:.6g} J above its start {:.6g} J", energy, m.initial_energy));
+}
+
+void Simulation::observe_due(bool force) {
+  bool trackers_done = false;
+  for (std::size_t k = 0; k < observers_.size(); ++k) {
+    if (!force && time_ + 0.5 * dt_ < next_observation_[k]) continue;
+    if (!trackers_done) {
+      update_trackers();
+      trackers_done = true;
+    }
+    observers_[k]->observe(*this);
+    while (next_observation_[k] <= time_ + 0.5 * dt_) next_observation_[k] += observers_[k]->interval();
+  }
+}
+
+RunSummary Simulation::run(const RunOptions& options) {
+  using clock = std::chrono::steady_clock;
+  const auto start = clock::now();
+  const double t_end = scene_.resolved["run"]["t_end"];
+  write_file_atomic(scene_.context.output_dir / "scene.resolved.json", scene_.resolved.dump(2) + "\n");
+  write_file_atomic(scene_.context.output_dir / "composition.json", composition().dump(2) + "\n");
+  next_observation_.assign(observers_.size(), 0.0);
+  for (const auto& o : observers_) o->start(*this);
+  observe_due(true);
+
+  RunSummary summary;
+  auto last_progress = start;
+  std::size_t last_steps = 0;
+  const std::size_t n = particles_.fluid_count();
+  while (time_ < t_end - 0.5 * dt_) {
+    advance();
+    check_stability();
+    observe_due(false);
+    if (monitor_->stop_on_breach && !monitor_->breaches.empty()) {
+      summary.exit_code = kExitUnstable;
+      summary.breach = monitor_->breaches.front().criterion;
+      break;
+    }
+    if (g_stop_requested) {
+      spdlog::warn("interrupted at t = {:.5f} s (step {}); output so far is kept", time_, steps_);
+      summary.exit_code = kExitInterrupted;
+      break;
+    }
+    const auto now = clock::now();
+    const double since = std::chrono::duration<double>(now - last_progress).count();
+    if (options.show_progress && since >= options.progress_seconds) {
+      const double rate = static_cast<double>(steps_ - last_steps) / since;
+      const double elapsed = std::chrono::duration<double>(now - start).count();
+      const double eta = time_ > 0 ? elapsed * (t_end - time_) / time_ : 0;
+      spdlog::info("t = {:.4f} / {:.4f} s  step {}  {:.0f} steps/s  {:.3g} M particle-steps/s  ETA {:.0f} s", time_, t_end,
+                   steps_, rate, rate * n * 1e-6, eta);
+      last_progress = now;
+      last_steps = steps_;
+    }
+  }
+  if (summary.exit_code != kExitOk) observe_due(true);  // the last good state, whatever the interval
+  for (const auto& o : observers_) o->finish(*this);
+  summary.steps = steps_;
+  summary.time = time_;
+  summary.wall_seconds = std::chrono::duration<double>(clock::now() - start).count();
+  json stability = monitor_->to_json();
+  stability["stopped"] = summary.exit_code == kExitUnstable;
+  stability["steps"] = steps_;
+  stability["time"] = time_;
+  stability["wall_seconds"] = summary.wall_seconds;
+  stability["particle_steps_per_second"] = summary.wall_seconds > 0 ? steps_ * static_cast<double>(n) / summary.wall_seconds : 0.0;
+  write_file_atomic(scene_.context.output_dir / "run_summary.json", stability.dump(2) + "\n");
+  return summary;
+}
+
+json Simulation::composition() const {
+  const SceneContext& c = scene_.context;
+  json slots = json::object();
+  for (const auto& slot : scene_slots()) {
+    const json& selection = scene_.slot(slot);
+    auto describe = [&](const json& s) {
+      const PluginInfo& info = Registry::instance().find(slot.category, s["type"]);
+      json parameters = s;
+      parameters.erase("type");
+      return json{{"plugin", info.name}, {"description", info.description}, {"reference", info.reference},
+                  {"parameters", parameters}};
+    };
+    if (slot.is_list) {
+      json list = json::array();
+      for (const auto& s : selection) list.push_back(describe(s));
+      slots[slot.pointer] = list;
+    } else {
+      slots[slot.pointer] = describe(selection);
+    }
+  }
+  const double g = c.gravity_magnitude();
+  const double dt_acoustic = 0.4 * c.h / c.c0;
+  const double dt_force = g > 0 ? 0.25 * std::sqrt(c.h / g) : std::numeric_limits<double>::infinity();
+  json derived = {{"dimension", c.dimension},
+                  {"particle_spacing", c.spacing},
+                  {"smoothing_length_h", c.h},
+                  {"support_radius", c.support_radius},
+                  {"fluid_particles", c.fluid_count},
+                  {"particle_mass", c.particle_mass},
+                  {"fluid_height_H", c.fluid_height},
+                  {"v_max", c.v_max},
+                  {"c0", c.c0},
+                  {"dt", time_step_->nominal_dt()},
+                  {"courant_number", time_step_->nominal_dt() * c.c0 / c.h},
+                  {"stable_dt_acoustic_0.4h_over_c0", dt_acoustic},
+                  {"stable_dt_force_0.25sqrt_h_over_g", std::isfinite(dt_force) ? json(dt_force) : json(nullptr)},
+                  {"memory_estimate_bytes", estimate_memory_bytes(c)}};
+  return {{"sphlab_version", kVersion}, {"scene", scene_.resolved["name"]}, {"source", scene_.source},
+          {"slots", slots}, {"derived", derived}};
+}
+
+}  // namespace sphlab

@@ -1,0 +1,116 @@
+// Ghost (mirror) particle walls (paper eqs. 31-35). Every fluid particle closer than the
+// kernel support to a wall gets a mirror image through it; a particle near two (three) walls
+// on different axes also gets corner ghosts through each combination of them (paper Fig. 1,
+// "outside corner"). Ghosts copy m, rho and P of their particle (P_g = P_i); velocities:
+//   no_slip   u_g = 2 u_w - u_i = -u_i, for side and corner ghosts alike (resting walls);
+//   free_slip the normal component of each wall crossed is reversed, tangential ones kept.
+// Pressure: "mirror" is the paper's P_g = P_i. With gravity it gives a zero pressure gradient
+// at the wall, so particles next to a floor sink until squeezed against their ghosts;
+// "hydrostatic" adds the hydrostatic difference between particle and ghost,
+// P_g = P_i + rho0 g . (x_g - x_i) (Colagrossi & Landrini 2003's pressure extension), rho_g = rho_i.
+// Ghosts are rebuilt from the fluid state at every refresh and never integrated.
+#include <algorithm>
+#include <cmath>
+
+#include "sphlab/interfaces.hpp"
+
+namespace sphlab {
+namespace {
+
+class GhostMirror : public Boundary {
+ public:
+  GhostMirror(const Params& params, const SceneContext& context)
+      : walls_(context.walls),
+        reach_(context.support_radius),
+        no_slip_(params.string("slip") == "no_slip"),
+        hydrostatic_(params.string("pressure") == "hydrostatic"),
+        rho0_gravity_{context.rho0 * context.gravity[0], context.rho0 * context.gravity[1], context.rho0 * context.gravity[2]} {}
+
+  void update_ghosts(ParticleSet& particles) const override {
+    const int D = particles.dimension();
+    const std::size_t n = particles.fluid_count();
+    // Pass 1: for each particle, the near walls per axis (at most one per axis is mirrored
+    // at a time; a channel narrower than 2 kappa h can have two on one axis).
+    pending_.clear();
+    {
+      const auto x = particles.vector_field(ParticleSet::position_names());
+      for (std::size_t i = 0; i < n; ++i) {
+        int near[3][2];
+        int count[3] = {0, 0, 0};
+        bool any = false;
+        for (int w = 0; w < static_cast<int>(walls_.size()); ++w) {
+          const Wall& wall = walls_[w];
+          const double distance = (x[wall.axis][i] - wall.position) * -wall.outward_normal_sign();
+          if (distance >= 0 && distance < reach_) {
+            near[wall.axis][count[wall.axis]++] = w;
+            any = true;
+          }
+        }
+        if (!any) continue;
+        // Every combination choosing, per axis, no wall or one near wall (not all "none").
+        int choices[3];
+        for (int a = 0; a < 3; ++a) choices[a] = a < D ? count[a] + 1 : 1;
+        for (int cz = 0; cz < choices[2]; ++cz)
+          for (int cy = 0; cy < choices[1]; ++cy)
+            for (int cx = 0; cx < choices[0]; ++cx) {
+              if (cx == 0 && cy == 0 && cz == 0) continue;
+              const int pick[3] = {cx, cy, cz};
+              Ghost g{i, {-1, -1, -1}};
+              for (int a = 0; a < D; ++a) g.wall[a] = pick[a] == 0 ? -1 : near[a][pick[a] - 1];
+              pending_.push_back(g);
+            }
+      }
+    }
+    particles.resize_ghosts(pending_.size());
+    auto x = particles.vector_field(ParticleSet::position_names());
+    auto v = particles.vector_field(ParticleSet::velocity_names());
+    double* rho = particles.field("rho");
+    double* p = particles.field("p");
+    double* mass = particles.field("mass");
+    double* c = particles.has_field("c") ? particles.field("c") : nullptr;
+    auto& source = particles.ghost_source();
+    const auto count = static_cast<std::ptrdiff_t>(pending_.size());
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t k = 0; k < count; ++k) {
+      const Ghost& g = pending_[k];
+      const std::size_t i = g.source;
+      const std::size_t ghost = n + static_cast<std::size_t>(k);
+      source[k] = i;
+      double hydrostatic_difference = 0;
+      for (int a = 0; a < D; ++a) {
+        const bool mirrored = g.wall[a] >= 0;
+        x[a][ghost] = mirrored ? 2.0 * walls_[g.wall[a]].position - x[a][i] : x[a][i];
+        // no-slip: every component reversed; free-slip: only the normals of mirrored walls.
+        v[a][ghost] = (no_slip_ || mirrored) ? -v[a][i] : v[a][i];
+        hydrostatic_difference += rho0_gravity_[a] * (x[a][ghost] - x[a][i]);
+      }
+      rho[ghost] = rho[i];
+      p[ghost] = hydrostatic_ ? p[i] + hydrostatic_difference : p[i];
+      mass[ghost] = mass[i];
+      if (c != nullptr) c[ghost] = c[i];
+    }
+  }
+
+ private:
+  struct Ghost {
+    std::size_t source;
+    int wall[3];  ///< wall mirrored through on each axis, -1 for none
+  };
+  std::vector<Wall> walls_;
+  double reach_;
+  bool no_slip_;
+  bool hydrostatic_;
+  double rho0_gravity_[3];
+  mutable std::vector<Ghost> pending_;  // reused between refreshes (no allocation per step)
+};
+
+const Registrar<GhostMirror> registrar{{
+    "boundary", "ghost_mirror", "mirror ghost particles through each wall and corner (paper eqs. 31-35)",
+    "Zheng & Duan (2010) eqs. 31-35; Libersky et al., J. Comput. Phys. 109 (1993) 67",
+    {ParamSpec::choice("slip", "no_slip", {"no_slip", "free_slip"},
+                       "no_slip: ghost velocity -u_i (paper); free_slip: only the wall-normal component reversed"),
+     ParamSpec::choice("pressure", "mirror", {"mirror", "hydrostatic"},
+                       "mirror: P_g = P_i (paper); hydrostatic: P_g = P_i + rho0 g . (x_g - x_i)")}}};
+
+}  // namespace
+}  // namespace sphlab

@@ -1,0 +1,42 @@
+// Mean fluid density against time (paper Fig. 7): mean, min, max and (mean - rho0) / rho0.
+#include <algorithm>
+
+#include "sphlab/output.hpp"
+#include "sphlab/simulation.hpp"
+
+namespace sphlab {
+namespace {
+
+class MeanDensity : public Observer {
+ public:
+  MeanDensity(const Params& params, const SceneContext& context) : interval_(observer_interval(params, context)) {}
+  double interval() const override { return interval_; }
+  void start(Simulation& simulation) override {
+    series_ = CsvSeries(simulation.context().output_dir / "mean_density.csv",
+                        {"t", "mean_rho", "min_rho", "max_rho", "relative_deviation"});
+  }
+  void observe(Simulation& simulation) override {
+    const ParticleSet& p = simulation.particles();
+    const double* rho = p.field("rho");
+    const std::size_t n = p.fluid_count();
+    double sum = 0, lo = rho[0], hi = rho[0];
+    for (std::size_t i = 0; i < n; ++i) {
+      sum += rho[i];
+      lo = std::min(lo, rho[i]);
+      hi = std::max(hi, rho[i]);
+    }
+    const double mean = sum / static_cast<double>(n);
+    series_.append({simulation.time(), mean, lo, hi, mean / simulation.context().rho0 - 1.0});
+  }
+
+ private:
+  double interval_;
+  CsvSeries series_;
+};
+
+const Registrar<MeanDensity> registrar{{"observer", "mean_density",
+                                        "writes mean_density.csv: mean, min, max fluid density and mean/rho0 - 1",
+                                        "Zheng & Duan (2010) Fig. 7", {observer_interval_param()}}};
+
+}  // namespace
+}  // namespace sphlab

@@ -1,0 +1,49 @@
+// Free-surface detection (paper eq. 36): f_i = sum_j V_j / (pi (kappa h)^2) in 2D,
+// / ((4/3) pi (kappa h)^3) in 3D, V_j = m_j / rho_j. The sum runs over i itself and all
+// neighbours within kappa h, ghosts included (a wall is not a free surface). Particles with
+// f_i <= threshold are flagged: field free_surface = 1, else 0; f_i is kept in
+// free_surface_ratio.
+#include <cmath>
+
+#include "sphlab/pair_pass.hpp"
+
+namespace sphlab {
+namespace {
+
+class FreeSurface : public PairTerm {
+ public:
+  FreeSurface(const Params& params, const SceneContext& context) : threshold_(params.number("threshold")) {
+    const double r = context.support_radius;
+    support_volume_ = context.dimension == 2 ? M_PI * r * r : 4.0 / 3.0 * M_PI * r * r * r;
+  }
+  void add_fields(ParticleSet& particles) const override {
+    particles.add_field("free_surface");
+    particles.add_field("free_surface_ratio");
+  }
+  void accumulate(Simulation& simulation) const override {
+    ParticleSet& particles = simulation.particles();
+    const PairFields f(particles);
+    double* flag = particles.field("free_surface");
+    double* ratio = particles.field("free_surface_ratio");
+    const NeighbourList& list = simulation.neighbours();
+    for_each_fluid_particle(simulation, [&](auto, std::size_t i, std::uint32_t begin, std::uint32_t end) {
+      double volume = f.mass[i] / f.rho[i];
+      for (std::uint32_t k = begin; k < end; ++k) volume += f.mass[list.index[k]] / f.rho[list.index[k]];
+      ratio[i] = volume / support_volume_;
+      flag[i] = ratio[i] <= threshold_ ? 1.0 : 0.0;
+    });
+  }
+
+ private:
+  double threshold_;
+  double support_volume_;
+};
+
+const Registrar<FreeSurface> registrar{{
+    "tracker", "free_surface",
+    "flags particles whose neighbour volume fraction f_i <= threshold (paper eq. 36; i and ghosts counted)",
+    "Zheng & Duan (2010) eq. 36",
+    {ParamSpec::number("threshold", 0.75, 0.0, 1.0, "-", "free surface where f_i <= threshold (paper: 0.75)")}}};
+
+}  // namespace
+}  // namespace sphlab

@@ -1,0 +1,11 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+file(GLOB SPHLAB_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+add_executable(sphlab_tests test_main.cpp ${SPHLAB_TEST_SOURCES})
+target_link_libraries(sphlab_tests PRIVATE sphlab_plugins sphlab_framework Catch2::Catch2)
+target_compile_definitions(sphlab_tests PRIVATE
+  SPHLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SPHLAB_BINARY="$<TARGET_FILE:sphlab>")
+add_dependencies(sphlab_tests sphlab)
+catch_discover_tests(sphlab_tests PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")
