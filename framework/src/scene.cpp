@@ -193,6 +193,8 @@ const json& section(const json& raw, const std::string& key, IssueList& issues, 
 /// Resolves one model selection (string shorthand or object with "type").
 json resolve_selection(const SlotInfo& slot, const json& given, const std::string& pointer, IssueList& issues) {
   json object = given.is_string() ? json{{"type", given}} : given;
+  // Parameters without a type select the slot's default model ("boundary": {"slip": ...}).
+  if (object.is_object() && !object.contains("type") && slot.default_value.is_string()) object["type"] = slot.default_value;
   const auto available = Registry::instance().names(slot.category);
   if (!object.is_object() || !object.contains("type") || !object["type"].is_string()) {
     issues.add(pointer, "expected a model name or an object with a \"type\" string, got " + given.dump(),

@@ -1,0 +1,121 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "helpers.hpp"
+
+using namespace sphlab;
+
+namespace {
+
+/// One fluid particle at (x, y) with velocity (u, v) in a 1 x 1 tank; ghosts refreshed.
+std::unique_ptr<Simulation> one_particle(double x, double y, double u, double v, const std::string& slip,
+                                         const std::string& pressure = "mirror") {
+  json scene = test::small_scene();
+  scene["fluid"][0] = {{"min", {0.5, 0.5}}, {"max", {0.52, 0.52}}, {"spacing", 0.02}};
+  scene["models"]["boundary"] = {{"type", "ghost_mirror"}, {"slip", slip}, {"pressure", pressure}};
+  auto simulation = test::make_simulation(scene);
+  auto& p = simulation->particles();
+  p.field("x")[0] = x;
+  p.field("y")[0] = y;
+  p.field("vx")[0] = u;
+  p.field("vy")[0] = v;
+  p.field("rho")[0] = 1002.0;
+  simulation->refresh();
+  return simulation;
+}
+
+struct GhostState {
+  double x, y, u, v, p, rho;
+};
+
+std::vector<GhostState> ghosts(const Simulation& s) {
+  const auto& p = s.particles();
+  std::vector<GhostState> list;
+  for (std::size_t g = p.fluid_count(); g < p.total_count(); ++g)
+    list.push_back({p.field("x")[g], p.field("y")[g], p.field("vx")[g], p.field("vy")[g], p.field("p")[g], p.field("rho")[g]});
+  return list;
+}
+
+}  // namespace
+
+TEST_CASE("a particle far from walls has no ghosts") {
+  auto s = one_particle(0.5, 0.5, 1, 2, "no_slip");
+  CHECK(s->particles().ghost_count() == 0);
+}
+
+TEST_CASE("near one wall: mirror position, reversed velocity, equal pressure (eqs. 31-35)") {
+  auto s = one_particle(0.03, 0.5, 0.4, -0.7, "no_slip");  // 0.03 < 2h = 0.052 from the left wall
+  const auto g = ghosts(*s);
+  REQUIRE(g.size() == 1);
+  CHECK(g[0].x == Approx(-0.03));
+  CHECK(g[0].y == Approx(0.5));
+  CHECK(g[0].u == Approx(-0.4));
+  CHECK(g[0].v == Approx(0.7));
+  CHECK(g[0].p == Approx(s->particles().field("p")[0]));
+  CHECK(g[0].p > 0);
+  CHECK(g[0].rho == 1002.0);
+  CHECK(s->particles().ghost_source()[0] == 0);
+}
+
+TEST_CASE("free slip reverses only the wall-normal velocity") {
+  auto s = one_particle(0.03, 0.5, 0.4, -0.7, "free_slip");
+  const auto g = ghosts(*s);
+  REQUIRE(g.size() == 1);
+  CHECK(g[0].u == Approx(-0.4));
+  CHECK(g[0].v == Approx(-0.7));
+}
+
+TEST_CASE("near a corner: two side ghosts and a corner ghost through both walls") {
+  auto s = one_particle(0.97, 0.02, 0.3, 0.1, "no_slip");  // right wall (x = 1) and floor
+  auto g = ghosts(*s);
+  REQUIRE(g.size() == 3);
+  std::sort(g.begin(), g.end(), [](auto& a, auto& b) { return a.x + 10 * a.y < b.x + 10 * b.y; });
+  // corner (1.03, -0.02), floor ghost (0.97, -0.02), right-wall ghost (1.03, 0.02)
+  CHECK(g[0].x == Approx(0.97));
+  CHECK(g[0].y == Approx(-0.02));
+  CHECK(g[1].x == Approx(1.03));
+  CHECK(g[1].y == Approx(-0.02));
+  CHECK(g[2].x == Approx(1.03));
+  CHECK(g[2].y == Approx(0.02));
+  for (const auto& ghost : g) {
+    CHECK(ghost.u == Approx(-0.3));
+    CHECK(ghost.v == Approx(-0.1));
+  }
+  auto free = ghosts(*one_particle(0.97, 0.02, 0.3, 0.1, "free_slip"));
+  std::sort(free.begin(), free.end(), [](auto& a, auto& b) { return a.x + 10 * a.y < b.x + 10 * b.y; });
+  CHECK(free[0].u == Approx(0.3));   // floor ghost: tangential kept
+  CHECK(free[0].v == Approx(-0.1));
+  CHECK(free[1].u == Approx(-0.3));  // corner ghost: both normals reversed
+  CHECK(free[1].v == Approx(-0.1));
+  CHECK(free[2].u == Approx(-0.3));  // right-wall ghost
+  CHECK(free[2].v == Approx(0.1));
+}
+
+TEST_CASE("hydrostatic ghost pressure adds rho0 g across the wall") {
+  auto s = one_particle(0.5, 0.02, 0, 0, "no_slip", "hydrostatic");
+  const auto g = ghosts(*s);
+  REQUIRE(g.size() == 1);
+  CHECK(g[0].p == Approx(s->particles().field("p")[0] + 1000 * 9.81 * 0.04));
+}
+
+TEST_CASE("a uniform lattice at rest gets the full kernel sum up to the wall and corner") {
+  json scene = test::small_scene();
+  scene["fluid"][0] = {{"min", {0, 0}}, {"max", {0.4, 0.4}}, {"spacing", 0.02}};
+  auto s = test::make_simulation(scene);
+  const auto& p = s->particles();
+  const NeighbourList& list = s->neighbours();
+  const double w0 = s->kernel().value(0);
+  auto summed_density = [&](std::size_t i) {
+    double rho = p.field("mass")[i] * w0;
+    for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) rho += p.field("mass")[list.index[k]] * list.W[k];
+    return rho;
+  };
+  auto index_of = [](int ix, int iy) { return static_cast<std::size_t>(iy * 20 + ix); };
+  const double interior = summed_density(index_of(10, 10));
+  CHECK(interior == Approx(1000).epsilon(0.01));
+  CHECK(summed_density(index_of(0, 10)) == Approx(interior).epsilon(1e-12));  // left wall
+  CHECK(summed_density(index_of(10, 0)) == Approx(interior).epsilon(1e-12));  // floor
+  CHECK(summed_density(index_of(0, 0)) == Approx(interior).epsilon(1e-12));   // corner
+  CHECK(summed_density(index_of(1, 1)) == Approx(interior).epsilon(1e-12));
+}

@@ -1,0 +1,62 @@
+#pragma once
+// Shared test helpers: a small valid scene and a way to run the sphlab binary.
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "sphlab/scene.hpp"
+#include "sphlab/simulation.hpp"
+
+namespace sphlab::test {
+
+/// A valid 2D scene: 0.2 x 0.2 block (dx 0.02) in a 1 x 1 tank with walls left, right, bottom.
+inline json small_scene() {
+  return json::parse(R"({
+    "name": "small", "dimension": 2,
+    "domain": {"min": [0, 0], "max": [1, 1], "walls": ["left", "right", "bottom"]},
+    "fluid": [{"min": [0, 0], "max": [0.2, 0.2], "spacing": 0.02}],
+    "models": {"viscosity": [{"type": "monaghan_artificial", "alpha": 0.06}]},
+    "run": {"t_end": 0.05, "time_step": {"type": "fixed", "dt": 1e-4}}
+  })");
+}
+
+/// Builds and initialises a simulation from a raw scene.
+inline std::unique_ptr<Simulation> make_simulation(const json& raw) {
+  auto simulation = std::make_unique<Simulation>(resolve_scene(raw));
+  simulation->initialise();
+  return simulation;
+}
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string output;  ///< stdout and stderr
+};
+
+/// Runs the sphlab binary with `arguments` (a shell-quoted string).
+inline CommandResult run_sphlab(const std::string& arguments) {
+  const std::string command = std::string(SPHLAB_BINARY) + " " + arguments + " 2>&1";
+  CommandResult result;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return result;
+  std::array<char, 4096> buffer{};
+  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) result.output += buffer.data();
+  const int status = pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+/// A fresh empty folder under the system temp folder.
+inline std::filesystem::path fresh_folder(const std::string& name) {
+  const auto path = std::filesystem::temp_directory_path() / ("sphlab_test_" + name);
+  std::filesystem::remove_all(path);
+  return path;
+}
+
+inline void write_text(const std::filesystem::path& path, const std::string& text) {
+  FILE* f = std::fopen(path.c_str(), "w");
+  std::fputs(text.c_str(), f);
+  std::fclose(f);
+}
+
+}  // namespace sphlab::test

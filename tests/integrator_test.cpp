@@ -1,0 +1,41 @@
+// Integrators on a lone particle under gravity (no neighbours): improved Euler is exact for
+// constant acceleration; the paper's literal Euler moves it by v_{n+1} dt + 0.5 g dt^2.
+#include <catch2/catch.hpp>
+
+#include "helpers.hpp"
+
+using namespace sphlab;
+
+namespace {
+std::unique_ptr<Simulation> falling_particle(const std::string& integrator) {
+  json scene = test::small_scene();
+  scene["domain"]["walls"] = json::array();
+  scene["fluid"][0] = {{"min", {0.5, 0.9}}, {"max", {0.52, 0.92}}, {"spacing", 0.02}, {"velocity", {0.2, 0.0}}};
+  scene["models"]["integrator"] = integrator;
+  scene["models"]["viscosity"] = json::array();
+  return test::make_simulation(scene);
+}
+}  // namespace
+
+TEST_CASE("improved Euler: exact free fall, x = x0 + v0 t + g t^2 / 2") {
+  auto s = falling_particle("improved_euler");
+  for (int k = 0; k < 100; ++k) s->advance();
+  const double t = s->time();
+  CHECK(t == Approx(0.01));
+  CHECK(s->particles().field("y")[0] == Approx(0.91 - 0.5 * 9.81 * t * t).epsilon(1e-12));
+  CHECK(s->particles().field("x")[0] == Approx(0.51 + 0.2 * t).epsilon(1e-12));
+  CHECK(s->particles().field("vy")[0] == Approx(-9.81 * t).epsilon(1e-12));
+}
+
+TEST_CASE("Euler as written (eqs. 24-30): displacement holds 1.5 g dt^2 per step") {
+  auto s = falling_particle("euler");
+  const double dt = 1e-4;
+  double y = 0.91, v = 0;
+  for (int k = 0; k < 100; ++k) {
+    s->advance();
+    v += -9.81 * dt;
+    y += v * dt + 0.5 * -9.81 * dt * dt;
+  }
+  CHECK(s->particles().field("y")[0] == Approx(y).epsilon(1e-12));
+  CHECK(s->particles().field("vy")[0] == Approx(-9.81 * 0.01).epsilon(1e-12));
+}

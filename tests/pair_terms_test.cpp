@@ -1,0 +1,123 @@
+// Pair terms against the paper's formulas evaluated directly on three particles (no walls,
+// no gravity): continuity (eq. 18), pressure gradient (eq. 21), artificial viscosity (eq. 22),
+// XSPH (eq. 29).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "helpers.hpp"
+
+using namespace sphlab;
+
+namespace {
+
+struct Particle {
+  double x, y, u, v, rho;
+};
+const std::vector<Particle> kParticles = {
+    {0.50, 0.50, 0.3, -0.1, 1001.0}, {0.52, 0.51, -0.2, 0.05, 998.0}, {0.49, 0.53, 0.1, 0.4, 1003.0}};
+constexpr double kDx = 0.02, kH = 1.3 * kDx, kC0 = 20.0, kRho0 = 1000.0, kMass = kRho0 * kDx * kDx;
+
+double cubic_w(double r) {
+  const double q = r / kH, s = 10.0 / (7.0 * M_PI * kH * kH);
+  return q < 1 ? s * (1 - 1.5 * q * q + 0.75 * q * q * q) : q < 2 ? s * 0.25 * std::pow(2 - q, 3) : 0.0;
+}
+double cubic_dw(double r) {
+  const double q = r / kH, s = 10.0 / (7.0 * M_PI * kH * kH);
+  return q < 1 ? s * (-3 * q + 2.25 * q * q) / kH : q < 2 ? -0.75 * s * (2 - q) * (2 - q) / kH : 0.0;
+}
+double tait(double rho) { return kC0 * kC0 * kRho0 / 7.0 * (std::pow(rho / kRho0, 7) - 1); }
+double sound(double rho) { return kC0 * std::pow(rho / kRho0, 3); }
+
+std::unique_ptr<Simulation> three_particles(const json& viscosity) {
+  json scene = test::small_scene();
+  scene["domain"]["walls"] = json::array();
+  scene["material"] = {{"gravity", {0, 0}}, {"c0", kC0}};
+  scene["fluid"][0] = {{"min", {0.4, 0.4}}, {"max", {0.46, 0.42}}, {"spacing", kDx}};
+  scene["models"]["viscosity"] = viscosity;
+  auto s = test::make_simulation(scene);
+  auto& p = s->particles();
+  for (std::size_t i = 0; i < 3; ++i) {
+    p.field("x")[i] = kParticles[i].x;
+    p.field("y")[i] = kParticles[i].y;
+    p.field("vx")[i] = kParticles[i].u;
+    p.field("vy")[i] = kParticles[i].v;
+    p.field("rho")[i] = kParticles[i].rho;
+  }
+  s->refresh();
+  s->compute_rates();
+  return s;
+}
+
+/// Direct evaluation of the paper's sums for particle i.
+struct Expected {
+  double drho = 0, ax = 0, ay = 0, cx = 0, cy = 0;
+};
+Expected expected(std::size_t i, double alpha, double epsilon) {
+  Expected e;
+  const Particle& a = kParticles[i];
+  for (std::size_t j = 0; j < 3; ++j) {
+    if (j == i) continue;
+    const Particle& b = kParticles[j];
+    const double dx = a.x - b.x, dy = a.y - b.y, r = std::hypot(dx, dy);
+    const double gx = cubic_dw(r) * dx / r, gy = cubic_dw(r) * dy / r;
+    const double du = a.u - b.u, dv = a.v - b.v;
+    e.drho += a.rho * kMass / b.rho * (du * gx + dv * gy);
+    double pi = 0;
+    const double vx = du * dx + dv * dy;
+    if (vx < 0) {
+      const double phi = kH * vx / (r * r + 0.01 * kH * kH);
+      pi = -alpha * 0.5 * (sound(a.rho) + sound(b.rho)) * phi / (0.5 * (a.rho + b.rho));
+    }
+    const double s = kMass * (tait(a.rho) / (a.rho * a.rho) + tait(b.rho) / (b.rho * b.rho) + pi);
+    e.ax -= s * gx;
+    e.ay -= s * gy;
+    e.cx -= epsilon * kMass / b.rho * du * cubic_w(r);
+    e.cy -= epsilon * kMass / b.rho * dv * cubic_w(r);
+  }
+  return e;
+}
+
+}  // namespace
+
+TEST_CASE("continuity and symmetric pressure gradient match eqs. 18 and 21") {
+  auto s = three_particles(json::array());
+  const auto& p = s->particles();
+  for (std::size_t i = 0; i < 3; ++i) {
+    const Expected e = expected(i, 0.0, 0.0);
+    INFO("particle " << i);
+    CHECK(p.field("drho")[i] == Approx(e.drho).epsilon(1e-10));
+    CHECK(p.field("ax")[i] == Approx(e.ax).epsilon(1e-10));
+    CHECK(p.field("ay")[i] == Approx(e.ay).epsilon(1e-10));
+  }
+}
+
+TEST_CASE("Monaghan artificial viscosity matches eq. 22 and acts only on approaching pairs") {
+  auto s = three_particles({{{"type", "monaghan_artificial"}, {"alpha", 0.5}}});
+  const auto& p = s->particles();
+  bool some_viscous = false;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const Expected with = expected(i, 0.5, 0.0), without = expected(i, 0.0, 0.0);
+    some_viscous |= std::abs(with.ax - without.ax) > 1e-6;
+    CHECK(p.field("ax")[i] == Approx(with.ax).epsilon(1e-10));
+    CHECK(p.field("ay")[i] == Approx(with.ay).epsilon(1e-10));
+  }
+  CHECK(some_viscous);
+}
+
+TEST_CASE("XSPH (eq. 29) corrects the position velocity only, and combines with viscosity") {
+  auto s = three_particles({{{"type", "monaghan_artificial"}, {"alpha", 0.5}}, {{"type", "xsph"}, {"epsilon", 0.3}}});
+  const auto& p = s->particles();
+  for (std::size_t i = 0; i < 3; ++i) {
+    const Expected e = expected(i, 0.5, 0.3);
+    CHECK(p.field("vcorr_x")[i] == Approx(e.cx).epsilon(1e-10));
+    CHECK(p.field("vcorr_y")[i] == Approx(e.cy).epsilon(1e-10));
+    CHECK(p.field("ax")[i] == Approx(e.ax).epsilon(1e-10));  // forces unchanged by XSPH
+  }
+}
+
+TEST_CASE("a scene without XSPH has no position-correction fields") {
+  auto s = three_particles(json::array());
+  CHECK_FALSE(s->particles().has_field("vcorr_x"));
+  CHECK_FALSE(s->particles().has_field("c"));  // no viscosity, no sound-speed field
+}

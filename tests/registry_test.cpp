@@ -1,0 +1,67 @@
+#include <catch2/catch.hpp>
+
+#include "sphlab/registry.hpp"
+
+using namespace sphlab;
+
+TEST_CASE("every shipped plugin is registered (none dropped by the linker)") {
+  const std::vector<std::pair<std::string, std::string>> shipped = {
+      {"kernel", "cubic_spline"},
+      {"equation_of_state", "tait"},
+      {"density_rate", "continuity"},
+      {"pressure_gradient", "symmetric"},
+      {"viscosity", "monaghan_artificial"},
+      {"viscosity", "xsph"},
+      {"boundary", "ghost_mirror"},
+      {"tracker", "free_surface"},
+      {"integrator", "improved_euler"},
+      {"integrator", "euler"},
+      {"time_step", "fixed"},
+      {"observer", "mean_density"},
+      {"observer", "energy"},
+      {"observer", "wall_pressure_force"},
+      {"observer", "surge_front"},
+      {"observer", "snapshots"},
+  };
+  for (const auto& [category, name] : shipped) {
+    INFO(category << "/" << name);
+    CHECK(Registry::instance().contains(category, name));
+  }
+  CHECK(Registry::instance().all().size() == shipped.size());
+}
+
+TEST_CASE("every plugin documents itself and its parameters") {
+  for (const PluginInfo* info : Registry::instance().all()) {
+    INFO(info->category << "/" << info->name);
+    CHECK_FALSE(info->description.empty());
+    CHECK_FALSE(info->reference.empty());
+    for (const auto& p : info->params) {
+      INFO(p.name);
+      CHECK_FALSE(p.doc.empty());
+      CHECK_FALSE(p.units.empty());
+      CHECK((p.required || !p.default_value.is_null() || p.type == ParamType::Number || p.type == ParamType::String));
+    }
+  }
+}
+
+TEST_CASE("a duplicate plugin name is rejected") {
+  PluginInfo info{"viscosity", "xsph", "duplicate", "none", {}};
+  CHECK_THROWS_WITH(Registry::instance().add(info), Catch::Contains("duplicate viscosity plugin name 'xsph'"));
+}
+
+TEST_CASE("an unknown category is rejected at registration") {
+  PluginInfo info{"no_such_category", "x", "d", "r", {}};
+  CHECK_THROWS_WITH(Registry::instance().add(info), Catch::Contains("unknown category"));
+}
+
+TEST_CASE("an unknown name lists the available models and the closest one") {
+  try {
+    Registry::instance().find("viscosity", "monaghan_artifical", "/models/viscosity/0/type");
+    FAIL("expected an InputError");
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    CHECK_THAT(message, Catch::Contains("/models/viscosity/0/type"));
+    CHECK_THAT(message, Catch::Contains("available: monaghan_artificial, xsph"));
+    CHECK_THAT(message, Catch::Contains("did you mean 'monaghan_artificial'"));
+  }
+}
