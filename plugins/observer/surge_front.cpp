@@ -1,7 +1,10 @@
-// Dam-break surge front and residual column (Martin & Moyce 1952): the front is the largest
-// x of fluid particles within `band` spacings of the floor, measured from the left wall; the
-// column height is the largest height of fluid particles within `band` spacings of the left
-// wall. Also written non-dimensionally with a = width of the first fluid block, H its height:
+// Dam-break surge front and residual column (Martin & Moyce 1952). The front is the far end
+// of the fluid connected to the left wall along the floor: fluid particles within `band`
+// spacings above the floor are binned by x in cells of one spacing, and the front is the end
+// of the run of occupied cells that starts at the left wall (droplets ahead of it and
+// particles outside the domain do not count). The column height is found the same way up
+// the left wall. Both are taken at the particles' outer edge, so Z = 1 at t = 0.
+// Non-dimensional columns, with a = width of the first fluid block and H its height:
 // T = t sqrt(2 g / a), Z = front / a, tau = t sqrt(g / a), eta = height / H.
 #include <algorithm>
 #include <cmath>
@@ -26,21 +29,36 @@ class SurgeFront : public Observer {
     const ParticleSet& p = simulation.particles();
     const double* x = p.field("x");
     const double* y = p.field("y");
+    const double dx = c.spacing, band = band_ * dx;
     const double floor = c.domain_lo[1], left = c.domain_lo[0];
-    const double band = band_ * c.spacing;
-    double front = 0, height = 0;
+    along_floor_.assign(static_cast<std::size_t>(std::ceil((c.domain_hi[0] - left) / dx)) + 1, 0);
+    up_wall_.assign(static_cast<std::size_t>(std::ceil((c.domain_hi[1] - floor) / dx)) + 1, 0);
     for (std::size_t i = 0; i < p.fluid_count(); ++i) {
-      if (y[i] - floor < band) front = std::max(front, x[i] - left);
-      if (x[i] - left < band) height = std::max(height, y[i] - floor);
+      const double u = x[i] - left, w = y[i] - floor;
+      if (!(u >= 0 && w >= 0 && x[i] <= c.domain_hi[0] && y[i] <= c.domain_hi[1])) continue;
+      if (w < band) along_floor_[static_cast<std::size_t>(u / dx)] = 1;
+      if (u < band) up_wall_[static_cast<std::size_t>(w / dx)] = 1;
     }
+    const double front = connected_extent(along_floor_) * dx, height = connected_extent(up_wall_) * dx;
     const double a = c.fluid_width, g = c.gravity_magnitude(), t = simulation.time();
     series_.append({t, front, height, t * std::sqrt(2 * g / a), front / a, t * std::sqrt(g / a), height / c.fluid_height});
   }
 
  private:
+  /// Number of cells in the run of occupied cells starting at cell 0 (one empty cell is bridged).
+  static double connected_extent(const std::vector<char>& occupied) {
+    std::size_t end = 0;
+    for (std::size_t k = 0; k < occupied.size(); ++k) {
+      if (occupied[k]) end = k + 1;
+      else if (k + 1 >= occupied.size() || !occupied[k + 1]) break;
+    }
+    return static_cast<double>(end);
+  }
+
   double interval_;
   double band_;
   CsvSeries series_;
+  std::vector<char> along_floor_, up_wall_;  // occupancy per cell, reused
 };
 
 const Registrar<SurgeFront> registrar{{

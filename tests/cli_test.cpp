@@ -1,0 +1,155 @@
+// The sphlab command end to end: exit codes, messages, output folder rules, reproducibility.
+#include <catch2/catch.hpp>
+
+#include <fstream>
+#include <sstream>
+
+#include "helpers.hpp"
+#include "sphlab/output.hpp"
+#include "sphlab/plugin_docs.hpp"
+
+using namespace sphlab;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path write_scene(const std::string& name, const json& scene) {
+  const fs::path folder = test::fresh_folder("scenes_" + name);
+  fs::create_directories(folder);
+  const fs::path path = folder / (name + ".json");
+  test::write_text(path, scene.dump(2));
+  return path;
+}
+
+json observed_scene() {
+  json scene = test::small_scene();
+  scene["run"]["t_end"] = 0.02;
+  scene["output"] = {{"interval", 0.01}, {"formats", {"vtu", "csv"}}};
+  scene["models"]["trackers"] = {{{"type", "free_surface"}}};
+  scene["models"]["observers"] = {"energy", "mean_density", "surge_front", "snapshots", {{"type", "wall_pressure_force"}, {"wall", "left"}}};
+  return scene;
+}
+
+}  // namespace
+
+TEST_CASE("--version, --help and unknown commands") {
+  CHECK(test::run_sphlab("--version").output == "sphlab 0.1.0\n");
+  for (const char* command : {"--help", "run --help", "check --help", "plugins --help"}) {
+    const auto r = test::run_sphlab(command);
+    INFO(command);
+    CHECK(r.exit_code == 0);
+    CHECK_THAT(r.output, Catch::Contains("usage: sphlab"));
+  }
+  const auto r = test::run_sphlab("rnu scene.json");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("did you mean 'run'"));
+}
+
+TEST_CASE("sphlab plugins --json lists every model with its parameter specs") {
+  const auto r = test::run_sphlab("plugins --json");
+  REQUIRE(r.exit_code == 0);
+  const json listing = json::parse(r.output);
+  std::size_t models = 0;
+  for (const auto& category : listing) models += category["models"].size();
+  CHECK(models == Registry::instance().all().size());
+  const auto& viscosity = listing.at(4);
+  CHECK(viscosity["category"] == "viscosity");
+  const json& alpha = viscosity["models"][0]["params"][0];
+  CHECK(alpha["name"] == "alpha");
+  CHECK(alpha["default"] == 0.06);
+  CHECK(alpha["min"] == 0.0);
+  CHECK(alpha.contains("doc"));
+  CHECK(test::run_sphlab("plugins viscosty").exit_code == 2);
+}
+
+TEST_CASE("docs/plugins.md is in step with the registry (regenerate: sphlab plugins --markdown)") {
+  CHECK(read_text(fs::path(SPHLAB_SOURCE_DIR) / "docs" / "plugins.md") == plugins_markdown());
+}
+
+TEST_CASE("sphlab check prints the composition; a bad scene exits 2 naming every pointer") {
+  const fs::path good = write_scene("good", test::small_scene());
+  const auto ok = test::run_sphlab("check " + good.string());
+  CHECK(ok.exit_code == 0);
+  CHECK_THAT(ok.output, Catch::Contains("monaghan_artificial (alpha=0.06, beta=0.0)"));
+  CHECK_THAT(ok.output, Catch::Contains("smoothing_length_h"));
+  const auto bad = test::run_sphlab("check " + good.string() + " --set models.viscosity.0.alpha=-1 --set run.t_end=abc");
+  CHECK(bad.exit_code == 2);
+  CHECK_THAT(bad.output, Catch::Contains("error at /models/viscosity/0/alpha"));
+  CHECK_THAT(bad.output, Catch::Contains("error at /run/t_end: expected number, got string"));
+  const auto missing = test::run_sphlab("check /nonexistent/scene.json");
+  CHECK(missing.exit_code == 2);
+  CHECK_THAT(missing.output, Catch::Contains("does not exist"));
+  const fs::path malformed = test::fresh_folder("malformed.json");
+  test::write_text(malformed, "{\"dimension\": 2,,}");
+  const auto parse = test::run_sphlab("check " + malformed.string());
+  CHECK(parse.exit_code == 2);
+  CHECK_THAT(parse.output, Catch::Contains("line 1, column 17"));
+}
+
+TEST_CASE("sphlab run writes results; a non-empty folder is refused unless --overwrite; other files kept") {
+  const fs::path scene = write_scene("observed", observed_scene());
+  const fs::path out = test::fresh_folder("run_out");
+  const auto r = test::run_sphlab("run " + scene.string() + " --out " + out.string() + " -q");
+  REQUIRE(r.exit_code == 0);
+  for (const char* file : {"scene.resolved.json", "composition.json", "run_summary.json", "energy.csv", "mean_density.csv",
+                           "surge_front.csv", "wall_force_left.csv", "particles.pvd", "particles/frame_000000.vtu",
+                           "particles/frame_000002.csv", "particles/frames.csv"}) {
+    INFO(file);
+    CHECK(fs::exists(out / file));
+  }
+  CHECK(read_text(out / "particles/frames.csv").rfind("frame,t,file\n0,0,frame_000000.csv\n", 0) == 0);
+  const std::string header = read_text(out / "particles/frame_000001.csv").substr(0, 40);
+  CHECK(header.rfind("x,y,", 0) == 0);
+  CHECK_THAT(read_text(out / "particles.pvd"), Catch::Contains("particles/frame_000002.vtu"));
+  const VtuData frame = parse_vtu(read_text(out / "particles/frame_000002.vtu"));
+  CHECK(frame.points.size() == 3 * 100);
+  CHECK(frame.array("free_surface").size() == 100);
+
+  test::write_text(out / "my_notes.txt", "keep me");
+  const auto refused = test::run_sphlab("run " + scene.string() + " --out " + out.string() + " -q");
+  CHECK(refused.exit_code == 2);
+  CHECK_THAT(refused.output, Catch::Contains("not empty"));
+  const auto again = test::run_sphlab("run " + scene.string() + " --out " + out.string() + " --overwrite -q");
+  CHECK(again.exit_code == 0);
+  CHECK(read_text(out / "my_notes.txt") == "keep me");
+}
+
+TEST_CASE("a bad run writes nothing and leaves earlier output intact") {
+  const fs::path scene = write_scene("observed2", observed_scene());
+  const fs::path out = test::fresh_folder("bad_run");
+  const auto r = test::run_sphlab("run " + scene.string() + " --out " + out.string() + " --set run.time_step.dt=1 -q");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("error at /run/time_step/dt"));
+  CHECK_FALSE(fs::exists(out));
+  const auto unknown = test::run_sphlab("run " + scene.string() + " --out " + out.string() + " --set models.viscosity.7.alpha=1");
+  CHECK(unknown.exit_code == 2);
+  CHECK_THAT(unknown.output, Catch::Contains("--set models.viscosity.7.alpha=1"));
+  CHECK_FALSE(fs::exists(out));
+}
+
+TEST_CASE("scene.resolved.json repeats the run exactly") {
+  const fs::path scene = write_scene("repeat", observed_scene());
+  const fs::path first = test::fresh_folder("repeat_a"), second = test::fresh_folder("repeat_b");
+  REQUIRE(test::run_sphlab("run " + scene.string() + " --out " + first.string() + " --set models.viscosity.0.alpha=0.1 -q").exit_code == 0);
+  REQUIRE(test::run_sphlab("run " + (first / "scene.resolved.json").string() + " --out " + second.string() + " -q").exit_code == 0);
+  CHECK(read_text(first / "scene.resolved.json") == read_text(second / "scene.resolved.json"));
+  CHECK(json::parse(read_text(first / "scene.resolved.json"))["models"]["viscosity"][0]["alpha"] == 0.1);
+  CHECK(read_text(first / "energy.csv") == read_text(second / "energy.csv"));
+  CHECK(read_text(first / "particles/frame_000002.csv") == read_text(second / "particles/frame_000002.csv"));
+}
+
+TEST_CASE("results are bit-identical for 1 and 2 threads") {
+  const fs::path scene = write_scene("threads", observed_scene());
+  const fs::path one = test::fresh_folder("threads_1"), two = test::fresh_folder("threads_2");
+  REQUIRE(test::run_sphlab("run " + scene.string() + " --out " + one.string() + " --threads 1 -q").exit_code == 0);
+  REQUIRE(test::run_sphlab("run " + scene.string() + " --out " + two.string() + " --threads 2 -q").exit_code == 0);
+  CHECK(read_text(one / "particles/frame_000002.csv") == read_text(two / "particles/frame_000002.csv"));
+  CHECK(read_text(one / "energy.csv") == read_text(two / "energy.csv"));
+}
