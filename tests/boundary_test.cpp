@@ -44,7 +44,7 @@ TEST_CASE("a particle far from walls has no ghosts") {
   CHECK(s->particles().ghost_count() == 0);
 }
 
-TEST_CASE("near one wall: mirror position, reversed velocity, equal pressure (eqs. 31-35)") {
+TEST_CASE("near one wall: mirror position and reversed velocity and equal pressure (eqs. 31-35)") {
   auto s = one_particle(0.03, 0.5, 0.4, -0.7, "no_slip");  // 0.03 < 2h = 0.052 from the left wall
   const auto g = ghosts(*s);
   REQUIRE(g.size() == 1);
@@ -118,4 +118,28 @@ TEST_CASE("a uniform lattice at rest gets the full kernel sum up to the wall and
   CHECK(summed_density(index_of(10, 0)) == Approx(interior).epsilon(1e-12));  // floor
   CHECK(summed_density(index_of(0, 0)) == Approx(interior).epsilon(1e-12));   // corner
   CHECK(summed_density(index_of(1, 1)) == Approx(interior).epsilon(1e-12));
+}
+
+TEST_CASE("crossing = reflect puts a particle that crossed a wall back and crossing = none does not") {
+  for (const char* crossing : {"none", "reflect"}) {
+    json scene = test::small_scene();
+    scene["fluid"][0] = {{"min", {0.5, 0.5}}, {"max", {0.52, 0.52}}, {"spacing", 0.02}};
+    scene["models"]["boundary"] = {{"type", "ghost_mirror"}, {"crossing", crossing}};
+    auto s = test::make_simulation(scene);
+    auto& p = s->particles();
+    p.field("x")[0] = 0.3;
+    p.field("y")[0] = -0.004;  // below the floor
+    p.field("vx")[0] = 1.0;
+    p.field("vy")[0] = -2.0;
+    s->refresh();
+    if (std::string(crossing) == "reflect") {
+      CHECK(p.field("y")[0] == Approx(0.004));
+      CHECK(p.field("vy")[0] == Approx(2.0));
+      CHECK(p.field("vx")[0] == Approx(1.0));
+      CHECK(s->wall_corrections() == 1);
+    } else {
+      CHECK(p.field("y")[0] == Approx(-0.004));
+      CHECK(s->wall_corrections() == 0);
+    }
+  }
 }

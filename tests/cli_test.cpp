@@ -39,7 +39,7 @@ json observed_scene() {
 
 }  // namespace
 
-TEST_CASE("--version, --help and unknown commands") {
+TEST_CASE("version and help and unknown commands") {
   CHECK(test::run_sphlab("--version").output == "sphlab 0.1.0\n");
   for (const char* command : {"--help", "run --help", "check --help", "plugins --help"}) {
     const auto r = test::run_sphlab(command);
@@ -73,7 +73,7 @@ TEST_CASE("docs/plugins.md is in step with the registry (regenerate: sphlab plug
   CHECK(read_text(fs::path(SPHLAB_SOURCE_DIR) / "docs" / "plugins.md") == plugins_markdown());
 }
 
-TEST_CASE("sphlab check prints the composition; a bad scene exits 2 naming every pointer") {
+TEST_CASE("sphlab check prints the composition and a bad scene exits 2 naming every pointer") {
   const fs::path good = write_scene("good", test::small_scene());
   const auto ok = test::run_sphlab("check " + good.string());
   CHECK(ok.exit_code == 0);
@@ -93,7 +93,7 @@ TEST_CASE("sphlab check prints the composition; a bad scene exits 2 naming every
   CHECK_THAT(parse.output, Catch::Contains("line 1, column 17"));
 }
 
-TEST_CASE("sphlab run writes results; a non-empty folder is refused unless --overwrite; other files kept") {
+TEST_CASE("sphlab run writes results and refuses a non-empty folder unless overwriting and keeps other files") {
   const fs::path scene = write_scene("observed", observed_scene());
   const fs::path out = test::fresh_folder("run_out");
   const auto r = test::run_sphlab("run " + scene.string() + " --out " + out.string() + " -q");

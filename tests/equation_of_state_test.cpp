@@ -6,7 +6,7 @@
 
 using namespace sphlab;
 
-TEST_CASE("tait: P = B[(rho/rho0)^gamma - 1], B = c0^2 rho0 / gamma (eq. 26), and its inverse") {
+TEST_CASE("tait: P = B((rho/rho0)^gamma - 1) with B = c0^2 rho0 / gamma (eq. 26) and its inverse") {
   SceneContext c;
   c.rho0 = 1000;
   c.c0 = 20;

@@ -25,7 +25,7 @@ TEST_CASE("free surface (eq. 36): a uniform block flags its outer layers and no 
     }
 }
 
-TEST_CASE("free surface: ghosts count, so a wall is not a free surface") {
+TEST_CASE("free surface: ghosts count so a wall is not a free surface") {
   json scene = test::small_scene();
   scene["fluid"][0] = {{"min", {0, 0}}, {"max", {0.4, 0.4}}, {"spacing", 0.02}};
   scene["models"]["trackers"] = {{{"type", "free_surface"}}};

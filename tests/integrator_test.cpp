@@ -17,7 +17,7 @@ std::unique_ptr<Simulation> falling_particle(const std::string& integrator) {
 }
 }  // namespace
 
-TEST_CASE("improved Euler: exact free fall, x = x0 + v0 t + g t^2 / 2") {
+TEST_CASE("improved Euler: exact free fall x = x0 + v0 t + g t^2 / 2") {
   auto s = falling_particle("improved_euler");
   for (int k = 0; k < 100; ++k) s->advance();
   const double t = s->time();

@@ -41,7 +41,7 @@ double kernel_gradient_x(const Kernel& kernel, double dx, double dy) {
 
 }  // namespace
 
-TEST_CASE("cubic spline: unit integral and zero first moment, 2D and 3D") {
+TEST_CASE("cubic spline: unit integral and zero first moment in 2D and 3D") {
   for (int dimension : {2, 3}) {
     INFO("dimension " << dimension);
     const double h = 0.1;
@@ -87,7 +87,7 @@ TEST_CASE("cubic spline: gradient matches finite differences of W") {
   }
 }
 
-TEST_CASE("cubic spline: pair gradients are antisymmetric, W symmetric") {
+TEST_CASE("cubic spline: pair gradients are antisymmetric and W symmetric") {
   json scene = test::small_scene();
   scene["fluid"][0] = {{"min", {0.4, 0.4}}, {"max", {0.44, 0.42}}, {"spacing", 0.02}};
   auto simulation = test::make_simulation(scene);

@@ -60,7 +60,7 @@ std::vector<std::array<double, 3>> random_points(std::size_t n, int dimension, d
 
 }  // namespace
 
-TEST_CASE("cell search matches brute force on random particles, 2D and 3D") {
+TEST_CASE("cell search matches brute force on random particles in 2D and 3D") {
   for (int dimension : {2, 3}) {
     INFO("dimension " << dimension);
     const auto p = make_particles(dimension, random_points(dimension == 2 ? 800 : 600, dimension, 0.0, 1.0, 7));

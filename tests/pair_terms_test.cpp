@@ -105,7 +105,7 @@ TEST_CASE("Monaghan artificial viscosity matches eq. 22 and acts only on approac
   CHECK(some_viscous);
 }
 
-TEST_CASE("XSPH (eq. 29) corrects the position velocity only, and combines with viscosity") {
+TEST_CASE("XSPH (eq. 29) corrects the position velocity only and combines with viscosity") {
   auto s = three_particles({{{"type", "monaghan_artificial"}, {"alpha", 0.5}}, {{"type", "xsph"}, {"epsilon", 0.3}}});
   const auto& p = s->particles();
   for (std::size_t i = 0; i < 3; ++i) {

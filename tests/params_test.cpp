@@ -38,7 +38,7 @@ TEST_CASE("every problem of a parameter object is reported with its pointer") {
   CHECK_THAT(issues.items()[4].message, Catch::Contains("expected boolean"));
 }
 
-TEST_CASE("ranges are enforced, exclusive lower bounds included") {
+TEST_CASE("ranges are enforced including exclusive lower bounds") {
   IssueList issues;
   resolve_params(specs, json{{"dt", 0.0}, {"alpha", 11.0}, {"points", 1}}, "/m", issues);
   REQUIRE(issues.items().size() == 3);

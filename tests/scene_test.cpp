@@ -100,7 +100,7 @@ TEST_CASE("bad scenes: each error names its JSON pointer and the gist of the pro
   }
 }
 
-TEST_CASE("validation collects every error, not just the first") {
+TEST_CASE("validation collects every error and not just the first") {
   json scene = small_scene();
   scene["models"]["viscosity"][0]["alpha"] = -1;
   scene["models"]["kernel"] = "cubic";

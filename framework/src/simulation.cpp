@@ -193,6 +193,7 @@ void Simulation::initialise() {
 
 void Simulation::refresh() {
   ParticleSet& p = particles_;
+  wall_corrections_ += boundary_->enforce(p);
   eos_->update(p.field("rho"), p.field("p"), needs_sound_speed_ ? p.field("c") : nullptr, p.fluid_count());
   boundary_->update_ghosts(p);
   grid_.build(p, p.total_count());
@@ -339,6 +340,7 @@ RunSummary Simulation::run(const RunOptions& options) {
   summary.wall_seconds = std::chrono::duration<double>(clock::now() - start).count();
   json stability = monitor_->to_json();
   stability["stopped"] = summary.exit_code == kExitUnstable;
+  stability["wall_corrections"] = wall_corrections_;
   stability["steps"] = steps_;
   stability["time"] = time_;
   stability["wall_seconds"] = summary.wall_seconds;

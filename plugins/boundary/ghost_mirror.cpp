@@ -9,6 +9,10 @@
 // "hydrostatic" adds the hydrostatic difference between particle and ghost,
 // P_g = P_i + rho0 g . (x_g - x_i) (Colagrossi & Landrini 2003's pressure extension), rho_g = rho_i.
 // Ghosts are rebuilt from the fluid state at every refresh and never integrated.
+// The mirror force vanishes as a particle reaches its own ghost (grad W = 0 at r = 0), so a
+// particle driven at a wall can cross it. crossing = "reflect" puts such a particle back at
+// its mirror image with the normal velocity reversed (a safety net, counted in
+// run_summary.json as wall_corrections); "none" (paper) leaves it, and it is lost.
 #include <algorithm>
 #include <cmath>
 
@@ -24,7 +28,28 @@ class GhostMirror : public Boundary {
         reach_(context.support_radius),
         no_slip_(params.string("slip") == "no_slip"),
         hydrostatic_(params.string("pressure") == "hydrostatic"),
+        reflect_(params.string("crossing") == "reflect"),
         rho0_gravity_{context.rho0 * context.gravity[0], context.rho0 * context.gravity[1], context.rho0 * context.gravity[2]} {}
+
+  std::size_t enforce(ParticleSet& particles) const override {
+    if (!reflect_) return 0;
+    const std::size_t n = particles.fluid_count();
+    auto x = particles.vector_field(ParticleSet::position_names());
+    auto v = particles.vector_field(ParticleSet::velocity_names());
+    std::size_t corrected = 0;
+    for (const Wall& wall : walls_) {
+      double* position = x[wall.axis];
+      double* velocity = v[wall.axis];
+      const double sign = wall.outward_normal_sign();
+      for (std::size_t i = 0; i < n; ++i) {
+        if ((position[i] - wall.position) * sign <= 0) continue;  // inside
+        position[i] = 2.0 * wall.position - position[i];
+        if (velocity[i] * sign > 0) velocity[i] = -velocity[i];
+        ++corrected;
+      }
+    }
+    return corrected;
+  }
 
   void update_ghosts(ParticleSet& particles) const override {
     const int D = particles.dimension();
@@ -100,6 +125,7 @@ class GhostMirror : public Boundary {
   double reach_;
   bool no_slip_;
   bool hydrostatic_;
+  bool reflect_;
   double rho0_gravity_[3];
   mutable std::vector<Ghost> pending_;  // reused between refreshes (no allocation per step)
 };
@@ -110,7 +136,9 @@ const Registrar<GhostMirror> registrar{{
     {ParamSpec::choice("slip", "no_slip", {"no_slip", "free_slip"},
                        "no_slip: ghost velocity -u_i (paper); free_slip: only the wall-normal component reversed"),
      ParamSpec::choice("pressure", "mirror", {"mirror", "hydrostatic"},
-                       "mirror: P_g = P_i (paper); hydrostatic: P_g = P_i + rho0 g . (x_g - x_i)")}}};
+                       "mirror: P_g = P_i (paper); hydrostatic: P_g = P_i + rho0 g . (x_g - x_i)"),
+     ParamSpec::choice("crossing", "none", {"none", "reflect"},
+                       "none: a particle that crossed a wall is lost (paper); reflect: put back at its mirror image")}}};
 
 }  // namespace
 }  // namespace sphlab

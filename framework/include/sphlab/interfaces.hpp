@@ -89,6 +89,12 @@ class PairTerm : public Plugin {
 
 class Boundary : public Plugin {
  public:
+  /// Puts fluid particles that crossed a wall back (for boundaries that do so); called on
+  /// every refresh before the ghosts are built. Returns how many were corrected.
+  virtual std::size_t enforce(ParticleSet& particles) const {
+    (void)particles;
+    return 0;
+  }
   /// Rebuilds ghosts/halo particles from the fluid state (called whenever positions change).
   virtual void update_ghosts(ParticleSet& particles) const = 0;
   /// Adds wall forces to the accelerations (for boundaries that act by forces).

@@ -63,6 +63,8 @@ class Simulation {
   double time() const { return time_; }
   double dt() const { return dt_; }
   std::size_t step_count() const { return steps_; }
+  /// Particles the boundary put back after they crossed a wall, summed over refreshes.
+  std::size_t wall_corrections() const { return wall_corrections_; }
 
   /// The composed solver: each slot's plugin and parameters, and the derived values.
   json composition() const;
@@ -91,6 +93,7 @@ class Simulation {
   double time_ = 0;
   double dt_ = 0;
   std::size_t steps_ = 0;
+  std::size_t wall_corrections_ = 0;
 
   struct Monitor;
   std::unique_ptr<Monitor> monitor_;
