@@ -32,13 +32,17 @@ const char* kUsage =
     "options: --help (also after a command), --version, -v (debug log), -q (warnings only)\n";
 
 const char* kRunUsage =
-    "usage: sphlab run SCENE [--out DIR] [--set KEY=VALUE]... [--overwrite] [--threads N] [-v|-q]\n\n"
+    "usage: sphlab run SCENE [--out DIR] [--set KEY=VALUE]... [--overwrite] [--threads N] [-v|-q]\n"
+    "       sphlab run --resume DIR [--set run.t_end=T] [--threads N]\n\n"
     "  --out DIR        output folder (default: output.folder of the scene, else results/NAME)\n"
     "  --set KEY=VALUE  override any scene value by dotted path, e.g. --set models.viscosity.0.alpha=0.01\n"
     "                   (VALUE is JSON, else a string); validated like the scene itself\n"
     "  --overwrite      allow a non-empty output folder (files of the same name are replaced, others kept)\n"
     "  --threads N      OpenMP threads (default: OMP_NUM_THREADS or all cores)\n"
-    "  --no-progress    no progress lines\n\n"
+    "  --no-progress    no progress lines\n"
+    "  --resume DIR     continue the run in DIR from its checkpoint.bin (bit-identical to an\n"
+    "                   uninterrupted run); checkpoints: output.checkpoint_every, the end of a run,\n"
+    "                   and SIGINT/SIGTERM (the step is finished, a checkpoint written, exit code 4)\n\n"
     "exit codes: 0 done, 2 bad input (nothing written), 3 stability breach, 4 interrupted\n";
 
 const char* kCheckUsage =
@@ -54,6 +58,7 @@ struct Arguments {
   std::vector<std::string> positional;
   std::vector<std::string> overrides;
   std::string out;
+  std::string resume;
   bool overwrite = false, json_output = false, markdown = false, help = false, progress = true;
   int threads = 0;
 };
@@ -70,6 +75,7 @@ Arguments parse_arguments(int argc, char** argv, int first) {
     else if (arg == "--set") a.overrides.push_back(value(arg));
     else if (arg.rfind("--set=", 0) == 0) a.overrides.push_back(arg.substr(6));
     else if (arg == "--out") a.out = value(arg);
+    else if (arg == "--resume") a.resume = value(arg);
     else if (arg == "--overwrite") a.overwrite = true;
     else if (arg == "--json") a.json_output = true;
     else if (arg == "--markdown") a.markdown = true;
@@ -144,16 +150,19 @@ extern "C" void request_stop(int) { g_stop_requested = true; }
 
 int command_run(const Arguments& a) {
   if (a.help) return std::fputs(kRunUsage, stdout), kExitOk;
-  if (a.positional.size() != 1) throw InputError("run", "expected one scene file", "sphlab run SCENE [--out DIR]");
-  Scene scene = load_scene(a.positional[0], a.overrides);
-  fs::path out = a.out;
+  const bool resume = !a.resume.empty();
+  if (a.positional.size() != (resume ? 0u : 1u))
+    throw InputError("run", resume ? "--resume takes the run folder, not a scene" : "expected one scene file",
+                     "sphlab run SCENE [--out DIR], or sphlab run --resume DIR");
+  Scene scene = load_scene(resume ? fs::path(a.resume) / "scene.resolved.json" : fs::path(a.positional[0]), a.overrides);
+  fs::path out = resume ? fs::path(a.resume) : fs::path(a.out);
   if (out.empty()) {
     const json& folder = scene.resolved["output"]["folder"];
     out = folder.is_string() ? fs::path(folder.get<std::string>()) : fs::path("results") / scene.resolved["name"].get<std::string>();
   }
   scene.context.output_dir = out;
   Simulation run(std::move(scene));  // all plugin context checks, before anything is written
-  prepare_output_folder(out, a.overwrite);
+  prepare_output_folder(out, a.overwrite || resume);
   if (a.threads > 0) omp_set_num_threads(a.threads);
   const json derived = run.composition()["derived"];
   spdlog::info("scene {}: {} fluid particles, h = {:.4g} m, c0 = {:.4g} m/s, dt = {:.3g} s, {} threads -> {}",
@@ -165,6 +174,7 @@ int command_run(const Arguments& a) {
   run.initialise();
   RunOptions options;
   options.show_progress = a.progress;
+  options.resume = resume;
   const RunSummary s = run.run(options);
   spdlog::info("{} steps to t = {:.4f} s in {:.1f} s wall ({:.3g} M particle-steps/s){}", s.steps, s.time, s.wall_seconds,
                s.wall_seconds > 0 ? s.steps * static_cast<double>(run.particles().fluid_count()) / s.wall_seconds * 1e-6 : 0.0,

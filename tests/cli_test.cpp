@@ -13,21 +13,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-fs::path write_scene(const std::string& name, const json& scene) {
-  const fs::path folder = test::fresh_folder("scenes_" + name);
-  fs::create_directories(folder);
-  const fs::path path = folder / (name + ".json");
-  test::write_text(path, scene.dump(2));
-  return path;
-}
-
 json observed_scene() {
   json scene = test::small_scene();
   scene["run"]["t_end"] = 0.02;
@@ -70,11 +55,11 @@ TEST_CASE("sphlab plugins --json lists every model with its parameter specs") {
 }
 
 TEST_CASE("docs/plugins.md is in step with the registry (regenerate: sphlab plugins --markdown)") {
-  CHECK(read_text(fs::path(SPHLAB_SOURCE_DIR) / "docs" / "plugins.md") == plugins_markdown());
+  CHECK(test::read_text(fs::path(SPHLAB_SOURCE_DIR) / "docs" / "plugins.md") == plugins_markdown());
 }
 
 TEST_CASE("sphlab check prints the composition and a bad scene exits 2 naming every pointer") {
-  const fs::path good = write_scene("good", test::small_scene());
+  const fs::path good = test::write_scene("good", test::small_scene());
   const auto ok = test::run_sphlab("check " + good.string());
   CHECK(ok.exit_code == 0);
   CHECK_THAT(ok.output, Catch::Contains("monaghan_artificial (alpha=0.06, beta=0.0)"));
@@ -94,7 +79,7 @@ TEST_CASE("sphlab check prints the composition and a bad scene exits 2 naming ev
 }
 
 TEST_CASE("sphlab run writes results and refuses a non-empty folder unless overwriting and keeps other files") {
-  const fs::path scene = write_scene("observed", observed_scene());
+  const fs::path scene = test::write_scene("observed", observed_scene());
   const fs::path out = test::fresh_folder("run_out");
   const auto r = test::run_sphlab("run " + scene.string() + " --out " + out.string() + " -q");
   REQUIRE(r.exit_code == 0);
@@ -104,11 +89,11 @@ TEST_CASE("sphlab run writes results and refuses a non-empty folder unless overw
     INFO(file);
     CHECK(fs::exists(out / file));
   }
-  CHECK(read_text(out / "particles/frames.csv").rfind("frame,t,file\n0,0,frame_000000.csv\n", 0) == 0);
-  const std::string header = read_text(out / "particles/frame_000001.csv").substr(0, 40);
+  CHECK(test::read_text(out / "particles/frames.csv").rfind("frame,t,file\n0,0,frame_000000.csv\n", 0) == 0);
+  const std::string header = test::read_text(out / "particles/frame_000001.csv").substr(0, 40);
   CHECK(header.rfind("x,y,", 0) == 0);
-  CHECK_THAT(read_text(out / "particles.pvd"), Catch::Contains("particles/frame_000002.vtu"));
-  const VtuData frame = parse_vtu(read_text(out / "particles/frame_000002.vtu"));
+  CHECK_THAT(test::read_text(out / "particles.pvd"), Catch::Contains("particles/frame_000002.vtu"));
+  const VtuData frame = parse_vtu(test::read_text(out / "particles/frame_000002.vtu"));
   CHECK(frame.points.size() == 3 * 100);
   CHECK(frame.array("free_surface").size() == 100);
 
@@ -118,11 +103,11 @@ TEST_CASE("sphlab run writes results and refuses a non-empty folder unless overw
   CHECK_THAT(refused.output, Catch::Contains("not empty"));
   const auto again = test::run_sphlab("run " + scene.string() + " --out " + out.string() + " --overwrite -q");
   CHECK(again.exit_code == 0);
-  CHECK(read_text(out / "my_notes.txt") == "keep me");
+  CHECK(test::read_text(out / "my_notes.txt") == "keep me");
 }
 
 TEST_CASE("a bad run writes nothing and leaves earlier output intact") {
-  const fs::path scene = write_scene("observed2", observed_scene());
+  const fs::path scene = test::write_scene("observed2", observed_scene());
   const fs::path out = test::fresh_folder("bad_run");
   const auto r = test::run_sphlab("run " + scene.string() + " --out " + out.string() + " --set run.time_step.dt=1 -q");
   CHECK(r.exit_code == 2);
@@ -135,21 +120,60 @@ TEST_CASE("a bad run writes nothing and leaves earlier output intact") {
 }
 
 TEST_CASE("scene.resolved.json repeats the run exactly") {
-  const fs::path scene = write_scene("repeat", observed_scene());
+  const fs::path scene = test::write_scene("repeat", observed_scene());
   const fs::path first = test::fresh_folder("repeat_a"), second = test::fresh_folder("repeat_b");
   REQUIRE(test::run_sphlab("run " + scene.string() + " --out " + first.string() + " --set models.viscosity.0.alpha=0.1 -q").exit_code == 0);
   REQUIRE(test::run_sphlab("run " + (first / "scene.resolved.json").string() + " --out " + second.string() + " -q").exit_code == 0);
-  CHECK(read_text(first / "scene.resolved.json") == read_text(second / "scene.resolved.json"));
-  CHECK(json::parse(read_text(first / "scene.resolved.json"))["models"]["viscosity"][0]["alpha"] == 0.1);
-  CHECK(read_text(first / "energy.csv") == read_text(second / "energy.csv"));
-  CHECK(read_text(first / "particles/frame_000002.csv") == read_text(second / "particles/frame_000002.csv"));
+  CHECK(test::read_text(first / "scene.resolved.json") == test::read_text(second / "scene.resolved.json"));
+  CHECK(json::parse(test::read_text(first / "scene.resolved.json"))["models"]["viscosity"][0]["alpha"] == 0.1);
+  CHECK(test::read_text(first / "energy.csv") == test::read_text(second / "energy.csv"));
+  CHECK(test::read_text(first / "particles/frame_000002.csv") == test::read_text(second / "particles/frame_000002.csv"));
 }
 
 TEST_CASE("results are bit-identical for 1 and 2 threads") {
-  const fs::path scene = write_scene("threads", observed_scene());
+  const fs::path scene = test::write_scene("threads", observed_scene());
   const fs::path one = test::fresh_folder("threads_1"), two = test::fresh_folder("threads_2");
   REQUIRE(test::run_sphlab("run " + scene.string() + " --out " + one.string() + " --threads 1 -q").exit_code == 0);
   REQUIRE(test::run_sphlab("run " + scene.string() + " --out " + two.string() + " --threads 2 -q").exit_code == 0);
-  CHECK(read_text(one / "particles/frame_000002.csv") == read_text(two / "particles/frame_000002.csv"));
-  CHECK(read_text(one / "energy.csv") == read_text(two / "energy.csv"));
+  CHECK(test::read_text(one / "particles/frame_000002.csv") == test::read_text(two / "particles/frame_000002.csv"));
+  CHECK(test::read_text(one / "energy.csv") == test::read_text(two / "energy.csv"));
 }
+
+TEST_CASE("run --resume continues bit-identically to the uninterrupted run") {
+  json scene = observed_scene();
+  scene["run"]["t_end"] = 0.03;
+  scene["output"]["checkpoint_every"] = 0.01;
+  const fs::path path = test::write_scene("resume", scene);
+  const fs::path whole = test::fresh_folder("resume_whole"), parts = test::fresh_folder("resume_parts");
+  REQUIRE(test::run_sphlab("run " + path.string() + " --out " + whole.string() + " -q").exit_code == 0);
+  REQUIRE(test::run_sphlab("run " + path.string() + " --out " + parts.string() + " --set run.t_end=0.015 -q").exit_code == 0);
+  CHECK(fs::exists(parts / "checkpoint.bin"));
+  const auto resumed = test::run_sphlab("run --resume " + parts.string() + " --set run.t_end=0.03 -q");
+  REQUIRE(resumed.exit_code == 0);
+  for (const char* file : {"energy.csv", "mean_density.csv", "surge_front.csv", "wall_force_left.csv",
+                           "particles/frames.csv", "particles/frame_000003.csv", "particles.pvd"}) {
+    INFO(file);
+    CHECK(test::read_text(whole / file) == test::read_text(parts / file));
+  }
+  const auto no_checkpoint = test::run_sphlab("run --resume " + test::fresh_folder("nothing").string());
+  CHECK(no_checkpoint.exit_code == 2);
+}
+
+TEST_CASE("SIGINT finishes the step and writes a checkpoint and the resumed run matches") {
+  json scene = observed_scene();
+  scene["run"]["t_end"] = 1.5;  // a few seconds of wall time
+  scene["run"]["monitor"] = {{"action", "record"}};
+  scene["output"] = {{"interval", 0.5}, {"formats", {"csv"}}};
+  const fs::path path = test::write_scene("sigint", scene);
+  const fs::path cut = test::fresh_folder("sigint_cut"), whole = test::fresh_folder("sigint_whole");
+  const auto interrupted =
+      test::run_sphlab("run " + path.string() + " --out " + cut.string() + " -q & pid=$!; sleep 1; kill -INT $pid; wait $pid");
+  REQUIRE(interrupted.exit_code == 4);
+  REQUIRE(fs::exists(cut / "checkpoint.bin"));
+  CHECK(test::read_text(cut / "energy.csv").rfind("t,kinetic,potential,total\n", 0) == 0);
+  REQUIRE(test::run_sphlab("run --resume " + cut.string() + " -q").exit_code == 0);
+  REQUIRE(test::run_sphlab("run " + path.string() + " --out " + whole.string() + " -q").exit_code == 0);
+  CHECK(test::read_text(cut / "energy.csv") == test::read_text(whole / "energy.csv"));
+  CHECK(test::read_text(cut / "particles/frame_000008.csv") == test::read_text(whole / "particles/frame_000008.csv"));
+}
+

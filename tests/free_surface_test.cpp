@@ -39,13 +39,9 @@ TEST_CASE("free surface: ghosts count so a wall is not a free surface") {
   CHECK(flag[5 * 20 + 19] == 1.0);  // right column: free surface
 }
 
-TEST_CASE("an observer needing free_surface without the tracker is refused") {
+TEST_CASE("the free-surface fields exist only when the tracker is selected") {
   json scene = test::small_scene();
-  scene["domain"]["walls"] = json::array();
-  // snapshots needs no tracker; nothing else requires fields today, so check the tracker adds its fields.
   scene["models"]["trackers"] = {{{"type", "free_surface"}, {"threshold", 0.5}}};
-  auto s = test::make_simulation(scene);
-  CHECK(s->particles().has_field("free_surface"));
-  json without = test::small_scene();
-  CHECK_FALSE(test::make_simulation(without)->particles().has_field("free_surface"));
+  CHECK(test::make_simulation(scene)->particles().has_field("free_surface"));
+  CHECK_FALSE(test::make_simulation(test::small_scene())->particles().has_field("free_surface"));
 }

@@ -3,6 +3,8 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "sphlab/scene.hpp"
@@ -35,7 +37,7 @@ struct CommandResult {
 
 /// Runs the sphlab binary with `arguments` (a shell-quoted string).
 inline CommandResult run_sphlab(const std::string& arguments) {
-  const std::string command = std::string(SPHLAB_BINARY) + " " + arguments + " 2>&1";
+  const std::string command = "(" + std::string(SPHLAB_BINARY) + " " + arguments + ") 2>&1";
   CommandResult result;
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) return result;
@@ -57,6 +59,22 @@ inline void write_text(const std::filesystem::path& path, const std::string& tex
   FILE* f = std::fopen(path.c_str(), "w");
   std::fputs(text.c_str(), f);
   std::fclose(f);
+}
+
+inline std::string read_text(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// Writes a scene to a fresh folder and returns the file's path.
+inline std::filesystem::path write_scene(const std::string& name, const json& scene) {
+  const std::filesystem::path folder = fresh_folder("scenes_" + name);
+  std::filesystem::create_directories(folder);
+  const std::filesystem::path path = folder / (name + ".json");
+  write_text(path, scene.dump(2));
+  return path;
 }
 
 }  // namespace sphlab::test

@@ -38,6 +38,11 @@ void CsvSeries::append(const std::vector<double>& values) {
   write_file_atomic(path_, content_);
 }
 
+void CsvSeries::restore(const std::string& content) {
+  content_ = content;
+  write_file_atomic(path_, content_);
+}
+
 std::string vtu_text(const ParticleSet& particles, std::size_t count, const std::vector<std::string>& fields) {
   const auto x = particles.vector_field(ParticleSet::position_names());
   std::string s;

@@ -462,7 +462,9 @@ Scene resolve_scene(const json& raw, const std::string& source) {
     const json r = resolve_params(
         {ParamSpec::string("folder", nullptr, "output folder; null: results/NAME; --out overrides"),
          ParamSpec::positive("interval", 0.02, "s", "default interval of the observers (simulated time)"),
-         ParamSpec::choice_list("formats", json{"vtu"}, {"vtu", "csv"}, "particle snapshot formats")},
+         ParamSpec::choice_list("formats", json{"vtu"}, {"vtu", "csv"}, "particle snapshot formats"),
+         ParamSpec::number("checkpoint_every", 0.0, 0.0, 1e9, "s",
+                           "checkpoint interval in simulated time; 0: only at the end and on SIGINT/SIGTERM")},
         o, "/output", issues, {});
     out["output"] = r;
     if (r.value("interval", json()).is_number()) c.output_interval = r["interval"];

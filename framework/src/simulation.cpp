@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <fmt/format.h>
+#include <fstream>
 #include <limits>
 
 #include "sphlab/output.hpp"
@@ -60,13 +61,21 @@ struct Simulation::Monitor {
       if (b.criterion == criterion) return true;
     return false;
   }
+  void restore(const json& state) {
+    initial_energy = state["initial_energy"];
+    initial_potential = state["initial_potential"];
+    breaches.clear();
+    for (const auto& b : state["breaches"])
+      breaches.push_back({b["criterion"], b["detail"], b["time"], b["step"], b["particle"],
+                          b["position"].get<std::array<double, 3>>(), b["neighbours"]});
+  }
   json to_json() const {
     json list = json::array();
     for (const auto& b : breaches)
       list.push_back({{"criterion", b.criterion}, {"detail", b.detail}, {"time", b.time}, {"step", b.step},
                       {"particle", b.particle}, {"position", b.position}, {"neighbours", b.neighbours}});
     return {{"density_band", density_band}, {"speed_limit", speed_limit}, {"energy_rise", energy_rise},
-            {"initial_energy", initial_energy}, {"breaches", list}};
+            {"initial_energy", initial_energy}, {"initial_potential", initial_potential}, {"breaches", list}};
   }
 };
 
@@ -100,17 +109,6 @@ Simulation::Simulation(Scene scene) : scene_(std::move(scene)), particles_(scene
     if (auto observer = make_plugin<Observer>(slot_named("/models/observers"), models["observers"][k], pointer, c, issues))
       observers_.push_back(std::move(observer));
   }
-  issues.throw_if_any();
-
-  // Observers that need tracker fields: the tracker must be selected.
-  ParticleSet probe(c.dimension);
-  for (const auto& t : trackers_) t->add_fields(probe);
-  for (std::size_t k = 0; k < observers_.size(); ++k)
-    for (const auto& field : observers_[k]->required_fields())
-      if (!probe.has_field(field))
-        issues.add("/models/observers/" + std::to_string(k),
-                   "this observer needs the particle field '" + field + "', which no selected tracker provides",
-                   "add the tracker that provides it to /models/trackers (e.g. {\"type\": \"free_surface\"})");
   issues.throw_if_any();
 
   const json& m = scene_.resolved["run"]["monitor"];
@@ -301,7 +299,14 @@ RunSummary Simulation::run(const RunOptions& options) {
   write_file_atomic(scene_.context.output_dir / "composition.json", composition().dump(2) + "\n");
   next_observation_.assign(observers_.size(), 0.0);
   for (const auto& o : observers_) o->start(*this);
-  observe_due(true);
+  if (options.resume) {
+    read_checkpoint();
+    spdlog::info("resumed at t = {:.6g} s (step {})", time_, steps_);
+  } else {
+    observe_due(true);
+  }
+  const double checkpoint_every = scene_.resolved["output"]["checkpoint_every"];
+  double next_checkpoint = checkpoint_every > 0 ? (std::floor(time_ / checkpoint_every + 1e-9) + 1) * checkpoint_every : 0;
 
   RunSummary summary;
   auto last_progress = start;
@@ -316,8 +321,14 @@ RunSummary Simulation::run(const RunOptions& options) {
       summary.breach = monitor_->breaches.front().criterion;
       break;
     }
+    if (checkpoint_every > 0 && time_ + 0.5 * dt_ >= next_checkpoint) {
+      write_checkpoint();
+      while (next_checkpoint <= time_ + 0.5 * dt_) next_checkpoint += checkpoint_every;
+    }
     if (g_stop_requested) {
-      spdlog::warn("interrupted at t = {:.5f} s (step {}); output so far is kept", time_, steps_);
+      write_checkpoint();
+      spdlog::warn("interrupted at t = {:.5f} s (step {}); output so far and checkpoint.bin are kept (sphlab run --resume DIR)",
+                   time_, steps_);
       summary.exit_code = kExitInterrupted;
       break;
     }
@@ -334,6 +345,7 @@ RunSummary Simulation::run(const RunOptions& options) {
     }
   }
   if (summary.exit_code != kExitOk) observe_due(true);  // the last good state, whatever the interval
+  if (summary.exit_code == kExitOk) write_checkpoint();  // a finished run can be extended with --resume
   for (const auto& o : observers_) o->finish(*this);
   summary.steps = steps_;
   summary.time = time_;
@@ -347,6 +359,56 @@ RunSummary Simulation::run(const RunOptions& options) {
   stability["particle_steps_per_second"] = summary.wall_seconds > 0 ? steps_ * static_cast<double>(n) / summary.wall_seconds : 0.0;
   write_file_atomic(scene_.context.output_dir / "run_summary.json", stability.dump(2) + "\n");
   return summary;
+}
+
+// Checkpoint file: one line of JSON (state and field list), then each fluid field's values as
+// raw doubles in that order. Restoring it and refreshing reproduces the run bit for bit.
+void Simulation::write_checkpoint() const {
+  const ParticleSet& p = particles_;
+  json observers = json::array();
+  for (const auto& o : observers_) observers.push_back(o->save_state());
+  const json header = {{"format", "sphlab-checkpoint"}, {"version", kVersion}, {"dimension", p.dimension()},
+                       {"fluid_count", p.fluid_count()}, {"fields", p.field_names()}, {"time", time_}, {"steps", steps_},
+                       {"dt", dt_}, {"next_observation", next_observation_}, {"observers", observers},
+                       {"monitor", monitor_->to_json()}, {"wall_corrections", wall_corrections_}};
+  std::string content = header.dump() + "\n";
+  for (const auto& name : p.field_names())
+    content.append(reinterpret_cast<const char*>(p.field(name)), p.fluid_count() * sizeof(double));
+  write_file_atomic(scene_.context.output_dir / "checkpoint.bin", content);
+}
+
+void Simulation::read_checkpoint() {
+  const auto path = scene_.context.output_dir / "checkpoint.bin";
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("--resume " + scene_.context.output_dir.string(), "no checkpoint.bin in this folder",
+                            "resume a folder written by sphlab run (checkpoints: output.checkpoint_every)");
+  std::string line;
+  std::getline(in, line);
+  json header;
+  try {
+    header = json::parse(line);
+  } catch (const json::parse_error&) {
+    throw InputError(path.string(), "not a sphlab checkpoint", "resume a folder written by sphlab run");
+  }
+  ParticleSet& p = particles_;
+  if (header.value("format", "") != "sphlab-checkpoint" || header["version"] != kVersion ||
+      header["dimension"] != p.dimension() || header["fluid_count"] != p.fluid_count() ||
+      header["fields"] != json(p.field_names()))
+    throw InputError(path.string(), "checkpoint does not match this scene or sphlab version " + std::string(kVersion),
+                     "resume with the scene.resolved.json it was written with");
+  p.resize_ghosts(0);
+  for (const auto& name : p.field_names()) {
+    in.read(reinterpret_cast<char*>(p.field(name)), static_cast<std::streamsize>(p.fluid_count() * sizeof(double)));
+    if (!in) throw InputError(path.string(), "checkpoint is truncated", "resume from a complete checkpoint");
+  }
+  time_ = header["time"];
+  steps_ = header["steps"];
+  dt_ = header["dt"];
+  next_observation_ = header["next_observation"].get<std::vector<double>>();
+  for (std::size_t k = 0; k < observers_.size(); ++k) observers_[k]->restore_state(header["observers"][k]);
+  monitor_->restore(header["monitor"]);
+  wall_corrections_ = header["wall_corrections"];
+  refresh();
 }
 
 json Simulation::composition() const {

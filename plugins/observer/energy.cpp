@@ -1,18 +1,14 @@
 // Total energy (paper eq. 37): E = sum_j m_j g H_j + 0.5 sum_j m_j |v_j|^2, with H_j the
 // height above the domain floor (generally -g . (x - x_floor)). Fluid particles only.
-#include "sphlab/output.hpp"
-#include "sphlab/simulation.hpp"
+#include "sphlab/series_observer.hpp"
 
 namespace sphlab {
 namespace {
 
-class Energy : public Observer {
+class Energy : public SeriesObserver {
  public:
-  Energy(const Params& params, const SceneContext& context) : interval_(observer_interval(params, context)) {}
-  double interval() const override { return interval_; }
-  void start(Simulation& simulation) override {
-    series_ = CsvSeries(simulation.context().output_dir / "energy.csv", {"t", "kinetic", "potential", "total"});
-  }
+  Energy(const Params& params, const SceneContext& context)
+      : SeriesObserver(params, context, "energy.csv", {"t", "kinetic", "potential", "total"}) {}
   void observe(Simulation& simulation) override {
     const ParticleSet& p = simulation.particles();
     const SceneContext& c = simulation.context();
@@ -29,12 +25,8 @@ class Energy : public Observer {
       kinetic += 0.5 * m[i] * v2;
       potential -= m[i] * g_dot_x;
     }
-    series_.append({simulation.time(), kinetic, potential, kinetic + potential});
+    append({simulation.time(), kinetic, potential, kinetic + potential});
   }
-
- private:
-  double interval_;
-  CsvSeries series_;
 };
 
 const Registrar<Energy> registrar{{"observer", "energy",

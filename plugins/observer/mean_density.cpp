@@ -1,20 +1,15 @@
 // Mean fluid density against time (paper Fig. 7): mean, min, max and (mean - rho0) / rho0.
 #include <algorithm>
 
-#include "sphlab/output.hpp"
-#include "sphlab/simulation.hpp"
+#include "sphlab/series_observer.hpp"
 
 namespace sphlab {
 namespace {
 
-class MeanDensity : public Observer {
+class MeanDensity : public SeriesObserver {
  public:
-  MeanDensity(const Params& params, const SceneContext& context) : interval_(observer_interval(params, context)) {}
-  double interval() const override { return interval_; }
-  void start(Simulation& simulation) override {
-    series_ = CsvSeries(simulation.context().output_dir / "mean_density.csv",
-                        {"t", "mean_rho", "min_rho", "max_rho", "relative_deviation"});
-  }
+  MeanDensity(const Params& params, const SceneContext& context)
+      : SeriesObserver(params, context, "mean_density.csv", {"t", "mean_rho", "min_rho", "max_rho", "relative_deviation"}) {}
   void observe(Simulation& simulation) override {
     const ParticleSet& p = simulation.particles();
     const double* rho = p.field("rho");
@@ -26,12 +21,8 @@ class MeanDensity : public Observer {
       hi = std::max(hi, rho[i]);
     }
     const double mean = sum / static_cast<double>(n);
-    series_.append({simulation.time(), mean, lo, hi, mean / simulation.context().rho0 - 1.0});
+    append({simulation.time(), mean, lo, hi, mean / simulation.context().rho0 - 1.0});
   }
-
- private:
-  double interval_;
-  CsvSeries series_;
 };
 
 const Registrar<MeanDensity> registrar{{"observer", "mean_density",

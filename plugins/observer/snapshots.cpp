@@ -24,7 +24,8 @@ class Snapshots : public Observer {
   bool writes(const std::string& format) const { return std::find(formats_.begin(), formats_.end(), format) != formats_.end(); }
 
   void start(Simulation& simulation) override {
-    folder_ = simulation.context().output_dir / "particles";
+    output_dir_ = simulation.context().output_dir;
+    folder_ = output_dir_ / "particles";
     std::filesystem::create_directories(folder_);
   }
 
@@ -40,7 +41,7 @@ class Snapshots : public Observer {
     if (writes("vtu")) {
       write_file_atomic(folder_ / (stem + ".vtu"), vtu_text(p, count, fields));
       series_.emplace_back(simulation.time(), "particles/" + stem + ".vtu");
-      write_file_atomic(simulation.context().output_dir / "particles.pvd", pvd_text(series_));
+      write_file_atomic(output_dir_ / "particles.pvd", pvd_text(series_));
     }
     if (writes("csv")) {
       write_file_atomic(folder_ / (stem + ".csv"), csv_text(p, count, fields));
@@ -48,6 +49,20 @@ class Snapshots : public Observer {
       write_file_atomic(folder_ / "frames.csv", "frame,t,file\n" + frames_csv_);
     }
     ++frame_;
+  }
+
+  json save_state() const override {
+    json frames = json::array();
+    for (const auto& [t, file] : series_) frames.push_back({t, file});
+    return {{"frame", frame_}, {"vtu_frames", frames}, {"frames_csv", frames_csv_}};
+  }
+  void restore_state(const json& state) override {
+    frame_ = state["frame"];
+    series_.clear();
+    for (const auto& f : state["vtu_frames"]) series_.emplace_back(f[0].get<double>(), f[1].get<std::string>());
+    frames_csv_ = state["frames_csv"];
+    if (!series_.empty()) write_file_atomic(output_dir_ / "particles.pvd", pvd_text(series_));
+    if (writes("csv")) write_file_atomic(folder_ / "frames.csv", "frame,t,file\n" + frames_csv_);
   }
 
  private:
@@ -70,7 +85,7 @@ class Snapshots : public Observer {
   double interval_;
   std::vector<std::string> formats_;
   bool include_ghosts_;
-  std::filesystem::path folder_;
+  std::filesystem::path output_dir_, folder_;
   int frame_ = 0;
   std::vector<std::pair<double, std::string>> series_;
   std::string frames_csv_;

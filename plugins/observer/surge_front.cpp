@@ -1,29 +1,24 @@
 // Dam-break surge front and residual column (Martin & Moyce 1952). The front is the far end
 // of the fluid connected to the left wall along the floor: fluid particles within `band`
 // spacings above the floor are binned by x in cells of one spacing, and the front is the end
-// of the run of occupied cells that starts at the left wall (droplets ahead of it and
-// particles outside the domain do not count). The column height is found the same way up
+// of the run of occupied cells that starts at the left wall, bridging gaps shorter than the
+// kernel support (droplets farther ahead and particles outside the domain do not count). The column height is found the same way up
 // the left wall. Both are taken at the particles' outer edge, so Z = 1 at t = 0.
 // Non-dimensional columns, with a = width of the first fluid block and H its height:
 // T = t sqrt(2 g / a), Z = front / a, tau = t sqrt(g / a), eta = height / H.
 #include <algorithm>
 #include <cmath>
 
-#include "sphlab/output.hpp"
-#include "sphlab/simulation.hpp"
+#include "sphlab/series_observer.hpp"
 
 namespace sphlab {
 namespace {
 
-class SurgeFront : public Observer {
+class SurgeFront : public SeriesObserver {
  public:
   SurgeFront(const Params& params, const SceneContext& context)
-      : interval_(observer_interval(params, context)), band_(params.number("band")) {}
-  double interval() const override { return interval_; }
-  void start(Simulation& simulation) override {
-    series_ = CsvSeries(simulation.context().output_dir / "surge_front.csv",
-                        {"t", "front", "column_height", "T", "Z", "tau", "eta"});
-  }
+      : SeriesObserver(params, context, "surge_front.csv", {"t", "front", "column_height", "T", "Z", "tau", "eta"}),
+        band_(params.number("band")) {}
   void observe(Simulation& simulation) override {
     const SceneContext& c = simulation.context();
     const ParticleSet& p = simulation.particles();
@@ -39,25 +34,22 @@ class SurgeFront : public Observer {
       if (w < band) along_floor_[static_cast<std::size_t>(u / dx)] = 1;
       if (u < band) up_wall_[static_cast<std::size_t>(w / dx)] = 1;
     }
-    const double front = connected_extent(along_floor_) * dx, height = connected_extent(up_wall_) * dx;
+    const auto gap = static_cast<std::size_t>(std::ceil(c.support_radius / dx));
+    const double front = connected_extent(along_floor_, gap) * dx, height = connected_extent(up_wall_, gap) * dx;
     const double a = c.fluid_width, g = c.gravity_magnitude(), t = simulation.time();
-    series_.append({t, front, height, t * std::sqrt(2 * g / a), front / a, t * std::sqrt(g / a), height / c.fluid_height});
+    append({t, front, height, t * std::sqrt(2 * g / a), front / a, t * std::sqrt(g / a), height / c.fluid_height});
   }
 
  private:
-  /// Number of cells in the run of occupied cells starting at cell 0 (one empty cell is bridged).
-  static double connected_extent(const std::vector<char>& occupied) {
+  /// End of the run of occupied cells from cell 0, bridging at most `gap` empty cells.
+  static double connected_extent(const std::vector<char>& occupied, std::size_t gap) {
     std::size_t end = 0;
-    for (std::size_t k = 0; k < occupied.size(); ++k) {
+    for (std::size_t k = 0; k < occupied.size() && k <= end + gap; ++k)
       if (occupied[k]) end = k + 1;
-      else if (k + 1 >= occupied.size() || !occupied[k + 1]) break;
-    }
     return static_cast<double>(end);
   }
 
-  double interval_;
   double band_;
-  CsvSeries series_;
   std::vector<char> along_floor_, up_wall_;  // occupancy per cell, reused
 };
 

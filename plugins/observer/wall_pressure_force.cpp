@@ -6,16 +6,16 @@
 #include <cmath>
 #include <fmt/format.h>
 
-#include "sphlab/output.hpp"
-#include "sphlab/simulation.hpp"
+#include "sphlab/series_observer.hpp"
 
 namespace sphlab {
 namespace {
 
-class WallPressureForce : public Observer {
+class WallPressureForce : public SeriesObserver {
  public:
   WallPressureForce(const Params& params, const SceneContext& context)
-      : interval_(observer_interval(params, context)),
+      : SeriesObserver(params, context, "wall_force_" + params.string("wall") + ".csv",
+                       {"t", "force", "peak_pressure", "wetted_fraction"}),
         wall_name_(params.string("wall")),
         points_(params.integer("points")),
         wet_threshold_(params.number("wet_threshold")) {
@@ -27,11 +27,6 @@ class WallPressureForce : public Observer {
                        "name one of /domain/walls");
     }
     wall_ = *wall;
-  }
-  double interval() const override { return interval_; }
-  void start(Simulation& simulation) override {
-    series_ = CsvSeries(simulation.context().output_dir / ("wall_force_" + wall_name_ + ".csv"),
-                        {"t", "force", "peak_pressure", "wetted_fraction"});
   }
   void observe(Simulation& simulation) override {
     const SceneContext& c = simulation.context();
@@ -76,16 +71,14 @@ class WallPressureForce : public Observer {
       force += value * patch;
       peak = std::max(peak, value);
     }
-    series_.append({simulation.time(), force, peak, static_cast<double>(wet) / samples});
+    append({simulation.time(), force, peak, static_cast<double>(wet) / samples});
   }
 
  private:
-  double interval_;
   std::string wall_name_;
   int points_;
   double wet_threshold_;
   Wall wall_;
-  CsvSeries series_;
 };
 
 const Registrar<WallPressureForce> registrar{{

@@ -126,8 +126,10 @@ class Observer : public Plugin {
   /// Called once after the last observation (also when the run stops early).
   virtual void finish(Simulation& simulation) { (void)simulation; }
   virtual double interval() const = 0;
-  /// Fields the observer needs filled by trackers (checked at scene validation).
-  virtual std::vector<std::string> required_fields() const { return {}; }
+  /// What the observer must remember to continue after a checkpoint (written files' content).
+  virtual json save_state() const { return nullptr; }
+  /// Restores save_state() on resume (called after start()), rewriting its files to match.
+  virtual void restore_state(const json& state) { (void)state; }
 };
 
 /// The "every" parameter all observers share: interval in simulated seconds.

@@ -20,6 +20,9 @@ class CsvSeries {
   CsvSeries(std::filesystem::path path, const std::vector<std::string>& columns);
   void append(const std::vector<double>& values);
   const std::filesystem::path& path() const { return path_; }
+  /// Everything written so far (for checkpoints); restore() rewrites the file with it.
+  const std::string& content() const { return content_; }
+  void restore(const std::string& content);
 
  private:
   std::filesystem::path path_;

@@ -16,6 +16,7 @@
 namespace sphlab {
 
 struct RunOptions {
+  bool resume = false;               ///< continue from output_dir/checkpoint.bin
   bool show_progress = true;
   double progress_seconds = 5.0;     ///< wall time between progress lines
 };
@@ -41,6 +42,8 @@ class Simulation {
   void initialise();
   /// Runs to run.t_end, writing output into context().output_dir (which must exist).
   RunSummary run(const RunOptions& options);
+  /// Writes output_dir/checkpoint.bin: the fluid fields, time, observer and monitor state.
+  void write_checkpoint() const;
   /// Advances one step (no observers, no monitor); for tests and benchmarks.
   void advance();
 
@@ -71,6 +74,8 @@ class Simulation {
 
  private:
   void check_stability();
+  /// Restores write_checkpoint()'s state (after initialise() and the observers' start()).
+  void read_checkpoint();
   /// Potential (relative to the lowest fluid point at the start) plus kinetic energy.
   double monitored_energy(double* potential_out = nullptr) const;
   void observe_due(bool force);
