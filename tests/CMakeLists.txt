@@ -8,4 +8,5 @@ target_compile_definitions(sphlab_tests PRIVATE
   SPHLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SPHLAB_BINARY="$<TARGET_FILE:sphlab>")
 add_dependencies(sphlab_tests sphlab)
-catch_discover_tests(sphlab_tests PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")
+# One thread per test: ctest runs tests side by side (-j), and oversubscribed OpenMP spins.
+catch_discover_tests(sphlab_tests PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")

@@ -316,7 +316,8 @@ RunSummary Simulation::run(const RunOptions& options) {
     advance();
     check_stability();
     observe_due(false);
-    if (monitor_->stop_on_breach && !monitor_->breaches.empty()) {
+    // NaN/Inf ends the run even in record mode: nothing after it means anything.
+    if ((monitor_->stop_on_breach && !monitor_->breaches.empty()) || monitor_->recorded("not_finite")) {
       summary.exit_code = kExitUnstable;
       summary.breach = monitor_->breaches.front().criterion;
       break;
