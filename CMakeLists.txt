@@ -10,6 +10,8 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(SPHLAB_BUILD_TESTS "Build the Catch2 test suite" ON)
+# libFuzzer target for the scene loader (clang only): cmake -DSPHLAB_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++
+option(SPHLAB_FUZZ "Build the scene-loader fuzzer" OFF)
 
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(nlohmann_json REQUIRED)
@@ -18,6 +20,16 @@ find_package(spdlog REQUIRED)
 find_package(OpenMP REQUIRED)
 
 add_compile_options(-Wall -Wextra)
+# Sanitizers for the whole build: cmake -DSPHLAB_SANITIZE=ON (AddressSanitizer + UBSan).
+option(SPHLAB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(SPHLAB_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+# The fuzzer instruments the libraries too.
+if(SPHLAB_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined)
+endif()
 # GCC 12 reports false -Wrestrict positives inside std::string (GCC bug 105329).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   add_compile_options(-Wno-restrict)
@@ -52,3 +64,11 @@ if(SPHLAB_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+if(SPHLAB_FUZZ)
+  add_executable(scene_fuzzer tests/fuzz/scene_fuzzer.cpp)
+  target_compile_options(scene_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(scene_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(scene_fuzzer PRIVATE sphlab_plugins sphlab_framework)
+endif()
+

@@ -154,6 +154,8 @@ int command_run(const Arguments& a) {
   if (a.positional.size() != (resume ? 0u : 1u))
     throw InputError("run", resume ? "--resume takes the run folder, not a scene" : "expected one scene file",
                      "sphlab run SCENE [--out DIR], or sphlab run --resume DIR");
+  if (resume && !fs::exists(fs::path(a.resume) / "scene.resolved.json"))
+    throw InputError("--resume " + a.resume, "no scene.resolved.json in this folder", "resume a folder written by sphlab run");
   Scene scene = load_scene(resume ? fs::path(a.resume) / "scene.resolved.json" : fs::path(a.positional[0]), a.overrides);
   fs::path out = resume ? fs::path(a.resume) : fs::path(a.out);
   if (out.empty()) {

@@ -48,6 +48,8 @@ json parse_json_text(const std::string& text, const std::string& source) {
     if (auto pos = what.find("syntax error"); pos != std::string::npos) what = what.substr(pos);
     throw InputError(fmt::format("{}line {}, column {}", source.empty() ? "" : source + ": ", line, column),
                      "malformed JSON: " + what, "correct the JSON syntax at that position");
+  } catch (const json::exception& e) {  // e.g. a number beyond double range
+    throw InputError(source, std::string("invalid JSON value: ") + e.what(), "use finite numbers");
   }
 }
 
@@ -82,8 +84,8 @@ void apply_override(json& scene, const std::string& assignment) {
   json value;
   try {
     value = json::parse(text);
-  } catch (const json::parse_error&) {
-    value = text;  // bare words are strings
+  } catch (const json::exception&) {
+    value = text;  // bare words (and numbers beyond double range) are strings
   }
   std::vector<std::string> keys;
   std::stringstream stream(path);

@@ -1,8 +1,8 @@
 // Dam-break surge front and residual column (Martin & Moyce 1952). The front is the far end
 // of the fluid connected to the left wall along the floor: fluid particles within `band`
 // spacings above the floor are binned by x in cells of one spacing, and the front is the end
-// of the run of occupied cells that starts at the left wall, bridging gaps shorter than the
-// kernel support (droplets farther ahead and particles outside the domain do not count). The column height is found the same way up
+// of the run of occupied cells that starts at the left wall, bridging gaps up to two kernel
+// supports (droplets farther ahead and particles outside the domain do not count). The column height is found the same way up
 // the left wall. Both are taken at the particles' outer edge, so Z = 1 at t = 0.
 // Non-dimensional columns, with a = width of the first fluid block and H its height:
 // T = t sqrt(2 g / a), Z = front / a, tau = t sqrt(g / a), eta = height / H.
@@ -34,7 +34,7 @@ class SurgeFront : public SeriesObserver {
       if (w < band) along_floor_[static_cast<std::size_t>(u / dx)] = 1;
       if (u < band) up_wall_[static_cast<std::size_t>(w / dx)] = 1;
     }
-    const auto gap = static_cast<std::size_t>(std::ceil(c.support_radius / dx));
+    const auto gap = static_cast<std::size_t>(std::ceil(2 * c.support_radius / dx));
     const double front = connected_extent(along_floor_, gap) * dx, height = connected_extent(up_wall_, gap) * dx;
     const double a = c.fluid_width, g = c.gravity_magnitude(), t = simulation.time();
     append({t, front, height, t * std::sqrt(2 * g / a), front / a, t * std::sqrt(g / a), height / c.fluid_height});
@@ -57,7 +57,7 @@ const Registrar<SurgeFront> registrar{{
     "observer", "surge_front", "writes surge_front.csv: front position on the floor and column height at the left wall",
     "Martin & Moyce, Phil. Trans. R. Soc. A 244 (1952) 312; Koshizuka & Oka, Nucl. Sci. Eng. 123 (1996) 421",
     {observer_interval_param(),
-     ParamSpec::positive("band", 2.0, "dx", "particles within band spacings of the floor (left wall) count")}}};
+     ParamSpec::positive("band", 6.0, "dx", "particles within band spacings of the floor (left wall) count")}}};
 
 }  // namespace
 }  // namespace sphlab
