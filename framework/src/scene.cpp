@@ -281,7 +281,7 @@ Scene resolve_scene(const json& raw, const std::string& source) {
         "", issues);
     out["name"] = header["name"];
     out["description"] = header["description"];
-    out["dimension"] = header["dimension"];
+    out["dimension"] = header.value("dimension", json());  // absent when missing (required)
   }
   const bool dimension_ok = out["dimension"].is_number_integer() &&
                             (out["dimension"] == 2 || out["dimension"] == 3);
@@ -303,8 +303,9 @@ Scene resolve_scene(const json& raw, const std::string& source) {
           {ParamSpec::choice_list("walls", json{"left", "right", "bottom"}, wall_choices(D),
                                   "domain faces that are solid walls; the others are open")},
           d, "/domain", issues, {"min", "max"});
-      domain_ok = read_vector(d, "min", D, "/domain", issues, c.domain_lo, example_vector) &
-                  read_vector(d, "max", D, "/domain", issues, c.domain_hi, example_vector);
+      const bool min_ok = read_vector(d, "min", D, "/domain", issues, c.domain_lo, example_vector);
+      const bool max_ok = read_vector(d, "max", D, "/domain", issues, c.domain_hi, example_vector);
+      domain_ok = min_ok && max_ok;
       for (int a = 0; domain_ok && a < D; ++a)
         if (!(c.domain_hi[a] > c.domain_lo[a])) {
           issues.add("/domain/max/" + std::to_string(a), fmt::format("domain max {} must exceed min {} along {}", c.domain_hi[a], c.domain_lo[a], kAxisNames[a]),
@@ -380,8 +381,9 @@ Scene resolve_scene(const json& raw, const std::string& source) {
           continue;
         }
         Vec velocity{0, 0, 0};
-        block.ok = read_vector(b, "min", D, p, issues, block.lo, example_vector) &
-                   read_vector(b, "max", D, p, issues, block.hi, example_vector);
+        const bool min_ok = read_vector(b, "min", D, p, issues, block.lo, example_vector);
+        const bool max_ok = read_vector(b, "max", D, p, issues, block.hi, example_vector);
+        block.ok = min_ok && max_ok;
         if (b.contains("velocity")) block.ok &= read_vector(b, "velocity", D, p, issues, velocity, example_vector);
         const bool spacing_ok = r.value("spacing", json()).is_number() && r["spacing"].get<double>() > 0;
         if (spacing_ok) {
