@@ -177,3 +177,20 @@ TEST_CASE("SIGINT finishes the step and writes a checkpoint and the resumed run 
   CHECK(test::read_text(cut / "particles/frame_000008.csv") == test::read_text(whole / "particles/frame_000008.csv"));
 }
 
+
+TEST_CASE("a stability breach stops the run with exit code 3 and writes the last good state") {
+  json scene = observed_scene();
+  scene["run"]["monitor"] = {{"density_band", 1e-7}};  // breached by the first step's compression
+  const fs::path out = test::fresh_folder("breach");
+  const auto r = test::run_sphlab("run " + test::write_scene("breach", scene).string() + " --out " + out.string());
+  CHECK(r.exit_code == 3);
+  CHECK_THAT(r.output, Catch::Contains("stability: density at t = 0.00010 s (step 1)"));
+  const json summary = json::parse(test::read_text(out / "run_summary.json"));
+  CHECK(summary["stopped"] == true);
+  CHECK(summary["breaches"][0]["criterion"] == "density");
+  CHECK(summary["breaches"][0]["step"] == 1);
+  CHECK(summary["time"] == 0.0);  // rolled back to the last good state
+  // Frames: t = 0, then the last good state (t = 0 again), both complete.
+  CHECK(test::read_text(out / "particles/frames.csv") == "frame,t,file\n0,0,frame_000000.csv\n1,0,frame_000001.csv\n");
+  CHECK(test::read_text(out / "particles/frame_000000.csv") == test::read_text(out / "particles/frame_000001.csv"));
+}

@@ -240,6 +240,26 @@ double Simulation::monitored_energy(double* potential_out) const {
   return potential + kinetic;
 }
 
+void Simulation::save_last_good() {
+  if (!monitor_->stop_on_breach) return;  // record mode never rolls back
+  const auto names = particles_.field_names();
+  last_good_.resize(names.size());
+  for (std::size_t k = 0; k < names.size(); ++k)
+    last_good_[k].assign(particles_.field(names[k]), particles_.field(names[k]) + particles_.fluid_count());
+  last_good_time_ = time_;
+  last_good_steps_ = steps_;
+}
+
+void Simulation::restore_last_good() {
+  if (last_good_.empty()) return;
+  const auto names = particles_.field_names();
+  particles_.resize_ghosts(0);
+  for (std::size_t k = 0; k < names.size(); ++k) std::copy(last_good_[k].begin(), last_good_[k].end(), particles_.field(names[k]));
+  time_ = last_good_time_;
+  steps_ = last_good_steps_;
+  refresh();
+}
+
 void Simulation::check_stability() {
   const ParticleSet& p = particles_;
   const SceneContext& c = scene_.context;
@@ -313,15 +333,17 @@ RunSummary Simulation::run(const RunOptions& options) {
   std::size_t last_steps = 0;
   const std::size_t n = particles_.fluid_count();
   while (time_ < t_end - 0.5 * dt_) {
+    save_last_good();
     advance();
     check_stability();
-    observe_due(false);
     // NaN/Inf ends the run even in record mode: nothing after it means anything.
     if ((monitor_->stop_on_breach && !monitor_->breaches.empty()) || monitor_->recorded("not_finite")) {
       summary.exit_code = kExitUnstable;
       summary.breach = monitor_->breaches.front().criterion;
+      restore_last_good();
       break;
     }
+    observe_due(false);
     if (checkpoint_every > 0 && time_ + 0.5 * dt_ >= next_checkpoint) {
       write_checkpoint();
       while (next_checkpoint <= time_ + 0.5 * dt_) next_checkpoint += checkpoint_every;

@@ -74,6 +74,10 @@ class Simulation {
 
  private:
   void check_stability();
+  /// With monitor action "stop": keep the state before each step, to write the last good
+  /// state if the step breaches (the breach itself is in run_summary.json).
+  void save_last_good();
+  void restore_last_good();
   /// Restores write_checkpoint()'s state (after initialise() and the observers' start()).
   void read_checkpoint();
   /// Potential (relative to the lowest fluid point at the start) plus kinetic energy.
@@ -99,6 +103,9 @@ class Simulation {
   double dt_ = 0;
   std::size_t steps_ = 0;
   std::size_t wall_corrections_ = 0;
+  std::vector<std::vector<double>> last_good_;  ///< fluid fields before the current step
+  double last_good_time_ = 0;
+  std::size_t last_good_steps_ = 0;
 
   struct Monitor;
   std::unique_ptr<Monitor> monitor_;
