@@ -13,7 +13,7 @@ option(SPHLAB_BUILD_TESTS "Build the Catch2 test suite" ON)
 # libFuzzer target for the scene loader (clang only): cmake -DSPHLAB_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++
 option(SPHLAB_FUZZ "Build the scene-loader fuzzer" OFF)
 
-find_package(Eigen3 REQUIRED NO_MODULE)
+include(GNUInstallDirs)
 find_package(nlohmann_json REQUIRED)
 find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
@@ -35,30 +35,36 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   add_compile_options(-Wno-restrict)
 endif()
 
-# The engine.
-add_library(sphlab_framework STATIC
-  framework/src/diagnostics.cpp
-  framework/src/params.cpp
-  framework/src/registry.cpp
-  framework/src/particles.cpp
-  framework/src/neighbours.cpp
-  framework/src/scene.cpp
-  framework/src/simulation.cpp
-  framework/src/output.cpp
-  framework/src/plugin_docs.cpp)
-target_include_directories(sphlab_framework PUBLIC framework/include)
-target_link_libraries(sphlab_framework PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt spdlog::spdlog
-                                              OpenMP::OpenMP_CXX)
-
-# Models: one file each, registered by static objects. An OBJECT library keeps every object
-# file in every program that links it (a static archive would let the linker drop them).
+# The engine and the built-in models, as one shared library: libsphlab_core.so. Models
+# register themselves with static objects; every object file of a shared library is kept, so
+# none is dropped (a static archive would let the linker drop them), and plugin libraries
+# loaded at run time register into the same registry.
+file(GLOB SPHLAB_FRAMEWORK_SOURCES CONFIGURE_DEPENDS framework/src/*.cpp)
 file(GLOB SPHLAB_PLUGIN_SOURCES CONFIGURE_DEPENDS plugins/*/*.cpp)
-add_library(sphlab_plugins OBJECT ${SPHLAB_PLUGIN_SOURCES})
-target_include_directories(sphlab_plugins PUBLIC plugins)
-target_link_libraries(sphlab_plugins PUBLIC sphlab_framework)
+add_library(sphlab_core SHARED ${SPHLAB_FRAMEWORK_SOURCES} ${SPHLAB_PLUGIN_SOURCES})
+add_library(sphlab::core ALIAS sphlab_core)
+target_include_directories(sphlab_core
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/framework/include> $<INSTALL_INTERFACE:include>
+  PRIVATE plugins)
+target_link_libraries(sphlab_core PUBLIC nlohmann_json::nlohmann_json fmt::fmt spdlog::spdlog OpenMP::OpenMP_CXX
+                                  PRIVATE ${CMAKE_DL_LIBS})
+set_target_properties(sphlab_core PROPERTIES VERSION ${PROJECT_VERSION} EXPORT_NAME core)
 
 add_executable(sphlab apps/sphlab.cpp)
-target_link_libraries(sphlab PRIVATE sphlab_plugins sphlab_framework)
+target_link_libraries(sphlab PRIVATE sphlab_core)
+set_target_properties(sphlab PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+
+# cmake --install: headers, library, command and a CMake package (find_package(sphlab)).
+include(CMakePackageConfigHelpers)
+install(TARGETS sphlab_core sphlab EXPORT sphlabTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY framework/include/sphlab DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT sphlabTargets NAMESPACE sphlab:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sphlab)
+configure_package_config_file(cmake/sphlabConfig.cmake.in ${PROJECT_BINARY_DIR}/sphlabConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sphlab)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/sphlabConfigVersion.cmake COMPATIBILITY ExactVersion)
+install(FILES ${PROJECT_BINARY_DIR}/sphlabConfig.cmake ${PROJECT_BINARY_DIR}/sphlabConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sphlab)
 
 if(SPHLAB_BUILD_TESTS)
   enable_testing()
@@ -69,6 +75,6 @@ if(SPHLAB_FUZZ)
   add_executable(scene_fuzzer tests/fuzz/scene_fuzzer.cpp)
   target_compile_options(scene_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(scene_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(scene_fuzzer PRIVATE sphlab_plugins sphlab_framework)
+  target_link_libraries(scene_fuzzer PRIVATE sphlab_core)
 endif()
 

@@ -12,6 +12,7 @@
 
 #include "sphlab/output.hpp"
 #include "sphlab/plugin_docs.hpp"
+#include "sphlab/plugin_loader.hpp"
 #include "sphlab/registry.hpp"
 #include "sphlab/scene.hpp"
 #include "sphlab/simulation.hpp"
@@ -29,7 +30,8 @@ const char* kUsage =
     "  run SCENE      run a scene and write its results\n"
     "  check SCENE    validate a scene and print the composed solver\n"
     "  plugins [CAT]  list the models of every (or one) category with their parameters\n\n"
-    "options: --help (also after a command), --version, -v (debug log), -q (warnings only)\n";
+    "options: --help (also after a command), --version, -v (debug log), -q (warnings only),\n"
+    "         --plugin LIB (load a shared library of models first; also the scene key \"plugins\")\n";
 
 const char* kRunUsage =
     "usage: sphlab run SCENE [--out DIR] [--set KEY=VALUE]... [--overwrite] [--threads N] [-v|-q]\n"
@@ -76,6 +78,7 @@ Arguments parse_arguments(int argc, char** argv, int first) {
     else if (arg.rfind("--set=", 0) == 0) a.overrides.push_back(arg.substr(6));
     else if (arg == "--out") a.out = value(arg);
     else if (arg == "--resume") a.resume = value(arg);
+    else if (arg == "--plugin") load_plugin_library(value(arg), "--plugin");
     else if (arg == "--overwrite") a.overwrite = true;
     else if (arg == "--json") a.json_output = true;
     else if (arg == "--markdown") a.markdown = true;
@@ -204,6 +207,10 @@ int command_plugins(const Arguments& a) {
 
 int main(int argc, char** argv) {
   spdlog::set_pattern("[%H:%M:%S] %^%l%$ %v");
+  if (const auto refusals = Registry::instance().take_refusals(); !refusals.empty()) {
+    fmt::print(stderr, "internal error: built-in models refused: {}\n", join(refusals, "; "));
+    return kExitInternal;
+  }
   try {
     if (argc < 2) {
       std::fputs(kUsage, stderr);

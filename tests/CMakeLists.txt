@@ -3,10 +3,15 @@ include(Catch)
 
 file(GLOB SPHLAB_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(sphlab_tests test_main.cpp ${SPHLAB_TEST_SOURCES})
-target_link_libraries(sphlab_tests PRIVATE sphlab_plugins sphlab_framework Catch2::Catch2)
+target_link_libraries(sphlab_tests PRIVATE sphlab_core Catch2::Catch2)
 target_compile_definitions(sphlab_tests PRIVATE
   SPHLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SPHLAB_BINARY="$<TARGET_FILE:sphlab>")
 add_dependencies(sphlab_tests sphlab)
 # One thread per test: ctest runs tests side by side (-j), and oversubscribed OpenMP spins.
 catch_discover_tests(sphlab_tests PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
+
+# Out-of-tree plugin: install, build examples/external_plugin against it, load and run it.
+add_test(NAME external_plugin_library_builds_loads_and_acts
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/external_plugin_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(external_plugin_library_builds_loads_and_acts PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1" TIMEOUT 300)

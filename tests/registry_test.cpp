@@ -65,3 +65,27 @@ TEST_CASE("an unknown name lists the available models and the closest one") {
     CHECK_THAT(message, Catch::Contains("did you mean 'monaghan_artificial'"));
   }
 }
+
+namespace {
+class VersionProbe : public Plugin {
+ public:
+  VersionProbe(const Params&, const SceneContext&) {}
+};
+}  // namespace
+
+TEST_CASE("a model built against another framework version is refused and reported") {
+  Registry::instance().take_refusals();
+  const Registrar<VersionProbe> stale({"observer", "version_probe", "d", "r", {}}, "0.0.0");
+  CHECK_FALSE(Registry::instance().contains("observer", "version_probe"));
+  const auto refusals = Registry::instance().take_refusals();
+  REQUIRE(refusals.size() == 1);
+  CHECK_THAT(refusals[0], Catch::Contains("built against sphlab 0.0.0, this is sphlab " + std::string(kVersion)));
+}
+
+TEST_CASE("a duplicate name from a registrar is reported, not thrown from a static initialiser") {
+  Registry::instance().take_refusals();
+  const Registrar<VersionProbe> duplicate({"viscosity", "xsph", "d", "r", {}});
+  const auto refusals = Registry::instance().take_refusals();
+  REQUIRE(refusals.size() == 1);
+  CHECK_THAT(refusals[0], Catch::Contains("duplicate viscosity plugin name 'xsph'"));
+}

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <utility>
 
 namespace sphlab {
 
@@ -31,6 +32,21 @@ const std::vector<CategoryInfo>& Registry::categories() {
       {"observer", "diagnostics and output written while the run goes (a list)"},
   };
   return list;
+}
+
+bool Registry::accepts_version(const char* built_against, const char* model_name) {
+  if (std::string(built_against) == kVersion) return true;
+  refusals_.push_back(std::string("model '") + model_name + "' was built against sphlab " + built_against +
+                      ", this is sphlab " + kVersion);
+  return false;
+}
+
+std::vector<std::string> Registry::take_refusals() { return std::exchange(refusals_, {}); }
+
+std::size_t Registry::size() const {
+  std::size_t n = 0;
+  for (const auto& table : tables_) n += table.second.size();
+  return n;
 }
 
 void Registry::add(PluginInfo info) {

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "sphlab/plugin_loader.hpp"
 #include "sphlab/registry.hpp"
 
 namespace sphlab {
@@ -266,7 +267,35 @@ Scene resolve_scene(const json& raw, const std::string& source) {
   scene.source = source;
   SceneContext& c = scene.context;
   if (!raw.is_object()) throw InputError("/", "a scene is a JSON object, got " + std::string(raw.type_name()), "see docs/scene-format.md");
-  check_keys(raw, {"name", "description", "dimension", "domain", "fluid", "material", "models", "run", "output"}, "", issues);
+  check_keys(raw, {"name", "description", "plugins", "dimension", "domain", "fluid", "material", "models", "run", "output"},
+             "", issues);
+
+  // Plugin libraries first: the models they register are selected below. Relative paths are
+  // taken from the scene's folder; the resolved scene records absolute ones.
+  json plugin_paths = json::array();
+  if (raw.contains("plugins")) {
+    const json& list = raw["plugins"];
+    if (!list.is_array()) {
+      issues.add("/plugins", "expected a list of shared-library paths", "write \"plugins\": [\"path/libmodels.so\"]");
+    } else {
+      const std::filesystem::path base = source.empty() ? std::filesystem::current_path()
+                                                        : std::filesystem::absolute(source).parent_path();
+      for (std::size_t k = 0; k < list.size(); ++k) {
+        const std::string where = "/plugins/" + std::to_string(k);
+        if (!list[k].is_string()) {
+          issues.add(where, "expected a path string, got " + list[k].dump(), "give the library's path");
+          continue;
+        }
+        const std::filesystem::path path = base / list[k].get<std::string>();
+        try {
+          load_plugin_library(path, where);
+          plugin_paths.push_back(std::filesystem::weakly_canonical(path).string());
+        } catch (const InputError& e) {
+          for (const auto& issue : e.issues()) issues.add(issue.pointer, issue.message, issue.fix);
+        }
+      }
+    }
+  }
 
   json& out = scene.resolved;
   out = json::object();
@@ -281,6 +310,7 @@ Scene resolve_scene(const json& raw, const std::string& source) {
         "", issues);
     out["name"] = header["name"];
     out["description"] = header["description"];
+    if (!plugin_paths.empty()) out["plugins"] = plugin_paths;
     out["dimension"] = header.value("dimension", json());  // absent when missing (required)
   }
   const bool dimension_ok = out["dimension"].is_number_integer() &&

@@ -4,10 +4,12 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "sphlab/params.hpp"
+#include "sphlab/version.hpp"
 
 namespace sphlab {
 
@@ -41,6 +43,13 @@ class Registry {
   /// The interface categories a scene can fill (fixed by the framework).
   static const std::vector<CategoryInfo>& categories();
 
+  /// Whether a model compiled against framework version `built_against` may register; a
+  /// refusal is remembered (take_refusals) so the plugin loader can report it.
+  bool accepts_version(const char* built_against, const char* model_name);
+  std::vector<std::string> take_refusals();
+  void refuse(std::string reason) { refusals_.push_back(std::move(reason)); }
+  std::size_t size() const;
+
   /// Adds a model; throws std::logic_error for an unknown category or a duplicate name.
   void add(PluginInfo info);
   /// Throws InputError naming the available models (and the closest match) if `name` is unknown.
@@ -63,17 +72,25 @@ class Registry {
 
  private:
   std::map<std::string, std::map<std::string, PluginInfo>> tables_;
+  std::vector<std::string> refusals_;
 };
 
 /// `static const Registrar<MyModel> registrar{{"viscosity", "my_model", "...", "...", {params}}};`
-/// MyModel must be constructible from (const Params&, const SceneContext&).
+/// MyModel must be constructible from (const Params&, const SceneContext&). `built_against` is
+/// the framework version of the headers the model was compiled with (inline, so a plugin
+/// library carries its own); another version is refused instead of registered.
 template <class Model>
 struct Registrar {
-  explicit Registrar(PluginInfo info) {
+  explicit Registrar(PluginInfo info, const char* built_against = kVersion) {
+    if (!Registry::instance().accepts_version(built_against, info.name.c_str())) return;
     info.factory = [](const Params& params, const SceneContext& context) -> std::unique_ptr<Plugin> {
       return std::make_unique<Model>(params, context);
     };
-    Registry::instance().add(std::move(info));
+    try {
+      Registry::instance().add(std::move(info));
+    } catch (const std::logic_error& e) {  // duplicate name: reported, never thrown from a static
+      Registry::instance().refuse(e.what());
+    }
   }
 };
 
