@@ -13,8 +13,11 @@ sphlab="$work/prefix/bin/sphlab"
 lib="$work/example/build/libsphlab_example_models.so"
 
 # Listed by `sphlab plugins` once loaded, with their parameters.
-"$sphlab" plugins viscosity --plugin "$lib" | grep -q "example_morris_laminar"
-"$sphlab" plugins observer --json --plugin "$lib" | grep -q '"example_max_speed"'
+# (output to files first: grep -q would close the pipe early, and pipefail would see SIGPIPE)
+"$sphlab" plugins viscosity --plugin "$lib" > "$work/list.txt"
+grep -q "example_morris_laminar" "$work/list.txt"
+"$sphlab" plugins observer --json --plugin "$lib" > "$work/list.json"
+grep -q '"example_max_speed"' "$work/list.json"
 
 # Loaded from the scene's "plugins" (relative to the scene), and it damps the flow.
 "$sphlab" run "$work/example/scene.json" --out "$work/viscous" -q
