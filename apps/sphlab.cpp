@@ -1,11 +1,11 @@
 // The sphlab command: run, check and list plugins. Thin: all work is in the framework.
+#include <fmt/format.h>
 #include <omp.h>
 #include <spdlog/spdlog.h>
 
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <fmt/format.h>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -73,16 +73,26 @@ Arguments parse_arguments(int argc, char** argv, int first) {
       if (k + 1 >= argc) throw InputError(flag, "missing value after " + flag, "write " + flag + " VALUE");
       return argv[++k];
     };
-    if (arg == "--help" || arg == "-h") a.help = true;
-    else if (arg == "--set") a.overrides.push_back(value(arg));
-    else if (arg.rfind("--set=", 0) == 0) a.overrides.push_back(arg.substr(6));
-    else if (arg == "--out") a.out = value(arg);
-    else if (arg == "--resume") a.resume = value(arg);
-    else if (arg == "--plugin") load_plugin_library(value(arg), "--plugin");
-    else if (arg == "--overwrite") a.overwrite = true;
-    else if (arg == "--json") a.json_output = true;
-    else if (arg == "--markdown") a.markdown = true;
-    else if (arg == "--no-progress") a.progress = false;
+    if (arg == "--help" || arg == "-h")
+      a.help = true;
+    else if (arg == "--set")
+      a.overrides.push_back(value(arg));
+    else if (arg.rfind("--set=", 0) == 0)
+      a.overrides.push_back(arg.substr(6));
+    else if (arg == "--out")
+      a.out = value(arg);
+    else if (arg == "--resume")
+      a.resume = value(arg);
+    else if (arg == "--plugin")
+      load_plugin_library(value(arg), "--plugin");
+    else if (arg == "--overwrite")
+      a.overwrite = true;
+    else if (arg == "--json")
+      a.json_output = true;
+    else if (arg == "--markdown")
+      a.markdown = true;
+    else if (arg == "--no-progress")
+      a.progress = false;
     else if (arg == "--threads") {
       const std::string v = value(arg);
       try {
@@ -90,19 +100,24 @@ Arguments parse_arguments(int argc, char** argv, int first) {
       } catch (const std::exception&) {
         a.threads = 0;
       }
-      if (a.threads < 1) throw InputError("--threads", "'" + v + "' is not a positive integer", "give e.g. --threads 2");
-    } else if (arg == "-v") spdlog::set_level(spdlog::level::debug);
-    else if (arg == "-q") spdlog::set_level(spdlog::level::warn);
+      if (a.threads < 1)
+        throw InputError("--threads", "'" + v + "' is not a positive integer", "give e.g. --threads 2");
+    } else if (arg == "-v")
+      spdlog::set_level(spdlog::level::debug);
+    else if (arg == "-q")
+      spdlog::set_level(spdlog::level::warn);
     else if (arg.size() > 1 && arg[0] == '-')
       throw InputError(arg, "unknown option " + arg, "see sphlab COMMAND --help");
-    else a.positional.push_back(arg);
+    else
+      a.positional.push_back(arg);
   }
   return a;
 }
 
 void print_check(const Simulation& simulation) {
   const json c = simulation.composition();
-  fmt::print("scene {} ({}) is valid\n\ncomposed solver:\n", c["scene"].get<std::string>(), c["source"].get<std::string>());
+  fmt::print("scene {} ({}) is valid\n\ncomposed solver:\n", c["scene"].get<std::string>(),
+             c["source"].get<std::string>());
   for (const auto& [slot, value] : c["slots"].items()) {
     auto line = [&](const json& s) {
       std::string params;
@@ -124,8 +139,10 @@ int command_check(const Arguments& a) {
   if (a.help) return std::fputs(kCheckUsage, stdout), kExitOk;
   if (a.positional.size() != 1) throw InputError("check", "expected one scene file", "sphlab check SCENE");
   Simulation simulation(load_scene(a.positional[0], a.overrides));
-  if (a.json_output) fmt::print("{}\n", simulation.composition().dump(2));
-  else print_check(simulation);
+  if (a.json_output)
+    fmt::print("{}\n", simulation.composition().dump(2));
+  else
+    print_check(simulation);
   return kExitOk;
 }
 
@@ -143,7 +160,8 @@ fs::path prepare_output_folder(const fs::path& folder, bool overwrite) {
   }
   const fs::path probe = folder / ".sphlab-write-test";
   FILE* f = std::fopen(probe.c_str(), "w");
-  if (f == nullptr) throw InputError("--out " + folder.string(), "output folder is not writable", "choose a writable location");
+  if (f == nullptr)
+    throw InputError("--out " + folder.string(), "output folder is not writable", "choose a writable location");
   std::fclose(f);
   fs::remove(probe, ec);
   return folder;
@@ -158,12 +176,15 @@ int command_run(const Arguments& a) {
     throw InputError("run", resume ? "--resume takes the run folder, not a scene" : "expected one scene file",
                      "sphlab run SCENE [--out DIR], or sphlab run --resume DIR");
   if (resume && !fs::exists(fs::path(a.resume) / "scene.resolved.json"))
-    throw InputError("--resume " + a.resume, "no scene.resolved.json in this folder", "resume a folder written by sphlab run");
-  Scene scene = load_scene(resume ? fs::path(a.resume) / "scene.resolved.json" : fs::path(a.positional[0]), a.overrides);
+    throw InputError("--resume " + a.resume, "no scene.resolved.json in this folder",
+                     "resume a folder written by sphlab run");
+  Scene scene =
+      load_scene(resume ? fs::path(a.resume) / "scene.resolved.json" : fs::path(a.positional[0]), a.overrides);
   fs::path out = resume ? fs::path(a.resume) : fs::path(a.out);
   if (out.empty()) {
     const json& folder = scene.resolved["output"]["folder"];
-    out = folder.is_string() ? fs::path(folder.get<std::string>()) : fs::path("results") / scene.resolved["name"].get<std::string>();
+    out = folder.is_string() ? fs::path(folder.get<std::string>())
+                             : fs::path("results") / scene.resolved["name"].get<std::string>();
   }
   scene.context.output_dir = out;
   Simulation run(std::move(scene));  // all plugin context checks, before anything is written
@@ -181,9 +202,10 @@ int command_run(const Arguments& a) {
   options.show_progress = a.progress;
   options.resume = resume;
   const RunSummary s = run.run(options);
-  spdlog::info("{} steps to t = {:.4f} s in {:.1f} s wall ({:.3g} M particle-steps/s){}", s.steps, s.time, s.wall_seconds,
-               s.wall_seconds > 0 ? s.steps * static_cast<double>(run.particles().fluid_count()) / s.wall_seconds * 1e-6 : 0.0,
-               s.breach.empty() ? "" : "; stopped: stability breach '" + s.breach + "' (see run_summary.json)");
+  spdlog::info(
+      "{} steps to t = {:.4f} s in {:.1f} s wall ({:.3g} M particle-steps/s){}", s.steps, s.time, s.wall_seconds,
+      s.wall_seconds > 0 ? s.steps * static_cast<double>(run.particles().fluid_count()) / s.wall_seconds * 1e-6 : 0.0,
+      s.breach.empty() ? "" : "; stopped: stability breach '" + s.breach + "' (see run_summary.json)");
   return s.exit_code;
 }
 
@@ -194,12 +216,16 @@ int command_plugins(const Arguments& a) {
     std::vector<std::string> names;
     for (const auto& c : Registry::categories()) names.push_back(c.name);
     if (std::find(names.begin(), names.end(), category) == names.end())
-      throw InputError(category, "unknown category '" + category + "'; categories: " + join(names) + did_you_mean(category, names),
-                       "sphlab plugins CATEGORY with one of those");
+      throw InputError(
+          category, "unknown category '" + category + "'; categories: " + join(names) + did_you_mean(category, names),
+          "sphlab plugins CATEGORY with one of those");
   }
-  if (a.json_output) fmt::print("{}\n", plugins_json(category).dump(2));
-  else if (a.markdown) fmt::print("{}", plugins_markdown(category));
-  else fmt::print("{}", plugins_text(category));
+  if (a.json_output)
+    fmt::print("{}\n", plugins_json(category).dump(2));
+  else if (a.markdown)
+    fmt::print("{}", plugins_markdown(category));
+  else
+    fmt::print("{}", plugins_text(category));
   return kExitOk;
 }
 
@@ -224,7 +250,8 @@ int main(int argc, char** argv) {
     if (command == "check") return command_check(a);
     if (command == "plugins") return command_plugins(a);
     const std::vector<std::string> commands = {"run", "check", "plugins"};
-    throw InputError(command, "unknown command '" + command + "'" + did_you_mean(command, commands), "use run, check or plugins (sphlab --help)");
+    throw InputError(command, "unknown command '" + command + "'" + did_you_mean(command, commands),
+                     "use run, check or plugins (sphlab --help)");
   } catch (const InputError& e) {
     for (const auto& issue : e.issues()) fmt::print(stderr, "{}\n", issue.str());
     return kExitBadInput;

@@ -1,7 +1,6 @@
 // Bad input end to end: each case runs the sphlab command and asserts the exact exit code and
 // the JSON pointer (or file position, option) its message names. Nothing is written.
 #include <catch2/catch.hpp>
-
 #include <functional>
 
 #include "helpers.hpp"
@@ -72,13 +71,20 @@ TEST_CASE("bad input table: exit codes and the path each message names") {
       {"--set without value", run + " --set run.t_end", 2, "KEY=VALUE"},
       {"--set into a value", run + " --set dimension.x=1", 2, "dimension.x"},
       {"output folder exists", "run " + valid_scene_path() + " --out " + existing.string(), 2, "not empty"},
-      {"output folder cannot be created", "run " + valid_scene_path() + " --out " + (existing / "results.csv" / "sub").string(), 2,
+      {"output folder cannot be created",
+       "run " + valid_scene_path() + " --out " + (existing / "results.csv" / "sub").string(), 2,
        "cannot create the output folder"},
-      {"number beyond double range", "check " + text_file("bad_huge", "{\"dimension\": 1e999}"), 2, "invalid JSON value"},
+      {"number beyond double range", "check " + text_file("bad_huge", "{\"dimension\": 1e999}"), 2,
+       "invalid JSON value"},
       {"output path is a file", "run " + valid_scene_path() + " --out " + (existing / "results.csv").string(), 2,
        "not a folder"},
       {"observer on a missing wall",
-       "run " + scene_with("wall", [](json& s) { s["models"]["observers"] = {{{"type", "wall_pressure_force"}, {"wall", "right"}}}; s["domain"]["walls"] = {"left"}; }) +
+       "run " +
+           scene_with("wall",
+                      [](json& s) {
+                        s["models"]["observers"] = {{{"type", "wall_pressure_force"}, {"wall", "right"}}};
+                        s["domain"]["walls"] = {"left"};
+                      }) +
            " --out " + out.string(),
        2, "/models/observers/0/wall"},
       {"bad thread count", run + " --threads 0", 2, "--threads"},

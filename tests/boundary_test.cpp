@@ -1,5 +1,4 @@
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "helpers.hpp"
@@ -33,7 +32,8 @@ std::vector<GhostState> ghosts(const Simulation& s) {
   const auto& p = s.particles();
   std::vector<GhostState> list;
   for (std::size_t g = p.fluid_count(); g < p.total_count(); ++g)
-    list.push_back({p.field("x")[g], p.field("y")[g], p.field("vx")[g], p.field("vy")[g], p.field("p")[g], p.field("rho")[g]});
+    list.push_back(
+        {p.field("x")[g], p.field("y")[g], p.field("vx")[g], p.field("vy")[g], p.field("p")[g], p.field("rho")[g]});
   return list;
 }
 
@@ -84,7 +84,7 @@ TEST_CASE("near a corner: two side ghosts and a corner ghost through both walls"
   }
   auto free = ghosts(*one_particle(0.97, 0.02, 0.3, 0.1, "free_slip"));
   std::sort(free.begin(), free.end(), [](auto& a, auto& b) { return a.x + 10 * a.y < b.x + 10 * b.y; });
-  CHECK(free[0].u == Approx(0.3));   // floor ghost: tangential kept
+  CHECK(free[0].u == Approx(0.3));  // floor ghost: tangential kept
   CHECK(free[0].v == Approx(-0.1));
   CHECK(free[1].u == Approx(-0.3));  // corner ghost: both normals reversed
   CHECK(free[1].v == Approx(-0.1));
@@ -108,7 +108,8 @@ TEST_CASE("a uniform lattice at rest gets the full kernel sum up to the wall and
   const double w0 = s->kernel().value(0);
   auto summed_density = [&](std::size_t i) {
     double rho = p.field("mass")[i] * w0;
-    for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) rho += p.field("mass")[list.index[k]] * list.W[k];
+    for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k)
+      rho += p.field("mass")[list.index[k]] * list.W[k];
     return rho;
   };
   auto index_of = [](int ix, int iy) { return static_cast<std::size_t>(iy * 20 + ix); };

@@ -1,6 +1,5 @@
 // The sphlab command end to end: exit codes, messages, output folder rules, reproducibility.
 #include <catch2/catch.hpp>
-
 #include <fstream>
 #include <sstream>
 
@@ -18,7 +17,8 @@ json observed_scene() {
   scene["run"]["t_end"] = 0.02;
   scene["output"] = {{"interval", 0.01}, {"formats", {"vtu", "csv"}}};
   scene["models"]["trackers"] = {{{"type", "free_surface"}}};
-  scene["models"]["observers"] = {"energy", "mean_density", "surge_front", "snapshots", {{"type", "wall_pressure_force"}, {"wall", "left"}}};
+  scene["models"]["observers"] = {
+      "energy", "mean_density", "surge_front", "snapshots", {{"type", "wall_pressure_force"}, {"wall", "left"}}};
   return scene;
 }
 
@@ -64,7 +64,8 @@ TEST_CASE("sphlab check prints the composition and a bad scene exits 2 naming ev
   CHECK(ok.exit_code == 0);
   CHECK_THAT(ok.output, Catch::Contains("monaghan_artificial (alpha=0.06, beta=0.0)"));
   CHECK_THAT(ok.output, Catch::Contains("smoothing_length_h"));
-  const auto bad = test::run_sphlab("check " + good.string() + " --set models.viscosity.0.alpha=-1 --set run.t_end=abc");
+  const auto bad =
+      test::run_sphlab("check " + good.string() + " --set models.viscosity.0.alpha=-1 --set run.t_end=abc");
   CHECK(bad.exit_code == 2);
   CHECK_THAT(bad.output, Catch::Contains("error at /models/viscosity/0/alpha"));
   CHECK_THAT(bad.output, Catch::Contains("error at /run/t_end: expected number, got string"));
@@ -83,9 +84,9 @@ TEST_CASE("sphlab run writes results and refuses a non-empty folder unless overw
   const fs::path out = test::fresh_folder("run_out");
   const auto r = test::run_sphlab("run " + scene.string() + " --out " + out.string() + " -q");
   REQUIRE(r.exit_code == 0);
-  for (const char* file : {"scene.resolved.json", "composition.json", "run_summary.json", "energy.csv", "mean_density.csv",
-                           "surge_front.csv", "wall_force_left.csv", "particles.pvd", "particles/frame_000000.vtu",
-                           "particles/frame_000002.csv", "particles/frames.csv"}) {
+  for (const char* file : {"scene.resolved.json", "composition.json", "run_summary.json", "energy.csv",
+                           "mean_density.csv", "surge_front.csv", "wall_force_left.csv", "particles.pvd",
+                           "particles/frame_000000.vtu", "particles/frame_000002.csv", "particles/frames.csv"}) {
     INFO(file);
     CHECK(fs::exists(out / file));
   }
@@ -113,7 +114,8 @@ TEST_CASE("a bad run writes nothing and leaves earlier output intact") {
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Catch::Contains("error at /run/time_step/dt"));
   CHECK_FALSE(fs::exists(out));
-  const auto unknown = test::run_sphlab("run " + scene.string() + " --out " + out.string() + " --set models.viscosity.7.alpha=1");
+  const auto unknown =
+      test::run_sphlab("run " + scene.string() + " --out " + out.string() + " --set models.viscosity.7.alpha=1");
   CHECK(unknown.exit_code == 2);
   CHECK_THAT(unknown.output, Catch::Contains("--set models.viscosity.7.alpha=1"));
   CHECK_FALSE(fs::exists(out));
@@ -122,12 +124,16 @@ TEST_CASE("a bad run writes nothing and leaves earlier output intact") {
 TEST_CASE("scene.resolved.json repeats the run exactly") {
   const fs::path scene = test::write_scene("repeat", observed_scene());
   const fs::path first = test::fresh_folder("repeat_a"), second = test::fresh_folder("repeat_b");
-  REQUIRE(test::run_sphlab("run " + scene.string() + " --out " + first.string() + " --set models.viscosity.0.alpha=0.1 -q").exit_code == 0);
-  REQUIRE(test::run_sphlab("run " + (first / "scene.resolved.json").string() + " --out " + second.string() + " -q").exit_code == 0);
+  REQUIRE(
+      test::run_sphlab("run " + scene.string() + " --out " + first.string() + " --set models.viscosity.0.alpha=0.1 -q")
+          .exit_code == 0);
+  REQUIRE(test::run_sphlab("run " + (first / "scene.resolved.json").string() + " --out " + second.string() + " -q")
+              .exit_code == 0);
   CHECK(test::read_text(first / "scene.resolved.json") == test::read_text(second / "scene.resolved.json"));
   CHECK(json::parse(test::read_text(first / "scene.resolved.json"))["models"]["viscosity"][0]["alpha"] == 0.1);
   CHECK(test::read_text(first / "energy.csv") == test::read_text(second / "energy.csv"));
-  CHECK(test::read_text(first / "particles/frame_000002.csv") == test::read_text(second / "particles/frame_000002.csv"));
+  CHECK(test::read_text(first / "particles/frame_000002.csv") ==
+        test::read_text(second / "particles/frame_000002.csv"));
 }
 
 TEST_CASE("results are bit-identical for 1 and 2 threads") {
@@ -146,7 +152,9 @@ TEST_CASE("run --resume continues bit-identically to the uninterrupted run") {
   const fs::path path = test::write_scene("resume", scene);
   const fs::path whole = test::fresh_folder("resume_whole"), parts = test::fresh_folder("resume_parts");
   REQUIRE(test::run_sphlab("run " + path.string() + " --out " + whole.string() + " -q").exit_code == 0);
-  REQUIRE(test::run_sphlab("run " + path.string() + " --out " + parts.string() + " --set run.t_end=0.015 -q").exit_code == 0);
+  REQUIRE(
+      test::run_sphlab("run " + path.string() + " --out " + parts.string() + " --set run.t_end=0.015 -q").exit_code ==
+      0);
   CHECK(fs::exists(parts / "checkpoint.bin"));
   const auto resumed = test::run_sphlab("run --resume " + parts.string() + " --set run.t_end=0.03 -q");
   REQUIRE(resumed.exit_code == 0);
@@ -166,8 +174,8 @@ TEST_CASE("SIGINT finishes the step and writes a checkpoint and the resumed run 
   scene["output"] = {{"interval", 0.5}, {"formats", {"csv"}}};
   const fs::path path = test::write_scene("sigint", scene);
   const fs::path cut = test::fresh_folder("sigint_cut"), whole = test::fresh_folder("sigint_whole");
-  const auto interrupted =
-      test::run_sphlab("run " + path.string() + " --out " + cut.string() + " -q & pid=$!; sleep 1; kill -INT $pid; wait $pid");
+  const auto interrupted = test::run_sphlab("run " + path.string() + " --out " + cut.string() +
+                                            " -q & pid=$!; sleep 1; kill -INT $pid; wait $pid");
   REQUIRE(interrupted.exit_code == 4);
   REQUIRE(fs::exists(cut / "checkpoint.bin"));
   CHECK(test::read_text(cut / "energy.csv").rfind("t,kinetic,potential,total\n", 0) == 0);
@@ -176,7 +184,6 @@ TEST_CASE("SIGINT finishes the step and writes a checkpoint and the resumed run 
   CHECK(test::read_text(cut / "energy.csv") == test::read_text(whole / "energy.csv"));
   CHECK(test::read_text(cut / "particles/frame_000008.csv") == test::read_text(whole / "particles/frame_000008.csv"));
 }
-
 
 TEST_CASE("a stability breach stops the run with exit code 3 and writes the last good state") {
   json scene = observed_scene();

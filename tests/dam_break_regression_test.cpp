@@ -2,7 +2,6 @@
 // t = 0.3 s, about 3 s of CPU) pinning the figures measured for issue 3; the tolerances come
 // from those measurements (docs/paper-solver.md, "Measured").
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <map>
 
@@ -39,8 +38,9 @@ double at(const std::vector<double>& x, const std::vector<double>& y, double x0)
 const fs::path& paper_run() {
   static const fs::path out = [] {
     const fs::path folder = test::fresh_folder("paper_800");
-    const auto r = test::run_sphlab("run " + std::string(SPHLAB_SOURCE_DIR) + "/scenes/dam_break_paper_800_alpha0.06.json --out " +
-                                    folder.string() + " --set run.t_end=0.3 --set models.observers.4.every=0.1 -q");
+    const auto r =
+        test::run_sphlab("run " + std::string(SPHLAB_SOURCE_DIR) + "/scenes/dam_break_paper_800_alpha0.06.json --out " +
+                         folder.string() + " --set run.t_end=0.3 --set models.observers.4.every=0.1 -q");
     REQUIRE(r.exit_code == 0);
     return folder;
   }();
@@ -52,32 +52,32 @@ const fs::path& paper_run() {
 // One run, several properties: SECTIONs re-enter the test case, the run itself is cached.
 TEST_CASE("paper dam break 800 alpha 0.06 to t = 0.3 s") {
   SECTION("surge front at T = 1 against Martin and Moyce") {
-  auto front = read_series(paper_run() / "surge_front.csv");
-  // Martin & Moyce (1952): Z = 1.11 at T = 0.41 and 1.22 at T = 0.84, 1.44 at T = 1.19.
-  const double z_experiment = 1.22 + (1.0 - 0.84) / (1.19 - 0.84) * (1.44 - 1.22);
-  const double dz = at(front["T"], front["Z"], 1.0) - z_experiment;
-  CHECK(dz == Approx(0.079).margin(0.05));  // measured +0.079 (SPH front slightly ahead)
+    auto front = read_series(paper_run() / "surge_front.csv");
+    // Martin & Moyce (1952): Z = 1.11 at T = 0.41 and 1.22 at T = 0.84, 1.44 at T = 1.19.
+    const double z_experiment = 1.22 + (1.0 - 0.84) / (1.19 - 0.84) * (1.44 - 1.22);
+    const double dz = at(front["T"], front["Z"], 1.0) - z_experiment;
+    CHECK(dz == Approx(0.079).margin(0.05));  // measured +0.079 (SPH front slightly ahead)
   }
   SECTION("mean density stays within the paper's 0.3 percent") {
-  auto density = read_series(paper_run() / "mean_density.csv");
-  double worst = 0;
-  for (double v : density["relative_deviation"]) worst = std::max(worst, std::abs(v));
-  CHECK(worst < 0.003);   // measured 0.00146 to t = 0.3 s (0.0026 to 2 s)
-  CHECK(worst > 0.0005);  // weakly compressible: it does vary
+    auto density = read_series(paper_run() / "mean_density.csv");
+    double worst = 0;
+    for (double v : density["relative_deviation"]) worst = std::max(worst, std::abs(v));
+    CHECK(worst < 0.003);   // measured 0.00146 to t = 0.3 s (0.0026 to 2 s)
+    CHECK(worst > 0.0005);  // weakly compressible: it does vary
   }
   SECTION("energy does not rise before the toe leaks") {
-  auto energy = read_series(paper_run() / "energy.csv");
-  const double e0 = energy["total"].front();
-  double worst_rise = 0;
-  for (std::size_t k = 0; k < energy["t"].size() && energy["t"][k] <= 0.1; ++k)
-    worst_rise = std::max(worst_rise, (energy["total"][k] - e0) / e0);
-  CHECK(worst_rise < 1e-3);  // measured 3.7e-4 (elastic exchange of the uniform start)
+    auto energy = read_series(paper_run() / "energy.csv");
+    const double e0 = energy["total"].front();
+    double worst_rise = 0;
+    for (std::size_t k = 0; k < energy["t"].size() && energy["t"][k] <= 0.1; ++k)
+      worst_rise = std::max(worst_rise, (energy["total"][k] - e0) / e0);
+    CHECK(worst_rise < 1e-3);  // measured 3.7e-4 (elastic exchange of the uniform start)
   }
   SECTION("literal ghost walls lose a toe particle near t = 0.11 s") {
-  const json summary = json::parse(test::read_text(paper_run() / "run_summary.json"));
-  double leak = -1;
-  for (const auto& b : summary["breaches"])
-    if (b["criterion"] == "left_domain") leak = b["time"];
-  CHECK(leak == Approx(0.1133).margin(0.04));  // measured 0.1133 s; see docs/paper-solver.md
-}
+    const json summary = json::parse(test::read_text(paper_run() / "run_summary.json"));
+    double leak = -1;
+    for (const auto& b : summary["breaches"])
+      if (b["criterion"] == "left_domain") leak = b["time"];
+    CHECK(leak == Approx(0.1133).margin(0.04));  // measured 0.1133 s; see docs/paper-solver.md
+  }
 }

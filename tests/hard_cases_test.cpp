@@ -1,7 +1,6 @@
 // Short versions of issue 4's hard cases, asserting the figures measured on them (the long
 // runs and their commands are in docs/stability.md).
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "helpers.hpp"
@@ -11,7 +10,8 @@ using namespace sphlab;
 namespace {
 
 std::unique_ptr<Simulation> scene_file(const std::string& name, const std::vector<std::string>& overrides) {
-  auto simulation = std::make_unique<Simulation>(load_scene(std::string(SPHLAB_SOURCE_DIR) + "/scenes/" + name, overrides));
+  auto simulation =
+      std::make_unique<Simulation>(load_scene(std::string(SPHLAB_SOURCE_DIR) + "/scenes/" + name, overrides));
   simulation->initialise();
   return simulation;
 }
@@ -56,8 +56,8 @@ TEST_CASE("hydrostatic tank for 1 s: hydrostatic ghost pressure holds the water 
 TEST_CASE("hydrostatic tank for 1 s: the paper's P_g = P_i walls let the bottom row sink") {
   const TankFigures f = hydrostatic_tank("mirror", 1.0);
   CHECK(f.bottom_error == Approx(0.030).margin(0.012));  // measured +0.030 (1 s), +0.40 over 10 s
-  CHECK(f.max_drift > 0.05);                              // measured 0.119 dx (1 s), 7.4 over 10 s
-  CHECK(f.outside == 0);                                  // the first leaves at 2.36 s
+  CHECK(f.max_drift > 0.05);                             // measured 0.119 dx (1 s), 7.4 over 10 s
+  CHECK(f.outside == 0);                                 // the first leaves at 2.36 s
 }
 
 namespace {
@@ -65,7 +65,8 @@ namespace {
 /// Runs a scene to t_end with the monitor in record mode; returns run_summary.json.
 json monitored_run(const std::string& name, const std::vector<std::string>& overrides) {
   const auto out = test::fresh_folder("hard_" + name);
-  std::string arguments = "run " + std::string(SPHLAB_SOURCE_DIR) + "/scenes/" + name + ".json --out " + out.string() + " -q";
+  std::string arguments =
+      "run " + std::string(SPHLAB_SOURCE_DIR) + "/scenes/" + name + ".json --out " + out.string() + " -q";
   for (const auto& o : overrides) arguments += " --set '" + o + "'";
   const auto r = test::run_sphlab(arguments);
   REQUIRE((r.exit_code == 0 || r.exit_code == 3));
@@ -88,7 +89,8 @@ TEST_CASE("hard impact: a 4 m column in the 4 m tank loses its first particle th
 }
 
 TEST_CASE("time step beyond the acoustic limit: Courant 1.16 diverges within 0.06 s, Courant 0.19 does not") {
-  const std::vector<std::string> common = {"run.t_end=0.06", "run.time_step.max_courant=10", "models.observers=[\"energy\"]"};
+  const std::vector<std::string> common = {"run.t_end=0.06", "run.time_step.max_courant=10",
+                                           "models.observers=[\"energy\"]"};
   auto with = [&](const std::string& dt) {
     auto o = common;
     o.push_back("run.time_step.dt=" + dt);

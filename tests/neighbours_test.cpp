@@ -1,10 +1,9 @@
-#include <catch2/catch.hpp>
+#include "sphlab/neighbours.hpp"
 
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <random>
 #include <set>
-
-#include "sphlab/neighbours.hpp"
 
 using namespace sphlab;
 

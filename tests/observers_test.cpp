@@ -1,6 +1,5 @@
 // Observers on known states.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "helpers.hpp"
@@ -15,7 +14,8 @@ TEST_CASE("surge front and column height of the initial column are its width and
   scene["fluid"][0] = {{"min", {0, 0}}, {"max", {0.2, 0.4}}, {"spacing", 0.02}};
   scene["run"]["t_end"] = 0.01;
   const fs::path out = test::fresh_folder("front");
-  REQUIRE(test::run_sphlab("run " + test::write_scene("front", scene).string() + " --out " + out.string() + " -q").exit_code == 0);
+  REQUIRE(test::run_sphlab("run " + test::write_scene("front", scene).string() + " --out " + out.string() + " -q")
+              .exit_code == 0);
   const std::string text = test::read_text(out / "surge_front.csv");
   CHECK(text.rfind("t,front,column_height,T,Z,tau,eta\n0,0.2,0.4,0,1,0,1\n", 0) == 0);
 }
@@ -24,11 +24,13 @@ TEST_CASE("energy and mean density and wall force of a column at rest (eq. 37 an
   json scene = test::small_scene();
   scene["fluid"][0]["initial_density"] = "hydrostatic";
   scene["models"]["boundary"] = {{"pressure", "hydrostatic"}};
-  scene["models"]["observers"] = {"energy", "mean_density", {{"type", "wall_pressure_force"}, {"wall", "left"}, {"points", 400}}};
+  scene["models"]["observers"] = {
+      "energy", "mean_density", {{"type", "wall_pressure_force"}, {"wall", "left"}, {"points", 400}}};
   scene["output"] = {{"interval", 0.005}};
   scene["run"]["t_end"] = 0.005;
   const fs::path out = test::fresh_folder("observers_rest");
-  REQUIRE(test::run_sphlab("run " + test::write_scene("rest", scene).string() + " --out " + out.string() + " -q").exit_code == 0);
+  REQUIRE(test::run_sphlab("run " + test::write_scene("rest", scene).string() + " --out " + out.string() + " -q")
+              .exit_code == 0);
   const auto row = [&](const std::string& file) {
     std::istringstream lines(test::read_text(out / file));
     std::string header, first;

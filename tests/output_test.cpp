@@ -1,10 +1,10 @@
-#include <catch2/catch.hpp>
+#include "sphlab/output.hpp"
 
+#include <catch2/catch.hpp>
 #include <fstream>
 #include <sstream>
 
 #include "helpers.hpp"
-#include "sphlab/output.hpp"
 
 using namespace sphlab;
 

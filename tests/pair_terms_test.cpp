@@ -2,7 +2,6 @@
 // no gravity): continuity (eq. 18), pressure gradient (eq. 21), artificial viscosity (eq. 22),
 // XSPH (eq. 29).
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "helpers.hpp"

@@ -1,6 +1,6 @@
-#include <catch2/catch.hpp>
-
 #include "sphlab/params.hpp"
+
+#include <catch2/catch.hpp>
 
 using namespace sphlab;
 

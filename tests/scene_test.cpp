@@ -1,5 +1,4 @@
 #include <catch2/catch.hpp>
-
 #include <functional>
 
 #include "helpers.hpp"
@@ -53,38 +52,102 @@ TEST_CASE("bad scenes: each error names its JSON pointer and the gist of the pro
       {"dimension 4", [](json& s) { s["dimension"] = 4; }, "/dimension", "out of range"},
       {"dimension as string", [](json& s) { s["dimension"] = "2"; }, "/dimension", "expected integer"},
       {"missing domain", [](json& s) { s.erase("domain"); }, "/domain", "missing required section"},
-      {"domain min wrong length", [](json& s) { s["domain"]["min"] = {0, 0, 0}; }, "/domain/min", "list of 2 numbers"},
+      {"domain min wrong length",
+       [](json& s) {
+         s["domain"]["min"] = {0, 0, 0};
+       },
+       "/domain/min", "list of 2 numbers"},
       {"domain inverted", [](json& s) { s["domain"]["max"][1] = -1; }, "/domain/max/1", "must exceed min"},
-      {"unknown wall", [](json& s) { s["domain"]["walls"] = {"left", "botom"}; }, "/domain/walls/1", "did you mean 'bottom'"},
-      {"wall listed twice", [](json& s) { s["domain"]["walls"] = {"left", "left"}; }, "/domain/walls", "listed twice"},
+      {"unknown wall",
+       [](json& s) {
+         s["domain"]["walls"] = {"left", "botom"};
+       },
+       "/domain/walls/1", "did you mean 'bottom'"},
+      {"wall listed twice",
+       [](json& s) {
+         s["domain"]["walls"] = {"left", "left"};
+       },
+       "/domain/walls", "listed twice"},
       {"fluid not a list", [](json& s) { s["fluid"] = json::object(); }, "/fluid", "non-empty list"},
       {"fluid empty", [](json& s) { s["fluid"] = json::array(); }, "/fluid", "non-empty list"},
       {"negative spacing", [](json& s) { s["fluid"][0]["spacing"] = -0.02; }, "/fluid/0/spacing", "out of range"},
-      {"missing spacing", [](json& s) { s["fluid"][0].erase("spacing"); }, "/fluid/0/spacing", "missing required parameter"},
-      {"fluid outside the domain", [](json& s) { s["fluid"][0]["min"] = {-0.1, 0}; }, "/fluid/0", "outside the domain"},
-      {"block thinner than spacing", [](json& s) { s["fluid"][0]["max"] = {0.005, 0.2}; }, "/fluid/0/max/0", "less than half a particle spacing"},
+      {"missing spacing", [](json& s) { s["fluid"][0].erase("spacing"); }, "/fluid/0/spacing",
+       "missing required parameter"},
+      {"fluid outside the domain",
+       [](json& s) {
+         s["fluid"][0]["min"] = {-0.1, 0};
+       },
+       "/fluid/0", "outside the domain"},
+      {"block thinner than spacing",
+       [](json& s) {
+         s["fluid"][0]["max"] = {0.005, 0.2};
+       },
+       "/fluid/0/max/0", "less than half a particle spacing"},
       {"blocks overlap", [](json& s) { s["fluid"].push_back(s["fluid"][0]); }, "/fluid/1", "overlaps block 0"},
-      {"spacings differ", [](json& s) { s["fluid"].push_back({{"min", {0.5, 0}}, {"max", {0.6, 0.1}}, {"spacing", 0.01}}); }, "/fluid/1/spacing", "differs"},
-      {"non-integer spacing count", [](json& s) { s["fluid"][0]["max"] = {0.21, 0.2}; }, "/fluid/0/spacing", "not a whole number"},
-      {"unknown kernel", [](json& s) { s["models"]["kernel"] = "cubic"; }, "/models/kernel/type", "available: cubic_spline"},
-      {"unknown viscosity", [](json& s) { s["models"]["viscosity"][0]["type"] = "monaghan"; }, "/models/viscosity/0/type", "unknown viscosity 'monaghan'"},
-      {"viscosity not a list", [](json& s) { s["models"]["viscosity"] = "xsph"; }, "/models/viscosity", "expected a list"},
-      {"alpha out of range", [](json& s) { s["models"]["viscosity"][0]["alpha"] = -1; }, "/models/viscosity/0/alpha", "out of range"},
-      {"alpha wrong type", [](json& s) { s["models"]["viscosity"][0]["alpha"] = "big"; }, "/models/viscosity/0/alpha", "expected number"},
-      {"misspelt parameter", [](json& s) { s["models"]["viscosity"][0]["alfa"] = 0.1; }, "/models/viscosity/0/alfa", "did you mean 'alpha'"},
-      {"list entry without type", [](json& s) { s["models"]["observers"] = {{{"every", 0.01}}}; }, "/models/observers/0", "\"type\" string"},
-      {"boundary parameter without type picks the default, still checked", [](json& s) { s["models"]["boundary"] = {{"slip", "sticky"}}; },
+      {"spacings differ",
+       [](json& s) {
+         s["fluid"].push_back({{"min", {0.5, 0}}, {"max", {0.6, 0.1}}, {"spacing", 0.01}});
+       },
+       "/fluid/1/spacing", "differs"},
+      {"non-integer spacing count",
+       [](json& s) {
+         s["fluid"][0]["max"] = {0.21, 0.2};
+       },
+       "/fluid/0/spacing", "not a whole number"},
+      {"unknown kernel", [](json& s) { s["models"]["kernel"] = "cubic"; }, "/models/kernel/type",
+       "available: cubic_spline"},
+      {"unknown viscosity", [](json& s) { s["models"]["viscosity"][0]["type"] = "monaghan"; },
+       "/models/viscosity/0/type", "unknown viscosity 'monaghan'"},
+      {"viscosity not a list", [](json& s) { s["models"]["viscosity"] = "xsph"; }, "/models/viscosity",
+       "expected a list"},
+      {"alpha out of range", [](json& s) { s["models"]["viscosity"][0]["alpha"] = -1; }, "/models/viscosity/0/alpha",
+       "out of range"},
+      {"alpha wrong type", [](json& s) { s["models"]["viscosity"][0]["alpha"] = "big"; }, "/models/viscosity/0/alpha",
+       "expected number"},
+      {"misspelt parameter", [](json& s) { s["models"]["viscosity"][0]["alfa"] = 0.1; }, "/models/viscosity/0/alfa",
+       "did you mean 'alpha'"},
+      {"list entry without type",
+       [](json& s) {
+         s["models"]["observers"] = {{{"every", 0.01}}};
+       },
+       "/models/observers/0", "\"type\" string"},
+      {"boundary parameter without type picks the default, still checked",
+       [](json& s) {
+         s["models"]["boundary"] = {{"slip", "sticky"}};
+       },
        "/models/boundary/slip", "not one of no_slip, free_slip"},
-      {"unknown models key", [](json& s) { s["models"]["viscosities"] = json::array(); }, "/models/viscosities", "did you mean 'viscosity'"},
+      {"unknown models key", [](json& s) { s["models"]["viscosities"] = json::array(); }, "/models/viscosities",
+       "did you mean 'viscosity'"},
       {"missing t_end", [](json& s) { s["run"].erase("t_end"); }, "/run/t_end", "missing required"},
-      {"missing time step", [](json& s) { s["run"].erase("time_step"); }, "/run/time_step", "missing required time_step"},
-      {"dt beyond acoustic limit", [](json& s) { s["run"]["time_step"]["dt"] = 1e-3; }, "/run/time_step/dt", "acoustic limit"},
-      {"bad output format", [](json& s) { s["output"] = {{"formats", {"vtk"}}}; }, "/output/formats/0", "did you mean 'vtu'"},
-      {"interval beyond t_end", [](json& s) { s["output"] = {{"interval", 1.0}}; }, "/output/interval", "exceeds run.t_end"},
-      {"wall force on a missing wall", [](json& s) { s["models"]["observers"] = {{{"type", "wall_pressure_force"}, {"wall", "top"}}}; },
+      {"missing time step", [](json& s) { s["run"].erase("time_step"); }, "/run/time_step",
+       "missing required time_step"},
+      {"dt beyond acoustic limit", [](json& s) { s["run"]["time_step"]["dt"] = 1e-3; }, "/run/time_step/dt",
+       "acoustic limit"},
+      {"bad output format",
+       [](json& s) {
+         s["output"] = {{"formats", {"vtk"}}};
+       },
+       "/output/formats/0", "did you mean 'vtu'"},
+      {"interval beyond t_end",
+       [](json& s) {
+         s["output"] = {{"interval", 1.0}};
+       },
+       "/output/interval", "exceeds run.t_end"},
+      {"wall force on a missing wall",
+       [](json& s) {
+         s["models"]["observers"] = {{{"type", "wall_pressure_force"}, {"wall", "top"}}};
+       },
        "/models/observers/0/wall", "not a wall of this scene"},
-      {"zero gravity without c0", [](json& s) { s["material"] = {{"gravity", {0, 0}}}; }, "/material/c0", "cannot derive c0"},
-      {"absurd particle count", [](json& s) { s["fluid"][0] = {{"min", {0, 0}}, {"max", {1, 1}}, {"spacing", 1e-5}}; }, "/fluid", "GiB"},
+      {"zero gravity without c0",
+       [](json& s) {
+         s["material"] = {{"gravity", {0, 0}}};
+       },
+       "/material/c0", "cannot derive c0"},
+      {"absurd particle count",
+       [](json& s) {
+         s["fluid"][0] = {{"min", {0, 0}}, {"max", {1, 1}}, {"spacing", 1e-5}};
+       },
+       "/fluid", "GiB"},
   };
   REQUIRE(cases.size() >= 20);
   for (const auto& c : cases) {

@@ -26,7 +26,10 @@ class MaxSpeed : public SeriesObserver {
   }
 };
 
-const Registrar<MaxSpeed> registrar{{"observer", "example_max_speed", "writes max_speed.csv: the largest fluid speed",
-                                     "sphlab examples/external_plugin", {observer_interval_param()}}};
+const Registrar<MaxSpeed> registrar{{"observer",
+                                     "example_max_speed",
+                                     "writes max_speed.csv: the largest fluid speed",
+                                     "sphlab examples/external_plugin",
+                                     {observer_interval_param()}}};
 
 }  // namespace example

@@ -36,9 +36,11 @@ class MorrisLaminar : public PairTerm {
   double nu_, h_;
 };
 
-const Registrar<MorrisLaminar> registrar{{
-    "viscosity", "example_morris_laminar", "laminar viscosity nu (Morris et al. 1997), from an external library",
-    "Morris, Fox & Zhu, J. Comput. Phys. 136 (1997) 214, eq. 8",
-    {ParamSpec::number("nu", 1e-6, 0.0, 1e3, "m^2/s", "kinematic viscosity (water: 1e-6)")}}};
+const Registrar<MorrisLaminar> registrar{
+    {"viscosity",
+     "example_morris_laminar",
+     "laminar viscosity nu (Morris et al. 1997), from an external library",
+     "Morris, Fox & Zhu, J. Comput. Phys. 136 (1997) 214, eq. 8",
+     {ParamSpec::number("nu", 1e-6, 0.0, 1e3, "m^2/s", "kinematic viscosity (water: 1e-6)")}}};
 
 }  // namespace example

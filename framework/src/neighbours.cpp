@@ -75,8 +75,8 @@ std::uint32_t scan_neighbours(const CellGrid& grid, const std::array<const doubl
 
 }  // namespace
 
-void build_neighbour_list(const CellGrid& grid, const ParticleSet& particles, std::size_t owner_count,
-                          double radius, NeighbourList& list) {
+void build_neighbour_list(const CellGrid& grid, const ParticleSet& particles, std::size_t owner_count, double radius,
+                          NeighbourList& list) {
   const auto x = particles.vector_field(ParticleSet::position_names());
   const double radius_sq = radius * radius;
   list.offsets.resize(owner_count + 1);

@@ -1,9 +1,9 @@
 #include "sphlab/output.hpp"
 
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <cstdio>
-#include <fmt/format.h>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -103,7 +103,8 @@ void for_each_data_array(const std::string& text, const std::string& open, const
        pos = text.find("<DataArray", pos + 1)) {
     const std::size_t tag_end = text.find('>', pos);
     const std::size_t body_end = text.find("</DataArray>", tag_end);
-    if (tag_end == std::string::npos || body_end == std::string::npos) throw std::runtime_error("VTU: unterminated DataArray");
+    if (tag_end == std::string::npos || body_end == std::string::npos)
+      throw std::runtime_error("VTU: unterminated DataArray");
     f(text.substr(pos, tag_end - pos), text.substr(tag_end + 1, body_end - tag_end - 1));
   }
 }

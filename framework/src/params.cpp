@@ -1,18 +1,25 @@
 #include "sphlab/params.hpp"
 
-#include <cmath>
 #include <fmt/format.h>
+
+#include <cmath>
 
 namespace sphlab {
 
 std::string to_string(ParamType type) {
   switch (type) {
-    case ParamType::Number: return "number";
-    case ParamType::Integer: return "integer";
-    case ParamType::Boolean: return "boolean";
-    case ParamType::String: return "string";
-    case ParamType::Choice: return "choice";
-    case ParamType::ChoiceList: return "list of choices";
+    case ParamType::Number:
+      return "number";
+    case ParamType::Integer:
+      return "integer";
+    case ParamType::Boolean:
+      return "boolean";
+    case ParamType::String:
+      return "string";
+    case ParamType::Choice:
+      return "choice";
+    case ParamType::ChoiceList:
+      return "list of choices";
   }
   return "?";
 }
@@ -31,8 +38,8 @@ ParamSpec ParamSpec::number(std::string name, json default_value, double min, do
 }
 
 ParamSpec ParamSpec::positive(std::string name, json default_value, std::string units, std::string doc) {
-  ParamSpec s = number(std::move(name), std::move(default_value), 0.0,
-                       std::numeric_limits<double>::infinity(), std::move(units), std::move(doc));
+  ParamSpec s = number(std::move(name), std::move(default_value), 0.0, std::numeric_limits<double>::infinity(),
+                       std::move(units), std::move(doc));
   s.min_exclusive = true;
   return s;
 }
@@ -95,9 +102,12 @@ std::string ParamSpec::range_text() const {
     case ParamType::Number:
     case ParamType::Integer:
       return (min_exclusive ? "(" : "[") + bound_text(min) + ", " + bound_text(max) + (std::isinf(max) ? ")" : "]");
-    case ParamType::Choice: return "one of " + join(choices, "|");
-    case ParamType::ChoiceList: return "any of " + join(choices, "|");
-    default: return "";
+    case ParamType::Choice:
+      return "one of " + join(choices, "|");
+    case ParamType::ChoiceList:
+      return "any of " + join(choices, "|");
+    default:
+      return "";
   }
 }
 
@@ -133,8 +143,9 @@ static void check_value(const ParamSpec& spec, const json& value, const std::str
       const double v = value.get<double>();
       const bool below = spec.min_exclusive ? v <= spec.min : v < spec.min;
       if (!std::isfinite(v) || below || v > spec.max)
-        issues.add(pointer, fmt::format("value {} is out of range {}", value.dump(), spec.range_text()),
-                   "give a value in " + spec.range_text() + (spec.units.empty() || spec.units == "-" ? "" : " " + spec.units));
+        issues.add(
+            pointer, fmt::format("value {} is out of range {}", value.dump(), spec.range_text()),
+            "give a value in " + spec.range_text() + (spec.units.empty() || spec.units == "-" ? "" : " " + spec.units));
       return;
     }
     case ParamType::Boolean:
@@ -174,8 +185,9 @@ json resolve_params(const std::vector<ParamSpec>& specs, const json& given, cons
   for (const auto& spec : specs) known.push_back(spec.name);
   for (const auto& [key, value] : given.items()) {
     if (std::find(known.begin(), known.end(), key) == known.end())
-      issues.add(pointer + "/" + key, "unknown key '" + key + "'" + did_you_mean(key, known),
-                 specs.empty() ? "remove it (this takes no parameters)" : "remove it or use one of " + join(known, ", "));
+      issues.add(
+          pointer + "/" + key, "unknown key '" + key + "'" + did_you_mean(key, known),
+          specs.empty() ? "remove it (this takes no parameters)" : "remove it or use one of " + join(known, ", "));
   }
   for (const auto& key : reserved)
     if (given.contains(key)) resolved[key] = given[key];

@@ -32,9 +32,7 @@ double* ParticleSet::field(const std::string& name) {
   return it->second.data();
 }
 
-const double* ParticleSet::field(const std::string& name) const {
-  return const_cast<ParticleSet*>(this)->field(name);
-}
+const double* ParticleSet::field(const std::string& name) const { return const_cast<ParticleSet*>(this)->field(name); }
 
 std::vector<std::string> ParticleSet::field_names() const {
   std::vector<std::string> names;

@@ -50,8 +50,8 @@ std::string plugins_markdown(const std::string& category) {
       }
       s += "\n| parameter | type | default | range | units | description |\n|---|---|---|---|---|---|\n";
       for (const auto& p : info->params)
-        s += fmt::format("| `{}` | {} | {} | {} | {} | {} |\n", p.name, to_string(p.type), default_text(p), p.range_text(),
-                         p.units, p.doc);
+        s += fmt::format("| `{}` | {} | {} | {} | {} | {} |\n", p.name, to_string(p.type), default_text(p),
+                         p.range_text(), p.units, p.doc);
     }
   }
   return s;

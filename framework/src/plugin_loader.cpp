@@ -30,7 +30,8 @@ void load_plugin_library(const std::filesystem::path& path, const std::string& w
   }
   if (registry.size() == before) {
     dlclose(handle);
-    throw InputError(where, "'" + path.string() + "' registers no sphlab model", "give a library that defines sphlab::Registrar objects");
+    throw InputError(where, "'" + path.string() + "' registers no sphlab model",
+                     "give a library that defines sphlab::Registrar objects");
   }
   loaded.insert(canonical.string());  // kept loaded for the life of the process
 }

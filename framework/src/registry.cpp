@@ -9,8 +9,8 @@ namespace sphlab {
 json PluginInfo::to_json() const {
   json p = json::array();
   for (const auto& spec : params) p.push_back(spec.to_json());
-  return {{"category", category}, {"name", name}, {"description", description}, {"reference", reference},
-          {"params", p}};
+  return {
+      {"category", category}, {"name", name}, {"description", description}, {"reference", reference}, {"params", p}};
 }
 
 Registry& Registry::instance() {
@@ -77,9 +77,9 @@ const PluginInfo& Registry::find(const std::string& category, const std::string&
   if (auto it = tables_.find(category); it != tables_.end())
     if (auto model = it->second.find(name); model != it->second.end()) return model->second;
   const auto available = names(category);
-  throw InputError(pointer, "unknown " + category + " '" + name + "'; available: " + join(available) +
-                                did_you_mean(name, available),
-                   "use one of the names listed (sphlab plugins " + category + ")");
+  throw InputError(
+      pointer, "unknown " + category + " '" + name + "'; available: " + join(available) + did_you_mean(name, available),
+      "use one of the names listed (sphlab plugins " + category + ")");
 }
 
 std::vector<const PluginInfo*> Registry::all(const std::string& category) const {

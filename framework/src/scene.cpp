@@ -1,10 +1,10 @@
 #include "sphlab/scene.hpp"
 
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 #include <fstream>
 #include <sstream>
 
@@ -100,8 +100,10 @@ void apply_override(json& scene, const std::string& assignment) {
     if (node->is_array()) {
       std::size_t index = 0;
       if (!parse_index(key, index) || index >= node->size())
-        throw InputError(where, fmt::format("'{}' is not an index of {} (size {})", key, pointer.empty() ? "/" : pointer, node->size()),
-                         fmt::format("use an index from 0 to {}", node->size() == 0 ? 0 : node->size() - 1));
+        throw InputError(
+            where,
+            fmt::format("'{}' is not an index of {} (size {})", key, pointer.empty() ? "/" : pointer, node->size()),
+            fmt::format("use an index from 0 to {}", node->size() == 0 ? 0 : node->size() - 1));
       node = &(*node)[index];
     } else {
       if (node->is_null()) *node = json::object();
@@ -187,7 +189,9 @@ json vector_json(const Vec& v, int dimension) {
 const json& section(const json& raw, const std::string& key, IssueList& issues, bool required) {
   static const json empty = json::object();
   if (!raw.contains(key)) {
-    if (required) issues.add("/" + key, "missing required section '" + key + "'", "add \"" + key + "\": {...} (docs/scene-format.md)");
+    if (required)
+      issues.add("/" + key, "missing required section '" + key + "'",
+                 "add \"" + key + "\": {...} (docs/scene-format.md)");
     return empty;
   }
   return raw[key];
@@ -197,7 +201,8 @@ const json& section(const json& raw, const std::string& key, IssueList& issues, 
 json resolve_selection(const SlotInfo& slot, const json& given, const std::string& pointer, IssueList& issues) {
   json object = given.is_string() ? json{{"type", given}} : given;
   // Parameters without a type select the slot's default model ("boundary": {"slip": ...}).
-  if (object.is_object() && !object.contains("type") && slot.default_value.is_string()) object["type"] = slot.default_value;
+  if (object.is_object() && !object.contains("type") && slot.default_value.is_string())
+    object["type"] = slot.default_value;
   const auto available = Registry::instance().names(slot.category);
   if (!object.is_object() || !object.contains("type") || !object["type"].is_string()) {
     issues.add(pointer, "expected a model name or an object with a \"type\" string, got " + given.dump(),
@@ -207,9 +212,10 @@ json resolve_selection(const SlotInfo& slot, const json& given, const std::strin
   }
   const std::string name = object["type"];
   if (!Registry::instance().contains(slot.category, name)) {
-    issues.add(pointer + "/type",
-               "unknown " + slot.category + " '" + name + "'; available: " + join(available) + did_you_mean(name, available),
-               "use one of " + join(available) + " (sphlab plugins " + slot.category + ")");
+    issues.add(
+        pointer + "/type",
+        "unknown " + slot.category + " '" + name + "'; available: " + join(available) + did_you_mean(name, available),
+        "use one of " + join(available) + " (sphlab plugins " + slot.category + ")");
     return object;
   }
   const PluginInfo& info = Registry::instance().find(slot.category, name);
@@ -266,8 +272,10 @@ Scene resolve_scene(const json& raw, const std::string& source) {
   Scene scene;
   scene.source = source;
   SceneContext& c = scene.context;
-  if (!raw.is_object()) throw InputError("/", "a scene is a JSON object, got " + std::string(raw.type_name()), "see docs/scene-format.md");
-  check_keys(raw, {"name", "description", "plugins", "dimension", "domain", "fluid", "material", "models", "run", "output"},
+  if (!raw.is_object())
+    throw InputError("/", "a scene is a JSON object, got " + std::string(raw.type_name()), "see docs/scene-format.md");
+  check_keys(raw,
+             {"name", "description", "plugins", "dimension", "domain", "fluid", "material", "models", "run", "output"},
              "", issues);
 
   // Plugin libraries first: the models they register are selected below. Relative paths are
@@ -278,8 +286,8 @@ Scene resolve_scene(const json& raw, const std::string& source) {
     if (!list.is_array()) {
       issues.add("/plugins", "expected a list of shared-library paths", "write \"plugins\": [\"path/libmodels.so\"]");
     } else {
-      const std::filesystem::path base = source.empty() ? std::filesystem::current_path()
-                                                        : std::filesystem::absolute(source).parent_path();
+      const std::filesystem::path base =
+          source.empty() ? std::filesystem::current_path() : std::filesystem::absolute(source).parent_path();
       for (std::size_t k = 0; k < list.size(); ++k) {
         const std::string where = "/plugins/" + std::to_string(k);
         if (!list[k].is_string()) {
@@ -300,21 +308,20 @@ Scene resolve_scene(const json& raw, const std::string& source) {
   json& out = scene.resolved;
   out = json::object();
   {
-    const json header = resolve_params(
-        {ParamSpec::string("name", "unnamed", "scene name (default output folder results/NAME)"),
-         ParamSpec::string("description", "", "free text"),
-         ParamSpec::integer("dimension", nullptr, 2, 3, "2 or 3").must_be_given()},
-        json{{"name", raw.value("name", json(nullptr))},
-             {"description", raw.value("description", json(nullptr))},
-             {"dimension", raw.value("dimension", json(nullptr))}},
-        "", issues);
+    const json header =
+        resolve_params({ParamSpec::string("name", "unnamed", "scene name (default output folder results/NAME)"),
+                        ParamSpec::string("description", "", "free text"),
+                        ParamSpec::integer("dimension", nullptr, 2, 3, "2 or 3").must_be_given()},
+                       json{{"name", raw.value("name", json(nullptr))},
+                            {"description", raw.value("description", json(nullptr))},
+                            {"dimension", raw.value("dimension", json(nullptr))}},
+                       "", issues);
     out["name"] = header["name"];
     out["description"] = header["description"];
     if (!plugin_paths.empty()) out["plugins"] = plugin_paths;
     out["dimension"] = header.value("dimension", json());  // absent when missing (required)
   }
-  const bool dimension_ok = out["dimension"].is_number_integer() &&
-                            (out["dimension"] == 2 || out["dimension"] == 3);
+  const bool dimension_ok = out["dimension"].is_number_integer() && (out["dimension"] == 2 || out["dimension"] == 3);
   const int D = dimension_ok ? out["dimension"].get<int>() : 2;
   c.dimension = D;
   if (!dimension_ok) {
@@ -329,20 +336,23 @@ Scene resolve_scene(const json& raw, const std::string& source) {
     if (!d.is_object()) {
       issues.add("/domain", "expected an object", "give {\"min\": [...], \"max\": [...], \"walls\": [...]}");
     } else {
-      const json walls = resolve_params(
-          {ParamSpec::choice_list("walls", json{"left", "right", "bottom"}, wall_choices(D),
-                                  "domain faces that are solid walls; the others are open")},
-          d, "/domain", issues, {"min", "max"});
+      const json walls =
+          resolve_params({ParamSpec::choice_list("walls", json{"left", "right", "bottom"}, wall_choices(D),
+                                                 "domain faces that are solid walls; the others are open")},
+                         d, "/domain", issues, {"min", "max"});
       const bool min_ok = read_vector(d, "min", D, "/domain", issues, c.domain_lo, example_vector);
       const bool max_ok = read_vector(d, "max", D, "/domain", issues, c.domain_hi, example_vector);
       domain_ok = min_ok && max_ok;
       for (int a = 0; domain_ok && a < D; ++a)
         if (!(c.domain_hi[a] > c.domain_lo[a])) {
-          issues.add("/domain/max/" + std::to_string(a), fmt::format("domain max {} must exceed min {} along {}", c.domain_hi[a], c.domain_lo[a], kAxisNames[a]),
-                     "give max > min");
+          issues.add(
+              "/domain/max/" + std::to_string(a),
+              fmt::format("domain max {} must exceed min {} along {}", c.domain_hi[a], c.domain_lo[a], kAxisNames[a]),
+              "give max > min");
           domain_ok = false;
         }
-      out["domain"] = {{"min", vector_json(c.domain_lo, D)}, {"max", vector_json(c.domain_hi, D)}, {"walls", walls["walls"]}};
+      out["domain"] = {
+          {"min", vector_json(c.domain_lo, D)}, {"max", vector_json(c.domain_hi, D)}, {"walls", walls["walls"]}};
       if (walls["walls"].is_array()) {
         std::vector<std::string> seen;
         for (const auto& w : walls["walls"]) {
@@ -372,14 +382,17 @@ Scene resolve_scene(const json& raw, const std::string& source) {
          ParamSpec::positive("c0_factor", 10.0, "-", "c0 = c0_factor * v_max, v_max = sqrt(2 g H) (paper: 10)")},
         m, "/material", issues, {"gravity"});
     Vec gravity{0, -9.81, 0};
-    if (m.is_object() && m.contains("gravity")) read_vector(m, "gravity", D, "/material", issues, gravity, D == 2 ? "[0, -9.81]" : "[0, -9.81, 0]");
+    if (m.is_object() && m.contains("gravity"))
+      read_vector(m, "gravity", D, "/material", issues, gravity, D == 2 ? "[0, -9.81]" : "[0, -9.81, 0]");
     if (D == 2) gravity[2] = 0;
     c.gravity = gravity;
     if (r.value("rho0", json()).is_number()) c.rho0 = r["rho0"];
     if (r.value("c0", json()).is_number()) given_c0 = r["c0"].get<double>();
     if (r.value("c0_factor", json()).is_number()) c0_factor = r["c0_factor"];
-    out["material"] = {{"rho0", r.value("rho0", json())}, {"gravity", vector_json(gravity, D)},
-                       {"c0", r.value("c0", json())}, {"c0_factor", r.value("c0_factor", json())}};
+    out["material"] = {{"rho0", r.value("rho0", json())},
+                       {"gravity", vector_json(gravity, D)},
+                       {"c0", r.value("c0", json())},
+                       {"c0_factor", r.value("c0_factor", json())}};
   }
 
   // fluid blocks
@@ -394,14 +407,16 @@ Scene resolve_scene(const json& raw, const std::string& source) {
     out["fluid"] = json::array();
     if (!f.is_array() || f.empty()) {
       if (raw.contains("fluid"))
-        issues.add("/fluid", "expected a non-empty list of fluid blocks", "give [{\"min\": [...], \"max\": [...], \"spacing\": dx}]");
+        issues.add("/fluid", "expected a non-empty list of fluid blocks",
+                   "give [{\"min\": [...], \"max\": [...], \"spacing\": dx}]");
     } else {
       for (std::size_t k = 0; k < f.size(); ++k) {
         const std::string p = "/fluid/" + std::to_string(k);
         const json& b = f[k];
         Block block;
         const json r = resolve_params(
-            {ParamSpec::positive("spacing", nullptr, "m", "particle spacing dx (the same for every block)").must_be_given(),
+            {ParamSpec::positive("spacing", nullptr, "m", "particle spacing dx (the same for every block)")
+                 .must_be_given(),
              ParamSpec::choice("initial_density", "uniform", {"uniform", "hydrostatic"},
                                "uniform: rho0 everywhere; hydrostatic: rho from the EOS at p = rho0 g depth")},
             b, p, issues, {"min", "max", "velocity"});
@@ -418,7 +433,8 @@ Scene resolve_scene(const json& raw, const std::string& source) {
         const bool spacing_ok = r.value("spacing", json()).is_number() && r["spacing"].get<double>() > 0;
         if (spacing_ok) {
           const double dx = r["spacing"];
-          if (c.spacing == 0) c.spacing = dx;
+          if (c.spacing == 0)
+            c.spacing = dx;
           else if (std::abs(dx - c.spacing) > 1e-12 * c.spacing) {
             issues.add(p + "/spacing", fmt::format("spacing {} differs from the first block's {}", dx, c.spacing),
                        "use one spacing for all blocks");
@@ -433,20 +449,25 @@ Scene resolve_scene(const json& raw, const std::string& source) {
             const double cells = extent / c.spacing;
             if (!(extent > 0) || cells < 0.5) {
               issues.add(p + "/max/" + std::to_string(a),
-                         fmt::format("block is {} m along {}, less than half a particle spacing ({} m)", extent, kAxisNames[a], c.spacing),
+                         fmt::format("block is {} m along {}, less than half a particle spacing ({} m)", extent,
+                                     kAxisNames[a], c.spacing),
                          "make max > min + spacing");
               block.ok = false;
             } else {
               block.n[a] = static_cast<std::size_t>(std::llround(cells));
               if (std::abs(cells - std::round(cells)) > 1e-6)
-                issues.add(p + "/spacing", fmt::format("the block's {} extent {} m is not a whole number of spacings ({:.4f})", kAxisNames[a], extent, cells),
+                issues.add(p + "/spacing",
+                           fmt::format("the block's {} extent {} m is not a whole number of spacings ({:.4f})",
+                                       kAxisNames[a], extent, cells),
                            "choose spacing = extent / N for an integer N");
             }
           }
         }
         blocks.push_back(block);
-        out["fluid"].push_back({{"min", vector_json(block.lo, D)}, {"max", vector_json(block.hi, D)},
-                                {"velocity", vector_json(velocity, D)}, {"spacing", r.value("spacing", json())},
+        out["fluid"].push_back({{"min", vector_json(block.lo, D)},
+                                {"max", vector_json(block.hi, D)},
+                                {"velocity", vector_json(velocity, D)},
+                                {"spacing", r.value("spacing", json())},
                                 {"initial_density", r.value("initial_density", json())}});
       }
     }
@@ -455,7 +476,8 @@ Scene resolve_scene(const json& raw, const std::string& source) {
   // models
   {
     const json& m = section(raw, "models", issues, false);
-    if (!m.is_object()) issues.add("/models", "expected an object", "give {\"kernel\": ..., \"viscosity\": [...], ...}");
+    if (!m.is_object())
+      issues.add("/models", "expected an object", "give {\"kernel\": ..., \"viscosity\": [...], ...}");
     std::vector<std::string> model_keys;
     for (const auto& slot : scene_slots())
       if (slot.pointer.rfind("/models/", 0) == 0) model_keys.push_back(slot.pointer.substr(8));
@@ -473,20 +495,24 @@ Scene resolve_scene(const json& raw, const std::string& source) {
   double t_end = 0;
   {
     const json& r = section(raw, "run", issues, true);
-    const json resolved = resolve_params({ParamSpec::positive("t_end", nullptr, "s", "simulated end time").must_be_given()}, r,
-                                         "/run", issues, {"time_step", "monitor"});
+    const json resolved =
+        resolve_params({ParamSpec::positive("t_end", nullptr, "s", "simulated end time").must_be_given()}, r, "/run",
+                       issues, {"time_step", "monitor"});
     if (resolved.value("t_end", json()).is_number()) t_end = resolved["t_end"];
     out["run"] = {{"t_end", resolved.value("t_end", json())}};
     const SlotInfo& ts = scene_slots().back();
-    out["run"]["time_step"] = resolve_slot(ts, r.is_object() && r.contains("time_step") ? &r["time_step"] : nullptr, issues);
+    out["run"]["time_step"] =
+        resolve_slot(ts, r.is_object() && r.contains("time_step") ? &r["time_step"] : nullptr, issues);
     const json monitor_given = r.is_object() && r.contains("monitor") ? r["monitor"] : json::object();
     out["run"]["monitor"] = resolve_params(
         {ParamSpec::number("density_band", 0.2, 0, 10, "-", "breach when |rho/rho0 - 1| exceeds this"),
          ParamSpec::positive("speed_factor", 3.0, "-", "breach when a speed exceeds speed_factor * v_max"),
-         ParamSpec::number("energy_rise", 0.01, 0, 1e9, "-",
-                           "breach when total energy exceeds its start by this fraction of the start's potential energy"),
-         ParamSpec::choice("action", "stop", {"stop", "record"},
-                           "stop: end the run at the first breach; record: log each criterion's first breach and go on")},
+         ParamSpec::number(
+             "energy_rise", 0.01, 0, 1e9, "-",
+             "breach when total energy exceeds its start by this fraction of the start's potential energy"),
+         ParamSpec::choice(
+             "action", "stop", {"stop", "record"},
+             "stop: end the run at the first breach; record: log each criterion's first breach and go on")},
         monitor_given, "/run/monitor", issues, {});
   }
 
@@ -515,10 +541,12 @@ Scene resolve_scene(const json& raw, const std::string& source) {
       for (int a = 0; a < D; ++a) {
         const double tolerance = 1e-9 * (c.domain_hi[a] - c.domain_lo[a]);
         if (b.lo[a] < c.domain_lo[a] - tolerance || b.hi[a] > c.domain_hi[a] + tolerance)
-          issues.add("/fluid/" + std::to_string(k),
-                     fmt::format("fluid block spans [{}, {}] along {}, outside the domain [{}, {}] (it would overlap or cross a wall)",
-                                 b.lo[a], b.hi[a], kAxisNames[a], c.domain_lo[a], c.domain_hi[a]),
-                     "move the block inside the domain");
+          issues.add(
+              "/fluid/" + std::to_string(k),
+              fmt::format(
+                  "fluid block spans [{}, {}] along {}, outside the domain [{}, {}] (it would overlap or cross a wall)",
+                  b.lo[a], b.hi[a], kAxisNames[a], c.domain_lo[a], c.domain_hi[a]),
+              "move the block inside the domain");
       }
       for (std::size_t l = 0; l < k; ++l) {
         if (!blocks[l].ok) continue;
@@ -526,7 +554,8 @@ Scene resolve_scene(const json& raw, const std::string& source) {
         for (int a = 0; a < D; ++a)
           overlap &= std::min(b.hi[a], blocks[l].hi[a]) - std::max(b.lo[a], blocks[l].lo[a]) > 0.5 * c.spacing;
         if (overlap)
-          issues.add("/fluid/" + std::to_string(k), fmt::format("fluid block overlaps block {}", l), "make blocks disjoint");
+          issues.add("/fluid/" + std::to_string(k), fmt::format("fluid block overlaps block {}", l),
+                     "make blocks disjoint");
       }
     }
   }
@@ -549,16 +578,21 @@ Scene resolve_scene(const json& raw, const std::string& source) {
     issues.add("/material/c0", "cannot derive c0 from v_max = sqrt(2 g H) = 0 (no gravity)", "give material.c0 in m/s");
   const json& kernel = out["models"]["kernel"];
   c.h = kernel.value("h_factor", 1.3) * c.spacing;
-  c.support_radius = Registry::instance().create<Kernel>("kernel", kernel["type"], Params(kernel), c)->support_factor() * c.h;
+  c.support_radius =
+      Registry::instance().create<Kernel>("kernel", kernel["type"], Params(kernel), c)->support_factor() * c.h;
   if (c.fluid_count > (std::size_t{1} << 30))
-    issues.add("/fluid", fmt::format("{} particles is beyond the supported 2^30", c.fluid_count), "use a coarser spacing");
+    issues.add("/fluid", fmt::format("{} particles is beyond the supported 2^30", c.fluid_count),
+               "use a coarser spacing");
   const std::size_t memory = estimate_memory_bytes(c);
   const std::size_t available = physical_memory_bytes();
   if (available > 0 && memory > available)
-    issues.add("/fluid", fmt::format("the run needs about {:.1f} GiB, more than this machine's {:.1f} GiB", memory / 1073741824.0, available / 1073741824.0),
+    issues.add("/fluid",
+               fmt::format("the run needs about {:.1f} GiB, more than this machine's {:.1f} GiB", memory / 1073741824.0,
+                           available / 1073741824.0),
                "use a coarser spacing or a smaller fluid volume");
   if (t_end > 0 && c.output_interval > t_end)
-    issues.add("/output/interval", fmt::format("interval {} s exceeds run.t_end {} s", c.output_interval, t_end), "give an interval <= t_end");
+    issues.add("/output/interval", fmt::format("interval {} s exceeds run.t_end {} s", c.output_interval, t_end),
+               "give an interval <= t_end");
   issues.throw_if_any();
   return scene;
 }

@@ -1,10 +1,10 @@
 #include "sphlab/simulation.hpp"
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <chrono>
 #include <cmath>
-#include <fmt/format.h>
 #include <fstream>
 #include <limits>
 
@@ -72,10 +72,19 @@ struct Simulation::Monitor {
   json to_json() const {
     json list = json::array();
     for (const auto& b : breaches)
-      list.push_back({{"criterion", b.criterion}, {"detail", b.detail}, {"time", b.time}, {"step", b.step},
-                      {"particle", b.particle}, {"position", b.position}, {"neighbours", b.neighbours}});
-    return {{"density_band", density_band}, {"speed_limit", speed_limit}, {"energy_rise", energy_rise},
-            {"initial_energy", initial_energy}, {"initial_potential", initial_potential}, {"breaches", list}};
+      list.push_back({{"criterion", b.criterion},
+                      {"detail", b.detail},
+                      {"time", b.time},
+                      {"step", b.step},
+                      {"particle", b.particle},
+                      {"position", b.position},
+                      {"neighbours", b.neighbours}});
+    return {{"density_band", density_band},
+            {"speed_limit", speed_limit},
+            {"energy_rise", energy_rise},
+            {"initial_energy", initial_energy},
+            {"initial_potential", initial_potential},
+            {"breaches", list}};
   }
 };
 
@@ -102,11 +111,14 @@ Simulation::Simulation(Scene scene) : scene_(std::move(scene)), particles_(scene
       trackers_.push_back(std::move(term));
   }
   boundary_ = make_plugin<Boundary>(slot_named("/models/boundary"), models["boundary"], "/models/boundary", c, issues);
-  integrator_ = make_plugin<Integrator>(slot_named("/models/integrator"), models["integrator"], "/models/integrator", c, issues);
-  time_step_ = make_plugin<TimeStep>(slot_named("/run/time_step"), scene_.resolved["run"]["time_step"], "/run/time_step", c, issues);
+  integrator_ =
+      make_plugin<Integrator>(slot_named("/models/integrator"), models["integrator"], "/models/integrator", c, issues);
+  time_step_ = make_plugin<TimeStep>(slot_named("/run/time_step"), scene_.resolved["run"]["time_step"],
+                                     "/run/time_step", c, issues);
   for (std::size_t k = 0; k < models["observers"].size(); ++k) {
     const std::string pointer = "/models/observers/" + std::to_string(k);
-    if (auto observer = make_plugin<Observer>(slot_named("/models/observers"), models["observers"][k], pointer, c, issues))
+    if (auto observer =
+            make_plugin<Observer>(slot_named("/models/observers"), models["observers"][k], pointer, c, issues))
       observers_.push_back(std::move(observer));
   }
   issues.throw_if_any();
@@ -203,7 +215,8 @@ void Simulation::compute_rates() {
   ParticleSet& p = particles_;
   const std::size_t n = p.fluid_count();
   for (const auto& name : accumulated_fields_) std::fill_n(p.field(name), n, 0.0);
-  for (int d = 0; d < p.dimension(); ++d) std::fill_n(p.field(ParticleSet::acceleration_names()[d]), n, scene_.context.gravity[d]);
+  for (int d = 0; d < p.dimension(); ++d)
+    std::fill_n(p.field(ParticleSet::acceleration_names()[d]), n, scene_.context.gravity[d]);
   for (const auto& term : rate_terms_) term->accumulate(*this);
   boundary_->add_forces(*this);
 }
@@ -254,7 +267,8 @@ void Simulation::restore_last_good() {
   if (last_good_.empty()) return;
   const auto names = particles_.field_names();
   particles_.resize_ghosts(0);
-  for (std::size_t k = 0; k < names.size(); ++k) std::copy(last_good_[k].begin(), last_good_[k].end(), particles_.field(names[k]));
+  for (std::size_t k = 0; k < names.size(); ++k)
+    std::copy(last_good_[k].begin(), last_good_[k].end(), particles_.field(names[k]));
   time_ = last_good_time_;
   steps_ = last_good_steps_;
   refresh();
@@ -270,12 +284,17 @@ void Simulation::check_stability() {
   Monitor& m = *monitor_;
   auto record = [&](const std::string& criterion, std::size_t i, const std::string& detail) {
     if (m.recorded(criterion)) return;
-    Monitor::Breach b{criterion, detail, time_, steps_, i, {x[0][i], x[1][i], D == 3 ? x[2][i] : 0.0},
+    Monitor::Breach b{criterion,
+                      detail,
+                      time_,
+                      steps_,
+                      i,
+                      {x[0][i], x[1][i], D == 3 ? x[2][i] : 0.0},
                       neighbours_.offsets[i + 1] - neighbours_.offsets[i]};
     m.breaches.push_back(b);
     spdlog::warn("stability: {} at t = {:.5f} s (step {}), particle {} at ({:.4g}, {:.4g}{}), {} neighbours: {}",
-                 criterion, time_, steps_, i, b.position[0], b.position[1], D == 3 ? fmt::format(", {:.4g}", b.position[2]) : "",
-                 b.neighbours, detail);
+                 criterion, time_, steps_, i, b.position[0], b.position[1],
+                 D == 3 ? fmt::format(", {:.4g}", b.position[2]) : "", b.neighbours, detail);
   };
   for (std::size_t i = 0; i < p.fluid_count(); ++i) {
     double v2 = 0;
@@ -326,7 +345,8 @@ RunSummary Simulation::run(const RunOptions& options) {
     observe_due(true);
   }
   const double checkpoint_every = scene_.resolved["output"]["checkpoint_every"];
-  double next_checkpoint = checkpoint_every > 0 ? (std::floor(time_ / checkpoint_every + 1e-9) + 1) * checkpoint_every : 0;
+  double next_checkpoint =
+      checkpoint_every > 0 ? (std::floor(time_ / checkpoint_every + 1e-9) + 1) * checkpoint_every : 0;
 
   RunSummary summary;
   auto last_progress = start;
@@ -350,8 +370,9 @@ RunSummary Simulation::run(const RunOptions& options) {
     }
     if (g_stop_requested) {
       write_checkpoint();
-      spdlog::warn("interrupted at t = {:.5f} s (step {}); output so far and checkpoint.bin are kept (sphlab run --resume DIR)",
-                   time_, steps_);
+      spdlog::warn(
+          "interrupted at t = {:.5f} s (step {}); output so far and checkpoint.bin are kept (sphlab run --resume DIR)",
+          time_, steps_);
       summary.exit_code = kExitInterrupted;
       break;
     }
@@ -361,13 +382,13 @@ RunSummary Simulation::run(const RunOptions& options) {
       const double rate = static_cast<double>(steps_ - last_steps) / since;
       const double elapsed = std::chrono::duration<double>(now - start).count();
       const double eta = time_ > 0 ? elapsed * (t_end - time_) / time_ : 0;
-      spdlog::info("t = {:.4f} / {:.4f} s  step {}  {:.0f} steps/s  {:.3g} M particle-steps/s  ETA {:.0f} s", time_, t_end,
-                   steps_, rate, rate * n * 1e-6, eta);
+      spdlog::info("t = {:.4f} / {:.4f} s  step {}  {:.0f} steps/s  {:.3g} M particle-steps/s  ETA {:.0f} s", time_,
+                   t_end, steps_, rate, rate * n * 1e-6, eta);
       last_progress = now;
       last_steps = steps_;
     }
   }
-  if (summary.exit_code != kExitOk) observe_due(true);  // the last good state, whatever the interval
+  if (summary.exit_code != kExitOk) observe_due(true);   // the last good state, whatever the interval
   if (summary.exit_code == kExitOk) write_checkpoint();  // a finished run can be extended with --resume
   for (const auto& o : observers_) o->finish(*this);
   summary.steps = steps_;
@@ -379,7 +400,8 @@ RunSummary Simulation::run(const RunOptions& options) {
   stability["steps"] = steps_;
   stability["time"] = time_;
   stability["wall_seconds"] = summary.wall_seconds;
-  stability["particle_steps_per_second"] = summary.wall_seconds > 0 ? steps_ * static_cast<double>(n) / summary.wall_seconds : 0.0;
+  stability["particle_steps_per_second"] =
+      summary.wall_seconds > 0 ? steps_ * static_cast<double>(n) / summary.wall_seconds : 0.0;
   write_file_atomic(scene_.context.output_dir / "run_summary.json", stability.dump(2) + "\n");
   return summary;
 }
@@ -390,10 +412,18 @@ void Simulation::write_checkpoint() const {
   const ParticleSet& p = particles_;
   json observers = json::array();
   for (const auto& o : observers_) observers.push_back(o->save_state());
-  const json header = {{"format", "sphlab-checkpoint"}, {"version", kVersion}, {"dimension", p.dimension()},
-                       {"fluid_count", p.fluid_count()}, {"fields", p.field_names()}, {"time", time_}, {"steps", steps_},
-                       {"dt", dt_}, {"next_observation", next_observation_}, {"observers", observers},
-                       {"monitor", monitor_->to_json()}, {"wall_corrections", wall_corrections_}};
+  const json header = {{"format", "sphlab-checkpoint"},
+                       {"version", kVersion},
+                       {"dimension", p.dimension()},
+                       {"fluid_count", p.fluid_count()},
+                       {"fields", p.field_names()},
+                       {"time", time_},
+                       {"steps", steps_},
+                       {"dt", dt_},
+                       {"next_observation", next_observation_},
+                       {"observers", observers},
+                       {"monitor", monitor_->to_json()},
+                       {"wall_corrections", wall_corrections_}};
   std::string content = header.dump() + "\n";
   for (const auto& name : p.field_names())
     content.append(reinterpret_cast<const char*>(p.field(name)), p.fluid_count() * sizeof(double));
@@ -403,8 +433,9 @@ void Simulation::write_checkpoint() const {
 void Simulation::read_checkpoint() {
   const auto path = scene_.context.output_dir / "checkpoint.bin";
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("--resume " + scene_.context.output_dir.string(), "no checkpoint.bin in this folder",
-                            "resume a folder written by sphlab run (checkpoints: output.checkpoint_every)");
+  if (!in)
+    throw InputError("--resume " + scene_.context.output_dir.string(), "no checkpoint.bin in this folder",
+                     "resume a folder written by sphlab run (checkpoints: output.checkpoint_every)");
   std::string line;
   std::getline(in, line);
   json header;
@@ -443,7 +474,9 @@ json Simulation::composition() const {
       const PluginInfo& info = Registry::instance().find(slot.category, s["type"]);
       json parameters = s;
       parameters.erase("type");
-      return json{{"plugin", info.name}, {"description", info.description}, {"reference", info.reference},
+      return json{{"plugin", info.name},
+                  {"description", info.description},
+                  {"reference", info.reference},
                   {"parameters", parameters}};
     };
     if (slot.is_list) {
@@ -471,8 +504,11 @@ json Simulation::composition() const {
                   {"stable_dt_acoustic_0.4h_over_c0", dt_acoustic},
                   {"stable_dt_force_0.25sqrt_h_over_g", std::isfinite(dt_force) ? json(dt_force) : json(nullptr)},
                   {"memory_estimate_bytes", estimate_memory_bytes(c)}};
-  return {{"sphlab_version", kVersion}, {"scene", scene_.resolved["name"]}, {"source", scene_.source},
-          {"slots", slots}, {"derived", derived}};
+  return {{"sphlab_version", kVersion},
+          {"scene", scene_.resolved["name"]},
+          {"source", scene_.source},
+          {"slots", slots},
+          {"derived", derived}};
 }
 
 }  // namespace sphlab

@@ -29,7 +29,8 @@ class GhostMirror : public Boundary {
         no_slip_(params.string("slip") == "no_slip"),
         hydrostatic_(params.string("pressure") == "hydrostatic"),
         reflect_(params.string("crossing") == "reflect"),
-        rho0_gravity_{context.rho0 * context.gravity[0], context.rho0 * context.gravity[1], context.rho0 * context.gravity[2]} {}
+        rho0_gravity_{context.rho0 * context.gravity[0], context.rho0 * context.gravity[1],
+                      context.rho0 * context.gravity[2]} {}
 
   std::size_t enforce(ParticleSet& particles) const override {
     if (!reflect_) return 0;
@@ -130,15 +131,18 @@ class GhostMirror : public Boundary {
   mutable std::vector<Ghost> pending_;  // reused between refreshes (no allocation per step)
 };
 
-const Registrar<GhostMirror> registrar{{
-    "boundary", "ghost_mirror", "mirror ghost particles through each wall and corner (paper eqs. 31-35)",
-    "Zheng & Duan (2010) eqs. 31-35; Libersky et al., J. Comput. Phys. 109 (1993) 67",
-    {ParamSpec::choice("slip", "no_slip", {"no_slip", "free_slip"},
-                       "no_slip: ghost velocity -u_i (paper); free_slip: only the wall-normal component reversed"),
-     ParamSpec::choice("pressure", "mirror", {"mirror", "hydrostatic"},
-                       "mirror: P_g = P_i (paper); hydrostatic: P_g = P_i + rho0 g . (x_g - x_i)"),
-     ParamSpec::choice("crossing", "none", {"none", "reflect"},
-                       "none: a particle that crossed a wall is lost (paper); reflect: put back at its mirror image")}}};
+const Registrar<GhostMirror> registrar{
+    {"boundary",
+     "ghost_mirror",
+     "mirror ghost particles through each wall and corner (paper eqs. 31-35)",
+     "Zheng & Duan (2010) eqs. 31-35; Libersky et al., J. Comput. Phys. 109 (1993) 67",
+     {ParamSpec::choice("slip", "no_slip", {"no_slip", "free_slip"},
+                        "no_slip: ghost velocity -u_i (paper); free_slip: only the wall-normal component reversed"),
+      ParamSpec::choice("pressure", "mirror", {"mirror", "hydrostatic"},
+                        "mirror: P_g = P_i (paper); hydrostatic: P_g = P_i + rho0 g . (x_g - x_i)"),
+      ParamSpec::choice(
+          "crossing", "none", {"none", "reflect"},
+          "none: a particle that crossed a wall is lost (paper); reflect: put back at its mirror image")}}};
 
 }  // namespace
 }  // namespace sphlab

@@ -26,9 +26,11 @@ class Continuity : public PairTerm {
   }
 };
 
-const Registrar<Continuity> registrar{{"density_rate", "continuity",
+const Registrar<Continuity> registrar{{"density_rate",
+                                       "continuity",
                                        "d rho_i/dt = rho_i sum_j (m_j/rho_j) v_ij . grad W_ij (paper eq. 18)",
-                                       "Zheng & Duan, J. Marine Sci. Appl. 9 (2010) 34, eq. 18", {}}};
+                                       "Zheng & Duan, J. Marine Sci. Appl. 9 (2010) 34, eq. 18",
+                                       {}}};
 
 }  // namespace
 }  // namespace sphlab

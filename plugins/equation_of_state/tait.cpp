@@ -41,11 +41,14 @@ class Tait : public EquationOfState {
   double floor_;  ///< lowest pressure: -B (none) or 0 (clamp_negative)
 };
 
-const Registrar<Tait> registrar{{
-    "equation_of_state", "tait", "weakly compressible Tait EOS, c0 from the scene's material (paper eq. 26)",
-    "Batchelor (1967); Monaghan, J. Comput. Phys. 110 (1994) 399",
-    {ParamSpec::number("gamma", 7.0, 1.0, 10.0, "-", "polytropic exponent (paper: 7)"),
-     ParamSpec::boolean("clamp_negative", false, "clamp negative pressures to 0 (no tension at free surfaces; paper: off)")}}};
+const Registrar<Tait> registrar{
+    {"equation_of_state",
+     "tait",
+     "weakly compressible Tait EOS, c0 from the scene's material (paper eq. 26)",
+     "Batchelor (1967); Monaghan, J. Comput. Phys. 110 (1994) 399",
+     {ParamSpec::number("gamma", 7.0, 1.0, 10.0, "-", "polytropic exponent (paper: 7)"),
+      ParamSpec::boolean("clamp_negative", false,
+                         "clamp negative pressures to 0 (no tension at free surfaces; paper: off)")}}};
 
 }  // namespace
 }  // namespace sphlab

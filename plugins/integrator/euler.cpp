@@ -35,9 +35,11 @@ class Euler : public Integrator {
   }
 };
 
-const Registrar<Euler> registrar{{"integrator", "euler",
+const Registrar<Euler> registrar{{"integrator",
+                                  "euler",
                                   "explicit Euler as written in eqs. 24-30 (first order, 1 evaluation/step)",
-                                  "Zheng & Duan (2010) eqs. 24-30", {}}};
+                                  "Zheng & Duan (2010) eqs. 24-30",
+                                  {}}};
 
 }  // namespace
 }  // namespace sphlab

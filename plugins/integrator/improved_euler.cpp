@@ -55,10 +55,12 @@ class ImprovedEuler : public Integrator {
   SavedState start_;
 };
 
-const Registrar<ImprovedEuler> registrar{{
-    "integrator", "improved_euler",
-    "Heun predictor-corrector around eqs. 24-30 (0.5 a dt^2 in the predictor), 2nd order, 2 evaluations/step",
-    "Zheng & Duan (2010) section 2.5 ('improved Euler'); Heun's method", {}}};
+const Registrar<ImprovedEuler> registrar{
+    {"integrator",
+     "improved_euler",
+     "Heun predictor-corrector around eqs. 24-30 (0.5 a dt^2 in the predictor), 2nd order, 2 evaluations/step",
+     "Zheng & Duan (2010) section 2.5 ('improved Euler'); Heun's method",
+     {}}};
 
 }  // namespace
 }  // namespace sphlab

@@ -23,10 +23,12 @@ struct CubicSplineShape {
   }
 };
 
-const Registrar<RadialKernel<CubicSplineShape>> registrar{{
-    "kernel", "cubic_spline", "cubic B-spline, support 2h (paper eq. 3)",
-    "Monaghan, J. Comput. Phys. 110 (1994) 399; Monaghan & Lattanzio, A&A 149 (1985) 135",
-    {kernel_h_factor_param()}}};
+const Registrar<RadialKernel<CubicSplineShape>> registrar{
+    {"kernel",
+     "cubic_spline",
+     "cubic B-spline, support 2h (paper eq. 3)",
+     "Monaghan, J. Comput. Phys. 110 (1994) 399; Monaghan & Lattanzio, A&A 149 (1985) 135",
+     {kernel_h_factor_param()}}};
 
 }  // namespace
 }  // namespace sphlab

@@ -29,9 +29,12 @@ class Energy : public SeriesObserver {
   }
 };
 
-const Registrar<Energy> registrar{{"observer", "energy",
-                                   "writes energy.csv: kinetic, potential (above the domain floor), total (paper eq. 37)",
-                                   "Zheng & Duan (2010) eq. 37, Fig. 8", {observer_interval_param()}}};
+const Registrar<Energy> registrar{
+    {"observer",
+     "energy",
+     "writes energy.csv: kinetic, potential (above the domain floor), total (paper eq. 37)",
+     "Zheng & Duan (2010) eq. 37, Fig. 8",
+     {observer_interval_param()}}};
 
 }  // namespace
 }  // namespace sphlab

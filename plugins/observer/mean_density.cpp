@@ -9,7 +9,8 @@ namespace {
 class MeanDensity : public SeriesObserver {
  public:
   MeanDensity(const Params& params, const SceneContext& context)
-      : SeriesObserver(params, context, "mean_density.csv", {"t", "mean_rho", "min_rho", "max_rho", "relative_deviation"}) {}
+      : SeriesObserver(params, context, "mean_density.csv",
+                       {"t", "mean_rho", "min_rho", "max_rho", "relative_deviation"}) {}
   void observe(Simulation& simulation) override {
     const ParticleSet& p = simulation.particles();
     const double* rho = p.field("rho");
@@ -25,9 +26,11 @@ class MeanDensity : public SeriesObserver {
   }
 };
 
-const Registrar<MeanDensity> registrar{{"observer", "mean_density",
+const Registrar<MeanDensity> registrar{{"observer",
+                                        "mean_density",
                                         "writes mean_density.csv: mean, min, max fluid density and mean/rho0 - 1",
-                                        "Zheng & Duan (2010) Fig. 7", {observer_interval_param()}}};
+                                        "Zheng & Duan (2010) Fig. 7",
+                                        {observer_interval_param()}}};
 
 }  // namespace
 }  // namespace sphlab

@@ -18,10 +18,13 @@ class Snapshots : public Observer {
         formats_(context.output_formats),
         include_ghosts_(params.boolean("include_ghosts")) {
     if (formats_.empty())
-      throw InputError("", "snapshots selected but /output/formats is empty", "add \"vtu\" or \"csv\" to /output/formats");
+      throw InputError("", "snapshots selected but /output/formats is empty",
+                       "add \"vtu\" or \"csv\" to /output/formats");
   }
   double interval() const override { return interval_; }
-  bool writes(const std::string& format) const { return std::find(formats_.begin(), formats_.end(), format) != formats_.end(); }
+  bool writes(const std::string& format) const {
+    return std::find(formats_.begin(), formats_.end(), format) != formats_.end();
+  }
 
   void start(Simulation& simulation) override {
     output_dir_ = simulation.context().output_dir;
@@ -91,10 +94,12 @@ class Snapshots : public Observer {
   std::string frames_csv_;
 };
 
-const Registrar<Snapshots> registrar{{
-    "observer", "snapshots", "particle snapshots: VTU frames + particles.pvd and/or CSV frames + frames.csv (output.formats)",
-    "VTK file formats (Kitware); ParaView", {observer_interval_param(),
-    ParamSpec::boolean("include_ghosts", false, "also write the ghost particles")}}};
+const Registrar<Snapshots> registrar{
+    {"observer",
+     "snapshots",
+     "particle snapshots: VTU frames + particles.pvd and/or CSV frames + frames.csv (output.formats)",
+     "VTK file formats (Kitware); ParaView",
+     {observer_interval_param(), ParamSpec::boolean("include_ghosts", false, "also write the ghost particles")}}};
 
 }  // namespace
 }  // namespace sphlab

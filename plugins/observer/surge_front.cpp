@@ -2,10 +2,10 @@
 // of the fluid connected to the left wall along the floor: fluid particles within `band`
 // spacings above the floor are binned by x in cells of one spacing, and the front is the end
 // of the run of occupied cells that starts at the left wall, bridging gaps up to two kernel
-// supports (droplets farther ahead and particles outside the domain do not count). The column height is found the same way up
-// the left wall. Both are taken at the particles' outer edge, so Z = 1 at t = 0.
-// Non-dimensional columns, with a = width of the first fluid block and H its height:
-// T = t sqrt(2 g / a), Z = front / a, tau = t sqrt(g / a), eta = height / H.
+// supports (droplets farther ahead and particles outside the domain do not count). The column height is found the same
+// way up the left wall. Both are taken at the particles' outer edge, so Z = 1 at t = 0. Non-dimensional columns, with a
+// = width of the first fluid block and H its height: T = t sqrt(2 g / a), Z = front / a, tau = t sqrt(g / a), eta =
+// height / H.
 #include <algorithm>
 #include <cmath>
 
@@ -53,11 +53,13 @@ class SurgeFront : public SeriesObserver {
   std::vector<char> along_floor_, up_wall_;  // occupancy per cell, reused
 };
 
-const Registrar<SurgeFront> registrar{{
-    "observer", "surge_front", "writes surge_front.csv: front position on the floor and column height at the left wall",
-    "Martin & Moyce, Phil. Trans. R. Soc. A 244 (1952) 312; Koshizuka & Oka, Nucl. Sci. Eng. 123 (1996) 421",
-    {observer_interval_param(),
-     ParamSpec::positive("band", 6.0, "dx", "particles within band spacings of the floor (left wall) count")}}};
+const Registrar<SurgeFront> registrar{
+    {"observer",
+     "surge_front",
+     "writes surge_front.csv: front position on the floor and column height at the left wall",
+     "Martin & Moyce, Phil. Trans. R. Soc. A 244 (1952) 312; Koshizuka & Oka, Nucl. Sci. Eng. 123 (1996) 421",
+     {observer_interval_param(),
+      ParamSpec::positive("band", 6.0, "dx", "particles within band spacings of the floor (left wall) count")}}};
 
 }  // namespace
 }  // namespace sphlab

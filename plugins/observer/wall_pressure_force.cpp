@@ -2,9 +2,10 @@
 // 3D: over the face, N). P is interpolated at evenly spaced points on the wall by a Shepard
 // sum over fluid and ghost particles, P(x) = sum_j V_j P_j W / sum_j V_j W; a point whose
 // kernel sum sum_j V_j W is below wet_threshold is dry (P = 0).
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 
 #include "sphlab/series_observer.hpp"
 
@@ -81,13 +82,15 @@ class WallPressureForce : public SeriesObserver {
   Wall wall_;
 };
 
-const Registrar<WallPressureForce> registrar{{
-    "observer", "wall_pressure_force",
-    "writes wall_force_WALL.csv: integral of interpolated P over a wall, peak P, wetted fraction",
-    "Zheng & Duan (2010) Fig. 9",
-    {observer_interval_param(), ParamSpec::string("wall", "right", "wall to integrate over (a name from /domain/walls)"),
-     ParamSpec::integer("points", 200, 2, 100000, "sample points along each tangential axis of the wall"),
-     ParamSpec::number("wet_threshold", 0.5, 0.0, 1.0, "-", "kernel sum below which a sample point counts as dry")}}};
+const Registrar<WallPressureForce> registrar{
+    {"observer",
+     "wall_pressure_force",
+     "writes wall_force_WALL.csv: integral of interpolated P over a wall, peak P, wetted fraction",
+     "Zheng & Duan (2010) Fig. 9",
+     {observer_interval_param(),
+      ParamSpec::string("wall", "right", "wall to integrate over (a name from /domain/walls)"),
+      ParamSpec::integer("points", 200, 2, 100000, "sample points along each tangential axis of the wall"),
+      ParamSpec::number("wet_threshold", 0.5, 0.0, 1.0, "-", "kernel sum below which a sample point counts as dry")}}};
 
 }  // namespace
 }  // namespace sphlab

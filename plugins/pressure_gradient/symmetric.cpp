@@ -28,8 +28,11 @@ class SymmetricPressureGradient : public PairTerm {
 };
 
 const Registrar<SymmetricPressureGradient> registrar{
-    {"pressure_gradient", "symmetric", "-sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2) grad W_ij (paper eq. 21)",
-     "Monaghan, Annu. Rev. Astron. Astrophys. 30 (1992) 543; Zheng & Duan (2010) eq. 21", {}}};
+    {"pressure_gradient",
+     "symmetric",
+     "-sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2) grad W_ij (paper eq. 21)",
+     "Monaghan, Annu. Rev. Astron. Astrophys. 30 (1992) 543; Zheng & Duan (2010) eq. 21",
+     {}}};
 
 }  // namespace
 }  // namespace sphlab

@@ -39,11 +39,12 @@ class FreeSurface : public PairTerm {
   double support_volume_;
 };
 
-const Registrar<FreeSurface> registrar{{
-    "tracker", "free_surface",
-    "flags particles whose neighbour volume fraction f_i <= threshold (paper eq. 36; i and ghosts counted)",
-    "Zheng & Duan (2010) eq. 36",
-    {ParamSpec::number("threshold", 0.75, 0.0, 1.0, "-", "free surface where f_i <= threshold (paper: 0.75)")}}};
+const Registrar<FreeSurface> registrar{
+    {"tracker",
+     "free_surface",
+     "flags particles whose neighbour volume fraction f_i <= threshold (paper eq. 36; i and ghosts counted)",
+     "Zheng & Duan (2010) eq. 36",
+     {ParamSpec::number("threshold", 0.75, 0.0, 1.0, "-", "free surface where f_i <= threshold (paper: 0.75)")}}};
 
 }  // namespace
 }  // namespace sphlab

@@ -44,12 +44,13 @@ class MonaghanArtificial : public PairTerm {
   double alpha_, beta_, h_;
 };
 
-const Registrar<MonaghanArtificial> registrar{{
-    "viscosity", "monaghan_artificial",
-    "Monaghan artificial viscosity for approaching pairs (paper eq. 22; beta term optional)",
-    "Monaghan, Annu. Rev. Astron. Astrophys. 30 (1992) 543; Zheng & Duan (2010) eq. 22",
-    {ParamSpec::number("alpha", 0.06, 0.0, 10.0, "-", "linear coefficient (paper: 0.01 unstable, 0.06 stable)"),
-     ParamSpec::number("beta", 0.0, 0.0, 10.0, "-", "quadratic coefficient (paper: 0)")}}};
+const Registrar<MonaghanArtificial> registrar{
+    {"viscosity",
+     "monaghan_artificial",
+     "Monaghan artificial viscosity for approaching pairs (paper eq. 22; beta term optional)",
+     "Monaghan, Annu. Rev. Astron. Astrophys. 30 (1992) 543; Zheng & Duan (2010) eq. 22",
+     {ParamSpec::number("alpha", 0.06, 0.0, 10.0, "-", "linear coefficient (paper: 0.01 unstable, 0.06 stable)"),
+      ParamSpec::number("beta", 0.0, 0.0, 10.0, "-", "quadratic coefficient (paper: 0)")}}};
 
 }  // namespace
 }  // namespace sphlab

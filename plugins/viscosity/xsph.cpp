@@ -41,12 +41,14 @@ class Xsph : public PairTerm {
   bool pair_mean_;
 };
 
-const Registrar<Xsph> registrar{{
-    "viscosity", "xsph", "XSPH position correction, v_i - eps sum_j (m_j/rho_j) v_ij W_ij (paper eq. 29)",
-    "Monaghan, J. Comput. Phys. 82 (1989) 1; Zheng & Duan (2010) eq. 29",
-    {ParamSpec::number("epsilon", 0.03, 0.0, 1.0, "-", "correction strength (paper: 0.03)"),
-     ParamSpec::choice("density", "neighbour", {"neighbour", "pair_mean"},
-                       "rho_j as in the paper, or the pair mean (rho_i + rho_j)/2 as in Monaghan 1994")}}};
+const Registrar<Xsph> registrar{
+    {"viscosity",
+     "xsph",
+     "XSPH position correction, v_i - eps sum_j (m_j/rho_j) v_ij W_ij (paper eq. 29)",
+     "Monaghan, J. Comput. Phys. 82 (1989) 1; Zheng & Duan (2010) eq. 29",
+     {ParamSpec::number("epsilon", 0.03, 0.0, 1.0, "-", "correction strength (paper: 0.03)"),
+      ParamSpec::choice("density", "neighbour", {"neighbour", "pair_mean"},
+                        "rho_j as in the paper, or the pair mean (rho_i + rho_j)/2 as in Monaghan 1994")}}};
 
 }  // namespace
 }  // namespace sphlab

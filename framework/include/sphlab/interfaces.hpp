@@ -39,10 +39,10 @@ struct SceneContext {
   double c0 = 0;              ///< reference sound speed [m/s]
   double v_max = 0;           ///< sqrt(2 g H) of the tallest fluid block [m/s]
   std::array<double, 3> gravity{0, 0, 0};
-  double fluid_height = 0;    ///< H, height of the tallest fluid block [m]
-  double fluid_width = 0;     ///< extent along x of the first fluid block [m]
-  double fluid_base = 0;      ///< lowest y of the fluid blocks [m]
-  double particle_mass = 0;   ///< rho0 dx^D [kg]
+  double fluid_height = 0;   ///< H, height of the tallest fluid block [m]
+  double fluid_width = 0;    ///< extent along x of the first fluid block [m]
+  double fluid_base = 0;     ///< lowest y of the fluid blocks [m]
+  double particle_mass = 0;  ///< rho0 dx^D [kg]
   std::size_t fluid_count = 0;
   double output_interval = 0;  ///< default observer interval [s]
   std::vector<std::string> output_formats;
@@ -54,8 +54,8 @@ struct SceneContext {
 
 class Kernel : public Plugin {
  public:
-  virtual double support_factor() const = 0;   ///< kappa: W = 0 for r >= kappa h
-  virtual double value(double r) const = 0;    ///< W(r, h)
+  virtual double support_factor() const = 0;           ///< kappa: W = 0 for r >= kappa h
+  virtual double value(double r) const = 0;            ///< W(r, h)
   virtual double gradient_factor(double r) const = 0;  ///< (dW/dr) / r, 0 at r = 0
   /// Fills list.W and list.F for every pair of the list.
   virtual void evaluate(const ParticleSet& particles, NeighbourList& list) const = 0;

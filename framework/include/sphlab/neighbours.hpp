@@ -13,8 +13,7 @@ class CellGrid {
  public:
   /// A grid covering [lo, hi] with cells of at least `cell_size`; particles outside are
   /// clamped into the border cells (which keeps every in-range pair within one cell step).
-  void configure(int dimension, const std::array<double, 3>& lo, const std::array<double, 3>& hi,
-                 double cell_size);
+  void configure(int dimension, const std::array<double, 3>& lo, const std::array<double, 3>& hi, double cell_size);
   /// Bins particles [0, count) of `particles` by cell.
   void build(const ParticleSet& particles, std::size_t count);
 
@@ -71,7 +70,7 @@ struct NeighbourList {
 
 /// Fills `list` with all j in [0, grid-binned count) with |x_i - x_j| < radius, i != j, for
 /// i in [0, owner_count). Rows keep the grid's order. W and F are sized but not filled.
-void build_neighbour_list(const CellGrid& grid, const ParticleSet& particles, std::size_t owner_count,
-                          double radius, NeighbourList& list);
+void build_neighbour_list(const CellGrid& grid, const ParticleSet& particles, std::size_t owner_count, double radius,
+                          NeighbourList& list);
 
 }  // namespace sphlab

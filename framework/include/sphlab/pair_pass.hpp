@@ -34,8 +34,7 @@ void for_each_fluid_particle(const Simulation& simulation, Body&& body) {
   with_dimension(simulation.particles().dimension(), [&](auto dim) {
     const auto n = static_cast<std::ptrdiff_t>(list.owner_count());
 #pragma omp parallel for schedule(dynamic, 512)
-    for (std::ptrdiff_t i = 0; i < n; ++i)
-      body(dim, static_cast<std::size_t>(i), list.offsets[i], list.offsets[i + 1]);
+    for (std::ptrdiff_t i = 0; i < n; ++i) body(dim, static_cast<std::size_t>(i), list.offsets[i], list.offsets[i + 1]);
   });
 }
 

@@ -18,8 +18,8 @@ std::string to_string(ParamType type);
 struct ParamSpec {
   std::string name;
   ParamType type = ParamType::Number;
-  json default_value;        ///< null: see `required`
-  bool required = false;     ///< no default: the scene must give it
+  json default_value;     ///< null: see `required`
+  bool required = false;  ///< no default: the scene must give it
   double min = -std::numeric_limits<double>::infinity();
   double max = std::numeric_limits<double>::infinity();
   bool min_exclusive = false;
@@ -27,8 +27,8 @@ struct ParamSpec {
   std::string units;                 ///< SI units, "-" when dimensionless
   std::string doc;                   ///< one line
 
-  static ParamSpec number(std::string name, json default_value, double min, double max,
-                          std::string units, std::string doc);
+  static ParamSpec number(std::string name, json default_value, double min, double max, std::string units,
+                          std::string doc);
   /// A number > min (for lengths, times, densities).
   static ParamSpec positive(std::string name, json default_value, std::string units, std::string doc);
   static ParamSpec integer(std::string name, json default_value, double min, double max, std::string doc);
@@ -36,8 +36,7 @@ struct ParamSpec {
   static ParamSpec string(std::string name, json default_value, std::string doc);
   static ParamSpec choice(std::string name, std::string default_value, std::vector<std::string> choices,
                           std::string doc);
-  static ParamSpec choice_list(std::string name, json default_value, std::vector<std::string> choices,
-                               std::string doc);
+  static ParamSpec choice_list(std::string name, json default_value, std::vector<std::string> choices, std::string doc);
   /// Marks the parameter as one the scene must give (no default).
   ParamSpec& must_be_given();
 

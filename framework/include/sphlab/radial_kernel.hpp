@@ -19,7 +19,9 @@ class RadialKernel : public Kernel {
   }
   double support_factor() const override { return Shape::kSupport; }
   double value(double r) const override { return sigma_ * Shape::shape(r / h_); }
-  double gradient_factor(double r) const override { return r > 0 ? sigma_ * Shape::derivative(r / h_) / (h_ * r) : 0.0; }
+  double gradient_factor(double r) const override {
+    return r > 0 ? sigma_ * Shape::derivative(r / h_) / (h_ * r) : 0.0;
+  }
 
   void evaluate(const ParticleSet& particles, NeighbourList& list) const override {
     const auto x = particles.vector_field(ParticleSet::position_names());
@@ -52,7 +54,8 @@ class RadialKernel : public Kernel {
 
 /// The smoothing-length parameter every kernel declares.
 inline ParamSpec kernel_h_factor_param() {
-  ParamSpec s = ParamSpec::number("h_factor", 1.3, 0.5, 4.0, "-", "smoothing length over particle spacing, h = h_factor dx");
+  ParamSpec s =
+      ParamSpec::number("h_factor", 1.3, 0.5, 4.0, "-", "smoothing length over particle spacing, h = h_factor dx");
   return s;
 }
 

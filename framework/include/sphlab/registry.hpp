@@ -53,8 +53,7 @@ class Registry {
   /// Adds a model; throws std::logic_error for an unknown category or a duplicate name.
   void add(PluginInfo info);
   /// Throws InputError naming the available models (and the closest match) if `name` is unknown.
-  const PluginInfo& find(const std::string& category, const std::string& name,
-                         const std::string& pointer = {}) const;
+  const PluginInfo& find(const std::string& category, const std::string& name, const std::string& pointer = {}) const;
   bool contains(const std::string& category, const std::string& name) const;
   std::vector<std::string> names(const std::string& category) const;
   std::vector<const PluginInfo*> all(const std::string& category = {}) const;

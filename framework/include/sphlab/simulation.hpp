@@ -16,9 +16,9 @@
 namespace sphlab {
 
 struct RunOptions {
-  bool resume = false;               ///< continue from output_dir/checkpoint.bin
+  bool resume = false;  ///< continue from output_dir/checkpoint.bin
   bool show_progress = true;
-  double progress_seconds = 5.0;     ///< wall time between progress lines
+  double progress_seconds = 5.0;  ///< wall time between progress lines
 };
 
 struct RunSummary {
