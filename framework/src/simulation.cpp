@@ -196,9 +196,9 @@ void Simulation::initialise() {
   dt_ = time_step_->nominal_dt();
   refresh();
 
-  double potential = 0;
-  monitor_->initial_energy = monitored_energy(&potential);
-  monitor_->initial_potential = potential;
+  const FluidEnergy start = monitored_energy();
+  monitor_->initial_energy = start.total();
+  monitor_->initial_potential = start.potential;
 }
 
 void Simulation::refresh() {
@@ -233,24 +233,26 @@ void Simulation::advance() {
   refresh();
 }
 
-double Simulation::monitored_energy(double* potential_out) const {
-  const ParticleSet& p = particles_;
-  const SceneContext& c = scene_.context;
-  const auto x = p.vector_field(ParticleSet::position_names());
-  const auto v = p.vector_field(ParticleSet::velocity_names());
-  const double* mass = p.field("mass");
-  double potential = 0, kinetic = 0;
-  for (std::size_t i = 0; i < p.fluid_count(); ++i) {
-    double gx = 0, v2 = 0;
-    for (int d = 0; d < c.dimension; ++d) {
-      gx += c.gravity[d] * (x[d][i] - (d == 1 ? c.fluid_base : 0.0));
+FluidEnergy fluid_energy(const ParticleSet& particles, const std::array<double, 3>& gravity,
+                         const std::array<double, 3>& reference) {
+  const auto x = particles.vector_field(ParticleSet::position_names());
+  const auto v = particles.vector_field(ParticleSet::velocity_names());
+  const double* mass = particles.field("mass");
+  FluidEnergy e;
+  for (std::size_t i = 0; i < particles.fluid_count(); ++i) {
+    double g_dot_x = 0, v2 = 0;
+    for (int d = 0; d < particles.dimension(); ++d) {
+      g_dot_x += gravity[d] * (x[d][i] - reference[d]);
       v2 += v[d][i] * v[d][i];
     }
-    potential -= mass[i] * gx;
-    kinetic += 0.5 * mass[i] * v2;
+    e.potential -= mass[i] * g_dot_x;
+    e.kinetic += 0.5 * mass[i] * v2;
   }
-  if (potential_out != nullptr) *potential_out = potential;
-  return potential + kinetic;
+  return e;
+}
+
+FluidEnergy Simulation::monitored_energy() const {
+  return fluid_energy(particles_, scene_.context.gravity, {0.0, scene_.context.fluid_base, 0.0});
 }
 
 void Simulation::save_last_good() {
@@ -312,7 +314,7 @@ void Simulation::check_stability() {
     if (v2 > m.speed_limit * m.speed_limit)
       record("speed", i, fmt::format("|v| = {:.4g} m/s above {:.4g} m/s", std::sqrt(v2), m.speed_limit));
   }
-  const double energy = monitored_energy();
+  const double energy = monitored_energy().total();
   if (energy > m.initial_energy + m.energy_rise * std::abs(m.initial_potential))
     record("energy_rise", 0, fmt::format("total energy {:.6g} J above its start {:.6g} J", energy, m.initial_energy));
 }

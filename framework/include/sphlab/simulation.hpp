@@ -29,6 +29,15 @@ struct RunSummary {
   std::string breach;  ///< first stability breach, empty if none
 };
 
+/// Kinetic and potential energy of the fluid particles (eq. 37): potential -m g . (x - reference).
+struct FluidEnergy {
+  double kinetic = 0;
+  double potential = 0;
+  double total() const { return kinetic + potential; }
+};
+FluidEnergy fluid_energy(const ParticleSet& particles, const std::array<double, 3>& gravity,
+                         const std::array<double, 3>& reference);
+
 /// Set by SIGINT/SIGTERM handlers: the run finishes its step, writes its output and stops.
 extern std::atomic<bool> g_stop_requested;
 
@@ -80,8 +89,8 @@ class Simulation {
   void restore_last_good();
   /// Restores write_checkpoint()'s state (after initialise() and the observers' start()).
   void read_checkpoint();
-  /// Potential (relative to the lowest fluid point at the start) plus kinetic energy.
-  double monitored_energy(double* potential_out = nullptr) const;
+  /// Energy the monitor compares with its start: potential relative to the lowest fluid point.
+  FluidEnergy monitored_energy() const;
   void observe_due(bool force);
 
   Scene scene_;
