@@ -3,14 +3,13 @@
 #include <omp.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <iostream>
 #include <string>
 #include <vector>
 
-#include "sphlab/output.hpp"
 #include "sphlab/plugin_docs.hpp"
 #include "sphlab/plugin_loader.hpp"
 #include "sphlab/registry.hpp"

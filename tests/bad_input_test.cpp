@@ -68,6 +68,8 @@ TEST_CASE("bad input table: exit codes and the path each message names") {
       {"bad choice", run + " --set models.boundary.slip=sticky", 2, "/models/boundary/slip"},
       {"dt beyond the acoustic limit", run + " --set run.time_step.dt=0.01", 2, "/run/time_step/dt"},
       {"unknown --set index", run + " --set models.viscosity.4.alpha=1", 2, "models.viscosity.4.alpha"},
+      {"--set index out of any range", run + " --set models.viscosity.99999999999999999999.alpha=1", 2,
+       "is not an index"},
       {"--set without value", run + " --set run.t_end", 2, "KEY=VALUE"},
       {"--set into a value", run + " --set dimension.x=1", 2, "dimension.x"},
       {"output folder exists", "run " + valid_scene_path() + " --out " + existing.string(), 2, "not empty"},

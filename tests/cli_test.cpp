@@ -165,6 +165,12 @@ TEST_CASE("run --resume continues bit-identically to the uninterrupted run") {
   }
   const auto no_checkpoint = test::run_sphlab("run --resume " + test::fresh_folder("nothing").string());
   CHECK(no_checkpoint.exit_code == 2);
+  // A checkpoint that does not match the scene is refused before any file is touched.
+  const std::string energy_before = test::read_text(parts / "energy.csv");
+  const auto mismatch = test::run_sphlab("run --resume " + parts.string() + " --set 'models.observers=[\"energy\"]'");
+  CHECK(mismatch.exit_code == 2);
+  CHECK_THAT(mismatch.output, Catch::Contains("checkpoint does not match"));
+  CHECK(test::read_text(parts / "energy.csv") == energy_before);
 }
 
 TEST_CASE("SIGINT finishes the step and writes a checkpoint and the resumed run matches") {
@@ -197,7 +203,7 @@ TEST_CASE("a stability breach stops the run with exit code 3 and writes the last
   CHECK(summary["breaches"][0]["criterion"] == "density");
   CHECK(summary["breaches"][0]["step"] == 1);
   CHECK(summary["time"] == 0.0);  // rolled back to the last good state
-  // Frames: t = 0, then the last good state (t = 0 again), both complete.
-  CHECK(test::read_text(out / "particles/frames.csv") == "frame,t,file\n0,0,frame_000000.csv\n1,0,frame_000001.csv\n");
-  CHECK(test::read_text(out / "particles/frame_000000.csv") == test::read_text(out / "particles/frame_000001.csv"));
+  // The last good state is t = 0, written once (never two rows for one state).
+  CHECK(test::read_text(out / "particles/frames.csv") == "frame,t,file\n0,0,frame_000000.csv\n");
+  CHECK(test::read_text(out / "energy.csv").find("\n0,", 30) == std::string::npos);
 }

@@ -46,11 +46,6 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count) {
   for (std::size_t i = 0; i < count; ++i) sorted_[cursor_[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
 }
 
-std::size_t NeighbourList::memory_bytes() const {
-  return offsets.capacity() * sizeof(std::uint32_t) + index.capacity() * sizeof(std::uint32_t) +
-         (W.capacity() + F.capacity()) * sizeof(double);
-}
-
 namespace {
 
 template <int D, bool kFill>

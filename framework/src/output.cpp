@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
-#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -21,8 +20,6 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& con
   }
   std::filesystem::rename(temporary, path);
 }
-
-std::string format_number(double value) { return fmt::format("{:.17g}", value); }
 
 CsvSeries::CsvSeries(std::filesystem::path path, const std::vector<std::string>& columns)
     : path_(std::move(path)), columns_(columns.size()) {

@@ -40,12 +40,6 @@ std::vector<std::string> ParticleSet::field_names() const {
   return names;
 }
 
-std::size_t ParticleSet::memory_bytes() const {
-  std::size_t bytes = ghost_source_.capacity() * sizeof(std::size_t);
-  for (const auto& entry : fields_) bytes += entry.second.capacity() * sizeof(double);
-  return bytes;
-}
-
 const std::array<std::string, 3>& ParticleSet::position_names() {
   static const std::array<std::string, 3> names = {"x", "y", "z"};
   return names;

@@ -24,7 +24,8 @@ void load_plugin_library(const std::filesystem::path& path, const std::string& w
     throw InputError(where, std::string("cannot load plugin library: ") + dlerror(), "rebuild it against this sphlab");
   const auto refusals = registry.take_refusals();
   if (!refusals.empty()) {
-    dlclose(handle);
+    // Models it did register keep pointing into the library: unload it only if there are none.
+    if (registry.size() == before) dlclose(handle);
     throw InputError(where, "plugin library '" + path.string() + "' refused: " + join(refusals, "; "),
                      "rebuild it against this sphlab (" + std::string(kVersion) + ")");
   }

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -70,7 +71,9 @@ json read_json_file(const std::filesystem::path& path) {
 // ---------------------------------------------------------------------------------- overrides
 
 static bool parse_index(const std::string& token, std::size_t& index) {
-  if (token.empty() || !std::all_of(token.begin(), token.end(), ::isdigit)) return false;
+  if (token.empty() || token.size() > 9 ||
+      !std::all_of(token.begin(), token.end(), [](unsigned char ch) { return std::isdigit(ch) != 0; }))
+    return false;
   index = std::stoul(token);
   return true;
 }
@@ -580,7 +583,14 @@ Scene resolve_scene(const json& raw, const std::string& source) {
   c.h = kernel.value("h_factor", 1.3) * c.spacing;
   c.support_radius =
       Registry::instance().create<Kernel>("kernel", kernel["type"], Params(kernel), c)->support_factor() * c.h;
-  if (c.fluid_count > (std::size_t{1} << 30))
+  // Neighbour rows are indexed with 32 bits: refuse scenes whose pair count would not fit.
+  const double ratio = c.support_radius / c.spacing;
+  const double neighbours = D == 2 ? M_PI * ratio * ratio : 4.0 / 3.0 * M_PI * ratio * ratio * ratio;
+  const double pairs = 1.5 * static_cast<double>(c.fluid_count) * neighbours;  // ghosts included
+  if (pairs > 4.0e9)
+    issues.add("/fluid", fmt::format("about {:.3g} neighbour pairs is beyond the supported 4e9", pairs),
+               "use a coarser spacing or a smaller fluid volume");
+  else if (c.fluid_count > (std::size_t{1} << 30))
     issues.add("/fluid", fmt::format("{} particles is beyond the supported 2^30", c.fluid_count),
                "use a coarser spacing");
   const std::size_t memory = estimate_memory_bytes(c);
@@ -616,8 +626,6 @@ Scene load_scene(const std::filesystem::path& path, const std::vector<std::strin
 double SceneContext::gravity_magnitude() const {
   return std::sqrt(gravity[0] * gravity[0] + gravity[1] * gravity[1] + gravity[2] * gravity[2]);
 }
-
-bool SceneContext::has_wall(const std::string& name) const { return wall(name) != nullptr; }
 
 const Wall* SceneContext::wall(const std::string& name) const {
   for (const auto& w : walls)

@@ -257,20 +257,20 @@ FluidEnergy Simulation::monitored_energy() const {
 
 void Simulation::save_last_good() {
   if (!monitor_->stop_on_breach) return;  // record mode never rolls back
-  const auto names = particles_.field_names();
-  last_good_.resize(names.size());
-  for (std::size_t k = 0; k < names.size(); ++k)
-    last_good_[k].assign(particles_.field(names[k]), particles_.field(names[k]) + particles_.fluid_count());
+  if (field_names_.empty()) field_names_ = particles_.field_names();
+  last_good_.resize(field_names_.size());
+  for (std::size_t k = 0; k < field_names_.size(); ++k)
+    last_good_[k].assign(particles_.field(field_names_[k]),
+                         particles_.field(field_names_[k]) + particles_.fluid_count());
   last_good_time_ = time_;
   last_good_steps_ = steps_;
 }
 
 void Simulation::restore_last_good() {
   if (last_good_.empty()) return;
-  const auto names = particles_.field_names();
   particles_.resize_ghosts(0);
-  for (std::size_t k = 0; k < names.size(); ++k)
-    std::copy(last_good_[k].begin(), last_good_[k].end(), particles_.field(names[k]));
+  for (std::size_t k = 0; k < field_names_.size(); ++k)
+    std::copy(last_good_[k].begin(), last_good_[k].end(), particles_.field(field_names_[k]));
   time_ = last_good_time_;
   steps_ = last_good_steps_;
   refresh();
@@ -323,11 +323,13 @@ void Simulation::observe_due(bool force) {
   bool trackers_done = false;
   for (std::size_t k = 0; k < observers_.size(); ++k) {
     if (!force && time_ + 0.5 * dt_ < next_observation_[k]) continue;
+    if (last_observed_[k] == time_) continue;  // never two rows for one state
     if (!trackers_done) {
       update_trackers();
       trackers_done = true;
     }
     observers_[k]->observe(*this);
+    last_observed_[k] = time_;
     while (next_observation_[k] <= time_ + 0.5 * dt_) next_observation_[k] += observers_[k]->interval();
   }
 }
@@ -336,23 +338,28 @@ RunSummary Simulation::run(const RunOptions& options) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   const double t_end = scene_.resolved["run"]["t_end"];
+  // A checkpoint is read and checked before any file is touched.
+  const json checkpoint = options.resume ? read_checkpoint() : json();
   write_file_atomic(scene_.context.output_dir / "scene.resolved.json", scene_.resolved.dump(2) + "\n");
   write_file_atomic(scene_.context.output_dir / "composition.json", composition().dump(2) + "\n");
-  next_observation_.assign(observers_.size(), 0.0);
+  last_observed_.assign(observers_.size(), -std::numeric_limits<double>::infinity());
   for (const auto& o : observers_) o->start(*this);
   if (options.resume) {
-    read_checkpoint();
+    for (std::size_t k = 0; k < observers_.size(); ++k) observers_[k]->restore_state(checkpoint["observers"][k]);
     spdlog::info("resumed at t = {:.6g} s (step {})", time_, steps_);
   } else {
+    next_observation_.assign(observers_.size(), 0.0);
     observe_due(true);
   }
+  const std::size_t first_step = steps_;
   const double checkpoint_every = scene_.resolved["output"]["checkpoint_every"];
   double next_checkpoint =
       checkpoint_every > 0 ? (std::floor(time_ / checkpoint_every + 1e-9) + 1) * checkpoint_every : 0;
 
   RunSummary summary;
   auto last_progress = start;
-  std::size_t last_steps = 0;
+  std::size_t last_steps = steps_;
+  const double first_time = time_;
   const std::size_t n = particles_.fluid_count();
   while (time_ < t_end - 0.5 * dt_) {
     save_last_good();
@@ -383,17 +390,18 @@ RunSummary Simulation::run(const RunOptions& options) {
     if (options.show_progress && since >= options.progress_seconds) {
       const double rate = static_cast<double>(steps_ - last_steps) / since;
       const double elapsed = std::chrono::duration<double>(now - start).count();
-      const double eta = time_ > 0 ? elapsed * (t_end - time_) / time_ : 0;
+      const double eta = time_ > first_time ? elapsed * (t_end - time_) / (time_ - first_time) : 0;
       spdlog::info("t = {:.4f} / {:.4f} s  step {}  {:.0f} steps/s  {:.3g} M particle-steps/s  ETA {:.0f} s", time_,
                    t_end, steps_, rate, rate * n * 1e-6, eta);
       last_progress = now;
       last_steps = steps_;
     }
   }
-  if (summary.exit_code != kExitOk) observe_due(true);   // the last good state, whatever the interval
+  // An interrupted run's current state, or a breached run's last good one, unless observed already.
+  if (summary.exit_code != kExitOk) observe_due(true);
   if (summary.exit_code == kExitOk) write_checkpoint();  // a finished run can be extended with --resume
   for (const auto& o : observers_) o->finish(*this);
-  summary.steps = steps_;
+  summary.steps = steps_ - first_step;
   summary.time = time_;
   summary.wall_seconds = std::chrono::duration<double>(clock::now() - start).count();
   json stability = monitor_->to_json();
@@ -403,7 +411,7 @@ RunSummary Simulation::run(const RunOptions& options) {
   stability["time"] = time_;
   stability["wall_seconds"] = summary.wall_seconds;
   stability["particle_steps_per_second"] =
-      summary.wall_seconds > 0 ? steps_ * static_cast<double>(n) / summary.wall_seconds : 0.0;
+      summary.wall_seconds > 0 ? static_cast<double>(summary.steps * n) / summary.wall_seconds : 0.0;
   write_file_atomic(scene_.context.output_dir / "run_summary.json", stability.dump(2) + "\n");
   return summary;
 }
@@ -432,7 +440,7 @@ void Simulation::write_checkpoint() const {
   write_file_atomic(scene_.context.output_dir / "checkpoint.bin", content);
 }
 
-void Simulation::read_checkpoint() {
+json Simulation::read_checkpoint() {
   const auto path = scene_.context.output_dir / "checkpoint.bin";
   std::ifstream in(path, std::ios::binary);
   if (!in)
@@ -449,7 +457,8 @@ void Simulation::read_checkpoint() {
   ParticleSet& p = particles_;
   if (header.value("format", "") != "sphlab-checkpoint" || header["version"] != kVersion ||
       header["dimension"] != p.dimension() || header["fluid_count"] != p.fluid_count() ||
-      header["fields"] != json(p.field_names()))
+      header["fields"] != json(p.field_names()) || header["observers"].size() != observers_.size() ||
+      header["next_observation"].size() != observers_.size())
     throw InputError(path.string(), "checkpoint does not match this scene or sphlab version " + std::string(kVersion),
                      "resume with the scene.resolved.json it was written with");
   p.resize_ghosts(0);
@@ -461,10 +470,10 @@ void Simulation::read_checkpoint() {
   steps_ = header["steps"];
   dt_ = header["dt"];
   next_observation_ = header["next_observation"].get<std::vector<double>>();
-  for (std::size_t k = 0; k < observers_.size(); ++k) observers_[k]->restore_state(header["observers"][k]);
   monitor_->restore(header["monitor"]);
   wall_corrections_ = header["wall_corrections"];
   refresh();
+  return header;
 }
 
 json Simulation::composition() const {

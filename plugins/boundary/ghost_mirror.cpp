@@ -13,9 +13,6 @@
 // particle driven at a wall can cross it. crossing = "reflect" puts such a particle back at
 // its mirror image with the normal velocity reversed (a safety net, counted in
 // run_summary.json as wall_corrections); "none" (paper) leaves it, and it is lost.
-#include <algorithm>
-#include <cmath>
-
 #include "sphlab/interfaces.hpp"
 
 namespace sphlab {

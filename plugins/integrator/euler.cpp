@@ -12,7 +12,6 @@ namespace {
 class Euler : public Integrator {
  public:
   Euler(const Params&, const SceneContext&) {}
-  int rate_evaluations_per_step() const override { return 1; }
   void step(Simulation& simulation, double dt) override {
     ParticleSet& particles = simulation.particles();
     const std::size_t n = particles.fluid_count();

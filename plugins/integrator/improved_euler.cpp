@@ -15,7 +15,6 @@ namespace {
 class ImprovedEuler : public Integrator {
  public:
   ImprovedEuler(const Params&, const SceneContext&) {}
-  int rate_evaluations_per_step() const override { return 2; }
   void step(Simulation& simulation, double dt) override {
     ParticleSet& particles = simulation.particles();
     const std::size_t n = particles.fluid_count();

@@ -19,7 +19,7 @@ struct CubicSplineShape {
     return 0.0;
   }
   static double normalisation(int dimension) {
-    return dimension == 1 ? 2.0 / 3.0 : dimension == 2 ? 10.0 / (7.0 * M_PI) : 1.0 / M_PI;
+    return dimension == 2 ? 10.0 / (7.0 * M_PI) : 1.0 / M_PI;  // 2D, 3D
   }
 };
 

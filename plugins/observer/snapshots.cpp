@@ -1,8 +1,9 @@
 // Particle snapshots in the scene's output.formats: VTK XML (particles/frame_NNNNNN.vtu and
 // the series particles.pvd for ParaView) and/or CSV (particles/frame_NNNNNN.csv with
-// particles/frames.csv listing frame,t,file). Every particle field but internal ones.
+// particles/frames.csv listing frame,t,file). Every particle field is written.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "sphlab/output.hpp"

@@ -4,8 +4,8 @@
 // of the run of occupied cells that starts at the left wall, bridging gaps up to two kernel
 // supports (droplets farther ahead and particles outside the domain do not count). The column height is found the same
 // way up the left wall. Both are taken at the particles' outer edge, so Z = 1 at t = 0. Non-dimensional columns, with a
-// = width of the first fluid block and H its height: T = t sqrt(2 g / a), Z = front / a, tau = t sqrt(g / a), eta =
-// height / H.
+// = width of the first fluid block and H the height of the tallest one: T = t sqrt(2 g / a), Z = front / a, tau = t
+// sqrt(g / a), eta = height / H.
 #include <algorithm>
 #include <cmath>
 

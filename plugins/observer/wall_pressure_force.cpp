@@ -2,7 +2,6 @@
 // 3D: over the face, N). P is interpolated at evenly spaced points on the wall by a Shepard
 // sum over fluid and ghost particles, P(x) = sum_j V_j P_j W / sum_j V_j W; a point whose
 // kernel sum sum_j V_j W is below wet_threshold is dry (P = 0).
-#include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>

@@ -48,7 +48,6 @@ struct SceneContext {
   std::vector<std::string> output_formats;
   std::filesystem::path output_dir;  ///< empty when only checking
   double gravity_magnitude() const;
-  bool has_wall(const std::string& name) const;
   const Wall* wall(const std::string& name) const;
 };
 
@@ -107,7 +106,6 @@ class Integrator : public Plugin {
   /// Advances by dt. On entry the simulation is refreshed at the current state; the
   /// integrator calls compute_rates() and refresh() as its stages need.
   virtual void step(Simulation& simulation, double dt) = 0;
-  virtual int rate_evaluations_per_step() const = 0;
 };
 
 class TimeStep : public Plugin {

@@ -17,15 +17,8 @@ class CellGrid {
   /// Bins particles [0, count) of `particles` by cell.
   void build(const ParticleSet& particles, std::size_t count);
 
-  int dimension() const { return dimension_; }
-  double cell_size() const { return cell_size_; }
-  const std::array<int, 3>& cells_per_axis() const { return cells_; }
-  std::size_t cell_count() const { return cell_start_.empty() ? 0 : cell_start_.size() - 1; }
   /// Cell coordinate of a position along one axis (clamped).
   int cell_coordinate(int axis, double position) const;
-  /// Particles of cell `c`: sorted()[cell_start()[c] .. cell_start()[c+1]).
-  const std::vector<std::uint32_t>& cell_start() const { return cell_start_; }
-  const std::vector<std::uint32_t>& sorted() const { return sorted_; }
 
   /// Calls f(j) for every binned particle in the 3^D cells around `point` (candidates only;
   /// the caller tests the distance). Cold path: for observers and tests.
@@ -65,7 +58,6 @@ struct NeighbourList {
   std::vector<double> F;
   std::size_t owner_count() const { return offsets.empty() ? 0 : offsets.size() - 1; }
   std::size_t pair_count() const { return index.size(); }
-  std::size_t memory_bytes() const;
 };
 
 /// Fills `list` with all j in [0, grid-binned count) with |x_i - x_j| < radius, i != j, for

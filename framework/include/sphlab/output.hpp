@@ -30,9 +30,6 @@ class CsvSeries {
   std::string content_;
 };
 
-/// A full-precision number for text output (round-trips a double).
-std::string format_number(double value);
-
 /// VTK XML UnstructuredGrid of particles [0, count) as vertices, with the named scalar
 /// fields as point data (ASCII, readable by ParaView and by read_vtu_points below).
 std::string vtu_text(const ParticleSet& particles, std::size_t count, const std::vector<std::string>& fields);

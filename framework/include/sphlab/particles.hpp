@@ -30,8 +30,6 @@ class ParticleSet {
   double* field(const std::string& name);
   const double* field(const std::string& name) const;
   std::vector<std::string> field_names() const;
-  /// Bytes held by all fields and index arrays (capacity, not size).
-  std::size_t memory_bytes() const;
 
   /// Component names: "x","y","z"; "vx","vy","vz"; "ax","ay","az".
   static const std::array<std::string, 3>& position_names();

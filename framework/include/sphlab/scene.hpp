@@ -33,7 +33,8 @@ json parse_json_text(const std::string& text, const std::string& source);
 json read_json_file(const std::filesystem::path& path);
 
 /// Applies "a.b.0.c=VALUE" to a raw scene. VALUE is parsed as JSON, else taken as a string.
-/// The parent of the last key must exist; list indices must be in range.
+/// Missing objects on the way are created (validation then reports unknown keys); list
+/// indices must be in range.
 void apply_override(json& scene, const std::string& assignment);
 
 /// Validates a raw scene (after overrides), collecting every problem; fills defaults and

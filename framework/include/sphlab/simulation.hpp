@@ -71,10 +71,7 @@ class Simulation {
   const SceneContext& context() const { return scene_.context; }
   const Scene& scene() const { return scene_; }
   const Kernel& kernel() const { return *kernel_; }
-  const EquationOfState& equation_of_state() const { return *eos_; }
   double time() const { return time_; }
-  double dt() const { return dt_; }
-  std::size_t step_count() const { return steps_; }
   /// Particles the boundary put back after they crossed a wall, summed over refreshes.
   std::size_t wall_corrections() const { return wall_corrections_; }
 
@@ -87,8 +84,9 @@ class Simulation {
   /// state if the step breaches (the breach itself is in run_summary.json).
   void save_last_good();
   void restore_last_good();
-  /// Restores write_checkpoint()'s state (after initialise() and the observers' start()).
-  void read_checkpoint();
+  /// Reads and checks write_checkpoint()'s file and restores the particle, time and monitor
+  /// state (after initialise()); returns its header, which holds the observers' states.
+  json read_checkpoint();
   /// Energy the monitor compares with its start: potential relative to the lowest fluid point.
   FluidEnergy monitored_energy() const;
   void observe_due(bool force);
@@ -106,6 +104,7 @@ class Simulation {
   std::unique_ptr<TimeStep> time_step_;
   std::vector<std::unique_ptr<Observer>> observers_;
   std::vector<double> next_observation_;
+  std::vector<double> last_observed_;  ///< time of each observer's last row
   std::vector<std::string> accumulated_fields_;
   bool needs_sound_speed_ = false;
   double time_ = 0;
@@ -113,6 +112,7 @@ class Simulation {
   std::size_t steps_ = 0;
   std::size_t wall_corrections_ = 0;
   std::vector<std::vector<double>> last_good_;  ///< fluid fields before the current step
+  std::vector<std::string> field_names_;        ///< the fields last_good_ holds, in order
   double last_good_time_ = 0;
   std::size_t last_good_steps_ = 0;
 
