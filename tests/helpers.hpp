@@ -1,5 +1,7 @@
 #pragma once
 // Shared test helpers: a small valid scene and a way to run the sphlab binary.
+#include <unistd.h>
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -48,9 +50,24 @@ inline CommandResult run_sphlab(const std::string& arguments) {
   return result;
 }
 
-/// A fresh empty folder under the system temp folder.
+/// This test process's scratch folder (unique per process, so concurrent test runs never share
+/// files), removed when the process ends.
+inline const std::filesystem::path& scratch_root() {
+  struct Root {
+    std::filesystem::path path = std::filesystem::temp_directory_path() / ("sphlab_test_" + std::to_string(::getpid()));
+    ~Root() {
+      std::error_code ec;
+      std::filesystem::remove_all(path, ec);
+    }
+  };
+  static const Root root;
+  return root.path;
+}
+
+/// A fresh empty folder path (not created) in the scratch folder.
 inline std::filesystem::path fresh_folder(const std::string& name) {
-  const auto path = std::filesystem::temp_directory_path() / ("sphlab_test_" + name);
+  std::filesystem::create_directories(scratch_root());
+  const auto path = scratch_root() / name;
   std::filesystem::remove_all(path);
   return path;
 }
