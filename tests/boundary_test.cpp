@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <set>
 
 #include "helpers.hpp"
 
@@ -143,4 +144,25 @@ TEST_CASE("crossing = reflect puts a particle that crossed a wall back and cross
       CHECK(s->wall_corrections() == 0);
     }
   }
+}
+
+TEST_CASE("3D: a particle near three walls gets 3 side, 3 edge and 1 corner ghost") {
+  json scene = test::small_scene();
+  scene["dimension"] = 3;
+  scene["domain"] = {{"min", {0, 0, 0}}, {"max", {1, 1, 1}}, {"walls", {"left", "bottom", "back"}}};
+  scene["fluid"][0] = {{"min", {0.5, 0.5, 0.5}}, {"max", {0.52, 0.52, 0.52}}, {"spacing", 0.02}};
+  auto s = test::make_simulation(scene);
+  auto& p = s->particles();
+  p.field("x")[0] = 0.01;
+  p.field("y")[0] = 0.02;
+  p.field("z")[0] = 0.03;
+  s->refresh();
+  REQUIRE(p.ghost_count() == 7);
+  std::set<std::array<long, 3>> positions;
+  for (std::size_t g = p.fluid_count(); g < p.total_count(); ++g)
+    positions.insert(
+        {std::lround(p.field("x")[g] * 100), std::lround(p.field("y")[g] * 100), std::lround(p.field("z")[g] * 100)});
+  const std::set<std::array<long, 3>> expected = {{-1, 2, 3},  {1, -2, 3},  {1, 2, -3},  {-1, -2, 3},
+                                                  {-1, 2, -3}, {1, -2, -3}, {-1, -2, -3}};
+  CHECK(positions == expected);
 }

@@ -54,3 +54,29 @@ TEST_CASE("energy and mean density and wall force of a column at rest (eq. 37 an
   CHECK(force[1] == Approx(1000 * 9.81 * 0.2 * 0.2 / 2).epsilon(0.05));
   CHECK(force[2] == Approx(1000 * 9.81 * 0.2).epsilon(0.1));  // peak pressure near the floor
 }
+
+TEST_CASE("3D column at rest: energy and the force on a side wall") {
+  json scene = test::small_scene();
+  scene["dimension"] = 3;
+  scene["domain"] = {
+      {"min", {0, 0, 0}}, {"max", {1, 1, 0.16}}, {"walls", {"left", "right", "bottom", "back", "front"}}};
+  scene["fluid"][0] = {
+      {"min", {0, 0, 0}}, {"max", {0.16, 0.16, 0.16}}, {"spacing", 0.02}, {"initial_density", "hydrostatic"}};
+  scene["models"]["boundary"] = {{"pressure", "hydrostatic"}};
+  scene["models"]["observers"] = {"energy", {{"type", "wall_pressure_force"}, {"wall", "left"}, {"points", 64}}};
+  scene["output"] = {{"interval", 0.005}};
+  scene["run"]["t_end"] = 0.005;
+  const fs::path out = test::fresh_folder("observers_3d");
+  REQUIRE(test::run_sphlab("run " + test::write_scene("rest3d", scene).string() + " --out " + out.string() + " -q")
+              .exit_code == 0);
+  std::istringstream energy(test::read_text(out / "energy.csv")), force(test::read_text(out / "wall_force_left.csv"));
+  std::string line;
+  std::getline(energy, line);
+  std::getline(energy, line);
+  // 8 x 8 x 8 particles of 8 g, sum of heights 64 x (0.01 + 0.03 + ... + 0.15) = 64 x 0.64 = 40.96 m.
+  CHECK(std::stod(line.substr(line.find(',', line.find(',') + 1) + 1)) == Approx(0.008 * 9.81 * 40.96));
+  std::getline(force, line);
+  std::getline(force, line);
+  // F = rho g H^2 W / 2 on the 0.16 m wide wall (the wall spans the domain, 0.16 m deep).
+  CHECK(std::stod(line.substr(line.find(',') + 1)) == Approx(1000 * 9.81 * 0.16 * 0.16 * 0.16 / 2).epsilon(0.06));
+}
