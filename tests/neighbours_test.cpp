@@ -1,5 +1,7 @@
 #include "sphlab/neighbours.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <random>
@@ -116,8 +118,12 @@ TEST_CASE("neighbour rows are ordered the same for any thread count") {
   grid.configure(2, {0, 0, 0}, {1, 1, 1}, 0.05);
   grid.build(p, p.total_count());
   NeighbourList a, b;
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
   build_neighbour_list(grid, p, p.total_count(), 0.05, a);
+  omp_set_num_threads(2);
   build_neighbour_list(grid, p, p.total_count(), 0.05, b);
+  omp_set_num_threads(threads);
   CHECK(a.index == b.index);
   CHECK(a.offsets == b.offsets);
 }

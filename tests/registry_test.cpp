@@ -39,7 +39,12 @@ TEST_CASE("every plugin documents itself and its parameters") {
       INFO(p.name);
       CHECK_FALSE(p.doc.empty());
       CHECK_FALSE(p.units.empty());
-      CHECK((p.required || !p.default_value.is_null() || p.type == ParamType::Number || p.type == ParamType::String));
+      // A default must satisfy its own spec (type, range, choices).
+      if (!p.required && !p.default_value.is_null()) {
+        IssueList issues;
+        resolve_params({p}, json{{p.name, p.default_value}}, "", issues);
+        CHECK(issues.empty());
+      }
     }
   }
 }

@@ -11,8 +11,7 @@ namespace {
 /// The issues resolve_scene raises for a scene (empty when it is valid).
 std::vector<InputIssue> issues_of(const json& raw) {
   try {
-    resolve_scene(raw);
-    Simulation simulation(resolve_scene(raw));  // plugin context checks
+    Simulation simulation(resolve_scene(raw));  // schema, then the plugins' context checks
   } catch (const InputError& e) {
     return e.issues();
   }
