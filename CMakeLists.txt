@@ -20,6 +20,14 @@ find_package(spdlog REQUIRED)
 find_package(OpenMP REQUIRED)
 
 add_compile_options(-Wall -Wextra)
+# sqrt without errno, so that loops calling it vectorise (nothing reads errno).
+add_compile_options(-fno-math-errno)
+# The hot loops are written to vectorise; -march=native lets them use this CPU's widest SIMD
+# (docs/benchmarks.md). Turn off for binaries that must run on other CPUs.
+option(SPHLAB_NATIVE "Compile for the building machine's CPU (-march=native)" ON)
+if(SPHLAB_NATIVE)
+  add_compile_options(-march=native)
+endif()
 # Sanitizers for the whole build: cmake -DSPHLAB_SANITIZE=ON (AddressSanitizer + UBSan).
 option(SPHLAB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if(SPHLAB_SANITIZE)
@@ -52,6 +60,9 @@ set_target_properties(sphlab_core PROPERTIES VERSION ${PROJECT_VERSION} EXPORT_N
 
 add_executable(sphlab apps/sphlab.cpp)
 target_link_libraries(sphlab PRIVATE sphlab_core)
+# Benchmarks of the paper's scheme (docs/benchmarks.md); holds the hand-fused reference loop.
+add_executable(sphlab-bench apps/sphlab_bench.cpp)
+target_link_libraries(sphlab-bench PRIVATE sphlab_core)
 set_target_properties(sphlab PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 # cmake --install: headers, library, command and a CMake package (find_package(sphlab)).

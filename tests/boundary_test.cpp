@@ -105,12 +105,11 @@ TEST_CASE("a uniform lattice at rest gets the full kernel sum up to the wall and
   scene["fluid"][0] = {{"min", {0, 0}}, {"max", {0.4, 0.4}}, {"spacing", 0.02}};
   auto s = test::make_simulation(scene);
   const auto& p = s->particles();
-  const NeighbourList& list = s->neighbours();
+  const auto rows = test::swept_neighbours(*s);
   const double w0 = s->kernel().value(0);
   auto summed_density = [&](std::size_t i) {
     double rho = p.field("mass")[i] * w0;
-    for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k)
-      rho += p.field("mass")[list.index[k]] * list.W[k];
+    for (const auto& pair : rows[i]) rho += p.field("mass")[pair.j] * pair.W;
     return rho;
   };
   auto index_of = [](int ix, int iy) { return static_cast<std::size_t>(iy * 20 + ix); };

@@ -175,13 +175,13 @@ TEST_CASE("run --resume continues bit-identically to the uninterrupted run") {
 
 TEST_CASE("SIGINT finishes the step and writes a checkpoint and the resumed run matches") {
   json scene = observed_scene();
-  scene["run"]["t_end"] = 1.5;  // a few seconds of wall time
+  scene["run"]["t_end"] = 2.5;  // a few seconds of wall time
   scene["run"]["monitor"] = {{"action", "record"}};
   scene["output"] = {{"interval", 0.5}, {"formats", {"csv"}}};
   const fs::path path = test::write_scene("sigint", scene);
   const fs::path cut = test::fresh_folder("sigint_cut"), whole = test::fresh_folder("sigint_whole");
   const auto interrupted = test::run_sphlab("run " + path.string() + " --out " + cut.string() +
-                                            " -q & pid=$!; sleep 1; kill -INT $pid; wait $pid");
+                                            " -q & pid=$!; sleep 0.5; kill -INT $pid; wait $pid");
   REQUIRE(interrupted.exit_code == 4);
   REQUIRE(fs::exists(cut / "checkpoint.bin"));
   CHECK(test::read_text(cut / "energy.csv").rfind("t,kinetic,potential,total\n", 0) == 0);

@@ -29,7 +29,7 @@ TankFigures hydrostatic_tank(const std::string& pressure, double t_end) {
   const std::vector<double> y0(p.field("y"), p.field("y") + p.fluid_count());
   while (s->time() < t_end - 1e-9) s->advance();
   const double rho0 = 1000, g = 9.81, H = 1.0, dx = 0.04;
-  const double *x = p.field("x"), *y = p.field("y"), *pr = p.field("p");
+  const double *x = p.field("x"), *y = p.field("y"), *pr = p.field("p"), *id = p.field("id");
   TankFigures f{0, 0, 0};
   std::size_t bottom = 0;
   for (std::size_t i = 0; i < p.fluid_count(); ++i) {
@@ -37,7 +37,8 @@ TankFigures hydrostatic_tank(const std::string& pressure, double t_end) {
       f.bottom_error += pr[i] - rho0 * g * (H - y[i]);
       ++bottom;
     }
-    f.max_drift = std::max(f.max_drift, std::hypot(x[i] - x0[i], y[i] - y0[i]) / dx);
+    const auto start = static_cast<std::size_t>(id[i]);  // the solver reorders particles by cell
+    f.max_drift = std::max(f.max_drift, std::hypot(x[i] - x0[start], y[i] - y0[start]) / dx);
     f.outside += (x[i] < 0 || x[i] > 2 || y[i] < 0) ? 1 : 0;
   }
   f.bottom_error /= static_cast<double>(bottom) * rho0 * g * H;

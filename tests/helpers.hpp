@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "sphlab/scene.hpp"
 #include "sphlab/simulation.hpp"
@@ -38,6 +39,24 @@ struct CommandResult {
 };
 
 /// Runs the sphlab binary with `arguments` (a shell-quoted string).
+/// One neighbour of a fluid particle as the solver's sweep sees it.
+struct SweptPair {
+  std::uint32_t j;
+  double W, F;
+};
+/// The neighbour rows of all fluid particles from the solver's own sweep (grid and kernel).
+inline std::vector<std::vector<SweptPair>> swept_neighbours(const Simulation& s) {
+  std::vector<std::vector<SweptPair>> rows(s.particles().fluid_count());
+  SweepScratch scratch;
+  sweep_pairs(s.grid(), s.particles(), s.particles().fluid_count(), s.context().support_radius, s.kernel(), false,
+              scratch, [&](const PairBlock& block) {
+                for (std::size_t i = block.first; i < block.last; ++i)
+                  for (std::uint32_t k = block.begin(i); k < block.end(i); ++k)
+                    rows[i].push_back({block.j[k], block.W[k], block.F[k]});
+              });
+  return rows;
+}
+
 inline CommandResult run_sphlab(const std::string& arguments) {
   const std::string command = "(" + std::string(SPHLAB_BINARY) + " " + arguments + ") 2>&1";
   CommandResult result;

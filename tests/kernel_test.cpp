@@ -94,19 +94,20 @@ TEST_CASE("cubic spline: pair gradients are antisymmetric and W symmetric") {
   p.field("x")[1] = 0.431;  // not on a lattice
   p.field("y")[1] = 0.417;
   simulation->refresh();
-  const NeighbourList& list = simulation->neighbours();
+  const auto rows = test::swept_neighbours(*simulation);
   auto find_pair = [&](std::uint32_t i, std::uint32_t j) {
-    for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k)
-      if (list.index[k] == j) return k;
+    for (const auto& pair : rows[i])
+      if (pair.j == j) return pair;
     FAIL("pair not found");
-    return 0u;
+    return test::SweptPair{};
   };
-  const auto kij = find_pair(0, 1), kji = find_pair(1, 0);
+  const auto ij = find_pair(0, 1), ji = find_pair(1, 0);
   const double dx = p.field("x")[0] - p.field("x")[1], dy = p.field("y")[0] - p.field("y")[1];
   // grad_i W_ij = F_ij x_ij must equal -grad_j W_ji = -F_ji x_ji = -F_ji (-x_ij).
-  CHECK(list.W[kij] == Approx(list.W[kji]));
-  CHECK(list.W[kij] > 0);
-  CHECK(list.F[kij] * dx == Approx(-(list.F[kji] * -dx)));
-  CHECK(list.F[kij] * dy == Approx(-(list.F[kji] * -dy)));
-  CHECK(list.F[kij] * dx == Approx(kernel_gradient_x(simulation->kernel(), dx, dy)));
+  CHECK(ij.W == Approx(ji.W));
+  CHECK(ij.W > 0);
+  CHECK(ij.W == Approx(simulation->kernel().value(std::hypot(dx, dy))).epsilon(1e-14));
+  CHECK(ij.F * dx == Approx(-(ji.F * -dx)));
+  CHECK(ij.F * dy == Approx(-(ji.F * -dy)));
+  CHECK(ij.F * dx == Approx(kernel_gradient_x(simulation->kernel(), dx, dy)));
 }

@@ -1,11 +1,16 @@
 #include "sphlab/neighbours.hpp"
 
+#include <cmath>
+
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <catch2/catch.hpp>
 #include <random>
 #include <set>
+
+#include "sphlab/interfaces.hpp"
 
 using namespace sphlab;
 
@@ -36,17 +41,57 @@ PairSet brute_force(const ParticleSet& p, double radius) {
   return pairs;
 }
 
+/// A "kernel" that reports the distance: W = r, F = 1, so the sweep's values can be checked.
+class DistanceKernel : public Kernel {
+ public:
+  double support_factor() const override { return 1; }
+  double value(double r) const override { return r; }
+  double gradient_factor(double) const override { return 1; }
+  void evaluate(const double* r2, double* W, double* F, std::size_t n) const override {
+    for (std::size_t k = 0; k < n; ++k) {
+      W[k] = std::sqrt(r2[k]);
+      F[k] = 1;
+    }
+  }
+};
+
+/// Every particle's neighbour row from sweep_pairs, in order; checks x_ij, r^2 and W per pair.
+std::vector<std::vector<std::uint32_t>> sweep_rows(const ParticleSet& p, const CellGrid& grid, double radius) {
+  std::vector<std::vector<std::uint32_t>> rows(p.fluid_count());
+  SweepScratch scratch;
+  const DistanceKernel kernel;
+  const auto x = p.vector_field(ParticleSet::position_names());
+  std::atomic<std::size_t> bad_values{0};
+  sweep_pairs(grid, p, p.fluid_count(), radius, kernel, false, scratch, [&](const PairBlock& block) {
+    for (std::size_t i = block.first; i < block.last; ++i)
+      for (std::uint32_t k = block.begin(i); k < block.end(i); ++k) {
+        const std::uint32_t j = block.j[k];
+        rows[i].push_back(j);
+        double r2 = 0;
+        for (int d = 0; d < p.dimension(); ++d) {
+          r2 += block.dx[d][k] * block.dx[d][k];
+          if (block.dx[d][k] != x[d][i] - x[d][j]) ++bad_values;
+        }
+        if (r2 != block.r2[k] || block.W[k] != std::sqrt(r2)) ++bad_values;
+      }
+  });
+  CHECK(bad_values == 0);
+  return rows;
+}
+
 PairSet cell_search(const ParticleSet& p, double radius, std::array<double, 3> lo, std::array<double, 3> hi) {
   CellGrid grid;
   grid.configure(p.dimension(), lo, hi, radius);
   grid.build(p, p.total_count());
-  NeighbourList list;
-  build_neighbour_list(grid, p, p.total_count(), radius, list);
   PairSet pairs;
-  for (std::size_t i = 0; i < list.owner_count(); ++i)
-    for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k)
-      pairs.insert({static_cast<std::uint32_t>(i), list.index[k]});
-  CHECK(pairs.size() == list.pair_count());  // no duplicates
+  std::size_t count = 0;
+  const auto rows = sweep_rows(p, grid, radius);
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    for (const std::uint32_t j : rows[i]) {
+      pairs.insert({static_cast<std::uint32_t>(i), j});
+      ++count;
+    }
+  CHECK(pairs.size() == count);  // no duplicates
   return pairs;
 }
 
@@ -117,13 +162,40 @@ TEST_CASE("neighbour rows are ordered the same for any thread count") {
   CellGrid grid;
   grid.configure(2, {0, 0, 0}, {1, 1, 1}, 0.05);
   grid.build(p, p.total_count());
-  NeighbourList a, b;
   const int threads = omp_get_max_threads();
   omp_set_num_threads(1);
-  build_neighbour_list(grid, p, p.total_count(), 0.05, a);
+  const auto one = sweep_rows(p, grid, 0.05);
   omp_set_num_threads(2);
-  build_neighbour_list(grid, p, p.total_count(), 0.05, b);
+  const auto two = sweep_rows(p, grid, 0.05);
   omp_set_num_threads(threads);
-  CHECK(a.index == b.index);
-  CHECK(a.offsets == b.offsets);
+  CHECK(one == two);
+  std::size_t pairs = 0;
+  for (const auto& row : one) pairs += row.size();
+  CHECK(pairs > 2000 * 5);  // about pi (0.05)^2 2000 = 15.7 per particle
+}
+
+TEST_CASE("the grid's counting sort is stable and its ranks invert it") {
+  const auto p = make_particles(3, random_points(500, 3, -0.2, 1.2, 21));  // some clamped
+  CellGrid grid;
+  grid.configure(3, {0, 0, 0}, {1, 1, 1}, 0.2);
+  grid.build(p, p.total_count());
+  const auto& sorted = grid.sorted();
+  REQUIRE(sorted.size() == 500);
+  for (std::size_t k = 0; k < sorted.size(); ++k) {
+    CHECK(grid.rank_of(sorted[k]) == k);
+    CHECK(grid.sorted_position(1)[k] == p.field("y")[sorted[k]]);
+    if (k > 0) {
+      const bool same_cell = grid.cell_of(sorted[k]) == grid.cell_of(sorted[k - 1]);
+      CHECK(grid.cell_of(sorted[k]) >= grid.cell_of(sorted[k - 1]));
+      if (same_cell) CHECK(sorted[k] > sorted[k - 1]);  // stable: particle order within a cell
+    }
+  }
+  const auto& start = grid.cell_start();
+  CHECK(start.front() == 0);
+  CHECK(start.back() == 500);
+  for (std::size_t k = 0; k < sorted.size(); ++k) {
+    const std::uint32_t c = grid.cell_of(sorted[k]);
+    CHECK(start[c] <= k);
+    CHECK(k < start[c + 1]);
+  }
 }

@@ -1,16 +1,21 @@
 #include "sphlab/neighbours.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
 #include "sphlab/dimension.hpp"
+#include "sphlab/interfaces.hpp"
 
 namespace sphlab {
 
 void CellGrid::configure(int dimension, const std::array<double, 3>& lo, const std::array<double, 3>& hi,
-                         double cell_size) {
-  if (!(cell_size > 0)) throw std::logic_error("CellGrid: cell size must be positive");
+                         double radius, int subdivisions) {
+  if (!(radius > 0) || subdivisions < 1) throw std::logic_error("CellGrid: radius and subdivisions must be positive");
+  const double cell_size = radius / subdivisions;
+  reach_ = subdivisions;
   dimension_ = dimension;
   lo_ = lo;
   cell_size_ = cell_size;
@@ -29,10 +34,22 @@ int CellGrid::cell_coordinate(int axis, double position) const {
   return c >= cells_[axis] ? cells_[axis] - 1 : static_cast<int>(c);
 }
 
+namespace {
+
+/// Resizes with a sixteenth of slack when it must grow (the binned count varies with the
+/// ghosts), instead of the library's doubling.
+template <class T>
+void resize_with_slack(std::vector<T>& v, std::size_t n) {
+  if (n > v.capacity()) v.reserve(n + n / 16);
+  v.resize(n);
+}
+
+}  // namespace
+
 void CellGrid::build(const ParticleSet& particles, std::size_t count) {
   const auto x = particles.vector_field(ParticleSet::position_names());
-  cell_of_.resize(count);
-  sorted_.resize(count);
+  resize_with_slack(cell_of_, count);
+  resize_with_slack(sorted_, count);
   std::fill(cell_start_.begin(), cell_start_.end(), 0u);
   for (std::size_t i = 0; i < count; ++i) {
     std::size_t cell = 0;
@@ -41,55 +58,158 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count) {
     ++cell_start_[cell + 1];
   }
   for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
-  // Stable counting sort: the fill position of each cell advances in particle order.
-  cursor_.assign(cell_start_.begin(), cell_start_.end() - 1);
-  for (std::size_t i = 0; i < count; ++i) sorted_[cursor_[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
+  // Stable counting sort: the fill position of each cell (kept in cell_start_[c], which then
+  // ends at the cell's end) advances in particle order; a shift by one restores the starts.
+  resize_with_slack(rank_, count);
+  for (std::size_t i = 0; i < count; ++i) {
+    rank_[i] = cell_start_[cell_of_[i]]++;
+    sorted_[rank_[i]] = static_cast<std::uint32_t>(i);
+  }
+  for (std::size_t c = cell_start_.size() - 1; c > 0; --c) cell_start_[c] = cell_start_[c - 1];
+  cell_start_[0] = 0;
+  for (int d = 0; d < dimension_; ++d) {
+    resize_with_slack(sorted_x_[d], count);
+    for (std::size_t k = 0; k < count; ++k) sorted_x_[d][k] = x[d][sorted_[k]];
+  }
+}
+
+std::size_t CellGrid::memory_bytes() const {
+  std::size_t bytes =
+      (cell_of_.capacity() + cell_start_.capacity() + sorted_.capacity() + rank_.capacity()) * 4;
+  for (const auto& s : sorted_x_) bytes += s.capacity() * sizeof(double);
+  return bytes;
+}
+
+std::size_t SweepScratch::memory_bytes() const {
+  std::size_t bytes = 0;
+  for (const auto& a : per_thread) {
+    bytes += (a.offsets.capacity() + a.j.capacity() + a.kept.capacity()) * 4 +
+             (a.candidate_r2.capacity() + a.r2.capacity() + a.W.capacity() + a.F.capacity()) * 8;
+    for (const auto& d : a.dx) bytes += d.capacity() * 8;
+    for (const auto& d : a.dv) bytes += d.capacity() * 8;
+  }
+  return bytes;
 }
 
 namespace {
 
-template <int D, bool kFill>
-std::uint32_t scan_neighbours(const CellGrid& grid, const std::array<const double*, 3>& x, std::size_t i,
-                              double radius_sq, std::uint32_t* out) {
-  double xi[3] = {x[0][i], x[1][i], D == 3 ? x[2][i] : 0.0};
-  std::uint32_t n = 0;
-  grid.for_each_candidate(xi, [&](std::uint32_t j) {
-    if (j == i) return;
-    double r2 = 0;
-    for (int d = 0; d < D; ++d) {
-      const double dx = xi[d] - x[d][j];
-      r2 += dx * dx;
+void grow(SweepScratch::Arrays& a, int dimension, std::size_t needed) {
+  const std::size_t size = std::max(needed, 2 * a.j.size());
+  a.j.resize(size);
+  a.kept.resize(size);
+  for (int d = 0; d < dimension; ++d) a.dx[d].resize(size);
+  for (auto& dv : a.dv)
+    if (!dv.empty()) dv.resize(size);
+  a.r2.resize(size);
+  a.W.resize(size);
+  a.F.resize(size);
+}
+
+/// Gathers the neighbours of fluid particles [first, last) into `a`; returns the pair count.
+template <int D>
+std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3>& x, std::size_t first,
+                         std::size_t last, double radius_sq, SweepScratch::Arrays& a) {
+  const auto& start = grid.cell_start();
+  const auto& sorted = grid.sorted();
+  const double* xs[3] = {grid.sorted_position(0), grid.sorted_position(1), D == 3 ? grid.sorted_position(2) : nullptr};
+  const int nx = grid.cells(0), ny = grid.cells(1), nz = grid.cells(2), reach = grid.reach();
+  a.offsets.resize(last - first + 1);
+  a.offsets[0] = 0;
+  std::size_t n = 0;
+  for (std::size_t i = first; i < last; ++i) {
+    const std::uint32_t cell = grid.cell_of(i);
+    const int cx = static_cast<int>(cell % nx), cy = static_cast<int>(cell / nx % ny), cz = static_cast<int>(cell / nx / ny);
+    const int x_lo = std::max(cx - reach, 0), x_hi = std::min(cx + reach, nx - 1);
+    double xi[3];
+    for (int d = 0; d < D; ++d) xi[d] = x[d][i];
+    const std::uint32_t self = grid.rank_of(i);
+    const std::size_t row_first = n;
+    for (int z = (D == 3 ? std::max(cz - reach, 0) : 0); z <= (D == 3 ? std::min(cz + reach, nz - 1) : 0); ++z)
+      for (int y = std::max(cy - reach, 0); y <= std::min(cy + reach, ny - 1); ++y) {
+        const std::size_t row = (static_cast<std::size_t>(z) * ny + y) * nx;
+        const std::uint32_t k_begin = start[row + x_lo], k_end = start[row + x_hi + 1];
+        const std::uint32_t length = k_end - k_begin;
+        if (n + length > a.j.size()) grow(a, D, n + length);
+        if (length > a.candidate_r2.size()) a.candidate_r2.resize(2 * length);
+        // Distances of the row's candidates (contiguous: vectorises), then branch-free
+        // compaction of the in-support ones (every candidate is written, only those kept).
+        double* r2_row = a.candidate_r2.data();
+        for (std::uint32_t m = 0; m < length; ++m) {
+          double r2 = 0;
+          for (int d = 0; d < D; ++d) {
+            const double dx = xi[d] - xs[d][k_begin + m];
+            r2 += dx * dx;
+          }
+          r2_row[m] = r2;
+        }
+        std::uint32_t* kept = a.kept.data();
+        double* out_r2 = a.r2.data();
+        for (std::uint32_t m = 0; m < length; ++m) {
+          kept[n] = k_begin + m;
+          out_r2[n] = r2_row[m];
+          n += (r2_row[m] < radius_sq) & (k_begin + m != self);
+        }
+      }
+    for (std::size_t p = row_first; p < n; ++p) {
+      const std::uint32_t k = a.kept[p];
+      a.j[p] = sorted[k];
+      for (int d = 0; d < D; ++d) a.dx[d][p] = xi[d] - xs[d][k];
     }
-    if (r2 < radius_sq) {
-      if constexpr (kFill) out[n] = j;
-      ++n;
-    }
-  });
+    a.offsets[i - first + 1] = static_cast<std::uint32_t>(n);
+  }
   return n;
 }
 
 }  // namespace
 
-void build_neighbour_list(const CellGrid& grid, const ParticleSet& particles, std::size_t owner_count, double radius,
-                          NeighbourList& list) {
+void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t fluid_count, double radius,
+                 const Kernel& kernel, bool relative_velocity, SweepScratch& scratch,
+                 const std::function<void(const PairBlock&)>& on_block) {
   const auto x = particles.vector_field(ParticleSet::position_names());
+  std::array<const double*, 3> v{};
+  if (relative_velocity) v = particles.vector_field(ParticleSet::velocity_names());
   const double radius_sq = radius * radius;
-  list.offsets.resize(owner_count + 1);
-  list.offsets[0] = 0;
-  with_dimension(particles.dimension(), [&](auto dim) {
-    constexpr int D = decltype(dim)::value;
-    const auto n = static_cast<std::ptrdiff_t>(owner_count);
-#pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t i = 0; i < n; ++i)
-      list.offsets[i + 1] = scan_neighbours<D, false>(grid, x, static_cast<std::size_t>(i), radius_sq, nullptr);
-    for (std::size_t i = 0; i < owner_count; ++i) list.offsets[i + 1] += list.offsets[i];
-    list.index.resize(list.offsets[owner_count]);
-#pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t i = 0; i < n; ++i)
-      scan_neighbours<D, true>(grid, x, static_cast<std::size_t>(i), radius_sq, list.index.data() + list.offsets[i]);
-  });
-  list.W.resize(list.index.size());
-  list.F.resize(list.index.size());
+  const int D = particles.dimension();
+  scratch.per_thread.resize(static_cast<std::size_t>(omp_get_max_threads()));
+  const auto blocks = static_cast<std::ptrdiff_t>((fluid_count + kPairBlockSize - 1) / kPairBlockSize);
+#pragma omp parallel
+  {
+    SweepScratch::Arrays& a = scratch.per_thread[static_cast<std::size_t>(omp_get_thread_num())];
+#pragma omp for schedule(dynamic, 2)
+    for (std::ptrdiff_t b = 0; b < blocks; ++b) {
+      const std::size_t first = static_cast<std::size_t>(b) * kPairBlockSize;
+      const std::size_t last = std::min(fluid_count, first + kPairBlockSize);
+      const std::size_t pairs = D == 2 ? gather_block<2>(grid, x, first, last, radius_sq, a)
+                                       : gather_block<3>(grid, x, first, last, radius_sq, a);
+      kernel.evaluate(a.r2.data(), a.W.data(), a.F.data(), pairs);
+      if (relative_velocity) {
+        for (int d = 0; d < D; ++d) {
+          if (a.dv[d].size() < a.j.size()) a.dv[d].resize(a.j.size());
+          double* dv = a.dv[d].data();
+          const double* vd = v[d];
+          const std::uint32_t* j = a.j.data();
+          for (std::size_t i = first; i < last; ++i) {
+            const double vi = vd[i];
+            for (std::uint32_t k = a.offsets[i - first]; k < a.offsets[i - first + 1]; ++k) dv[k] = vi - vd[j[k]];
+          }
+        }
+      }
+      PairBlock block;
+      block.dimension = D;
+      block.first = first;
+      block.last = last;
+      block.offsets = a.offsets.data();
+      block.j = a.j.data();
+      for (int d = 0; d < D; ++d) {
+        block.dx[d] = a.dx[d].data();
+        if (relative_velocity) block.dv[d] = a.dv[d].data();
+      }
+      block.r2 = a.r2.data();
+      block.W = a.W.data();
+      block.F = a.F.data();
+      on_block(block);
+    }
+  }
 }
 
 }  // namespace sphlab

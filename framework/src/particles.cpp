@@ -1,5 +1,6 @@
 #include "sphlab/particles.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace sphlab {
@@ -16,8 +17,27 @@ void ParticleSet::resize_fluid(std::size_t count) {
 
 void ParticleSet::resize_ghosts(std::size_t count) {
   total_count_ = fluid_count_ + count;
-  for (auto& [name, data] : fields_) data.resize(total_count_, 0.0);
+  for (auto& [name, data] : fields_) {
+    // Room for half as many ghosts again, not the library's doubling of the whole field.
+    if (total_count_ > data.capacity()) data.reserve(total_count_ + count / 2 + 64);
+    data.resize(total_count_, 0.0);
+  }
   ghost_source_.resize(count);
+}
+
+void ParticleSet::permute_fluid(const std::uint32_t* order, std::vector<double>& scratch) {
+  resize_ghosts(0);
+  scratch.resize(fluid_count_);
+  for (auto& [name, data] : fields_) {
+    for (std::size_t k = 0; k < fluid_count_; ++k) scratch[k] = data[order[k]];
+    std::copy(scratch.begin(), scratch.end(), data.begin());
+  }
+}
+
+std::size_t ParticleSet::memory_bytes() const {
+  std::size_t bytes = ghost_source_.capacity() * sizeof(std::size_t);
+  for (const auto& entry : fields_) bytes += entry.second.capacity() * sizeof(double);
+  return bytes;
 }
 
 double* ParticleSet::add_field(const std::string& name) {

@@ -142,7 +142,7 @@ void Simulation::initialise() {
     p.add_field(ParticleSet::velocity_names()[d]);
     p.add_field(ParticleSet::acceleration_names()[d]);
   }
-  for (const char* name : {"rho", "p", "mass", "drho"}) p.add_field(name);
+  for (const char* name : {"rho", "p", "mass", "drho", "volume", "id"}) p.add_field(name);
   for (const auto& term : rate_terms_) {
     term->add_fields(p);
     needs_sound_speed_ |= term->needs_sound_speed();
@@ -159,6 +159,7 @@ void Simulation::initialise() {
   auto v = p.vector_field(ParticleSet::velocity_names());
   double* rho = p.field("rho");
   double* mass = p.field("mass");
+  double* id = p.field("id");
   std::size_t i = 0;
   const double dx = c.spacing;
   const double g = c.gravity_magnitude();
@@ -181,6 +182,7 @@ void Simulation::initialise() {
             v[d][i] = vel[d];
           }
           mass[i] = c.particle_mass;
+          id[i] = static_cast<double>(i);
           // Hydrostatic start: p = rho0 g (top - y), rho from the inverse EOS (y is vertical).
           rho[i] = hydrostatic ? eos_->density(c.rho0 * g * (hi[1] - x[1][i])) : c.rho0;
         }
@@ -201,36 +203,111 @@ void Simulation::initialise() {
   monitor_->initial_potential = start.potential;
 }
 
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+}  // namespace
+
 void Simulation::refresh() {
   ParticleSet& p = particles_;
+  auto t = Clock::now();
   wall_corrections_ += boundary_->enforce(p);
+  phase_times_.boundary += seconds_since(t);
+  t = Clock::now();
   eos_->update(p.field("rho"), p.field("p"), needs_sound_speed_ ? p.field("c") : nullptr, p.fluid_count());
+  phase_times_.eos += seconds_since(t);
+  t = Clock::now();
   boundary_->update_ghosts(p);
+  phase_times_.boundary += seconds_since(t);
+  t = Clock::now();
+  {
+    const double* mass = p.field("mass");
+    const double* rho = p.field("rho");
+    double* volume = p.field("volume");
+    const auto n = static_cast<std::ptrdiff_t>(p.total_count());
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t i = 0; i < n; ++i) volume[i] = mass[i] / rho[i];
+  }
+  phase_times_.eos += seconds_since(t);
+  t = Clock::now();
   grid_.build(p, p.total_count());
-  build_neighbour_list(grid_, p, p.fluid_count(), scene_.context.support_radius, neighbours_);
-  kernel_->evaluate(p, neighbours_);
+  phase_times_.binning += seconds_since(t);
+}
+
+void Simulation::sweep(const std::vector<std::unique_ptr<PairTerm>>& terms) {
+  if (terms.empty()) return;
+  bool relative_velocity = false;
+  for (const auto& term : terms) {
+    term->prepare(*this);
+    relative_velocity |= term->needs_relative_velocity();
+  }
+  sweep_pairs(grid_, particles_, particles_.fluid_count(), scene_.context.support_radius, *kernel_,
+              relative_velocity, sweep_scratch_,
+              [&](const PairBlock& block) {
+                for (const auto& term : terms) term->accumulate(block);
+              });
 }
 
 void Simulation::compute_rates() {
   ParticleSet& p = particles_;
+  const auto t = Clock::now();
   const std::size_t n = p.fluid_count();
   for (const auto& name : accumulated_fields_) std::fill_n(p.field(name), n, 0.0);
   for (int d = 0; d < p.dimension(); ++d)
     std::fill_n(p.field(ParticleSet::acceleration_names()[d]), n, scene_.context.gravity[d]);
-  for (const auto& term : rate_terms_) term->accumulate(*this);
+  sweep(rate_terms_);
   boundary_->add_forces(*this);
+  phase_times_.pair_sweep += seconds_since(t);
+  ++phase_times_.rate_evaluations;
 }
 
 void Simulation::update_trackers() {
-  for (const auto& t : trackers_) t->accumulate(*this);
+  const auto t = Clock::now();
+  sweep(trackers_);
+  phase_times_.trackers += seconds_since(t);
+}
+
+std::size_t Simulation::neighbour_count(std::size_t i) const {
+  const auto x = particles_.vector_field(ParticleSet::position_names());
+  const int D = particles_.dimension();
+  const double point[3] = {x[0][i], x[1][i], D == 3 ? x[2][i] : 0.0};
+  const double radius_sq = scene_.context.support_radius * scene_.context.support_radius;
+  std::size_t count = 0;
+  grid_.for_each_candidate(point, [&](std::uint32_t j) {
+    double r2 = 0;
+    for (int d = 0; d < D; ++d) r2 += (point[d] - x[d][j]) * (point[d] - x[d][j]);
+    count += j != i && r2 < radius_sq;
+  });
+  return count;
+}
+
+void Simulation::reorder_fluid() {
+  const auto t = Clock::now();
+  const std::size_t n = particles_.fluid_count();
+  reorder_order_.clear();
+  reorder_order_.reserve(n);
+  for (const std::uint32_t k : grid_.sorted())
+    if (k < n) reorder_order_.push_back(k);
+  particles_.permute_fluid(reorder_order_.data(), reorder_scratch_);
+  phase_times_.reorder += seconds_since(t);
 }
 
 void Simulation::advance() {
+  const auto t = Clock::now();
   dt_ = time_step_->next_dt(*this);
   integrator_->step(*this, dt_);
   time_ += dt_;
   ++steps_;
+  if (steps_ % kReorderEvery == 0) reorder_fluid();
   refresh();
+  phase_times_.steps += seconds_since(t);
+}
+
+std::size_t Simulation::memory_bytes() const {
+  return particles_.memory_bytes() + grid_.memory_bytes() + sweep_scratch_.memory_bytes() +
+         integrator_->memory_bytes() + reorder_order_.capacity() * 4 + reorder_scratch_.capacity() * 8;
 }
 
 FluidEnergy fluid_energy(const ParticleSet& particles, const std::array<double, 3>& gravity,
@@ -284,18 +361,19 @@ void Simulation::check_stability() {
   const auto v = p.vector_field(ParticleSet::velocity_names());
   const double* rho = p.field("rho");
   Monitor& m = *monitor_;
+  const double* id = p.field("id");
   auto record = [&](const std::string& criterion, std::size_t i, const std::string& detail) {
     if (m.recorded(criterion)) return;
     Monitor::Breach b{criterion,
                       detail,
                       time_,
                       steps_,
-                      i,
+                      static_cast<std::size_t>(id[i]),
                       {x[0][i], x[1][i], D == 3 ? x[2][i] : 0.0},
-                      neighbours_.offsets[i + 1] - neighbours_.offsets[i]};
+                      neighbour_count(i)};
     m.breaches.push_back(b);
     spdlog::warn("stability: {} at t = {:.5f} s (step {}), particle {} at ({:.4g}, {:.4g}{}), {} neighbours: {}",
-                 criterion, time_, steps_, i, b.position[0], b.position[1],
+                 criterion, time_, steps_, b.particle, b.position[0], b.position[1],
                  D == 3 ? fmt::format(", {:.4g}", b.position[2]) : "", b.neighbours, detail);
   };
   for (std::size_t i = 0; i < p.fluid_count(); ++i) {
@@ -364,7 +442,9 @@ RunSummary Simulation::run(const RunOptions& options) {
   while (time_ < t_end - 0.5 * dt_) {
     save_last_good();
     advance();
+    auto t = Clock::now();
     check_stability();
+    phase_times_.monitor += seconds_since(t);
     // NaN/Inf ends the run even in record mode: nothing after it means anything.
     if ((monitor_->stop_on_breach && !monitor_->breaches.empty()) || monitor_->recorded("not_finite")) {
       summary.exit_code = kExitUnstable;
@@ -372,7 +452,9 @@ RunSummary Simulation::run(const RunOptions& options) {
       restore_last_good();
       break;
     }
+    t = Clock::now();
     observe_due(false);
+    phase_times_.observers += seconds_since(t);
     if (checkpoint_every > 0 && time_ + 0.5 * dt_ >= next_checkpoint) {
       write_checkpoint();
       while (next_checkpoint <= time_ + 0.5 * dt_) next_checkpoint += checkpoint_every;
@@ -399,7 +481,7 @@ RunSummary Simulation::run(const RunOptions& options) {
   }
   // An interrupted run's current state, or a breached run's last good one, unless observed already.
   if (summary.exit_code != kExitOk) observe_due(true);
-  if (summary.exit_code == kExitOk) write_checkpoint();  // a finished run can be extended with --resume
+  if (summary.exit_code == kExitOk && options.final_checkpoint) write_checkpoint();  // a finished run can be extended with --resume
   for (const auto& o : observers_) o->finish(*this);
   summary.steps = steps_ - first_step;
   summary.time = time_;

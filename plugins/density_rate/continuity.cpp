@@ -8,22 +8,31 @@ namespace {
 class Continuity : public PairTerm {
  public:
   Continuity(const Params&, const SceneContext&) {}
-  void accumulate(Simulation& simulation) const override {
-    const PairFields f(simulation.particles());
-    double* drho = simulation.particles().field("drho");
-    const NeighbourList& list = simulation.neighbours();
-    for_each_fluid_particle(simulation, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
+  bool needs_relative_velocity() const override { return true; }
+  void prepare(Simulation& simulation) override {
+    fields_ = PairFields(simulation.particles());
+    drho_ = simulation.particles().field("drho");
+  }
+  void accumulate(const PairBlock& block) const override {
+    const PairFields& f = fields_;
+    for_each_particle(block, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
       constexpr int D = decltype(dim)::value;
+      const double *volume = f.volume, *F = block.F;
+      const std::uint32_t* jj = block.j;
+      const auto dx = block.dx, dv = block.dv;
       double sum = 0;
       for (std::uint32_t k = begin; k < end; ++k) {
-        const std::uint32_t j = list.index[k];
         double v_dot_x = 0;  // v_ij . x_ij; grad_i W_ij = F x_ij
-        for (int d = 0; d < D; ++d) v_dot_x += (f.v[d][i] - f.v[d][j]) * (f.x[d][i] - f.x[d][j]);
-        sum += f.mass[j] / f.rho[j] * v_dot_x * list.F[k];
+        for (int d = 0; d < D; ++d) v_dot_x += dv[d][k] * dx[d][k];
+        sum += volume[jj[k]] * v_dot_x * F[k];
       }
-      drho[i] += f.rho[i] * sum;
+      drho_[i] += f.rho[i] * sum;
     });
   }
+
+ private:
+  PairFields fields_;
+  double* drho_ = nullptr;
 };
 
 const Registrar<Continuity> registrar{{"density_rate",

@@ -4,7 +4,7 @@
 //   x_{n+1}   = x_n + (v_{n+1} + vcorr_n) dt + 0.5 a_n dt^2   (29)
 // Note: with v_{n+1} in (29) the displacement holds 1.5 a dt^2, not 0.5; the scheme is first
 // order. Kept literal so the paper's scheme can be compared with improved_euler.
-#include "integrator/state_arrays.hpp"
+#include "sphlab/simulation.hpp"
 
 namespace sphlab {
 namespace {

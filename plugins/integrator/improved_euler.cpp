@@ -6,8 +6,9 @@
 //              v = v_n + dt/2 (a_n + a*),  rho = rho_n + dt/2 (drho_n + drho*),
 //              x = x_n + dt/2 (w_n + w*)   (w* contains v* = v_n + dt a_n, so the 0.5 a dt^2
 //              term is carried by the average).
-// Second order in dt; two rate evaluations per step.
-#include "integrator/state_arrays.hpp"
+// Second order in dt; two rate evaluations per step. Between the stages only the partial
+// sums x_n + dt/2 w_n, v_n + dt/2 a_n and rho_n + dt/2 drho_n are kept (D + D + 1 arrays).
+#include "sphlab/simulation.hpp"
 
 namespace sphlab {
 namespace {
@@ -15,43 +16,60 @@ namespace {
 class ImprovedEuler : public Integrator {
  public:
   ImprovedEuler(const Params&, const SceneContext&) {}
+  std::size_t memory_bytes() const override {
+    std::size_t doubles = rho_half_.capacity();
+    for (int d = 0; d < 3; ++d) doubles += x_half_[d].capacity() + v_half_[d].capacity();
+    return doubles * sizeof(double);
+  }
   void step(Simulation& simulation, double dt) override {
     ParticleSet& particles = simulation.particles();
     const std::size_t n = particles.fluid_count();
     const int D = particles.dimension();
     simulation.compute_rates();
-    start_.save(particles);
     auto x = particles.vector_field(ParticleSet::position_names());
     auto v = particles.vector_field(ParticleSet::velocity_names());
+    auto a = particles.vector_field(ParticleSet::acceleration_names());
     double* rho = particles.field("rho");
-    for (int d = 0; d < D; ++d)
+    double* drho = particles.field("drho");
+    const bool corrected = particles.has_field(ParticleSet::position_correction_names()[0]);
+    std::array<double*, 3> vcorr{};
+    if (corrected) vcorr = particles.vector_field(ParticleSet::position_correction_names());
+    for (int d = 0; d < D; ++d) {
+      x_half_[d].resize(n);
+      v_half_[d].resize(n);
       for (std::size_t i = 0; i < n; ++i) {
-        x[d][i] = start_.x[d][i] + dt * start_.w[d][i] + 0.5 * dt * dt * start_.a[d][i];
-        v[d][i] = start_.v[d][i] + dt * start_.a[d][i];
+        const double w = v[d][i] + (corrected ? vcorr[d][i] : 0.0);
+        x_half_[d][i] = x[d][i] + 0.5 * dt * w;
+        v_half_[d][i] = v[d][i] + 0.5 * dt * a[d][i];
+        x[d][i] += dt * w + 0.5 * dt * dt * a[d][i];
+        v[d][i] += dt * a[d][i];
       }
-    for (std::size_t i = 0; i < n; ++i) rho[i] = start_.rho[i] + dt * start_.drho[i];
+    }
+    rho_half_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      rho_half_[i] = rho[i] + 0.5 * dt * drho[i];
+      rho[i] += dt * drho[i];
+    }
 
     simulation.refresh();  // rebuilds ghosts: field pointers must be fetched again
     simulation.compute_rates();
     x = particles.vector_field(ParticleSet::position_names());
     v = particles.vector_field(ParticleSet::velocity_names());
+    a = particles.vector_field(ParticleSet::acceleration_names());
     rho = particles.field("rho");
-    const auto a = particles.vector_field(ParticleSet::acceleration_names());
-    const double* drho = particles.field("drho");
-    const bool corrected = particles.has_field(ParticleSet::position_correction_names()[0]);
-    std::array<double*, 3> vcorr{};
+    drho = particles.field("drho");
     if (corrected) vcorr = particles.vector_field(ParticleSet::position_correction_names());
     for (int d = 0; d < D; ++d)
       for (std::size_t i = 0; i < n; ++i) {
         const double w_star = v[d][i] + (corrected ? vcorr[d][i] : 0.0);
-        x[d][i] = start_.x[d][i] + 0.5 * dt * (start_.w[d][i] + w_star);
-        v[d][i] = start_.v[d][i] + 0.5 * dt * (start_.a[d][i] + a[d][i]);
+        x[d][i] = x_half_[d][i] + 0.5 * dt * w_star;
+        v[d][i] = v_half_[d][i] + 0.5 * dt * a[d][i];
       }
-    for (std::size_t i = 0; i < n; ++i) rho[i] = start_.rho[i] + 0.5 * dt * (start_.drho[i] + drho[i]);
+    for (std::size_t i = 0; i < n; ++i) rho[i] = rho_half_[i] + 0.5 * dt * drho[i];
   }
 
  private:
-  SavedState start_;
+  std::vector<double> x_half_[3], v_half_[3], rho_half_;  ///< the step's start terms of the averages
 };
 
 const Registrar<ImprovedEuler> registrar{

@@ -1,4 +1,5 @@
 // Cubic spline kernel (Monaghan 1994; paper section 2): support 2h.
+#include <algorithm>
 #include <cmath>
 
 #include "sphlab/radial_kernel.hpp"
@@ -8,15 +9,15 @@ namespace {
 
 struct CubicSplineShape {
   static constexpr double kSupport = 2.0;
+  // Branch-free forms (they vectorise): with a = max(2 - q, 0), b = max(1 - q, 0),
+  // 0.25 a^3 - b^3 is 1 - 1.5 q^2 + 0.75 q^3 on [0, 1) and 0.25 (2 - q)^3 on [1, 2).
   static double shape(double q) {
-    if (q < 1.0) return 1.0 - 1.5 * q * q + 0.75 * q * q * q;
-    if (q < 2.0) return 0.25 * (2.0 - q) * (2.0 - q) * (2.0 - q);
-    return 0.0;
+    const double a = std::max(2.0 - q, 0.0), b = std::max(1.0 - q, 0.0);
+    return 0.25 * a * a * a - b * b * b;
   }
   static double derivative(double q) {
-    if (q < 1.0) return -3.0 * q + 2.25 * q * q;
-    if (q < 2.0) return -0.75 * (2.0 - q) * (2.0 - q);
-    return 0.0;
+    const double a = std::max(2.0 - q, 0.0), b = std::max(1.0 - q, 0.0);
+    return -0.75 * a * a + 3.0 * b * b;
   }
   static double normalisation(int dimension) {
     return dimension == 2 ? 10.0 / (7.0 * M_PI) : 1.0 / M_PI;  // 2D, 3D

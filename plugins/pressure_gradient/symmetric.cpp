@@ -8,23 +8,43 @@ namespace {
 class SymmetricPressureGradient : public PairTerm {
  public:
   SymmetricPressureGradient(const Params&, const SceneContext&) {}
-  void accumulate(Simulation& simulation) const override {
+  void add_fields(ParticleSet& particles) const override { particles.add_field("p_over_rho2"); }
+  void prepare(Simulation& simulation) override {
     ParticleSet& particles = simulation.particles();
-    const PairFields f(particles);
-    const auto a = particles.vector_field(ParticleSet::acceleration_names());
-    const NeighbourList& list = simulation.neighbours();
-    for_each_fluid_particle(simulation, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
+    const double* p = particles.field("p");
+    const double* rho = particles.field("rho");
+    p_over_rho2_ = particles.field("p_over_rho2");
+    const auto n = static_cast<std::ptrdiff_t>(particles.total_count());
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t i = 0; i < n; ++i) p_over_rho2_[i] = p[i] / (rho[i] * rho[i]);
+    mass_ = particles.field("mass");
+    a_ = particles.vector_field(ParticleSet::acceleration_names());
+  }
+  void accumulate(const PairBlock& block) const override {
+    for_each_particle(block, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
       constexpr int D = decltype(dim)::value;
-      const double pi_term = f.p[i] / (f.rho[i] * f.rho[i]);
-      double sum[3] = {0, 0, 0};
+      const double pi_term = p_over_rho2_[i];
+      const double *mass = mass_, *p_over_rho2 = p_over_rho2_, *F = block.F;
+      const std::uint32_t* jj = block.j;
+      const auto dx = block.dx;
+      double sx = 0, sy = 0, sz = 0;
       for (std::uint32_t k = begin; k < end; ++k) {
-        const std::uint32_t j = list.index[k];
-        const double s = f.mass[j] * (pi_term + f.p[j] / (f.rho[j] * f.rho[j])) * list.F[k];
-        for (int d = 0; d < D; ++d) sum[d] += s * (f.x[d][i] - f.x[d][j]);
+        const std::uint32_t j = jj[k];
+        const double s = mass[j] * (pi_term + p_over_rho2[j]) * F[k];
+        sx += s * dx[0][k];
+        sy += s * dx[1][k];
+        if constexpr (D == 3) sz += s * dx[2][k];
       }
-      for (int d = 0; d < D; ++d) a[d][i] -= sum[d];
+      a_[0][i] -= sx;
+      a_[1][i] -= sy;
+      if constexpr (D == 3) a_[2][i] -= sz;
     });
   }
+
+ private:
+  double* p_over_rho2_ = nullptr;
+  const double* mass_ = nullptr;
+  std::array<double*, 3> a_{};
 };
 
 const Registrar<SymmetricPressureGradient> registrar{

@@ -20,23 +20,27 @@ class FreeSurface : public PairTerm {
     particles.add_field("free_surface");
     particles.add_field("free_surface_ratio");
   }
-  void accumulate(Simulation& simulation) const override {
+  void prepare(Simulation& simulation) override {
     ParticleSet& particles = simulation.particles();
-    const PairFields f(particles);
-    double* flag = particles.field("free_surface");
-    double* ratio = particles.field("free_surface_ratio");
-    const NeighbourList& list = simulation.neighbours();
-    for_each_fluid_particle(simulation, [&](auto, std::size_t i, std::uint32_t begin, std::uint32_t end) {
-      double volume = f.mass[i] / f.rho[i];
-      for (std::uint32_t k = begin; k < end; ++k) volume += f.mass[list.index[k]] / f.rho[list.index[k]];
-      ratio[i] = volume / support_volume_;
-      flag[i] = ratio[i] <= threshold_ ? 1.0 : 0.0;
-    });
+    volume_ = particles.field("volume");
+    flag_ = particles.field("free_surface");
+    ratio_ = particles.field("free_surface_ratio");
+  }
+  void accumulate(const PairBlock& block) const override {
+    for (std::size_t i = block.first; i < block.last; ++i) {
+      double volume = volume_[i];
+      for (std::uint32_t k = block.begin(i); k < block.end(i); ++k) volume += volume_[block.j[k]];
+      ratio_[i] = volume / support_volume_;
+      flag_[i] = ratio_[i] <= threshold_ ? 1.0 : 0.0;
+    }
   }
 
  private:
   double threshold_;
   double support_volume_;
+  const double* volume_ = nullptr;
+  double* flag_ = nullptr;
+  double* ratio_ = nullptr;
 };
 
 const Registrar<FreeSurface> registrar{

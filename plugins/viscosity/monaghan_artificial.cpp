@@ -12,36 +12,45 @@ class MonaghanArtificial : public PairTerm {
   MonaghanArtificial(const Params& params, const SceneContext& context)
       : alpha_(params.number("alpha")), beta_(params.number("beta")), h_(context.h) {}
   bool needs_sound_speed() const override { return true; }
-  void accumulate(Simulation& simulation) const override {
-    ParticleSet& particles = simulation.particles();
-    const PairFields f(particles);
-    const double* c = particles.field("c");
-    const auto a = particles.vector_field(ParticleSet::acceleration_names());
-    const NeighbourList& list = simulation.neighbours();
+  bool needs_relative_velocity() const override { return true; }
+  void prepare(Simulation& simulation) override {
+    fields_ = PairFields(simulation.particles());
+    c_ = simulation.particles().field("c");
+    a_ = simulation.particles().vector_field(ParticleSet::acceleration_names());
+  }
+  void accumulate(const PairBlock& block) const override {
+    const PairFields& f = fields_;
     const double eta2 = 0.01 * h_ * h_;
-    for_each_fluid_particle(simulation, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
+    for_each_particle(block, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
       constexpr int D = decltype(dim)::value;
-      double sum[3] = {0, 0, 0};
+      const double ci = c_[i], rhoi = f.rho[i], h = h_, alpha = alpha_, beta = beta_;
+      const double *c = c_, *rho = f.rho, *mass = f.mass, *r2 = block.r2, *F = block.F;
+      const std::uint32_t* jj = block.j;
+      const auto dx = block.dx, dv = block.dv;
+      double sx = 0, sy = 0, sz = 0;
       for (std::uint32_t k = begin; k < end; ++k) {
-        const std::uint32_t j = list.index[k];
-        double xij[3], v_dot_x = 0, r2 = 0;
-        for (int d = 0; d < D; ++d) {
-          xij[d] = f.x[d][i] - f.x[d][j];
-          v_dot_x += (f.v[d][i] - f.v[d][j]) * xij[d];
-          r2 += xij[d] * xij[d];
-        }
-        if (v_dot_x >= 0) continue;  // only approaching pairs
-        const double phi = h_ * v_dot_x / (r2 + eta2);
-        const double pi_ij = (-alpha_ * 0.5 * (c[i] + c[j]) * phi + beta_ * phi * phi) / (0.5 * (f.rho[i] + f.rho[j]));
-        const double s = f.mass[j] * pi_ij * list.F[k];
-        for (int d = 0; d < D; ++d) sum[d] += s * xij[d];
+        const std::uint32_t j = jj[k];
+        double v_dot_x = 0;
+        for (int d = 0; d < D; ++d) v_dot_x += dv[d][k] * dx[d][k];
+        // Pi_ij with one division: phi = h v.x / q2, Pi = h v.x (-alpha cbar q2 + beta h v.x) / (q2^2 rhobar).
+        const double q2 = r2[k] + eta2, hv = h * v_dot_x;
+        const double pi_ij = hv * (-alpha * 0.5 * (ci + c[j]) * q2 + beta * hv) / (q2 * q2 * 0.5 * (rhoi + rho[j]));
+        const double s = v_dot_x < 0 ? mass[j] * pi_ij * F[k] : 0.0;  // approaching pairs only
+        sx += s * dx[0][k];
+        sy += s * dx[1][k];
+        if constexpr (D == 3) sz += s * dx[2][k];
       }
-      for (int d = 0; d < D; ++d) a[d][i] -= sum[d];
+      a_[0][i] -= sx;
+      a_[1][i] -= sy;
+      if constexpr (D == 3) a_[2][i] -= sz;
     });
   }
 
  private:
   double alpha_, beta_, h_;
+  PairFields fields_;
+  const double* c_ = nullptr;
+  std::array<double*, 3> a_{};
 };
 
 const Registrar<MonaghanArtificial> registrar{

@@ -11,6 +11,7 @@ class Xsph : public PairTerm {
  public:
   Xsph(const Params& params, const SceneContext&)
       : epsilon_(params.number("epsilon")), pair_mean_(params.string("density") == "pair_mean") {}
+  bool needs_relative_velocity() const override { return true; }
   void add_fields(ParticleSet& particles) const override {
     for (int d = 0; d < particles.dimension(); ++d) particles.add_field(ParticleSet::position_correction_names()[d]);
   }
@@ -18,27 +19,38 @@ class Xsph : public PairTerm {
     const auto& names = ParticleSet::position_correction_names();
     return {names.begin(), names.begin() + dimension};
   }
-  void accumulate(Simulation& simulation) const override {
-    ParticleSet& particles = simulation.particles();
-    const PairFields f(particles);
-    const auto correction = particles.vector_field(ParticleSet::position_correction_names());
-    const NeighbourList& list = simulation.neighbours();
-    for_each_fluid_particle(simulation, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
+  void prepare(Simulation& simulation) override {
+    fields_ = PairFields(simulation.particles());
+    correction_ = simulation.particles().vector_field(ParticleSet::position_correction_names());
+  }
+  void accumulate(const PairBlock& block) const override {
+    const PairFields& f = fields_;
+    for_each_particle(block, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
       constexpr int D = decltype(dim)::value;
-      double sum[3] = {0, 0, 0};
+      const double rhoi = f.rho[i];
+      const bool pair_mean = pair_mean_;
+      const double *mass = f.mass, *rho = f.rho, *volume = f.volume, *W = block.W;
+      const std::uint32_t* jj = block.j;
+      const auto dv = block.dv;
+      double sx = 0, sy = 0, sz = 0;
       for (std::uint32_t k = begin; k < end; ++k) {
-        const std::uint32_t j = list.index[k];
-        const double density = pair_mean_ ? 0.5 * (f.rho[i] + f.rho[j]) : f.rho[j];
-        const double s = f.mass[j] / density * list.W[k];
-        for (int d = 0; d < D; ++d) sum[d] += s * (f.v[d][i] - f.v[d][j]);
+        const std::uint32_t j = jj[k];
+        const double s = (pair_mean ? mass[j] / (0.5 * (rhoi + rho[j])) : volume[j]) * W[k];
+        sx += s * dv[0][k];
+        sy += s * dv[1][k];
+        if constexpr (D == 3) sz += s * dv[2][k];
       }
-      for (int d = 0; d < D; ++d) correction[d][i] -= epsilon_ * sum[d];
+      correction_[0][i] -= epsilon_ * sx;
+      correction_[1][i] -= epsilon_ * sy;
+      if constexpr (D == 3) correction_[2][i] -= epsilon_ * sz;
     });
   }
 
  private:
   double epsilon_;
   bool pair_mean_;
+  PairFields fields_;
+  std::array<double*, 3> correction_{};
 };
 
 const Registrar<Xsph> registrar{

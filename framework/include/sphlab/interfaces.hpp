@@ -1,7 +1,7 @@
 #pragma once
 // The plugin interfaces. Cold interfaces (boundary, integrator, time step, observer, EOS) are
-// called once per pass; hot pair terms run their own neighbour loop per pass, with the
-// dimension fixed at compile time inside, so there is no virtual call per pair.
+// called once per pass; the hot ones (kernel, pair terms) once per block of 64 particles of
+// the neighbour sweep, with the dimension fixed at compile time inside: no virtual call per pair.
 #include <array>
 #include <cstddef>
 #include <filesystem>
@@ -56,8 +56,8 @@ class Kernel : public Plugin {
   virtual double support_factor() const = 0;           ///< kappa: W = 0 for r >= kappa h
   virtual double value(double r) const = 0;            ///< W(r, h)
   virtual double gradient_factor(double r) const = 0;  ///< (dW/dr) / r, 0 at r = 0
-  /// Fills list.W and list.F for every pair of the list.
-  virtual void evaluate(const ParticleSet& particles, NeighbourList& list) const = 0;
+  /// W[k] = W(r_k) and F[k] = (dW/dr)/r at r_k = sqrt(r2[k]), k < n (F = 0 at r = 0).
+  virtual void evaluate(const double* r2, double* W, double* F, std::size_t n) const = 0;
 };
 
 class EquationOfState : public Plugin {
@@ -69,9 +69,10 @@ class EquationOfState : public Plugin {
   virtual void update(const double* rho, double* p, double* c, std::size_t n) const = 0;
 };
 
-/// A pair term: one pass over the neighbour list per rate evaluation, accumulating into
-/// particle fields (rates, corrections or diagnostics). Density rate, pressure gradient,
-/// viscosity treatments and trackers all have this shape.
+/// A pair term: a sum over each fluid particle's neighbours, accumulating into particle
+/// fields (rates, corrections or diagnostics). Density rate, pressure gradient, viscosity
+/// treatments and trackers all have this shape. All selected terms run in one neighbour
+/// sweep: prepare() once, then accumulate() for each block of particles, concurrently.
 class PairTerm : public Plugin {
  public:
   /// Adds the fields this term reads or writes (called once, before the run).
@@ -83,7 +84,13 @@ class PairTerm : public Plugin {
   }
   /// Whether the term needs the per-particle sound speed field "c".
   virtual bool needs_sound_speed() const { return false; }
-  virtual void accumulate(Simulation& simulation) const = 0;
+  /// Whether the term reads v_ij from the block (PairBlock::dv, gathered once per sweep).
+  virtual bool needs_relative_velocity() const { return false; }
+  /// Called before each sweep on the refreshed state: fetch field pointers, precompute
+  /// per-particle quantities (for fluid and ghost particles alike).
+  virtual void prepare(Simulation& simulation) = 0;
+  /// Adds the term for the block's particles; writes only their rows.
+  virtual void accumulate(const PairBlock& block) const = 0;
 };
 
 class Boundary : public Plugin {
@@ -103,6 +110,8 @@ class Boundary : public Plugin {
 class Integrator : public Plugin {
  public:
   virtual void add_fields(ParticleSet& particles) { (void)particles; }
+  /// Bytes of state the integrator keeps outside the particle fields (for reports).
+  virtual std::size_t memory_bytes() const { return 0; }
   /// Advances by dt. On entry the simulation is refreshed at the current state; the
   /// integrator calls compute_rates() and refresh() as its stages need.
   virtual void step(Simulation& simulation, double dt) = 0;

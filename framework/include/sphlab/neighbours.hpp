@@ -1,8 +1,17 @@
 #pragma once
-// Cell-linked neighbour search, O(N): uniform cells of the kernel support radius, particles
-// counting-sorted by cell (stable, so neighbour order never depends on the thread count).
+// Cell-linked neighbour search, O(N), without a stored neighbour list.
+//
+// CellGrid bins particles into uniform cells of half the kernel support radius with a stable
+// counting sort and keeps cell-ordered copies of their positions, so that each row of 5
+// cells of the stencil is one contiguous range (5x5 cells of R/2 hold 6.25 R^2 of candidates
+// in 2D, against 9 R^2 for 3x3 cells of R). sweep_pairs() walks the fluid particles in
+// blocks: for a block it gathers the in-support neighbours of each particle (compacted,
+// with x_ij, r^2, W and dW/dr / r) into per-thread scratch arrays and hands the block to
+// the caller, which runs every selected pair term on it while the block is still in cache.
+// Neighbour order depends only on the particle order, never on the thread count.
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "sphlab/particles.hpp"
@@ -11,25 +20,42 @@ namespace sphlab {
 
 class CellGrid {
  public:
-  /// A grid covering [lo, hi] with cells of at least `cell_size`; particles outside are
-  /// clamped into the border cells (which keeps every in-range pair within one cell step).
-  void configure(int dimension, const std::array<double, 3>& lo, const std::array<double, 3>& hi, double cell_size);
+  /// A grid covering [lo, hi] with cells of at least radius / subdivisions, so that every
+  /// pair closer than `radius` is at most `subdivisions` cells apart along each axis. Particles
+  /// outside are clamped into the border cells (clamping never increases a cell distance).
+  void configure(int dimension, const std::array<double, 3>& lo, const std::array<double, 3>& hi, double radius,
+                 int subdivisions = 2);
   /// Bins particles [0, count) of `particles` by cell.
   void build(const ParticleSet& particles, std::size_t count);
 
+  int dimension() const { return dimension_; }
   /// Cell coordinate of a position along one axis (clamped).
   int cell_coordinate(int axis, double position) const;
+  int cells(int axis) const { return cells_[axis]; }
+  /// Cells searched on each side of a particle's cell.
+  int reach() const { return reach_; }
+  /// Binned particles in cell order (original indices) and the start of each cell in it.
+  const std::vector<std::uint32_t>& sorted() const { return sorted_; }
+  const std::vector<std::uint32_t>& cell_start() const { return cell_start_; }
+  /// Cell of binned particle i (x fastest, then y, then z).
+  std::uint32_t cell_of(std::size_t i) const { return cell_of_[i]; }
+  /// Position of binned particle i in sorted().
+  std::uint32_t rank_of(std::size_t i) const { return rank_[i]; }
+  /// Positions along `axis` in cell order: sorted_position(axis)[k] is particle sorted()[k].
+  const double* sorted_position(int axis) const { return sorted_x_[axis].data(); }
+  /// Bytes the grid holds (for the memory report).
+  std::size_t memory_bytes() const;
 
-  /// Calls f(j) for every binned particle in the 3^D cells around `point` (candidates only;
+  /// Calls f(j) for every binned particle in the cells within reach() of `point` (candidates only;
   /// the caller tests the distance). Cold path: for observers and tests.
   template <class F>
   void for_each_candidate(const double* point, F&& f) const {
     std::array<int, 3> c{0, 0, 0};
     for (int d = 0; d < dimension_; ++d) c[d] = cell_coordinate(d, point[d]);
-    const int z_span = dimension_ == 3 ? 1 : 0;
+    const int z_span = dimension_ == 3 ? reach_ : 0;
     for (int dz = -z_span; dz <= z_span; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -reach_; dy <= reach_; ++dy)
+        for (int dx = -reach_; dx <= reach_; ++dx) {
           const int cx = c[0] + dx, cy = c[1] + dy, cz = c[2] + dz;
           if (cx < 0 || cy < 0 || cz < 0 || cx >= cells_[0] || cy >= cells_[1] || cz >= cells_[2]) continue;
           const std::size_t cell = (static_cast<std::size_t>(cz) * cells_[1] + cy) * cells_[0] + cx;
@@ -42,27 +68,58 @@ class CellGrid {
   std::array<double, 3> lo_{0, 0, 0};
   std::array<int, 3> cells_{1, 1, 1};
   double cell_size_ = 1.0;
+  int reach_ = 1;
   std::vector<std::uint32_t> cell_of_;
   std::vector<std::uint32_t> cell_start_;
   std::vector<std::uint32_t> sorted_;
-  std::vector<std::uint32_t> cursor_;  // counting-sort fill positions
+  std::vector<std::uint32_t> rank_;
+  std::array<std::vector<double>, 3> sorted_x_;
 };
 
-/// In-range neighbours of particles [0, owner_count) in compressed rows, with the kernel
-/// values filled in by the kernel plugin: W[k] = W(r_ij, h), F[k] = (dW/dr)/r so that
-/// grad_i W_ij = F[k] * (x_i - x_j). A particle is not its own neighbour.
-struct NeighbourList {
-  std::vector<std::uint32_t> offsets;  ///< size owner_count + 1
-  std::vector<std::uint32_t> index;    ///< neighbour j of pair k
-  std::vector<double> W;
-  std::vector<double> F;
-  std::size_t owner_count() const { return offsets.empty() ? 0 : offsets.size() - 1; }
-  std::size_t pair_count() const { return index.size(); }
+/// The in-support neighbours of the fluid particles [first, last), in compressed rows:
+/// pairs [begin(i), end(i)) belong to particle i. Per pair k: j[k] (never i), x_ij = x_i -
+/// x_j in dx[d][k], r2[k] = |x_ij|^2, W[k] = W(r_ij, h), F[k] = (dW/dr)/r, so that
+/// grad_i W_ij = F[k] x_ij; when asked for, v_ij = v_i - v_j in dv[d][k]. Valid only during
+/// the call it is passed to.
+struct PairBlock {
+  int dimension = 2;
+  std::size_t first = 0, last = 0;
+  const std::uint32_t* offsets = nullptr;  ///< last - first + 1 entries, offsets[0] = 0
+  const std::uint32_t* j = nullptr;
+  std::array<const double*, 3> dx{};
+  std::array<const double*, 3> dv{};  ///< null unless the sweep was asked for v_ij
+  const double* r2 = nullptr;
+  const double* W = nullptr;
+  const double* F = nullptr;
+  std::uint32_t begin(std::size_t i) const { return offsets[i - first]; }
+  std::uint32_t end(std::size_t i) const { return offsets[i - first + 1]; }
+  std::size_t pair_count() const { return offsets[last - first]; }
 };
 
-/// Fills `list` with all j in [0, grid-binned count) with |x_i - x_j| < radius, i != j, for
-/// i in [0, owner_count). Rows keep the grid's order. W and F are sized but not filled.
-void build_neighbour_list(const CellGrid& grid, const ParticleSet& particles, std::size_t owner_count, double radius,
-                          NeighbourList& list);
+class Kernel;
+
+/// Per-thread scratch of sweep_pairs(), kept between sweeps so that a step allocates nothing
+/// once the arrays have grown to the largest block.
+struct SweepScratch {
+  struct Arrays {
+    std::vector<std::uint32_t> offsets, j, kept;
+    std::vector<double> candidate_r2;
+    std::array<std::vector<double>, 3> dx, dv;
+    std::vector<double> r2, W, F;
+  };
+  std::vector<Arrays> per_thread;
+  std::size_t memory_bytes() const;
+};
+
+/// Fluid particles per block of sweep_pairs() (its pair arrays stay within the L2 cache).
+inline constexpr std::size_t kPairBlockSize = 32;
+
+/// Calls on_block(block) for consecutive blocks of fluid particles [0, fluid_count), in
+/// parallel over blocks; the neighbours are all binned particles of `grid` within `radius`.
+/// `kernel` fills W and F; with `relative_velocity`, dv is filled too. on_block must only
+/// write to the rows of its block's particles.
+void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t fluid_count, double radius,
+                 const Kernel& kernel, bool relative_velocity, SweepScratch& scratch,
+                 const std::function<void(const PairBlock&)>& on_block);
 
 }  // namespace sphlab

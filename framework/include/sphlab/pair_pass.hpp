@@ -1,7 +1,6 @@
 #pragma once
-// Shared plumbing of pair-term passes: raw pointers fetched once per pass and a parallel
-// gather loop over the fluid particles (each i sums its own neighbours in a fixed order, so
-// results do not depend on the thread count).
+// Shared plumbing of pair terms: raw pointers of the fields most terms read, fetched once per
+// sweep in prepare(), and the dimension dispatch of a block.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -11,30 +10,30 @@
 
 namespace sphlab {
 
-/// Raw views of the fields most pair terms read.
+/// Raw views of the fields most pair terms read; volume = m / rho (refreshed by the solver).
 struct PairFields {
   std::array<const double*, 3> x{};
   std::array<const double*, 3> v{};
   const double* rho = nullptr;
   const double* p = nullptr;
   const double* mass = nullptr;
+  const double* volume = nullptr;
+  PairFields() = default;
   explicit PairFields(const ParticleSet& particles)
       : x(particles.vector_field(ParticleSet::position_names())),
         v(particles.vector_field(ParticleSet::velocity_names())),
         rho(particles.field("rho")),
         p(particles.field("p")),
-        mass(particles.field("mass")) {}
+        mass(particles.field("mass")),
+        volume(particles.field("volume")) {}
 };
 
-/// Calls body(i, k_begin, k_end) for every fluid particle i in parallel, with D fixed at
-/// compile time: body is a generic lambda taking std::integral_constant<int, D> first.
+/// Calls body(dim, i, k_begin, k_end) for every particle i of the block, with dim =
+/// std::integral_constant<int, D>: body is a generic lambda, D fixed at compile time.
 template <class Body>
-void for_each_fluid_particle(const Simulation& simulation, Body&& body) {
-  const NeighbourList& list = simulation.neighbours();
-  with_dimension(simulation.particles().dimension(), [&](auto dim) {
-    const auto n = static_cast<std::ptrdiff_t>(list.owner_count());
-#pragma omp parallel for schedule(dynamic, 512)
-    for (std::ptrdiff_t i = 0; i < n; ++i) body(dim, static_cast<std::size_t>(i), list.offsets[i], list.offsets[i + 1]);
+void for_each_particle(const PairBlock& block, Body&& body) {
+  with_dimension(block.dimension, [&](auto dim) {
+    for (std::size_t i = block.first; i < block.last; ++i) body(dim, i, block.begin(i), block.end(i));
   });
 }
 

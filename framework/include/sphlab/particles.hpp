@@ -4,6 +4,7 @@
 // allocated only when a plugin asks for them.
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -23,6 +24,12 @@ class ParticleSet {
   void resize_fluid(std::size_t count);
   /// Sets the number of ghosts after the fluid particles (every field follows).
   void resize_ghosts(std::size_t count);
+
+  /// Reorders the fluid particles: new particle k is old particle order[k] (a permutation of
+  /// [0, fluid_count())), in every field; drops the ghosts. `scratch` is reused storage.
+  void permute_fluid(const std::uint32_t* order, std::vector<double>& scratch);
+  /// Bytes the fields hold.
+  std::size_t memory_bytes() const;
 
   /// Registers a field (idempotent) and returns its data, zero-initialised when new.
   double* add_field(const std::string& name);

@@ -1,15 +1,16 @@
 #pragma once
 // Kernels W(r, h) = sigma_D / h^D * shape(r / h): a kernel file supplies only the shape, its
 // derivative and the normalisation; this template supplies the pair pass.
+#include <algorithm>
 #include <cmath>
 
-#include "sphlab/dimension.hpp"
 #include "sphlab/interfaces.hpp"
 
 namespace sphlab {
 
 /// Shape requirements: static constexpr double kSupport (kappa); static double shape(q),
 /// static double derivative(q) (d shape / dq), static double normalisation(int dimension).
+/// shape and derivative should be branch-free (min/max, not if) so that evaluate() vectorises.
 template <class Shape>
 class RadialKernel : public Kernel {
  public:
@@ -23,28 +24,16 @@ class RadialKernel : public Kernel {
     return r > 0 ? sigma_ * Shape::derivative(r / h_) / (h_ * r) : 0.0;
   }
 
-  void evaluate(const ParticleSet& particles, NeighbourList& list) const override {
-    const auto x = particles.vector_field(ParticleSet::position_names());
-    const double inv_h = 1.0 / h_;
-    with_dimension(particles.dimension(), [&](auto dim) {
-      constexpr int D = decltype(dim)::value;
-      const auto n = static_cast<std::ptrdiff_t>(list.owner_count());
-#pragma omp parallel for schedule(static)
-      for (std::ptrdiff_t i = 0; i < n; ++i) {
-        for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
-          const std::uint32_t j = list.index[k];
-          double r2 = 0;
-          for (int d = 0; d < D; ++d) {
-            const double dx = x[d][i] - x[d][j];
-            r2 += dx * dx;
-          }
-          const double r = std::sqrt(r2);
-          const double q = r * inv_h;
-          list.W[k] = sigma_ * Shape::shape(q);
-          list.F[k] = r > 0 ? sigma_ * Shape::derivative(q) * inv_h / r : 0.0;
-        }
-      }
-    });
+  void evaluate(const double* r2, double* W, double* F, std::size_t n) const override {
+    const double inv_h = 1.0 / h_, sigma = sigma_;
+#pragma omp simd
+    for (std::size_t k = 0; k < n; ++k) {
+      const double r = std::sqrt(r2[k]);
+      const double q = r * inv_h;
+      W[k] = sigma * Shape::shape(q);
+      const double f = sigma * Shape::derivative(q) * inv_h / std::max(r, 1e-300);  // no branch: vectorises
+      F[k] = r > 0 ? f : 0.0;
+    }
   }
 
  private:

@@ -1,9 +1,10 @@
 #pragma once
 // The solver loop: composes the plugins a scene selects and advances the particles.
 //
-// One step: the integrator calls compute_rates() (pair terms, body force, wall forces) and
-// refresh() (EOS, ghosts, neighbour search, kernel values) as its stages need; after the
-// step the state is refreshed, checked by the stability monitor and, when due, observed.
+// One step: the integrator calls compute_rates() (body force, one neighbour sweep running
+// every pair term, wall forces) and refresh() (EOS, ghosts, cell binning) as its stages
+// need; after the step the fluid is reordered by cell now and then (kReorderEvery), the
+// state refreshed, checked by the stability monitor and, when due, observed.
 #include <atomic>
 #include <filesystem>
 #include <memory>
@@ -19,6 +20,7 @@ struct RunOptions {
   bool resume = false;  ///< continue from output_dir/checkpoint.bin
   bool show_progress = true;
   double progress_seconds = 5.0;  ///< wall time between progress lines
+  bool final_checkpoint = true;   ///< write checkpoint.bin at the end (benchmarks skip it)
 };
 
 struct RunSummary {
@@ -38,6 +40,26 @@ struct FluidEnergy {
 FluidEnergy fluid_energy(const ParticleSet& particles, const std::array<double, 3>& gravity,
                          const std::array<double, 3>& reference);
 
+/// Wall time spent in each phase, summed over all steps (for benchmarks; always measured:
+/// a few clock reads per step).
+struct PhaseTimes {
+  double boundary = 0;    ///< wall enforcement and ghost rebuild
+  double eos = 0;         ///< pressure (and sound speed) from density, particle volumes
+  double binning = 0;     ///< cell binning of fluid and ghosts
+  double pair_sweep = 0;  ///< neighbour gathering, kernel and all rate pair terms
+  double reorder = 0;     ///< reordering the fluid particles by cell
+  double trackers = 0;    ///< diagnostic pair terms (at observation times)
+  double observers = 0;
+  double monitor = 0;
+  std::size_t rate_evaluations = 0;  ///< compute_rates() calls
+  double steps = 0;  ///< whole advance() calls, including the phases above but observers/monitor
+  /// Integrator arithmetic and state copies: what the steps spent outside the other phases.
+  double integration() const { return steps - boundary - eos - binning - pair_sweep - reorder; }
+};
+
+/// Steps between reorderings of the fluid particles by cell (memory locality of neighbours).
+inline constexpr std::size_t kReorderEvery = 10;
+
 /// Set by SIGINT/SIGTERM handlers: the run finishes its step, writes its output and stops.
 extern std::atomic<bool> g_stop_requested;
 
@@ -56,22 +78,28 @@ class Simulation {
   /// Advances one step (no observers, no monitor); for tests and benchmarks.
   void advance();
 
-  /// EOS, ghosts, neighbour search, kernel values for the current positions. Resizes the
-  /// ghost range, so raw field pointers taken before it are invalid after it.
+  /// EOS, ghosts, volumes, cell binning for the current positions. Resizes the ghost range,
+  /// so raw field pointers taken before it are invalid after it.
   void refresh();
   /// Zeroes the accumulated fields, then body force, pair terms and wall forces.
   void compute_rates();
+  /// Runs one neighbour sweep with the given terms (prepare(), then every block).
+  void sweep(const std::vector<std::unique_ptr<PairTerm>>& terms);
+  /// Number of particles within the support radius of fluid particle i (cold path).
+  std::size_t neighbour_count(std::size_t i) const;
   /// Runs the trackers (diagnostic pair terms) on the refreshed state.
   void update_trackers();
 
   ParticleSet& particles() { return particles_; }
   const ParticleSet& particles() const { return particles_; }
-  const NeighbourList& neighbours() const { return neighbours_; }
   const CellGrid& grid() const { return grid_; }
   const SceneContext& context() const { return scene_.context; }
   const Scene& scene() const { return scene_; }
   const Kernel& kernel() const { return *kernel_; }
   double time() const { return time_; }
+  const PhaseTimes& phase_times() const { return phase_times_; }
+  /// Bytes held by particle fields, grid, sweep scratch and integrator state (for reports).
+  std::size_t memory_bytes() const;
   /// Particles the boundary put back after they crossed a wall, summed over refreshes.
   std::size_t wall_corrections() const { return wall_corrections_; }
 
@@ -80,6 +108,9 @@ class Simulation {
 
  private:
   void check_stability();
+  /// Puts the fluid particles in the grid's cell order (fields permuted, the "id" field
+  /// keeps each particle's original index).
+  void reorder_fluid();
   /// With monitor action "stop": keep the state before each step, to write the last good
   /// state if the step breaches (the breach itself is in run_summary.json).
   void save_last_good();
@@ -94,7 +125,10 @@ class Simulation {
   Scene scene_;
   ParticleSet particles_;
   CellGrid grid_;
-  NeighbourList neighbours_;
+  SweepScratch sweep_scratch_;
+  std::vector<std::uint32_t> reorder_order_;
+  std::vector<double> reorder_scratch_;
+  PhaseTimes phase_times_;
   std::unique_ptr<Kernel> kernel_;
   std::unique_ptr<EquationOfState> eos_;
   std::vector<std::unique_ptr<PairTerm>> rate_terms_;

@@ -1,0 +1,489 @@
+// sphlab-bench: speed of the paper's scheme (docs/benchmarks.md).
+//
+//   sphlab-bench [--quick] [--reps N] [--csv FILE] [--markdown FILE]
+//       runs the standard set, each case in a child process (its own peak memory), for 1
+//       and 2 threads, and prints a table; --csv / --markdown also write it to files.
+//   sphlab-bench case --particles N [--dimension 2|3] [--variant V] [--threads T] [--reps R]
+//       runs one case and prints one JSON line (what the driver collects).
+//
+// A case is the dam break of the paper (cubic spline, h = 1.3 dx, continuity, Tait gamma 7,
+// symmetric pressure gradient, alpha = 0.06 + XSPH eps = 0.03, ghost walls, improved Euler,
+// dt at Courant number 0.24 like the paper's 5000-particle run) scaled to N fluid particles.
+// Variants: "solver" (no trackers, no observers), "paper" (+ free-surface tracker and four
+// observers every 10 steps), "paper_no_xsph", "paper_no_tracker", "paper_no_observers".
+// Times are medians over repetitions; particle-steps count fluid particles only.
+#include <fmt/format.h>
+#include <omp.h>
+#include <spdlog/spdlog.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "sphlab/diagnostics.hpp"
+#include "sphlab/output.hpp"
+#include "sphlab/scene.hpp"
+#include "sphlab/simulation.hpp"
+
+namespace fs = std::filesystem;
+using namespace sphlab;
+
+namespace {
+
+double cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+double wall_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+/// The paper's dam break with about `particles` fluid particles: a 1 x 2 m column (x 0.5 m in
+/// 3D) in a 4 m wide tank, 3 m high (the benchmark runs a few steps; the jet never gets there).
+json bench_scene(std::size_t particles, int dimension, const std::string& variant) {
+  const double volume = dimension == 2 ? 2.0 : 1.0;
+  // A whole number of spacings along every edge (1 m, 2 m and, in 3D, 0.5 m).
+  const double estimate = std::pow(volume / static_cast<double>(particles), 1.0 / dimension);
+  const double dx = 0.5 / std::max(1.0, std::round(0.5 / estimate));
+  const double h = 1.3 * dx, c0 = 10 * std::sqrt(2 * 9.81 * 2.0);
+  json scene = {
+      {"name", fmt::format("bench_{}d_{}", dimension, particles)},
+      {"dimension", dimension},
+      {"domain", {{"min", {0, 0}}, {"max", {4, 3}}, {"walls", {"left", "right", "bottom"}}}},
+      {"fluid", {{{"min", {0, 0}}, {"max", {1, 2}}, {"spacing", dx}}}},
+      {"material", {{"rho0", 1000}, {"gravity", {0, -9.81}}, {"c0_factor", 10}}},
+      {"models",
+       {{"kernel", {{"type", "cubic_spline"}, {"h_factor", 1.3}}},
+        {"equation_of_state", "tait"},
+        {"density_rate", "continuity"},
+        {"pressure_gradient", "symmetric"},
+        {"viscosity", {{{"type", "monaghan_artificial"}, {"alpha", 0.06}}, {{"type", "xsph"}, {"epsilon", 0.03}}}},
+        {"boundary", "ghost_mirror"},
+        {"trackers", json::array({"free_surface"})},
+        {"integrator", "improved_euler"},
+        {"observers", {"mean_density", "energy", {{"type", "wall_pressure_force"}, {"wall", "right"}}, "surge_front"}}}},
+      {"run", {{"t_end", 1.0}, {"time_step", {{"type", "fixed"}, {"dt", 0.24 * h / c0}}}, {"monitor", {{"action", "record"}}}}},
+      {"output", {{"interval", 10 * 0.24 * h / c0}}}};
+  if (dimension == 3) {
+    scene["domain"]["min"] = {0, 0, 0};
+    scene["domain"]["max"] = {4, 3, 0.5};
+    scene["domain"]["walls"] = {"left", "right", "bottom", "back", "front"};
+    scene["fluid"][0]["min"] = {0, 0, 0};
+    scene["fluid"][0]["max"] = {1, 2, 0.5};
+    scene["material"]["gravity"] = {0, -9.81, 0};
+  }
+  json& models = scene["models"];
+  if (variant == "solver") {
+    models["trackers"] = json::array();
+    models["observers"] = json::array();
+  } else if (variant == "paper_no_xsph") {
+    models["viscosity"].erase(1);
+  } else if (variant == "paper_no_tracker") {
+    models["trackers"] = json::array();
+  } else if (variant == "paper_no_observers") {
+    models["observers"] = json::array();
+  } else if (variant != "paper") {
+    throw InputError("--variant", "unknown variant '" + variant + "'",
+                     "use solver, paper, paper_no_xsph, paper_no_tracker or paper_no_observers");
+  }
+  return scene;
+}
+
+/// The paper's rates in one hand-written loop (cubic spline, continuity, symmetric pressure,
+/// Monaghan AV with beta = 0, XSPH with rho_j), on the simulation's grid and fields: what the
+/// composed sweep is compared with. 2D only.
+void fused_paper_rates(Simulation& s, double alpha, double epsilon) {
+  ParticleSet& p = s.particles();
+  const CellGrid& grid = s.grid();
+  const SceneContext& c = s.context();
+  const double *x = p.field("x"), *y = p.field("y"), *vx = p.field("vx"), *vy = p.field("vy");
+  const double *rho = p.field("rho"), *pr = p.field("p"), *mass = p.field("mass"), *snd = p.field("c");
+  double *ax = p.field("ax"), *ay = p.field("ay"), *drho = p.field("drho");
+  double *cx_out = p.field("vcorr_x"), *cy_out = p.field("vcorr_y");
+  const double h = c.h, radius_sq = c.support_radius * c.support_radius, inv_h = 1 / h;
+  const double sigma = 10.0 / (7.0 * M_PI) / (h * h), eta2 = 0.01 * h * h;
+  const double *xs = grid.sorted_position(0), *ys = grid.sorted_position(1);
+  const auto& start = grid.cell_start();
+  const auto& sorted = grid.sorted();
+  const int nx = grid.cells(0), ny = grid.cells(1), reach = grid.reach();
+  const auto n = static_cast<std::ptrdiff_t>(p.fluid_count());
+#pragma omp parallel for schedule(dynamic, 64)
+  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    const std::uint32_t cell = grid.cell_of(i), self = grid.rank_of(i);
+    const int cx = static_cast<int>(cell % nx), cy = static_cast<int>(cell / nx);
+    const double xi = x[i], yi = y[i], vxi = vx[i], vyi = vy[i], rhoi = rho[i], ci = snd[i];
+    const double pi_term = pr[i] / (rhoi * rhoi);
+    double sum_rho = 0, sum_ax = 0, sum_ay = 0, sum_cx = 0, sum_cy = 0;
+    for (int yy = std::max(cy - reach, 0); yy <= std::min(cy + reach, ny - 1); ++yy) {
+      const std::size_t row = static_cast<std::size_t>(yy) * nx;
+      const std::uint32_t k_end = start[row + std::min(cx + reach, nx - 1) + 1];
+      for (std::uint32_t k = start[row + std::max(cx - reach, 0)]; k < k_end; ++k) {
+        const double dx = xi - xs[k], dy = yi - ys[k], r2 = dx * dx + dy * dy;
+        if (r2 >= radius_sq || k == self) continue;
+        const std::uint32_t j = sorted[k];
+        const double r = std::sqrt(r2), q = r * inv_h;
+        const double a = std::max(2.0 - q, 0.0), b = std::max(1.0 - q, 0.0);
+        const double W = sigma * (0.25 * a * a * a - b * b * b);
+        const double F = r > 0 ? sigma * (-0.75 * a * a + 3.0 * b * b) * inv_h / r : 0.0;
+        const double dvx = vxi - vx[j], dvy = vyi - vy[j], v_dot_x = dvx * dx + dvy * dy;
+        const double vol_j = mass[j] / rho[j];
+        sum_rho += vol_j * v_dot_x * F;
+        double s = mass[j] * (pi_term + pr[j] / (rho[j] * rho[j])) * F;
+        if (v_dot_x < 0) {
+          const double phi = h * v_dot_x / (r2 + eta2);
+          s += mass[j] * (-alpha * 0.5 * (ci + snd[j]) * phi) / (0.5 * (rhoi + rho[j])) * F;
+        }
+        sum_ax += s * dx;
+        sum_ay += s * dy;
+        sum_cx += vol_j * W * dvx;
+        sum_cy += vol_j * W * dvy;
+      }
+    }
+    drho[i] = rhoi * sum_rho;
+    ax[i] = c.gravity[0] - sum_ax;
+    ay[i] = c.gravity[1] - sum_ay;
+    cx_out[i] = -epsilon * sum_cx;
+    cy_out[i] = -epsilon * sum_cy;
+  }
+}
+
+/// Largest difference between two sets of rate fields, relative to the largest magnitude.
+double relative_difference(const std::vector<std::vector<double>>& a, const std::vector<std::vector<double>>& b) {
+  double diff = 0, scale = 0;
+  for (std::size_t f = 0; f < a.size(); ++f)
+    for (std::size_t i = 0; i < a[f].size(); ++i) {
+      diff = std::max(diff, std::abs(a[f][i] - b[f][i]));
+      scale = std::max(scale, std::abs(a[f][i]));
+    }
+  return scale > 0 ? diff / scale : diff;
+}
+
+std::vector<std::vector<double>> rate_fields(const ParticleSet& p) {
+  std::vector<std::vector<double>> out;
+  for (const char* name : {"ax", "ay", "drho", "vcorr_x", "vcorr_y"})
+    out.emplace_back(p.field(name), p.field(name) + p.fluid_count());
+  return out;
+}
+
+int run_case(std::size_t particles, int dimension, const std::string& variant, int threads, int reps) {
+  omp_set_num_threads(threads);
+  spdlog::set_level(spdlog::level::warn);
+  const json raw = bench_scene(particles, dimension, variant);
+  const fs::path dir = fs::temp_directory_path() / fmt::format("sphlab_bench_{}", getpid());
+  fs::create_directories(dir);
+  Scene scene = resolve_scene(raw, "bench");
+  scene.context.output_dir = dir;
+  const double dt = raw["run"]["time_step"]["dt"];
+  const std::size_t n = scene.context.fluid_count;
+  // About 4 million particle-steps per repetition (at least 4 steps); 2 warm-up steps.
+  const std::size_t steps = std::max<std::size_t>(4, 4'000'000 / n);
+  Simulation simulation(scene);
+  simulation.initialise();
+  RunOptions options;
+  options.show_progress = false;
+  options.final_checkpoint = false;
+  // Warm-up: the sweep's scratch grows to its size, pages are touched.
+  for (int k = 0; k < 2; ++k) simulation.advance();
+
+  std::vector<double> wall, cpu, per_phase[7];
+  for (int r = 0; r < reps; ++r) {
+    const PhaseTimes before = simulation.phase_times();
+    const double w0 = wall_seconds(), c0 = cpu_seconds();
+    for (std::size_t k = 0; k < steps; ++k) simulation.advance();
+    wall.push_back(wall_seconds() - w0);
+    cpu.push_back(cpu_seconds() - c0);
+    const PhaseTimes& after = simulation.phase_times();
+    const double phases[7] = {after.binning - before.binning,
+                              after.pair_sweep - before.pair_sweep,
+                              after.boundary - before.boundary,
+                              after.eos - before.eos,
+                              after.reorder - before.reorder,
+                              after.integration() - before.integration(),
+                              static_cast<double>(after.rate_evaluations - before.rate_evaluations)};
+    for (int k = 0; k < 7; ++k) per_phase[k].push_back(phases[k]);
+  }
+  // Observers, trackers and the stability monitor: the same steps through Simulation::run.
+  double observer_seconds = 0, monitor_seconds = 0, run_wall = 0;
+  if (variant != "solver") {
+    Scene observed = resolve_scene(raw, "bench");
+    observed.context.output_dir = dir;
+    observed.resolved["run"]["t_end"] = static_cast<double>(steps) * dt;
+    Simulation with_observers(observed);
+    with_observers.initialise();
+    const double w0 = wall_seconds();
+    with_observers.run(options);
+    run_wall = wall_seconds() - w0;
+    observer_seconds = with_observers.phase_times().observers;
+    monitor_seconds = with_observers.phase_times().monitor;
+  }
+
+  // Neighbours and candidates per particle (cold path, every fluid particle).
+  const auto& start = simulation.grid().cell_start();
+  const CellGrid& grid = simulation.grid();
+  double neighbours = 0, candidates = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    neighbours += static_cast<double>(simulation.neighbour_count(i));
+    const std::uint32_t cell = grid.cell_of(i);
+    const int nx = grid.cells(0), ny = grid.cells(1), nz = grid.cells(2), reach = grid.reach();
+    const int cx = static_cast<int>(cell % nx), cy = static_cast<int>(cell / nx % ny), cz = static_cast<int>(cell / nx / ny);
+    for (int z = std::max(cz - reach, 0); z <= std::min(cz + reach, nz - 1); ++z)
+      for (int y = std::max(cy - reach, 0); y <= std::min(cy + reach, ny - 1); ++y) {
+        const std::size_t row = (static_cast<std::size_t>(z) * ny + y) * nx;
+        candidates += start[row + std::min(cx + reach, nx - 1) + 1] - start[row + std::max(cx - reach, 0)];
+      }
+  }
+  neighbours /= static_cast<double>(n);
+  candidates /= static_cast<double>(n);
+
+  // Composed against hand-fused rate evaluation on the same state (2D paper scheme).
+  double composed_eval = 0, fused_eval = 0, fused_difference = -1;
+  if (dimension == 2 && variant != "paper_no_xsph") {
+    std::vector<double> composed_times, fused_times;
+    const int evaluations = std::max(3, static_cast<int>(2'000'000 / n));
+    std::vector<std::vector<double>> composed_rates, fused_rates;
+    for (int k = 0; k < evaluations; ++k) {
+      double t = wall_seconds();
+      simulation.compute_rates();
+      composed_times.push_back(wall_seconds() - t);
+      if (k == 0) composed_rates = rate_fields(simulation.particles());
+      t = wall_seconds();
+      fused_paper_rates(simulation, 0.06, 0.03);
+      fused_times.push_back(wall_seconds() - t);
+      if (k == 0) fused_rates = rate_fields(simulation.particles());
+    }
+    composed_eval = median(composed_times);
+    fused_eval = median(fused_times);
+    fused_difference = relative_difference(composed_rates, fused_rates);
+  }
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  fs::remove_all(dir);
+
+  const double w = median(wall);
+  auto phase = [&](int k) { return median(per_phase[k]) / static_cast<double>(steps); };
+  const double evaluations_per_step = median(per_phase[6]) / static_cast<double>(steps);
+  const double pairs_per_step = evaluations_per_step * neighbours * static_cast<double>(n);
+  const json result = {
+      {"particles", n},
+      {"dimension", dimension},
+      {"variant", variant},
+      {"threads", threads},
+      {"steps", steps},
+      {"reps", reps},
+      {"ghosts", simulation.particles().ghost_count()},
+      {"neighbours_per_particle", neighbours},
+      {"candidates_per_particle", candidates},
+      {"wall_per_step_s", w / static_cast<double>(steps)},
+      {"cpu_per_step_s", median(cpu) / static_cast<double>(steps)},
+      {"particle_steps_per_s", static_cast<double>(n * steps) / w},
+      {"ns_per_pair", 1e9 * phase(1) / pairs_per_step},
+      {"binning_s", phase(0)},
+      {"pair_sweep_s", phase(1)},
+      {"ghosts_s", phase(2)},
+      {"eos_s", phase(3)},
+      {"reorder_s", phase(4)},
+      {"integration_s", phase(5)},
+      {"observers_s", observer_seconds / static_cast<double>(steps)},
+      {"monitor_s", monitor_seconds / static_cast<double>(steps)},
+      {"run_wall_per_step_s", run_wall / static_cast<double>(steps)},
+      {"composed_eval_s", composed_eval},
+      {"fused_eval_s", fused_eval},
+      {"fused_relative_difference", fused_difference},
+      {"memory_bytes_per_particle", static_cast<double>(simulation.memory_bytes()) / static_cast<double>(n)},
+      {"peak_rss_bytes", static_cast<double>(usage.ru_maxrss) * 1024.0}};
+  std::cout << result.dump() << std::endl;
+  return 0;
+}
+
+struct CaseSpec {
+  std::size_t particles;
+  int dimension;
+  std::string variant;
+};
+
+json run_child(const std::string& self, const CaseSpec& c, int threads, int reps) {
+  const std::string command = fmt::format("'{}' case --particles {} --dimension {} --variant {} --threads {} --reps {}",
+                                          self, c.particles, c.dimension, c.variant, threads, reps);
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) throw std::runtime_error("cannot run " + command);
+  std::string output;
+  char buffer[4096];
+  while (fgets(buffer, sizeof buffer, pipe) != nullptr) output += buffer;
+  if (pclose(pipe) != 0) throw std::runtime_error("benchmark case failed: " + command);
+  return json::parse(output.substr(output.rfind('{')));
+}
+
+std::string machine_line() {
+  std::ifstream cpuinfo("/proc/cpuinfo");
+  std::string line, model = "unknown CPU";
+  while (std::getline(cpuinfo, line))
+    if (line.rfind("model name", 0) == 0) {
+      model = line.substr(line.find(':') + 2);
+      break;
+    }
+  return fmt::format("{}, {} hardware threads, compiled with {} {}", model, std::thread::hardware_concurrency(),
+#if defined(__clang__)
+                     "clang", __clang_version__
+#else
+                     "g++", __VERSION__
+#endif
+  );
+}
+
+int run_driver(const std::string& self, bool quick, int reps, const std::string& csv_path,
+               const std::string& markdown_path) {
+  std::vector<CaseSpec> cases;
+  const std::vector<std::size_t> sizes =
+      quick ? std::vector<std::size_t>{1000, 10000} : std::vector<std::size_t>{1000, 10000, 100000, 1000000};
+  for (std::size_t s : sizes) cases.push_back({s, 2, "solver"});
+  cases.push_back({quick ? 5000u : 50000u, 3, "solver"});
+  const std::size_t variant_size = quick ? 5000 : 100000;
+  for (const char* v : {"paper", "paper_no_xsph", "paper_no_tracker", "paper_no_observers"})
+    cases.push_back({variant_size, 2, v});
+
+  std::vector<json> rows;
+  for (const auto& c : cases) {
+    json one = run_child(self, c, 1, reps);
+    const json two = c.variant == "solver" ? run_child(self, c, 2, reps) : json();
+    one["particle_steps_per_s_2_threads"] = two.is_null() ? json(nullptr) : two["particle_steps_per_s"];
+    one["speedup_2_threads"] = two.is_null() ? json(nullptr)
+                                             : json(two["particle_steps_per_s"].get<double>() /
+                                                    one["particle_steps_per_s"].get<double>());
+    std::cerr << one.dump() << "\n";
+    rows.push_back(one);
+  }
+
+  const std::vector<std::string> columns = {"dimension",
+                                            "particles",
+                                            "variant",
+                                            "neighbours_per_particle",
+                                            "candidates_per_particle",
+                                            "ns_per_pair",
+                                            "particle_steps_per_s",
+                                            "particle_steps_per_s_2_threads",
+                                            "speedup_2_threads",
+                                            "wall_per_step_s",
+                                            "cpu_per_step_s",
+                                            "binning_s",
+                                            "pair_sweep_s",
+                                            "ghosts_s",
+                                            "eos_s",
+                                            "reorder_s",
+                                            "integration_s",
+                                            "observers_s",
+                                            "monitor_s",
+                                            "composed_eval_s",
+                                            "fused_eval_s",
+                                            "fused_relative_difference",
+                                            "memory_bytes_per_particle",
+                                            "peak_rss_bytes"};
+  std::string csv;
+  for (std::size_t k = 0; k < columns.size(); ++k) csv += (k ? "," : "") + columns[k];
+  csv += "\n";
+  for (const auto& r : rows) {
+    for (std::size_t k = 0; k < columns.size(); ++k) {
+      const json& v = r[columns[k]];
+      csv += (k ? "," : "") + (v.is_string() ? v.get<std::string>() : v.is_null() ? std::string() : v.dump());
+    }
+    csv += "\n";
+  }
+
+  auto mega = [](const json& v) { return v.is_null() ? std::string("-") : fmt::format("{:.2f}", v.get<double>() * 1e-6); };
+  auto ms = [](const json& v) { return fmt::format("{:.3f}", v.get<double>() * 1e3); };
+  std::string md = fmt::format("Machine: {}. {} repetitions per case, medians.\n\n", machine_line(), reps);
+  md += "| case | particles | neighbours / candidates | ns per pair | M particle-steps/s, 1 thread | 2 threads | "
+        "speed-up | bytes per particle | peak RSS MB |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& r : rows) {
+    md += fmt::format("| {}D {} | {} | {:.1f} / {:.1f} | {:.2f} | {} | {} | {} | {:.0f} | {:.0f} |\n",
+                      r["dimension"].get<int>(), r["variant"].get<std::string>(), r["particles"].get<std::size_t>(),
+                      r["neighbours_per_particle"].get<double>(), r["candidates_per_particle"].get<double>(),
+                      r["ns_per_pair"].get<double>(), mega(r["particle_steps_per_s"]),
+                      mega(r["particle_steps_per_s_2_threads"]),
+                      r["speedup_2_threads"].is_null() ? std::string("-")
+                                                       : fmt::format("{:.2f}", r["speedup_2_threads"].get<double>()),
+                      r["memory_bytes_per_particle"].get<double>(), r["peak_rss_bytes"].get<double>() / 1e6);
+  }
+  md += "\nPer step, 1 thread, milliseconds (observers: those of the case, run every 10 steps, with the "
+        "free-surface tracker they trigger):\n\n| case | particles | binning | pair sweep | ghosts | EOS+volumes | "
+        "reorder | integration | observers | monitor | composed rates | hand-fused rates | fused/composed | max rel. "
+        "difference |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& r : rows) {
+    const bool fused = r["fused_eval_s"].get<double>() > 0;
+    md += fmt::format(
+        "| {}D {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", r["dimension"].get<int>(),
+        r["variant"].get<std::string>(), r["particles"].get<std::size_t>(), ms(r["binning_s"]), ms(r["pair_sweep_s"]),
+        ms(r["ghosts_s"]), ms(r["eos_s"]), ms(r["reorder_s"]), ms(r["integration_s"]), ms(r["observers_s"]),
+        ms(r["monitor_s"]), fused ? ms(r["composed_eval_s"]) : "-", fused ? ms(r["fused_eval_s"]) : "-",
+        fused ? fmt::format("{:.2f}", r["fused_eval_s"].get<double>() / r["composed_eval_s"].get<double>()) : "-",
+        fused ? fmt::format("{:.1e}", r["fused_relative_difference"].get<double>()) : "-");
+  }
+  std::cout << md;
+  if (!csv_path.empty()) write_file_atomic(csv_path, csv);
+  if (!markdown_path.empty()) write_file_atomic(markdown_path, md);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    std::vector<std::string> args(argv + 1, argv + argc);
+    auto value = [&](const std::string& flag, const std::string& fallback) {
+      for (std::size_t k = 0; k + 1 < args.size(); ++k)
+        if (args[k] == flag) return args[k + 1];
+      return fallback;
+    };
+    auto number = [&](const std::string& flag, long fallback) {
+      const std::string v = value(flag, "");
+      if (v.empty()) return fallback;
+      try {
+        return std::stol(v);
+      } catch (const std::exception&) {
+        throw InputError(flag, "'" + v + "' is not an integer", "write " + flag + " N");
+      }
+    };
+    if (std::find(args.begin(), args.end(), "--help") != args.end()) {
+      std::cout << "usage: sphlab-bench [--quick] [--reps N] [--csv FILE] [--markdown FILE]\n"
+                   "       sphlab-bench case --particles N [--dimension 2|3] [--variant V] [--threads T] [--reps R]\n";
+      return 0;
+    }
+    const int reps = static_cast<int>(number("--reps", 3));
+    if (reps < 1) throw InputError("--reps", "needs at least 1 repetition", "write --reps 3");
+    if (!args.empty() && args[0] == "case") {
+      const long particles = number("--particles", 10000);
+      const long dimension = number("--dimension", 2);
+      const long threads = number("--threads", 1);
+      if (particles < 100 || particles > 50'000'000)
+        throw InputError("--particles", "must be within [100, 5e7]", "write --particles 10000");
+      if (dimension != 2 && dimension != 3) throw InputError("--dimension", "must be 2 or 3", "write --dimension 2");
+      if (threads < 1) throw InputError("--threads", "must be at least 1", "write --threads 1");
+      return run_case(static_cast<std::size_t>(particles), static_cast<int>(dimension), value("--variant", "solver"),
+                      static_cast<int>(threads), reps);
+    }
+    const bool quick = std::find(args.begin(), args.end(), "--quick") != args.end();
+    return run_driver(fs::read_symlink("/proc/self/exe").string(), quick, reps, value("--csv", ""),
+                      value("--markdown", ""));
+  } catch (const InputError& e) {
+    std::cerr << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "sphlab-bench: " << e.what() << "\n";
+    return 1;
+  }
+}
