@@ -11,7 +11,8 @@
 // dt at Courant number 0.24 like the paper's 5000-particle run) scaled to N fluid particles.
 // Variants: "solver" (no trackers, no observers), "paper" (+ free-surface tracker and four
 // observers every 10 steps), "paper_no_xsph", "paper_no_tracker", "paper_no_observers".
-// Times are medians over repetitions; particle-steps count fluid particles only.
+// Times are medians over repetitions (the observed run of a "paper" variant is timed once);
+// particle-steps count fluid particles only.
 #include <fmt/format.h>
 #include <omp.h>
 #include <spdlog/spdlog.h>
@@ -291,7 +292,8 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
       {"candidates_per_particle", candidates},
       {"wall_per_step_s", w / static_cast<double>(steps)},
       {"cpu_per_step_s", median(cpu) / static_cast<double>(steps)},
-      {"particle_steps_per_s", static_cast<double>(n * steps) / w},
+      // With observers, the rate of the whole run (observers, trackers and monitor included).
+      {"particle_steps_per_s", static_cast<double>(n * steps) / (variant == "solver" ? w : run_wall)},
       {"ns_per_pair", 1e9 * phase(1) / pairs_per_step},
       {"binning_s", phase(0)},
       {"pair_sweep_s", phase(1)},
