@@ -44,9 +44,14 @@ TEST_CASE("sphlab plugins --json lists every model with its parameter specs") {
   std::size_t models = 0;
   for (const auto& category : listing) models += category["models"].size();
   CHECK(models == Registry::instance().all().size());
-  const auto& viscosity = listing.at(4);
-  CHECK(viscosity["category"] == "viscosity");
-  const json& alpha = viscosity["models"][0]["params"][0];
+  json viscosity, monaghan;
+  for (const auto& category : listing)
+    if (category["category"] == "viscosity") viscosity = category;
+  REQUIRE(viscosity.is_object());
+  for (const auto& model : viscosity["models"])
+    if (model["name"] == "monaghan_artificial") monaghan = model;
+  REQUIRE(monaghan.is_object());
+  const json& alpha = monaghan["params"][0];
   CHECK(alpha["name"] == "alpha");
   CHECK(alpha["default"] == 0.06);
   CHECK(alpha["min"] == 0.0);

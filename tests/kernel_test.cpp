@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <vector>
 
 #include "helpers.hpp"
 
@@ -40,15 +41,46 @@ double kernel_gradient_x(const Kernel& kernel, double dx, double dy) {
 
 }  // namespace
 
-TEST_CASE("cubic spline: unit integral and zero first moment in 2D and 3D") {
-  for (int dimension : {2, 3}) {
-    INFO("dimension " << dimension);
+const char* const kKernels[] = {"cubic_spline", "wendland_c2", "quintic_spline"};
+
+TEST_CASE("every kernel: unit integral and zero first moment in 2D and 3D") {
+  for (const char* name : kKernels)
+    for (int dimension : {2, 3}) {
+      INFO(name << ", dimension " << dimension);
+      const double h = 0.1;
+      auto kernel = make_kernel(name, dimension, h);
+      const auto [zeroth, first] = lattice_moments(*kernel, dimension, h, h / (dimension == 2 ? 40 : 16));
+      CHECK(zeroth == Approx(1.0).epsilon(1e-3));
+      CHECK(std::abs(first) < 1e-3 * h);
+    }
+}
+
+TEST_CASE("every kernel: the vectorised evaluate() agrees with value() and gradient_factor()") {
+  for (const char* name : kKernels) {
+    INFO(name);
     const double h = 0.1;
-    auto kernel = make_kernel("cubic_spline", dimension, h);
-    const auto [zeroth, first] = lattice_moments(*kernel, dimension, h, h / (dimension == 2 ? 40 : 16));
-    CHECK(zeroth == Approx(1.0).epsilon(1e-3));
-    CHECK(std::abs(first) < 1e-3 * h);
+    auto kernel = make_kernel(name, 2, h);
+    std::vector<double> r2, W(64), F(64);
+    for (int k = 0; k < 64; ++k) r2.push_back(std::pow(k * kernel->support_factor() * h / 60, 2));  // past the support
+    kernel->evaluate(r2.data(), W.data(), F.data(), r2.size());
+    for (std::size_t k = 0; k < r2.size(); ++k) {
+      // q = r / h (scalar) and r * (1/h) (vectorised) differ in the last bit: relative to W(0).
+      CHECK(W[k] == Approx(kernel->value(std::sqrt(r2[k]))).epsilon(1e-13).margin(1e-13 * W[0]));
+      CHECK(F[k] == Approx(kernel->gradient_factor(std::sqrt(r2[k]))).epsilon(1e-12).margin(1e-12 * W[0] / (h * h)));
+    }
+    CHECK(F[0] == 0.0);
+    CHECK(W[63] == 0.0);
   }
+}
+
+TEST_CASE("Wendland C2 and quintic spline: central values (Dehnen & Aly 2012; Morris 1996)") {
+  const double h = 0.5;
+  CHECK(make_kernel("wendland_c2", 2, h)->value(0) == Approx(7.0 / (4.0 * M_PI * h * h)));
+  CHECK(make_kernel("wendland_c2", 3, h)->value(0) == Approx(21.0 / (16.0 * M_PI * h * h * h)));
+  CHECK(make_kernel("wendland_c2", 2, h)->value(h) == Approx(7.0 / (4.0 * M_PI * h * h) * 0.0625 * 3));
+  CHECK(make_kernel("quintic_spline", 2, h)->value(0) == Approx(7.0 / (478.0 * M_PI * h * h) * 66));
+  CHECK(make_kernel("quintic_spline", 3, h)->value(0) == Approx(1.0 / (120.0 * M_PI * h * h * h) * 66));
+  CHECK(make_kernel("quintic_spline", 2, h)->value(2 * h) == Approx(7.0 / (478.0 * M_PI * h * h)));
 }
 
 TEST_CASE("cubic spline: normalisation constants and values (Monaghan 1994)") {
@@ -61,22 +93,28 @@ TEST_CASE("cubic spline: normalisation constants and values (Monaghan 1994)") {
   CHECK(k2->value(1.5 * h) == Approx(10.0 / (7.0 * M_PI * h * h) * 0.25 * 0.125));
 }
 
-TEST_CASE("cubic spline: compact support at 2h") {
+TEST_CASE("every kernel: compact support at kappa h (2h, 2h, 3h)") {
   const double h = 0.2;
-  auto kernel = make_kernel("cubic_spline", 2, h);
-  CHECK(kernel->support_factor() == 2.0);
-  CHECK(kernel->value(2 * h) == 0.0);
-  CHECK(kernel->value(2.5 * h) == 0.0);
-  CHECK(kernel->gradient_factor(2 * h) == 0.0);
-  CHECK(kernel->value(1.999 * h) > 0.0);
-  CHECK(kernel->gradient_factor(1.999 * h) < 0.0);
+  for (const auto& [name, kappa] : {std::pair{"cubic_spline", 2.0}, {"wendland_c2", 2.0}, {"quintic_spline", 3.0}}) {
+    INFO(name);
+    auto kernel = make_kernel(name, 2, h);
+    CHECK(kernel->support_factor() == kappa);
+    CHECK(kernel->value(kappa * h) == 0.0);
+    CHECK(kernel->value((kappa + 0.5) * h) == 0.0);
+    CHECK(kernel->gradient_factor(kappa * h) == 0.0);
+    CHECK(kernel->value(0.9995 * kappa * h) > 0.0);
+    CHECK(kernel->gradient_factor(0.9995 * kappa * h) < 0.0);
+  }
 }
 
-TEST_CASE("cubic spline: gradient matches finite differences of W") {
+TEST_CASE("every kernel: gradient matches finite differences of W") {
+  for (const char* name : kKernels)
   for (int dimension : {2, 3}) {
     const double h = 0.1;
-    auto kernel = make_kernel("cubic_spline", dimension, h);
-    for (double q : {0.05, 0.3, 0.7, 0.99, 1.01, 1.4, 1.9}) {
+    auto kernel = make_kernel(name, dimension, h);
+    for (double q : {0.05, 0.3, 0.7, 0.99, 1.01, 1.4, 1.9, 2.5}) {
+      if (q >= kernel->support_factor()) continue;
+      INFO(name);
       const double r = q * h, e = 1e-7 * h;
       const double numeric = (kernel->value(r + e) - kernel->value(r - e)) / (2 * e);
       INFO("q = " << q);

@@ -1,6 +1,7 @@
 // Pair terms against the paper's formulas evaluated directly on three particles (no walls,
 // no gravity): continuity (eq. 18), pressure gradient (eq. 21), artificial viscosity (eq. 22),
-// XSPH (eq. 29).
+// XSPH (eq. 29); laminar viscosity (Morris 1997, Lo & Shao 2002) and delta-SPH density
+// diffusion (Molteni & Colagrossi 2009, Fourtakas et al. 2019).
 #include <catch2/catch.hpp>
 #include <cmath>
 
@@ -28,12 +29,14 @@ double cubic_dw(double r) {
 double tait(double rho) { return kC0 * kC0 * kRho0 / 7.0 * (std::pow(rho / kRho0, 7) - 1); }
 double sound(double rho) { return kC0 * std::pow(rho / kRho0, 3); }
 
-std::unique_ptr<Simulation> three_particles(const json& viscosity) {
+std::unique_ptr<Simulation> three_particles(const json& viscosity, const json& diffusion = json::array(),
+                                            double gravity = 0.0) {
   json scene = test::small_scene();
   scene["domain"]["walls"] = json::array();
-  scene["material"] = {{"gravity", {0, 0}}, {"c0", kC0}};
+  scene["material"] = {{"gravity", {0, gravity}}, {"c0", kC0}};
   scene["fluid"][0] = {{"min", {0.4, 0.4}}, {"max", {0.46, 0.42}}, {"spacing", kDx}};
   scene["models"]["viscosity"] = viscosity;
+  scene["models"]["density_diffusion"] = diffusion;
   auto s = test::make_simulation(scene);
   auto& p = s->particles();
   for (std::size_t i = 0; i < 3; ++i) {
@@ -119,4 +122,57 @@ TEST_CASE("a scene without XSPH has no position-correction fields") {
   auto s = three_particles(json::array());
   CHECK_FALSE(s->particles().has_field("vcorr_x"));
   CHECK_FALSE(s->particles().has_field("c"));  // no viscosity, no sound-speed field
+}
+
+TEST_CASE("laminar viscosity matches Morris et al. (1997) and Lo & Shao (2002)") {
+  const double nu = 0.05, eta2 = 0.01 * kH * kH;
+  for (const char* form : {"morris", "lo_shao"}) {
+    INFO(form);
+    auto s = three_particles({{{"type", "laminar"}, {"nu", nu}, {"form", form}}});
+    const auto& p = s->particles();
+    for (std::size_t i = 0; i < 3; ++i) {
+      const Expected inviscid = expected(i, 0.0, 0.0);
+      double ax = inviscid.ax, ay = inviscid.ay;
+      const Particle& a = kParticles[i];
+      for (std::size_t j = 0; j < 3; ++j) {
+        if (j == i) continue;
+        const Particle& b = kParticles[j];
+        const double dx = a.x - b.x, dy = a.y - b.y, r = std::hypot(dx, dy);
+        const double x_dot_grad = cubic_dw(r) * r;  // x_ij . grad_i W_ij
+        const double factor = std::string(form) == "morris" ? (a.rho + b.rho) / (a.rho * b.rho) : 4.0 / (a.rho + b.rho);
+        const double c = kMass * nu * factor * x_dot_grad / (r * r + eta2);
+        ax += c * (a.u - b.u);
+        ay += c * (a.v - b.v);
+      }
+      CHECK(p.field("ax")[i] == Approx(ax).epsilon(1e-10));
+      CHECK(p.field("ay")[i] == Approx(ay).epsilon(1e-10));
+      CHECK(std::abs(ax - inviscid.ax) > 1e-6);
+    }
+  }
+}
+
+TEST_CASE("delta-SPH diffusion matches Molteni & Colagrossi (2009) and the Fourtakas et al. (2019) correction") {
+  const double delta = 0.2, g = -9.81, eta2 = 0.01 * kH * kH;
+  for (const char* form : {"molteni_colagrossi", "fourtakas"}) {
+    INFO(form);
+    const bool fourtakas = std::string(form) == "fourtakas";
+    auto with = three_particles(json::array(), {{{"type", "delta_sph"}, {"delta", delta}, {"form", form}}}, g);
+    auto without = three_particles(json::array(), json::array(), g);
+    for (std::size_t i = 0; i < 3; ++i) {
+      const Particle& a = kParticles[i];
+      double diffusion = 0;
+      for (std::size_t j = 0; j < 3; ++j) {
+        if (j == i) continue;
+        const Particle& b = kParticles[j];
+        const double dx = a.x - b.x, dy = a.y - b.y, r = std::hypot(dx, dy);
+        // rho_j^H - rho_i^H = rho0 g . (x_j - x_i) / c0^2
+        const double hydrostatic = fourtakas ? kRho0 * g * (b.y - a.y) / (kC0 * kC0) : 0.0;
+        const double psi_dot_grad = 2 * (b.rho - a.rho - hydrostatic) * -(cubic_dw(r) * r) / (r * r + eta2);
+        diffusion += delta * kH * kC0 * psi_dot_grad * kMass / b.rho;
+      }
+      const double added = with->particles().field("drho")[i] - without->particles().field("drho")[i];
+      CHECK(added == Approx(diffusion).epsilon(1e-8));
+      CHECK(std::abs(diffusion) > 1e-3);
+    }
+  }
 }

@@ -7,6 +7,12 @@ using namespace sphlab;
 TEST_CASE("every shipped plugin is registered (none dropped by the linker)") {
   const std::vector<std::pair<std::string, std::string>> shipped = {
       {"kernel", "cubic_spline"},
+      {"kernel", "wendland_c2"},
+      {"kernel", "quintic_spline"},
+      {"density_diffusion", "delta_sph"},
+      {"viscosity", "laminar"},
+      {"observer", "taylor_green_error"},
+      {"observer", "poiseuille_error"},
       {"equation_of_state", "tait"},
       {"density_rate", "continuity"},
       {"pressure_gradient", "symmetric"},
@@ -66,7 +72,7 @@ TEST_CASE("an unknown name lists the available models and the closest one") {
   } catch (const InputError& e) {
     const std::string message = e.what();
     CHECK_THAT(message, Catch::Contains("/models/viscosity/0/type"));
-    CHECK_THAT(message, Catch::Contains("available: monaghan_artificial, xsph"));
+    CHECK_THAT(message, Catch::Contains("available: laminar, monaghan_artificial, xsph"));
     CHECK_THAT(message, Catch::Contains("did you mean 'monaghan_artificial'"));
   }
 }

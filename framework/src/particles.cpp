@@ -34,6 +34,15 @@ void ParticleSet::permute_fluid(const std::uint32_t* order, std::vector<double>&
   }
 }
 
+void ParticleSet::copy_particles(const std::vector<std::uint32_t>& from, std::size_t first) {
+  if (first < fluid_count_ || first + from.size() > total_count_)
+    throw std::logic_error("ParticleSet::copy_particles: targets must be existing ghosts");
+  for (auto& [name, data] : fields_)
+    for (std::size_t m = 0; m < from.size(); ++m) data[first + m] = data[from[m]];
+  for (std::size_t m = 0; m < from.size(); ++m)
+    ghost_source_[first + m - fluid_count_] = from[m] < fluid_count_ ? from[m] : ghost_source_[from[m] - fluid_count_];
+}
+
 std::size_t ParticleSet::memory_bytes() const {
   std::size_t bytes = ghost_source_.capacity() * sizeof(std::size_t);
   for (const auto& entry : fields_) bytes += entry.second.capacity() * sizeof(double);

@@ -23,6 +23,7 @@ const std::vector<CategoryInfo>& Registry::categories() {
       {"kernel", "smoothing kernel W(r, h) and its gradient"},
       {"equation_of_state", "pressure from density"},
       {"density_rate", "pair term giving d rho / dt"},
+      {"density_diffusion", "pair terms added to d rho / dt against pressure noise (a list)"},
       {"pressure_gradient", "pair term giving the pressure acceleration"},
       {"viscosity", "dissipative pair terms: artificial or physical viscosity, position corrections (a list)"},
       {"boundary", "wall treatment"},

@@ -19,6 +19,7 @@ const std::vector<SlotInfo>& scene_slots() {
       {"/models/kernel", "kernel", false, "cubic_spline"},
       {"/models/equation_of_state", "equation_of_state", false, "tait"},
       {"/models/density_rate", "density_rate", false, "continuity"},
+      {"/models/density_diffusion", "density_diffusion", true, json::array()},
       {"/models/pressure_gradient", "pressure_gradient", false, "symmetric"},
       {"/models/viscosity", "viscosity", true, json::array()},
       {"/models/boundary", "boundary", false, "ghost_mirror"},
@@ -140,6 +141,8 @@ struct WallName {
 const WallName kWallNames[6] = {{"left", 0, 0}, {"right", 0, 1}, {"bottom", 1, 0},
                                 {"top", 1, 1},  {"back", 2, 0},  {"front", 2, 1}};
 
+std::vector<std::string> axis_choices(int dimension) { return {kAxisNames, kAxisNames + dimension}; }
+
 std::vector<std::string> wall_choices(int dimension) {
   std::vector<std::string> names;
   for (const auto& w : kWallNames)
@@ -260,12 +263,9 @@ std::size_t physical_memory_bytes() {
 }  // namespace
 
 std::size_t estimate_memory_bytes(const SceneContext& c) {
-  // Per particle: about 24 double fields; per pair: index + W + F (20 bytes). Ghosts and
-  // slack: x1.5. Neighbour count from the support volume in units of dx^D.
-  const double ratio = c.support_radius / c.spacing;
-  const double neighbours = c.dimension == 2 ? M_PI * ratio * ratio : 4.0 / 3.0 * M_PI * ratio * ratio * ratio;
-  const double per_particle = 24 * 8 + 20 * neighbours;
-  return static_cast<std::size_t>(1.5 * per_particle * static_cast<double>(c.fluid_count));
+  // Per particle about 30 doubles (fields, integrator state, grid; docs/benchmarks.md measures
+  // 226-433 bytes); ghosts and slack: x1.5. No neighbour list is stored.
+  return static_cast<std::size_t>(1.5 * 30 * 8 * static_cast<double>(c.fluid_count) * (c.dimension == 3 ? 1.5 : 1.0));
 }
 
 // ---------------------------------------------------------------------------------- resolve
@@ -341,7 +341,9 @@ Scene resolve_scene(const json& raw, const std::string& source) {
     } else {
       const json walls =
           resolve_params({ParamSpec::choice_list("walls", json{"left", "right", "bottom"}, wall_choices(D),
-                                                 "domain faces that are solid walls; the others are open")},
+                                                 "domain faces that are solid walls; the others are open"),
+                          ParamSpec::choice_list("periodic", json::array(), axis_choices(D),
+                                                 "axes along which the domain repeats (no walls on them)")},
                          d, "/domain", issues, {"min", "max"});
       const bool min_ok = read_vector(d, "min", D, "/domain", issues, c.domain_lo, example_vector);
       const bool max_ok = read_vector(d, "max", D, "/domain", issues, c.domain_hi, example_vector);
@@ -354,8 +356,14 @@ Scene resolve_scene(const json& raw, const std::string& source) {
               "give max > min");
           domain_ok = false;
         }
-      out["domain"] = {
-          {"min", vector_json(c.domain_lo, D)}, {"max", vector_json(c.domain_hi, D)}, {"walls", walls["walls"]}};
+      out["domain"] = {{"min", vector_json(c.domain_lo, D)},
+                       {"max", vector_json(c.domain_hi, D)},
+                       {"walls", walls["walls"]},
+                       {"periodic", walls["periodic"]}};
+      if (walls["periodic"].is_array())
+        for (const auto& axis : walls["periodic"])
+          for (int a = 0; a < D; ++a)
+            if (axis == kAxisNames[a]) c.periodic[a] = true;
       if (walls["walls"].is_array()) {
         std::vector<std::string> seen;
         for (const auto& w : walls["walls"]) {
@@ -367,8 +375,12 @@ Scene resolve_scene(const json& raw, const std::string& source) {
           }
           seen.push_back(name);
           for (const auto& wn : kWallNames)
-            if (name == wn.name && wn.axis < D)
+            if (name == wn.name && wn.axis < D) {
+              if (c.periodic[wn.axis])
+                issues.add("/domain/walls", fmt::format("wall '{}' is on the periodic axis {}", name, kAxisNames[wn.axis]),
+                           fmt::format("remove '{}' from walls or '{}' from periodic", name, kAxisNames[wn.axis]));
               c.walls.push_back({name, wn.axis, wn.side, wn.side == 0 ? c.domain_lo[wn.axis] : c.domain_hi[wn.axis]});
+            }
         }
       }
     }
@@ -421,7 +433,10 @@ Scene resolve_scene(const json& raw, const std::string& source) {
             {ParamSpec::positive("spacing", nullptr, "m", "particle spacing dx (the same for every block)")
                  .must_be_given(),
              ParamSpec::choice("initial_density", "uniform", {"uniform", "hydrostatic"},
-                               "uniform: rho0 everywhere; hydrostatic: rho from the EOS at p = rho0 g depth")},
+                               "uniform: rho0 everywhere; hydrostatic: rho from the EOS at p = rho0 g depth"),
+             ParamSpec::positive("taylor_green_amplitude", nullptr, "m/s",
+                                 "U of a Taylor-Green vortex start (2D, periodic x and y, k = 2 pi / L_x): "
+                                 "u = U sin kx cos ky, v = -U cos kx sin ky, p = rho0 U^2 (cos 2kx + cos 2ky) / 4")},
             b, p, issues, {"min", "max", "velocity"});
         if (!b.is_object()) {
           blocks.push_back(block);
@@ -471,7 +486,11 @@ Scene resolve_scene(const json& raw, const std::string& source) {
                                 {"max", vector_json(block.hi, D)},
                                 {"velocity", vector_json(velocity, D)},
                                 {"spacing", r.value("spacing", json())},
-                                {"initial_density", r.value("initial_density", json())}});
+                                {"initial_density", r.value("initial_density", json())},
+                                {"taylor_green_amplitude", r.value("taylor_green_amplitude", json())}});
+        if (r.value("taylor_green_amplitude", json()).is_number() && (D != 2 || !c.periodic[0] || !c.periodic[1]))
+          issues.add(p + "/taylor_green_amplitude", "a Taylor-Green start needs a 2D domain periodic along x and y",
+                     "set domain.periodic to [\"x\", \"y\"] or remove taylor_green_amplitude");
       }
     }
   }
@@ -575,7 +594,14 @@ Scene resolve_scene(const json& raw, const std::string& source) {
   c.fluid_base = blocks.front().lo[1];
   for (const auto& b : blocks) c.fluid_base = std::min(c.fluid_base, b.lo[1]);
   c.particle_mass = c.rho0 * std::pow(c.spacing, D);
+  // v_max: the free-fall speed sqrt(2 g H), or the fastest initial velocity if larger.
   c.v_max = std::sqrt(2 * c.gravity_magnitude() * c.fluid_height);
+  for (const auto& block : out["fluid"]) {
+    double speed2 = 0;
+    for (const auto& component : block["velocity"]) speed2 += component.get<double>() * component.get<double>();
+    c.v_max = std::max(c.v_max, std::sqrt(speed2));
+    if (block["taylor_green_amplitude"].is_number()) c.v_max = std::max(c.v_max, block["taylor_green_amplitude"].get<double>());
+  }
   c.c0 = given_c0 ? *given_c0 : c0_factor * c.v_max;
   if (!(c.c0 > 0))
     issues.add("/material/c0", "cannot derive c0 from v_max = sqrt(2 g H) = 0 (no gravity)", "give material.c0 in m/s");
@@ -583,14 +609,14 @@ Scene resolve_scene(const json& raw, const std::string& source) {
   c.h = kernel.value("h_factor", 1.3) * c.spacing;
   c.support_radius =
       Registry::instance().create<Kernel>("kernel", kernel["type"], Params(kernel), c)->support_factor() * c.h;
-  // Neighbour rows are indexed with 32 bits: refuse scenes whose pair count would not fit.
-  const double ratio = c.support_radius / c.spacing;
-  const double neighbours = D == 2 ? M_PI * ratio * ratio : 4.0 / 3.0 * M_PI * ratio * ratio * ratio;
-  const double pairs = 1.5 * static_cast<double>(c.fluid_count) * neighbours;  // ghosts included
-  if (pairs > 4.0e9)
-    issues.add("/fluid", fmt::format("about {:.3g} neighbour pairs is beyond the supported 4e9", pairs),
-               "use a coarser spacing or a smaller fluid volume");
-  else if (c.fluid_count > (std::size_t{1} << 30))
+  for (int a = 0; a < D; ++a)
+    if (c.periodic[a] && c.domain_hi[a] - c.domain_lo[a] < 2 * c.support_radius)
+      issues.add("/domain/periodic",
+                 fmt::format("the period along {} ({} m) is shorter than two kernel supports ({} m)", kAxisNames[a],
+                             c.domain_hi[a] - c.domain_lo[a], 2 * c.support_radius),
+                 "make the domain longer along the periodic axis or the spacing finer");
+  // Particle indices are 32-bit (fluid and ghosts).
+  if (c.fluid_count > (std::size_t{1} << 30))
     issues.add("/fluid", fmt::format("{} particles is beyond the supported 2^30", c.fluid_count),
                "use a coarser spacing");
   const std::size_t memory = estimate_memory_bytes(c);

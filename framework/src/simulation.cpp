@@ -100,6 +100,12 @@ Simulation::Simulation(Scene scene) : scene_(std::move(scene)), particles_(scene
     if (auto term = make_plugin<PairTerm>(slot_named(pointer), models[key], pointer, c, issues))
       rate_terms_.push_back(std::move(term));
   }
+  for (std::size_t k = 0; k < models["density_diffusion"].size(); ++k) {
+    const std::string pointer = "/models/density_diffusion/" + std::to_string(k);
+    if (auto term = make_plugin<PairTerm>(slot_named("/models/density_diffusion"), models["density_diffusion"][k],
+                                          pointer, c, issues))
+      rate_terms_.push_back(std::move(term));
+  }
   for (std::size_t k = 0; k < models["viscosity"].size(); ++k) {
     const std::string pointer = "/models/viscosity/" + std::to_string(k);
     if (auto term = make_plugin<PairTerm>(slot_named("/models/viscosity"), models["viscosity"][k], pointer, c, issues))
@@ -173,6 +179,9 @@ void Simulation::initialise() {
       n[d] = static_cast<std::size_t>(std::llround((hi[d] - lo[d]) / dx));
     }
     const bool hydrostatic = block["initial_density"] == "hydrostatic";
+    const bool taylor_green = block["taylor_green_amplitude"].is_number();
+    const double amplitude = taylor_green ? block["taylor_green_amplitude"].get<double>() : 0.0;
+    const double wavenumber = 2 * M_PI / (c.domain_hi[0] - c.domain_lo[0]);
     for (std::size_t k = 0; k < n[2]; ++k)
       for (std::size_t jy = 0; jy < n[1]; ++jy)
         for (std::size_t ix = 0; ix < n[0]; ++ix, ++i) {
@@ -184,7 +193,14 @@ void Simulation::initialise() {
           mass[i] = c.particle_mass;
           id[i] = static_cast<double>(i);
           // Hydrostatic start: p = rho0 g (top - y), rho from the inverse EOS (y is vertical).
-          rho[i] = hydrostatic ? eos_->density(c.rho0 * g * (hi[1] - x[1][i])) : c.rho0;
+          rho[i] = hydrostatic ? eos_->density(eos_->pressure(c.rho0) + c.rho0 * g * (hi[1] - x[1][i])) : c.rho0;
+          if (taylor_green) {
+            const double kx = wavenumber * (x[0][i] - c.domain_lo[0]), ky = wavenumber * (x[1][i] - c.domain_lo[1]);
+            v[0][i] = amplitude * std::sin(kx) * std::cos(ky);
+            v[1][i] = -amplitude * std::cos(kx) * std::sin(ky);
+            const double p_tg = c.rho0 * amplitude * amplitude * (std::cos(2 * kx) + std::cos(2 * ky)) / 4;
+            rho[i] = eos_->density(eos_->pressure(c.rho0) + p_tg);
+          }
         }
   }
   std::array<double, 3> lo = c.domain_lo, hi = c.domain_hi;
@@ -193,6 +209,7 @@ void Simulation::initialise() {
     hi[d] += c.support_radius;
   }
   grid_.configure(D, lo, hi, c.support_radius);
+  periodic_ = c.periodic[0] || c.periodic[1] || c.periodic[2];
   time_ = 0;
   steps_ = 0;
   dt_ = time_step_->nominal_dt();
@@ -213,6 +230,7 @@ double seconds_since(Clock::time_point start) { return std::chrono::duration<dou
 void Simulation::refresh() {
   ParticleSet& p = particles_;
   auto t = Clock::now();
+  if (periodic_) wrap_periodic();
   wall_corrections_ += boundary_->enforce(p);
   phase_times_.boundary += seconds_since(t);
   t = Clock::now();
@@ -220,6 +238,7 @@ void Simulation::refresh() {
   phase_times_.eos += seconds_since(t);
   t = Clock::now();
   boundary_->update_ghosts(p);
+  if (periodic_) add_periodic_images();
   phase_times_.boundary += seconds_since(t);
   t = Clock::now();
   {
@@ -281,6 +300,48 @@ std::size_t Simulation::neighbour_count(std::size_t i) const {
     count += j != i && r2 < radius_sq;
   });
   return count;
+}
+
+void Simulation::wrap_periodic() {
+  const SceneContext& c = scene_.context;
+  for (int a = 0; a < c.dimension; ++a) {
+    if (!c.periodic[a]) continue;
+    double* x = particles_.field(ParticleSet::position_names()[a]);
+    const double lo = c.domain_lo[a], hi = c.domain_hi[a], period = hi - lo;
+    for (std::size_t i = 0; i < particles_.fluid_count(); ++i) {
+      if (x[i] < lo)
+        x[i] += period;
+      else if (x[i] >= hi)
+        x[i] -= period;
+    }
+  }
+}
+
+void Simulation::add_periodic_images() {
+  const SceneContext& c = scene_.context;
+  ParticleSet& p = particles_;
+  for (int a = 0; a < c.dimension; ++a) {
+    if (!c.periodic[a]) continue;
+    const double lo = c.domain_lo[a], hi = c.domain_hi[a], period = hi - lo, reach = c.support_radius;
+    const std::size_t count = p.total_count();
+    image_sources_.clear();
+    image_shifts_.clear();
+    const double* x = p.field(ParticleSet::position_names()[a]);
+    for (std::size_t k = 0; k < count; ++k) {
+      if (x[k] < lo + reach) {
+        image_sources_.push_back(static_cast<std::uint32_t>(k));
+        image_shifts_.push_back(period);
+      }
+      if (x[k] >= hi - reach) {
+        image_sources_.push_back(static_cast<std::uint32_t>(k));
+        image_shifts_.push_back(-period);
+      }
+    }
+    p.resize_ghosts(p.ghost_count() + image_sources_.size());
+    p.copy_particles(image_sources_, count);
+    double* shifted = p.field(ParticleSet::position_names()[a]);
+    for (std::size_t m = 0; m < image_sources_.size(); ++m) shifted[count + m] += image_shifts_[m];
+  }
 }
 
 void Simulation::reorder_fluid() {

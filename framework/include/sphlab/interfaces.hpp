@@ -32,6 +32,7 @@ struct SceneContext {
   std::array<double, 3> domain_lo{0, 0, 0};
   std::array<double, 3> domain_hi{0, 0, 0};
   std::vector<Wall> walls;
+  std::array<bool, 3> periodic{false, false, false};  ///< axes along which the domain repeats
   double spacing = 0;         ///< dx, particle spacing of the fluid blocks [m]
   double h = 0;               ///< smoothing length [m]
   double support_radius = 0;  ///< kappa * h [m]

@@ -28,6 +28,9 @@ class ParticleSet {
   /// Reorders the fluid particles: new particle k is old particle order[k] (a permutation of
   /// [0, fluid_count())), in every field; drops the ghosts. `scratch` is reused storage.
   void permute_fluid(const std::uint32_t* order, std::vector<double>& scratch);
+  /// Copies particles from[m] (any index) into [first, first + from.size()), every field;
+  /// the targets must be ghosts, and their ghost_source is that of the copied particle.
+  void copy_particles(const std::vector<std::uint32_t>& from, std::size_t first);
   /// Bytes the fields hold.
   std::size_t memory_bytes() const;
 

@@ -108,6 +108,12 @@ class Simulation {
 
  private:
   void check_stability();
+  /// Periodic axes: moves fluid particles that left through a periodic face to the other side.
+  void wrap_periodic();
+  /// Periodic axes: appends images (all fields copied, position shifted by the period) of
+  /// every particle, fluid or ghost, within the support radius of a periodic face, axis by
+  /// axis, so that corners get images of images.
+  void add_periodic_images();
   /// Puts the fluid particles in the grid's cell order (fields permuted, the "id" field
   /// keeps each particle's original index).
   void reorder_fluid();
@@ -127,6 +133,9 @@ class Simulation {
   CellGrid grid_;
   SweepScratch sweep_scratch_;
   std::vector<std::uint32_t> reorder_order_;
+  std::vector<std::uint32_t> image_sources_;
+  std::vector<double> image_shifts_;
+  bool periodic_ = false;
   std::vector<double> reorder_scratch_;
   PhaseTimes phase_times_;
   std::unique_ptr<Kernel> kernel_;

@@ -1,0 +1,73 @@
+// delta-SPH density diffusion, added to the continuity equation (x_ij = x_i - x_j,
+// x_ij . grad_i W_ij = F r^2, eta^2 = 0.01 h^2, V_j = m_j / rho_j):
+//   d rho_i/dt += delta h c0 sum_j psi_ij . grad_i W_ij V_j
+//   molteni_colagrossi  psi_ij = 2 (rho_j - rho_i) x_ji / (r^2 + eta^2), every neighbour
+//                       (Molteni & Colagrossi 2009, eq. 9)
+//   fourtakas           (rho_j - rho_i) - (rho_j^H - rho_i^H) in place of rho_j - rho_i, with the
+//                       hydrostatic difference rho_j^H - rho_i^H = -rho0 g . x_ij / c0^2 (the
+//                       linearised Tait form), fluid neighbours only (Fourtakas et al. 2019)
+// The hydrostatic correction removes the diffusion's flux against gravity in a tank at rest.
+#include "sphlab/pair_pass.hpp"
+
+namespace sphlab {
+namespace {
+
+class DeltaSph : public PairTerm {
+ public:
+  DeltaSph(const Params& params, const SceneContext& context)
+      : coefficient_(2.0 * params.number("delta") * context.h * context.c0),
+        eta2_(0.01 * context.h * context.h),
+        fourtakas_(params.string("form") == "fourtakas"),
+        hydrostatic_{-context.rho0 * context.gravity[0] / (context.c0 * context.c0),
+                     -context.rho0 * context.gravity[1] / (context.c0 * context.c0),
+                     -context.rho0 * context.gravity[2] / (context.c0 * context.c0)} {}
+  void prepare(Simulation& simulation) override {
+    fields_ = PairFields(simulation.particles());
+    drho_ = simulation.particles().field("drho");
+    fluid_count_ = simulation.particles().fluid_count();
+  }
+  void accumulate(const PairBlock& block) const override {
+    const double *rho = fields_.rho, *volume = fields_.volume, *r2 = block.r2, *F = block.F;
+    const std::uint32_t* jj = block.j;
+    const auto dx = block.dx;
+    for_each_particle(block, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
+      constexpr int D = decltype(dim)::value;
+      const double rhoi = rho[i];
+      double sum = 0;
+      for (std::uint32_t k = begin; k < end; ++k) {
+        const std::uint32_t j = jj[k];
+        double difference = rho[j] - rhoi;
+        if (fourtakas_) {
+          if (j >= fluid_count_) continue;  // fluid pairs only
+          double hydrostatic = 0;         // rho_j^H - rho_i^H
+          for (int d = 0; d < D; ++d) hydrostatic += hydrostatic_[d] * dx[d][k];
+          difference -= hydrostatic;
+        }
+        // psi_ij . grad_i W_ij = 2 difference (-x_ij) . F x_ij / (r^2 + eta^2)
+        sum -= difference * F[k] * r2[k] / (r2[k] + eta2_) * volume[j];
+      }
+      drho_[i] += coefficient_ * sum;
+    });
+  }
+
+ private:
+  double coefficient_;  ///< 2 delta h c0
+  double eta2_;
+  bool fourtakas_;
+  double hydrostatic_[3];  ///< -rho0 g / c0^2: rho_j^H - rho_i^H = hydrostatic_ . x_ij
+  PairFields fields_;
+  double* drho_ = nullptr;
+  std::size_t fluid_count_ = 0;
+};
+
+const Registrar<DeltaSph> registrar{
+    {"density_diffusion",
+     "delta_sph",
+     "delta-SPH density diffusion, delta h c0 sum psi_ij . grad W_ij V_j (Molteni-Colagrossi or Fourtakas)",
+     "Molteni & Colagrossi, Comput. Phys. Commun. 180 (2009) 861; Fourtakas et al., Comput. Fluids 190 (2019) 346",
+     {ParamSpec::number("delta", 0.1, 0.0, 1.0, "-", "diffusion coefficient (0.1 is the usual choice)"),
+      ParamSpec::choice("form", "molteni_colagrossi", {"molteni_colagrossi", "fourtakas"},
+                        "molteni_colagrossi: every neighbour; fourtakas: hydrostatic part removed, fluid pairs only")}}};
+
+}  // namespace
+}  // namespace sphlab
