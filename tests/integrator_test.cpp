@@ -39,3 +39,46 @@ TEST_CASE("Euler as written (eqs. 24-30): displacement holds 1.5 g dt^2 per step
   CHECK(s->particles().field("y")[0] == Approx(y).epsilon(1e-12));
   CHECK(s->particles().field("vy")[0] == Approx(-9.81 * 0.01).epsilon(1e-12));
 }
+
+TEST_CASE("symplectic and verlet: exact free fall too (constant acceleration)") {
+  for (const char* integrator : {"symplectic", "verlet"}) {
+    INFO(integrator);
+    auto s = falling_particle(integrator);
+    for (int k = 0; k < 100; ++k) s->advance();
+    const double t = s->time();
+    CHECK(s->particles().field("y")[0] == Approx(0.91 - 0.5 * 9.81 * t * t).epsilon(1e-12));
+    CHECK(s->particles().field("x")[0] == Approx(0.51 + 0.2 * t).epsilon(1e-12));
+    CHECK(s->particles().field("vy")[0] == Approx(-9.81 * t).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("verlet keeps v_{n-1} and rho_{n-1} as particle fields and evaluates rates once per step") {
+  json scene = test::small_scene();
+  scene["models"]["integrator"] = {{"type", "verlet"}, {"euler_every", 40}};
+  auto s = test::make_simulation(scene);
+  CHECK(s->particles().has_field("verlet_vx"));
+  CHECK(s->particles().has_field("verlet_rho"));
+  const std::size_t before = s->phase_times().rate_evaluations;
+  for (int k = 0; k < 25; ++k) s->advance();
+  CHECK(s->phase_times().rate_evaluations - before == 25);
+  // After a step, the stored previous velocity is the one the step started from.
+  const std::vector<double> vy(s->particles().field("vy"), s->particles().field("vy") + s->particles().fluid_count());
+  s->advance();
+  const double* previous = s->particles().field("verlet_vy");
+  double worst = 0;
+  for (std::size_t i = 0; i < vy.size(); ++i) worst = std::max(worst, std::abs(previous[i] - vy[i]));
+  CHECK(worst == 0.0);
+}
+
+TEST_CASE("cfl: dt follows h / (c + |v|) and sqrt(h / |a|) and the viscous limit") {
+  json scene = test::small_scene();
+  scene["run"]["time_step"] = {{"type", "cfl"}, {"coefficient", 0.2}};
+  auto s = test::make_simulation(scene);
+  const double h = s->context().h, c0 = s->context().c0;
+  s->advance();  // the first step has no accelerations yet: acoustic limit at rest
+  CHECK(s->time() == Approx(0.2 * h / c0).epsilon(1e-9));
+  scene["run"]["time_step"] = {{"type", "cfl"}, {"coefficient", 0.2}, {"nu", 1.0}};
+  auto viscous = test::make_simulation(scene);
+  viscous->advance();
+  CHECK(viscous->time() == Approx(0.125 * h * h / 1.0).epsilon(1e-12));
+}

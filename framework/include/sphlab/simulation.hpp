@@ -96,7 +96,10 @@ class Simulation {
   const SceneContext& context() const { return scene_.context; }
   const Scene& scene() const { return scene_; }
   const Kernel& kernel() const { return *kernel_; }
+  const EquationOfState& equation_of_state() const { return *eos_; }
   double time() const { return time_; }
+  /// Steps taken so far (restored with a checkpoint).
+  std::size_t steps() const { return steps_; }
   const PhaseTimes& phase_times() const { return phase_times_; }
   /// Bytes held by particle fields, grid, sweep scratch and integrator state (for reports).
   std::size_t memory_bytes() const;
