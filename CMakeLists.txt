@@ -60,6 +60,7 @@ set_target_properties(sphlab_core PROPERTIES VERSION ${PROJECT_VERSION} EXPORT_N
 
 add_executable(sphlab apps/sphlab.cpp)
 target_link_libraries(sphlab PRIVATE sphlab_core)
+target_compile_definitions(sphlab PRIVATE SPHLAB_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
 # Benchmarks of the paper's scheme (docs/benchmarks.md); holds the hand-fused reference loop.
 add_executable(sphlab-bench apps/sphlab_bench.cpp)
 target_link_libraries(sphlab-bench PRIVATE sphlab_core)

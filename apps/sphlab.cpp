@@ -15,6 +15,7 @@
 #include "sphlab/registry.hpp"
 #include "sphlab/scene.hpp"
 #include "sphlab/simulation.hpp"
+#include "sphlab/study.hpp"
 #include "sphlab/version.hpp"
 
 namespace fs = std::filesystem;
@@ -28,7 +29,8 @@ const char* kUsage =
     "commands:\n"
     "  run SCENE      run a scene and write its results\n"
     "  check SCENE    validate a scene and print the composed solver\n"
-    "  plugins [CAT]  list the models of every (or one) category with their parameters\n\n"
+    "  plugins [CAT]  list the models of every (or one) category with their parameters\n"
+    "  study STUDY    run a grid of scene variants and tabulate their cost and error\n\n"
     "options: --help (also after a command), --version, -v (debug log), -q (warnings only),\n"
     "         --plugin LIB (load a shared library of models first; also the scene key \"plugins\")\n";
 
@@ -51,6 +53,14 @@ const char* kCheckUsage =
     "Validates SCENE (every error with its JSON pointer), then prints which plugin fills each\n"
     "slot with all parameters (defaults included) and the derived values. Exit code 2 if invalid.\n";
 
+const char* kStudyUsage =
+    "usage: sphlab study STUDY [--out DIR] [--no-plots]\n\n"
+    "Runs every combination of the study's axes (docs/studies.md) below DIR/runs (default\n"
+    "results/studies/NAME), several at once where cores allow; finished runs are skipped and\n"
+    "interrupted ones resumed, so the command can be repeated. Then writes results.csv,\n"
+    "results.md and results.json, and plots (scripts/plot_study.py, needs python3-matplotlib).\n"
+    "Exit code 1 if a run failed (a stability breach is a result, not a failure).\n";
+
 const char* kPluginsUsage =
     "usage: sphlab plugins [CATEGORY] [--json | --markdown]\n\n"
     "Lists every registered model with its description, reference and parameters.\n";
@@ -60,7 +70,7 @@ struct Arguments {
   std::vector<std::string> overrides;
   std::string out;
   std::string resume;
-  bool overwrite = false, json_output = false, markdown = false, help = false, progress = true;
+  bool overwrite = false, json_output = false, markdown = false, help = false, progress = true, plots = true;
   int threads = 0;
 };
 
@@ -92,6 +102,8 @@ Arguments parse_arguments(int argc, char** argv, int first) {
       a.markdown = true;
     else if (arg == "--no-progress")
       a.progress = false;
+    else if (arg == "--no-plots")
+      a.plots = false;
     else if (arg == "--threads") {
       const std::string v = value(arg);
       try {
@@ -208,6 +220,32 @@ int command_run(const Arguments& a) {
   return s.exit_code;
 }
 
+int command_study(const Arguments& a) {
+  if (a.help) return std::fputs(kStudyUsage, stdout), kExitOk;
+  if (a.positional.size() != 1) throw InputError("study", "expected one study file", "sphlab study STUDY.json");
+  const json raw = read_json_file(a.positional[0]);
+  const fs::path out =
+      a.out.empty() ? fs::path("results") / "studies" / raw.value("name", fs::path(a.positional[0]).stem().string())
+                    : fs::path(a.out);
+  const Study study = load_study(a.positional[0], fs::absolute(out));
+  const std::string self = fs::read_symlink("/proc/self/exe").string();
+  std::signal(SIGINT, request_stop);
+  std::signal(SIGTERM, request_stop);
+  const int failures = run_study(study, fs::absolute(out), self);
+  if (g_stop_requested) {
+    spdlog::warn("interrupted: run the same command again to resume the study");
+    return kExitInterrupted;
+  }
+  spdlog::info("results: {}", (out / "results.md").string());
+  if (a.plots) {
+    const fs::path script = fs::path(SPHLAB_SCRIPTS_DIR) / "plot_study.py";
+    const std::string command = fmt::format("/usr/bin/python3 '{}' '{}'", script.string(), out.string());
+    if (!fs::exists("/usr/bin/python3") || !fs::exists(script) || std::system(command.c_str()) != 0)
+      spdlog::warn("no plots (needs /usr/bin/python3 with matplotlib and {}); the tables are written", script.string());
+  }
+  return failures > 0 ? 1 : kExitOk;
+}
+
 int command_plugins(const Arguments& a) {
   if (a.help) return std::fputs(kPluginsUsage, stdout), kExitOk;
   const std::string category = a.positional.empty() ? "" : a.positional[0];
@@ -248,9 +286,10 @@ int main(int argc, char** argv) {
     if (command == "run") return command_run(a);
     if (command == "check") return command_check(a);
     if (command == "plugins") return command_plugins(a);
-    const std::vector<std::string> commands = {"run", "check", "plugins"};
+    if (command == "study") return command_study(a);
+    const std::vector<std::string> commands = {"run", "check", "plugins", "study"};
     throw InputError(command, "unknown command '" + command + "'" + did_you_mean(command, commands),
-                     "use run, check or plugins (sphlab --help)");
+                     "use run, check, plugins or study (sphlab --help)");
   } catch (const InputError& e) {
     for (const auto& issue : e.issues()) fmt::print(stderr, "{}\n", issue.str());
     return kExitBadInput;

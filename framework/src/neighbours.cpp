@@ -51,12 +51,14 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count) {
   resize_with_slack(cell_of_, count);
   resize_with_slack(sorted_, count);
   std::fill(cell_start_.begin(), cell_start_.end(), 0u);
-  for (std::size_t i = 0; i < count; ++i) {
+  const auto n = static_cast<std::ptrdiff_t>(count);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
     std::size_t cell = 0;
     for (int d = dimension_ - 1; d >= 0; --d) cell = cell * cells_[d] + cell_coordinate(d, x[d][i]);
     cell_of_[i] = static_cast<std::uint32_t>(cell);
-    ++cell_start_[cell + 1];
   }
+  for (std::size_t i = 0; i < count; ++i) ++cell_start_[cell_of_[i] + 1];
   for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
   // Stable counting sort: the fill position of each cell (kept in cell_start_[c], which then
   // ends at the cell's end) advances in particle order; a shift by one restores the starts.
@@ -69,7 +71,10 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count) {
   cell_start_[0] = 0;
   for (int d = 0; d < dimension_; ++d) {
     resize_with_slack(sorted_x_[d], count);
-    for (std::size_t k = 0; k < count; ++k) sorted_x_[d][k] = x[d][sorted_[k]];
+    double* out = sorted_x_[d].data();
+    const double* in = x[d];
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t k = 0; k < n; ++k) out[k] = in[sorted_[k]];
   }
 }
 

@@ -28,8 +28,11 @@ void ParticleSet::resize_ghosts(std::size_t count) {
 void ParticleSet::permute_fluid(const std::uint32_t* order, std::vector<double>& scratch) {
   resize_ghosts(0);
   scratch.resize(fluid_count_);
+  const auto n = static_cast<std::ptrdiff_t>(fluid_count_);
   for (auto& [name, data] : fields_) {
-    for (std::size_t k = 0; k < fluid_count_; ++k) scratch[k] = data[order[k]];
+    double* values = data.data();
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t k = 0; k < n; ++k) scratch[k] = values[order[k]];
     std::copy(scratch.begin(), scratch.end(), data.begin());
   }
 }

@@ -534,7 +534,11 @@ Scene resolve_scene(const json& raw, const std::string& source) {
              "breach when total energy exceeds its start by this fraction of the start's potential energy"),
          ParamSpec::choice(
              "action", "stop", {"stop", "record"},
-             "stop: end the run at the first breach; record: log each criterion's first breach and go on")},
+             "stop: end the run at the first breach; record: log each criterion's first breach and go on"),
+         ParamSpec::choice_list("stop_on", json{"density", "speed", "left_domain", "energy_rise"},
+                                {"density", "speed", "left_domain", "energy_rise"},
+                                "with action stop, the criteria that stop the run (the others are recorded; "
+                                "NaN/Inf always stops)")},
         monitor_given, "/run/monitor", issues, {});
   }
 

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -52,6 +53,7 @@ struct Simulation::Monitor {
   double speed_limit = 0;
   double energy_rise = 0.01;
   bool stop_on_breach = true;
+  std::vector<std::string> stop_on;  ///< criteria that stop the run in stop mode
   double initial_energy = 0;
   double initial_potential = 0;
   std::vector<Breach> breaches;
@@ -135,6 +137,7 @@ Simulation::Simulation(Scene scene) : scene_(std::move(scene)), particles_(scene
   monitor_->speed_limit = m["speed_factor"].get<double>() * c.v_max;
   monitor_->energy_rise = m["energy_rise"];
   monitor_->stop_on_breach = m["action"] == "stop";
+  monitor_->stop_on = m["stop_on"].get<std::vector<std::string>>();
 }
 
 Simulation::~Simulation() = default;
@@ -273,9 +276,18 @@ void Simulation::compute_rates() {
   ParticleSet& p = particles_;
   const auto t = Clock::now();
   const std::size_t n = p.fluid_count();
-  for (const auto& name : accumulated_fields_) std::fill_n(p.field(name), n, 0.0);
-  for (int d = 0; d < p.dimension(); ++d)
-    std::fill_n(p.field(ParticleSet::acceleration_names()[d]), n, scene_.context.gravity[d]);
+  const auto count = static_cast<std::ptrdiff_t>(n);
+  for (const auto& name : accumulated_fields_) {
+    double* field = p.field(name);
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t i = 0; i < count; ++i) field[i] = 0.0;
+  }
+  for (int d = 0; d < p.dimension(); ++d) {
+    double* a = p.field(ParticleSet::acceleration_names()[d]);
+    const double g = scene_.context.gravity[d];
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t i = 0; i < count; ++i) a[i] = g;
+  }
   sweep(rate_terms_);
   boundary_->add_forces(*this);
   phase_times_.pair_sweep += seconds_since(t);
@@ -507,9 +519,16 @@ RunSummary Simulation::run(const RunOptions& options) {
     check_stability();
     phase_times_.monitor += seconds_since(t);
     // NaN/Inf ends the run even in record mode: nothing after it means anything.
-    if ((monitor_->stop_on_breach && !monitor_->breaches.empty()) || monitor_->recorded("not_finite")) {
+    std::string stopping;  // the first recorded breach that ends the run
+    for (const auto& b : monitor_->breaches) {
+      const bool listed = std::find(monitor_->stop_on.begin(), monitor_->stop_on.end(), b.criterion) !=
+                          monitor_->stop_on.end();
+      if (stopping.empty() && (b.criterion == "not_finite" || (monitor_->stop_on_breach && listed)))
+        stopping = b.criterion;
+    }
+    if (!stopping.empty()) {
       summary.exit_code = kExitUnstable;
-      summary.breach = monitor_->breaches.front().criterion;
+      summary.breach = stopping;
       restore_last_good();
       break;
     }

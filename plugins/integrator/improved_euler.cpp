@@ -34,10 +34,12 @@ class ImprovedEuler : public Integrator {
     const bool corrected = particles.has_field(ParticleSet::position_correction_names()[0]);
     std::array<double*, 3> vcorr{};
     if (corrected) vcorr = particles.vector_field(ParticleSet::position_correction_names());
+    const auto count = static_cast<std::ptrdiff_t>(n);
     for (int d = 0; d < D; ++d) {
       x_half_[d].resize(n);
       v_half_[d].resize(n);
-      for (std::size_t i = 0; i < n; ++i) {
+#pragma omp parallel for schedule(static)
+      for (std::ptrdiff_t i = 0; i < count; ++i) {
         const double w = v[d][i] + (corrected ? vcorr[d][i] : 0.0);
         x_half_[d][i] = x[d][i] + 0.5 * dt * w;
         v_half_[d][i] = v[d][i] + 0.5 * dt * a[d][i];
@@ -46,7 +48,8 @@ class ImprovedEuler : public Integrator {
       }
     }
     rho_half_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t i = 0; i < count; ++i) {
       rho_half_[i] = rho[i] + 0.5 * dt * drho[i];
       rho[i] += dt * drho[i];
     }
@@ -60,12 +63,14 @@ class ImprovedEuler : public Integrator {
     drho = particles.field("drho");
     if (corrected) vcorr = particles.vector_field(ParticleSet::position_correction_names());
     for (int d = 0; d < D; ++d)
-      for (std::size_t i = 0; i < n; ++i) {
+#pragma omp parallel for schedule(static)
+      for (std::ptrdiff_t i = 0; i < count; ++i) {
         const double w_star = v[d][i] + (corrected ? vcorr[d][i] : 0.0);
         x[d][i] = x_half_[d][i] + 0.5 * dt * w_star;
         v[d][i] = v_half_[d][i] + 0.5 * dt * a[d][i];
       }
-    for (std::size_t i = 0; i < n; ++i) rho[i] = rho_half_[i] + 0.5 * dt * drho[i];
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t i = 0; i < count; ++i) rho[i] = rho_half_[i] + 0.5 * dt * drho[i];
   }
 
  private:

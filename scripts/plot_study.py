@@ -1,0 +1,114 @@
+#!/usr/bin/env python3
+"""Plots of a finished `sphlab study` (called by it; also by hand).
+
+usage: /usr/bin/python3 scripts/plot_study.py STUDY_OUTPUT_DIR
+
+Writes pareto.png (error against wall time, one line per value of the first axis through the
+other axes, the Pareto front of all runs marked) and time_series.png (the runs overlaid:
+surge front with the experiment, wall force, energy, mean density; or the analytical cases'
+errors), from results.json and each run's CSV files.
+"""
+import csv
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+
+ERRORS = [("front_rms", "surge-front RMS error vs experiment (Z)"),
+          ("taylor_green_l1", "Taylor-Green L1 velocity error"),
+          ("poiseuille_l1", "Poiseuille L1 velocity error")]
+
+
+def columns(path):
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        rows = [line for line in f if not line.startswith("#")]
+    reader = csv.reader(rows)
+    header = next(reader)
+    data = {h: [] for h in header}
+    for row in reader:
+        for h, v in zip(header, row):
+            data[h].append(float(v))
+    return data
+
+
+def main(out):
+    results = json.load(open(os.path.join(out, "results.json")))
+    runs = results["runs"]
+    error_key, error_label = next(((k, l) for k, l in ERRORS if any(r["metrics"].get(k) is not None for r in runs)),
+                                  (None, None))
+    if error_key:
+        fig, ax = plt.subplots(figsize=(7, 5))
+        groups = {}
+        for r in runs:
+            groups.setdefault(r["labels"][0], []).append(r)
+        points = []
+        for label, group in groups.items():
+            xy = [(r["metrics"]["wall_time"], r["metrics"][error_key]) for r in group
+                  if r["metrics"].get(error_key) is not None and r["metrics"].get("wall_time")]
+            xy.sort()
+            if xy:
+                ax.plot([p[0] for p in xy], [p[1] for p in xy], "o-", label=label)
+                points += xy
+        front, best = [], math.inf
+        for x, y in sorted(points):
+            if y < best:
+                front.append((x, y))
+                best = y
+        if front:
+            ax.plot([p[0] for p in front], [p[1] for p in front], "k--", lw=1, label="Pareto front")
+        ax.set_xscale("log")
+        ax.set_xlabel("wall time [s]")
+        ax.set_ylabel(error_label)
+        ax.set_title(results["study"])
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, "pareto.png"), dpi=120)
+        plt.close(fig)
+
+    panels = [("surge_front.csv", "T", "Z", "surge front Z = x/a against T = t sqrt(2g/a)"),
+              ("wall_force_right.csv", "t", "force", "right-wall force [N/m]"),
+              ("energy.csv", "t", "total", "total energy / E0"),
+              ("mean_density.csv", "t", "relative_deviation", "mean rho / rho0 - 1"),
+              ("taylor_green.csv", "t", "max_speed", "Taylor-Green max |u| (dashed: exact)"),
+              ("poiseuille.csv", "t", "max_ux", "Poiseuille max u_x (dashed: exact centre line)")]
+    present = [p for p in panels if any(os.path.exists(os.path.join(out, r["folder"], p[0])) for r in runs)]
+    if not present:
+        return
+    fig, axes = plt.subplots(len(present), 1, figsize=(8, 3.0 * len(present)), squeeze=False)
+    for ax, (name, x, y, title) in zip(axes[:, 0], present):
+        for r in runs:
+            data = columns(os.path.join(out, r["folder"], name))
+            if not data:
+                continue
+            values = data[y]
+            if name == "energy.csv" and values and values[0] != 0:
+                values = [v / values[0] for v in values]
+            line, = ax.plot(data[x], values, lw=1, label=" / ".join(r["labels"]))
+            if name == "taylor_green.csv":
+                ax.plot(data[x], data["exact_max_speed"], "--", lw=0.8, color=line.get_color())
+            if name == "poiseuille.csv":
+                ax.plot(data[x], data["exact_centre_ux"], "--", lw=0.8, color=line.get_color())
+        if name == "surge_front.csv" and results.get("experiment"):
+            exp = columns(results["experiment"])
+            if exp:
+                ax.plot(exp["T"], exp["Z"], "ks", ms=4, label="experiment")
+        ax.set_title(title, fontsize=9)
+        ax.grid(True, alpha=0.3)
+    axes[0, 0].legend(fontsize=6, ncol=2)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "time_series.png"), dpi=110)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit(__doc__)
+    main(sys.argv[1])
