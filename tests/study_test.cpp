@@ -63,7 +63,7 @@ TEST_CASE("a study runs every combination of its axes, tabulates them and skips 
   REQUIRE(results["runs"].size() == 4);
   for (const auto& run : results["runs"]) {
     const json& m = run["metrics"];
-    CHECK(m["particles"] == 100);
+    CHECK(m["fluid_particles"] == 100);
     CHECK(m["end_time"].get<double>() == Approx(0.02));
     CHECK(m["wall_time"].get<double>() > 0);
     CHECK(m["front_rms"].is_number());

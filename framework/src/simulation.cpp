@@ -568,6 +568,7 @@ RunSummary Simulation::run(const RunOptions& options) {
   summary.wall_seconds = std::chrono::duration<double>(clock::now() - start).count();
   json stability = monitor_->to_json();
   stability["stopped"] = summary.exit_code == kExitUnstable;
+  stability["stopped_by"] = summary.breach.empty() ? json(nullptr) : json(summary.breach);
   stability["wall_corrections"] = wall_corrections_;
   stability["steps"] = steps_;
   stability["time"] = time_;

@@ -238,8 +238,8 @@ json run_metrics(const fs::path& folder, const Study& study) {
   const json summary = json::parse(summary_file);
   const json scene = read_json_file(folder / "scene.resolved.json");
   const json derived = read_json_file(folder / "composition.json")["derived"];
-  m["particles"] = derived["fluid_particles"];
-  m["stopped_by_breach"] = summary["stopped"];
+  m["fluid_particles"] = derived["fluid_particles"];
+  m["stopped_by"] = summary.value("stopped_by", json());
   m["first_breach"] = summary["breaches"].empty() ? json(nullptr) : summary["breaches"][0]["criterion"];
   m["first_breach_time"] = summary["breaches"].empty() ? json(nullptr) : summary["breaches"][0]["time"];
   m["end_time"] = summary["time"];

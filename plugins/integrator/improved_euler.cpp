@@ -8,7 +8,7 @@
 //              term is carried by the average).
 // Second order in dt; two rate evaluations per step. Between the stages only the partial
 // sums x_n + dt/2 w_n, v_n + dt/2 a_n and rho_n + dt/2 drho_n are kept (D + D + 1 arrays).
-#include "sphlab/simulation.hpp"
+#include "integrator/integrated_fields.hpp"
 
 namespace sphlab {
 namespace {
@@ -22,55 +22,39 @@ class ImprovedEuler : public Integrator {
     return doubles * sizeof(double);
   }
   void step(Simulation& simulation, double dt) override {
-    ParticleSet& particles = simulation.particles();
-    const std::size_t n = particles.fluid_count();
-    const int D = particles.dimension();
     simulation.compute_rates();
-    auto x = particles.vector_field(ParticleSet::position_names());
-    auto v = particles.vector_field(ParticleSet::velocity_names());
-    auto a = particles.vector_field(ParticleSet::acceleration_names());
-    double* rho = particles.field("rho");
-    double* drho = particles.field("drho");
-    const bool corrected = particles.has_field(ParticleSet::position_correction_names()[0]);
-    std::array<double*, 3> vcorr{};
-    if (corrected) vcorr = particles.vector_field(ParticleSet::position_correction_names());
-    const auto count = static_cast<std::ptrdiff_t>(n);
-    for (int d = 0; d < D; ++d) {
-      x_half_[d].resize(n);
-      v_half_[d].resize(n);
+    const IntegratedFields start(simulation.particles());
+    const auto count = static_cast<std::ptrdiff_t>(start.n);
+    for (int d = 0; d < start.D; ++d) {
+      x_half_[d].resize(start.n);
+      v_half_[d].resize(start.n);
 #pragma omp parallel for schedule(static)
       for (std::ptrdiff_t i = 0; i < count; ++i) {
-        const double w = v[d][i] + (corrected ? vcorr[d][i] : 0.0);
-        x_half_[d][i] = x[d][i] + 0.5 * dt * w;
-        v_half_[d][i] = v[d][i] + 0.5 * dt * a[d][i];
-        x[d][i] += dt * w + 0.5 * dt * dt * a[d][i];
-        v[d][i] += dt * a[d][i];
+        const double w = start.w(d, i);
+        x_half_[d][i] = start.x[d][i] + 0.5 * dt * w;
+        v_half_[d][i] = start.v[d][i] + 0.5 * dt * start.a[d][i];
+        start.x[d][i] += dt * w + 0.5 * dt * dt * start.a[d][i];
+        start.v[d][i] += dt * start.a[d][i];
       }
     }
-    rho_half_.resize(n);
+    rho_half_.resize(start.n);
 #pragma omp parallel for schedule(static)
     for (std::ptrdiff_t i = 0; i < count; ++i) {
-      rho_half_[i] = rho[i] + 0.5 * dt * drho[i];
-      rho[i] += dt * drho[i];
+      rho_half_[i] = start.rho[i] + 0.5 * dt * start.drho[i];
+      start.rho[i] += dt * start.drho[i];
     }
 
     simulation.refresh();  // rebuilds ghosts: field pointers must be fetched again
     simulation.compute_rates();
-    x = particles.vector_field(ParticleSet::position_names());
-    v = particles.vector_field(ParticleSet::velocity_names());
-    a = particles.vector_field(ParticleSet::acceleration_names());
-    rho = particles.field("rho");
-    drho = particles.field("drho");
-    if (corrected) vcorr = particles.vector_field(ParticleSet::position_correction_names());
-    for (int d = 0; d < D; ++d)
+    const IntegratedFields star(simulation.particles());
+    for (int d = 0; d < star.D; ++d)
 #pragma omp parallel for schedule(static)
       for (std::ptrdiff_t i = 0; i < count; ++i) {
-        const double w_star = v[d][i] + (corrected ? vcorr[d][i] : 0.0);
-        x[d][i] = x_half_[d][i] + 0.5 * dt * w_star;
-        v[d][i] = v_half_[d][i] + 0.5 * dt * a[d][i];
+        star.x[d][i] = x_half_[d][i] + 0.5 * dt * star.w(d, i);
+        star.v[d][i] = v_half_[d][i] + 0.5 * dt * star.a[d][i];
       }
 #pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t i = 0; i < count; ++i) rho[i] = rho_half_[i] + 0.5 * dt * drho[i];
+    for (std::ptrdiff_t i = 0; i < count; ++i) star.rho[i] = rho_half_[i] + 0.5 * dt * star.drho[i];
   }
 
  private:

@@ -5,7 +5,7 @@
 //              x_{n+1} = x_{n+1/2} + dt/2 (v_{n+1} + vcorr_{n+1/2}),
 //              rho_{n+1} = rho_n (2 - eps) / (2 + eps),  eps = -(drho_{n+1/2} / rho_{n+1/2}) dt
 // Second order, time-reversible without dissipation; two rate evaluations per step.
-#include "sphlab/simulation.hpp"
+#include "integrator/integrated_fields.hpp"
 
 namespace sphlab {
 namespace {
@@ -19,47 +19,29 @@ class Symplectic : public Integrator {
     return doubles * sizeof(double);
   }
   void step(Simulation& simulation, double dt) override {
-    ParticleSet& particles = simulation.particles();
-    const std::size_t n = particles.fluid_count();
-    const int D = particles.dimension();
     simulation.compute_rates();
-    {
-      auto x = particles.vector_field(ParticleSet::position_names());
-      auto v = particles.vector_field(ParticleSet::velocity_names());
-      const auto a = particles.vector_field(ParticleSet::acceleration_names());
-      double* rho = particles.field("rho");
-      const double* drho = particles.field("drho");
-      const bool corrected = particles.has_field(ParticleSet::position_correction_names()[0]);
-      std::array<double*, 3> vcorr{};
-      if (corrected) vcorr = particles.vector_field(ParticleSet::position_correction_names());
-      for (int d = 0; d < D; ++d) {
-        v_start_[d].assign(v[d], v[d] + n);
-        for (std::size_t i = 0; i < n; ++i) {
-          x[d][i] += 0.5 * dt * (v[d][i] + (corrected ? vcorr[d][i] : 0.0));
-          v[d][i] += 0.5 * dt * a[d][i];
-        }
+    const IntegratedFields start(simulation.particles());
+    for (int d = 0; d < start.D; ++d) {
+      v_start_[d].assign(start.v[d], start.v[d] + start.n);
+      for (std::size_t i = 0; i < start.n; ++i) {
+        start.x[d][i] += 0.5 * dt * start.w(d, i);
+        start.v[d][i] += 0.5 * dt * start.a[d][i];
       }
-      rho_start_.assign(rho, rho + n);
-      for (std::size_t i = 0; i < n; ++i) rho[i] += 0.5 * dt * drho[i];
     }
-    simulation.refresh();  // ghosts rebuilt: pointers fetched again below
+    rho_start_.assign(start.rho, start.rho + start.n);
+    for (std::size_t i = 0; i < start.n; ++i) start.rho[i] += 0.5 * dt * start.drho[i];
+
+    simulation.refresh();  // ghosts rebuilt: pointers fetched again
     simulation.compute_rates();
-    auto x = particles.vector_field(ParticleSet::position_names());
-    auto v = particles.vector_field(ParticleSet::velocity_names());
-    const auto a = particles.vector_field(ParticleSet::acceleration_names());
-    double* rho = particles.field("rho");
-    const double* drho = particles.field("drho");
-    const bool corrected = particles.has_field(ParticleSet::position_correction_names()[0]);
-    std::array<double*, 3> vcorr{};
-    if (corrected) vcorr = particles.vector_field(ParticleSet::position_correction_names());
-    for (int d = 0; d < D; ++d)
-      for (std::size_t i = 0; i < n; ++i) {
-        v[d][i] = v_start_[d][i] + dt * a[d][i];
-        x[d][i] += 0.5 * dt * (v[d][i] + (corrected ? vcorr[d][i] : 0.0));
+    const IntegratedFields half(simulation.particles());
+    for (int d = 0; d < half.D; ++d)
+      for (std::size_t i = 0; i < half.n; ++i) {
+        half.v[d][i] = v_start_[d][i] + dt * half.a[d][i];
+        half.x[d][i] += 0.5 * dt * half.w(d, i);  // w with v_{n+1}
       }
-    for (std::size_t i = 0; i < n; ++i) {
-      const double eps = -drho[i] / rho[i] * dt;
-      rho[i] = rho_start_[i] * (2.0 - eps) / (2.0 + eps);
+    for (std::size_t i = 0; i < half.n; ++i) {
+      const double eps = -half.drho[i] / half.rho[i] * dt;
+      half.rho[i] = rho_start_[i] * (2.0 - eps) / (2.0 + eps);
     }
   }
 

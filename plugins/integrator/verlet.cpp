@@ -4,7 +4,7 @@
 //   v_{n+1} = v_n + dt a_n,  rho_{n+1} = rho_n + dt drho_n,
 // which damps the odd-even decoupling of the two interleaved sequences. One rate evaluation
 // per step. v_{n-1}, rho_{n-1} are particle fields (so they follow reordering and checkpoints).
-#include "sphlab/simulation.hpp"
+#include "integrator/integrated_fields.hpp"
 
 namespace sphlab {
 namespace {
@@ -19,33 +19,24 @@ class Verlet : public Integrator {
     particles.add_field("verlet_rho");
   }
   void step(Simulation& simulation, double dt) override {
-    ParticleSet& particles = simulation.particles();
-    const std::size_t n = particles.fluid_count();
-    const int D = particles.dimension();
     simulation.compute_rates();
-    auto x = particles.vector_field(ParticleSet::position_names());
-    auto v = particles.vector_field(ParticleSet::velocity_names());
-    const auto a = particles.vector_field(ParticleSet::acceleration_names());
+    ParticleSet& particles = simulation.particles();
+    const IntegratedFields f(particles);
     auto v_previous = particles.vector_field(kPreviousVelocity);
-    double* rho = particles.field("rho");
     double* rho_previous = particles.field("verlet_rho");
-    const double* drho = particles.field("drho");
-    const bool corrected = particles.has_field(ParticleSet::position_correction_names()[0]);
-    std::array<double*, 3> vcorr{};
-    if (corrected) vcorr = particles.vector_field(ParticleSet::position_correction_names());
     const std::size_t step = simulation.steps();
     const bool euler = step == 0 || step % static_cast<std::size_t>(euler_every_) == 0;
-    for (int d = 0; d < D; ++d)
-      for (std::size_t i = 0; i < n; ++i) {
-        x[d][i] += dt * (v[d][i] + (corrected ? vcorr[d][i] : 0.0)) + 0.5 * dt * dt * a[d][i];
-        const double next = euler ? v[d][i] + dt * a[d][i] : v_previous[d][i] + 2.0 * dt * a[d][i];
-        v_previous[d][i] = v[d][i];
-        v[d][i] = next;
+    for (int d = 0; d < f.D; ++d)
+      for (std::size_t i = 0; i < f.n; ++i) {
+        f.x[d][i] += dt * f.w(d, i) + 0.5 * dt * dt * f.a[d][i];
+        const double next = euler ? f.v[d][i] + dt * f.a[d][i] : v_previous[d][i] + 2.0 * dt * f.a[d][i];
+        v_previous[d][i] = f.v[d][i];
+        f.v[d][i] = next;
       }
-    for (std::size_t i = 0; i < n; ++i) {
-      const double next = euler ? rho[i] + dt * drho[i] : rho_previous[i] + 2.0 * dt * drho[i];
-      rho_previous[i] = rho[i];
-      rho[i] = next;
+    for (std::size_t i = 0; i < f.n; ++i) {
+      const double next = euler ? f.rho[i] + dt * f.drho[i] : rho_previous[i] + 2.0 * dt * f.drho[i];
+      rho_previous[i] = f.rho[i];
+      f.rho[i] = next;
     }
   }
 
