@@ -3,8 +3,8 @@
 
 usage: /usr/bin/python3 scripts/plot_study.py STUDY_OUTPUT_DIR
 
-Writes pareto.png (error against wall time, one line per value of the first axis through the
-other axes, the Pareto front of all runs marked) and time_series.png (the runs overlaid:
+Writes pareto.png (each error metric the runs have against wall time, one line per value of
+the first axis through the other axes, the Pareto front of all runs dashed) and time_series.png (the runs overlaid:
 surge front with the experiment, wall force, energy, mean density; or the analytical cases'
 errors), from results.json and each run's CSV files.
 """
@@ -20,6 +20,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 ERRORS = [("front_rms", "surge-front RMS error vs experiment (Z)"),
+          ("front_rms_shifted", "same, at the best time shift"),
+          ("front_vs_reference_rms", "surge-front RMS difference vs the fine reference run"),
           ("taylor_green_l1", "Taylor-Green L1 velocity error"),
           ("poiseuille_l1", "Poiseuille L1 velocity error")]
 
@@ -38,37 +40,41 @@ def columns(path):
     return data
 
 
+def pareto(ax, runs, error_key, error_label):
+    """Error against wall time, one line per value of the first axis; the Pareto front dashed."""
+    groups = {}
+    for r in runs:
+        groups.setdefault(r["labels"][0], []).append(r)
+    points = []
+    for label, group in groups.items():
+        xy = sorted((r["metrics"]["wall_time"], r["metrics"][error_key]) for r in group
+                    if r["metrics"].get(error_key) and r["metrics"].get("wall_time"))  # the reference's own 0 left out
+        if xy:
+            ax.plot([p[0] for p in xy], [p[1] for p in xy], "o-", label=label)
+            points += xy
+    front, best = [], math.inf
+    for x, y in sorted(points):
+        if y < best:
+            front.append((x, y))
+            best = y
+    if front:
+        ax.plot([p[0] for p in front], [p[1] for p in front], "k--", lw=1, label="Pareto front")
+    ax.set_xscale("log")
+    ax.set_xlabel("wall time [s]")
+    ax.set_ylabel(error_label)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+
+
 def main(out):
     results = json.load(open(os.path.join(out, "results.json")))
     runs = results["runs"]
-    error_key, error_label = next(((k, l) for k, l in ERRORS if any(r["metrics"].get(k) is not None for r in runs)),
-                                  (None, None))
-    if error_key:
-        fig, ax = plt.subplots(figsize=(7, 5))
-        groups = {}
-        for r in runs:
-            groups.setdefault(r["labels"][0], []).append(r)
-        points = []
-        for label, group in groups.items():
-            xy = [(r["metrics"]["wall_time"], r["metrics"][error_key]) for r in group
-                  if r["metrics"].get(error_key) is not None and r["metrics"].get("wall_time")]
-            xy.sort()
-            if xy:
-                ax.plot([p[0] for p in xy], [p[1] for p in xy], "o-", label=label)
-                points += xy
-        front, best = [], math.inf
-        for x, y in sorted(points):
-            if y < best:
-                front.append((x, y))
-                best = y
-        if front:
-            ax.plot([p[0] for p in front], [p[1] for p in front], "k--", lw=1, label="Pareto front")
-        ax.set_xscale("log")
-        ax.set_xlabel("wall time [s]")
-        ax.set_ylabel(error_label)
-        ax.set_title(results["study"])
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7)
+    keys = [(k, l) for k, l in ERRORS if any(r["metrics"].get(k) is not None for r in runs)]
+    if keys:
+        fig, axes = plt.subplots(1, len(keys), figsize=(6.5 * len(keys), 5), squeeze=False)
+        for ax, (error_key, error_label) in zip(axes[0], keys):
+            pareto(ax, runs, error_key, error_label)
+        fig.suptitle(results["study"])
         fig.tight_layout()
         fig.savefig(os.path.join(out, "pareto.png"), dpi=120)
         plt.close(fig)
