@@ -72,7 +72,9 @@ std::vector<std::vector<std::uint32_t>> sweep_rows(const ParticleSet& p, const C
           r2 += block.dx[d][k] * block.dx[d][k];
           if (block.dx[d][k] != x[d][i] - x[d][j]) ++bad_values;
         }
-        if (r2 != block.r2[k] || block.W[k] != std::sqrt(r2)) ++bad_values;
+        // r^2 may be summed with fused multiply-adds in one build and not in another.
+        if (std::abs(r2 - block.r2[k]) > 1e-14 * r2 || std::abs(block.W[k] - std::sqrt(r2)) > 1e-14 * std::sqrt(r2))
+          ++bad_values;
       }
   });
   CHECK(bad_values == 0);
