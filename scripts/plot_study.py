@@ -8,7 +8,6 @@ the first axis through the other axes, the Pareto front of all runs dashed) and 
 surge front with the experiment, wall force, energy, mean density; or the analytical cases'
 errors), from results.json and each run's CSV files.
 """
-import csv
 import json
 import math
 import os
@@ -19,6 +18,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
+from dam_break_metrics import columns as read_columns  # same folder
+
 ERRORS = [("front_rms", "surge-front RMS error vs experiment (Z)"),
           ("front_rms_shifted", "same, at the best time shift"),
           ("front_vs_reference_rms", "surge-front RMS difference vs the fine reference run"),
@@ -27,17 +28,8 @@ ERRORS = [("front_rms", "surge-front RMS error vs experiment (Z)"),
 
 
 def columns(path):
-    if not os.path.exists(path):
-        return None
-    with open(path) as f:
-        rows = [line for line in f if not line.startswith("#")]
-    reader = csv.reader(rows)
-    header = next(reader)
-    data = {h: [] for h in header}
-    for row in reader:
-        for h, v in zip(header, row):
-            data[h].append(float(v))
-    return data
+    """The CSV's columns by name, or None when the run did not write the file."""
+    return read_columns(path) if os.path.exists(path) else None
 
 
 def pareto(ax, runs, error_key, error_label):
