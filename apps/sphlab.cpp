@@ -224,9 +224,9 @@ int command_study(const Arguments& a) {
   if (a.help) return std::fputs(kStudyUsage, stdout), kExitOk;
   if (a.positional.size() != 1) throw InputError("study", "expected one study file", "sphlab study STUDY.json");
   const json raw = read_json_file(a.positional[0]);
-  const fs::path out =
-      a.out.empty() ? fs::path("results") / "studies" / raw.value("name", fs::path(a.positional[0]).stem().string())
-                    : fs::path(a.out);
+  const bool named = raw.is_object() && raw.contains("name") && raw["name"].is_string();
+  const std::string name = named ? raw["name"].get<std::string>() : fs::path(a.positional[0]).stem().string();
+  const fs::path out = a.out.empty() ? fs::path("results") / "studies" / name : fs::path(a.out);
   const Study study = load_study(a.positional[0], fs::absolute(out));
   const std::string self = fs::read_symlink("/proc/self/exe").string();
   std::signal(SIGINT, request_stop);

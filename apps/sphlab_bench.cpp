@@ -9,8 +9,10 @@
 // A case is the dam break of the paper (cubic spline, h = 1.3 dx, continuity, Tait gamma 7,
 // symmetric pressure gradient, alpha = 0.06 + XSPH eps = 0.03, ghost walls, improved Euler,
 // dt at Courant number 0.24 like the paper's 5000-particle run) scaled to N fluid particles.
-// Variants: "solver" (no trackers, no observers), "paper" (+ free-surface tracker and four
-// observers every 10 steps), "paper_no_xsph", "paper_no_tracker", "paper_no_observers".
+// Variants: "solver" (no trackers, no observers), "solver_verlet" (the same with the Verlet
+// integrator: one rate evaluation per step, as DualSPHysics' Verlet), "paper" (+ free-surface
+// tracker and four observers every 10 steps), "paper_no_xsph", "paper_no_tracker",
+// "paper_no_observers".
 // Times are medians over repetitions (the observed run of a "paper" variant is timed once);
 // particle-steps count fluid particles only.
 #include <fmt/format.h>
@@ -89,9 +91,10 @@ json bench_scene(std::size_t particles, int dimension, const std::string& varian
     scene["material"]["gravity"] = {0, -9.81, 0};
   }
   json& models = scene["models"];
-  if (variant == "solver") {
+  if (variant == "solver" || variant == "solver_verlet") {
     models["trackers"] = json::array();
     models["observers"] = json::array();
+    if (variant == "solver_verlet") models["integrator"] = "verlet";
   } else if (variant == "paper_no_xsph") {
     models["viscosity"].erase(1);
   } else if (variant == "paper_no_tracker") {
@@ -100,7 +103,7 @@ json bench_scene(std::size_t particles, int dimension, const std::string& varian
     models["observers"] = json::array();
   } else if (variant != "paper") {
     throw InputError("--variant", "unknown variant '" + variant + "'",
-                     "use solver, paper, paper_no_xsph, paper_no_tracker or paper_no_observers");
+                     "use solver, solver_verlet, paper, paper_no_xsph, paper_no_tracker or paper_no_observers");
   }
   return scene;
 }
@@ -221,7 +224,7 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
   }
   // Observers, trackers and the stability monitor: the same steps through Simulation::run.
   double observer_seconds = 0, monitor_seconds = 0, run_wall = 0;
-  if (variant != "solver") {
+  if (variant.rfind("paper", 0) == 0) {
     Scene observed = resolve_scene(raw, "bench");
     observed.context.output_dir = dir;
     observed.resolved["run"]["t_end"] = static_cast<double>(steps) * dt;
@@ -293,7 +296,8 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
       {"wall_per_step_s", w / static_cast<double>(steps)},
       {"cpu_per_step_s", median(cpu) / static_cast<double>(steps)},
       // With observers, the rate of the whole run (observers, trackers and monitor included).
-      {"particle_steps_per_s", static_cast<double>(n * steps) / (variant == "solver" ? w : run_wall)},
+      {"particle_steps_per_s",
+       static_cast<double>(n * steps) / (variant == "solver" || variant == "solver_verlet" ? w : run_wall)},
       {"ns_per_pair", 1e9 * phase(1) / pairs_per_step},
       {"binning_s", phase(0)},
       {"pair_sweep_s", phase(1)},
@@ -354,6 +358,9 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
   const std::vector<std::size_t> sizes =
       quick ? std::vector<std::size_t>{1000, 10000} : std::vector<std::size_t>{1000, 10000, 100000, 1000000};
   for (std::size_t s : sizes) cases.push_back({s, 2, "solver"});
+  // The DualSPHysics anchor's integrator (one rate evaluation per step).
+  for (std::size_t s : quick ? std::vector<std::size_t>{10000} : std::vector<std::size_t>{100000, 1000000})
+    cases.push_back({s, 2, "solver_verlet"});
   cases.push_back({quick ? 5000u : 50000u, 3, "solver"});
   const std::size_t variant_size = quick ? 5000 : 100000;
   for (const char* v : {"paper", "paper_no_xsph", "paper_no_tracker", "paper_no_observers"})
@@ -362,7 +369,8 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
   std::vector<json> rows;
   for (const auto& c : cases) {
     json one = run_child(self, c, 1, reps);
-    const json two = c.variant == "solver" ? run_child(self, c, 2, reps) : json();
+    const bool scaling = c.variant == "solver" || c.variant == "solver_verlet";
+    const json two = scaling ? run_child(self, c, 2, reps) : json();
     one["particle_steps_per_s_2_threads"] = two.is_null() ? json(nullptr) : two["particle_steps_per_s"];
     one["speedup_2_threads"] = two.is_null() ? json(nullptr)
                                              : json(two["particle_steps_per_s"].get<double>() /

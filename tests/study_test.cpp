@@ -120,6 +120,16 @@ TEST_CASE("bad studies are refused with the JSON pointer of the problem, before 
     s["metrics"]["experiment"] = "no/such/file.csv";
     CHECK(has_issue(study_issues(s), "/metrics/experiment", "no file"));
   }
+  {
+    json s = good;
+    s["metrics"]["front_window"] = {3.0, 0.5};
+    CHECK(has_issue(study_issues(s), "/metrics/front_window", "T_min < T_max"));
+  }
+  {
+    json s = good;
+    s["jobs"] = "two";
+    CHECK(has_issue(study_issues(s), "/jobs", "whole number"));
+  }
   const fs::path out = test::fresh_folder("study_refused");
   json s = good;
   s["axes"][0]["values"][0]["set"] = {{"models.kernel", "cubic_splin"}};

@@ -131,7 +131,7 @@ Study load_study(const fs::path& path, const fs::path& output) {
     if (std::find(keys.begin(), keys.end(), key) == keys.end())
       issues.add("/" + key, "unknown key '" + key + "'" + did_you_mean(key, keys), "keys: " + join(keys));
   Study study;
-  study.name = raw.value("name", path.stem().string());
+  study.name = raw.contains("name") && raw["name"].is_string() ? raw["name"].get<std::string>() : path.stem().string();
   const fs::path folder = path.parent_path();
   if (!raw.contains("base") || !raw["base"].is_string())
     issues.add("/base", "missing the base scene", "give \"base\": \"path/to/scene.json\" (relative to the study)");
@@ -189,18 +189,34 @@ Study load_study(const fs::path& path, const fs::path& output) {
     }
   }
   const json metrics = raw.value("metrics", json::object());
-  if (metrics.contains("experiment")) study.experiment = fs::absolute(folder / metrics["experiment"].get<std::string>());
+  if (!metrics.is_object()) issues.add("/metrics", "expected an object", "give {\"experiment\": \"path.csv\", ...}");
+  const json experiment = metrics.is_object() ? metrics.value("experiment", json()) : json();
+  if (!experiment.is_null() && !experiment.is_string())
+    issues.add("/metrics/experiment", "expected a file path", "give the path relative to the study");
+  else if (experiment.is_string())
+    study.experiment = fs::absolute(folder / experiment.get<std::string>());
   if (!study.experiment.empty() && !fs::exists(study.experiment))
     issues.add("/metrics/experiment", "no file " + study.experiment.string(), "give the path relative to the study");
-  if (metrics.contains("front_window")) {
-    study.front_window[0] = metrics["front_window"].at(0);
-    study.front_window[1] = metrics["front_window"].at(1);
-  }
-  study.noise_cutoff_hz = metrics.value("noise_cutoff_hz", 10.0);
-  study.wall = metrics.value("wall", std::string("right"));
+  const json window = metrics.is_object() ? metrics.value("front_window", json::array({0.5, 3.0})) : json();
+  if (!window.is_array() || window.size() != 2 || !window[0].is_number() || !window[1].is_number() ||
+      !(window[0].get<double>() < window[1].get<double>()))
+    issues.add("/metrics/front_window", "expected [T_min, T_max] with T_min < T_max", "give e.g. [0.5, 3.0]");
+  else
+    study.front_window[0] = window[0], study.front_window[1] = window[1];
+  const json cutoff = metrics.is_object() ? metrics.value("noise_cutoff_hz", json(10.0)) : json();
+  if (!cutoff.is_number() || !(cutoff.get<double>() > 0))
+    issues.add("/metrics/noise_cutoff_hz", "expected a frequency > 0", "give e.g. 10");
+  else
+    study.noise_cutoff_hz = cutoff;
+  const json wall = metrics.is_object() ? metrics.value("wall", json("right")) : json();
+  if (!wall.is_string()) issues.add("/metrics/wall", "expected a wall name", "give e.g. \"right\"");
+  else study.wall = wall;
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  study.jobs = raw.value("jobs", static_cast<int>(cores));
-  if (study.jobs < 1) issues.add("/jobs", "jobs must be at least 1", "give \"jobs\": 1");
+  const json jobs = raw.value("jobs", json(static_cast<int>(cores)));
+  if (!jobs.is_number_integer() || jobs.get<int>() < 1)
+    issues.add("/jobs", "expected a whole number of runs at a time, at least 1", "give \"jobs\": 2");
+  else
+    study.jobs = jobs;
   issues.throw_if_any();
 
   // The grid: every combination of one value per axis.
