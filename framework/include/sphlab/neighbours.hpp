@@ -93,7 +93,6 @@ struct PairBlock {
   const double* F = nullptr;
   std::uint32_t begin(std::size_t i) const { return offsets[i - first]; }
   std::uint32_t end(std::size_t i) const { return offsets[i - first + 1]; }
-  std::size_t pair_count() const { return offsets[last - first]; }
 };
 
 class Kernel;
