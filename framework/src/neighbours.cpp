@@ -102,9 +102,7 @@ void grow(SweepScratch::Arrays& a, int dimension, std::size_t needed) {
   const std::size_t size = std::max(needed, 2 * a.j.size());
   a.j.resize(size);
   a.kept.resize(size);
-  for (int d = 0; d < dimension; ++d) a.dx[d].resize(size);
-  for (auto& dv : a.dv)
-    if (!dv.empty()) dv.resize(size);
+  for (int d = 0; d < dimension; ++d) a.dx[d].resize(size);  // dv: sized by the sweep, when asked for
   a.r2.resize(size);
   a.W.resize(size);
   a.F.resize(size);

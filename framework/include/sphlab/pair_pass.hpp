@@ -15,7 +15,6 @@ struct PairFields {
   std::array<const double*, 3> x{};
   std::array<const double*, 3> v{};
   const double* rho = nullptr;
-  const double* p = nullptr;
   const double* mass = nullptr;
   const double* volume = nullptr;
   PairFields() = default;
@@ -23,7 +22,6 @@ struct PairFields {
       : x(particles.vector_field(ParticleSet::position_names())),
         v(particles.vector_field(ParticleSet::velocity_names())),
         rho(particles.field("rho")),
-        p(particles.field("p")),
         mass(particles.field("mass")),
         volume(particles.field("volume")) {}
 };
