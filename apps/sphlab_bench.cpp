@@ -290,7 +290,7 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
       {"threads", threads},
       {"steps", steps},
       {"reps", reps},
-      {"ghosts", simulation.particles().ghost_count()},
+      {"ghosts", simulation.particles().halo_count()},
       {"neighbours_per_particle", neighbours},
       {"candidates_per_particle", candidates},
       {"wall_per_step_s", w / static_cast<double>(steps)},

@@ -42,7 +42,7 @@ std::vector<GhostState> ghosts(const Simulation& s) {
 
 TEST_CASE("a particle far from walls has no ghosts") {
   auto s = one_particle(0.5, 0.5, 1, 2, "no_slip");
-  CHECK(s->particles().ghost_count() == 0);
+  CHECK(s->particles().halo_count() == 0);
 }
 
 TEST_CASE("near one wall: mirror position and reversed velocity and equal pressure (eqs. 31-35)") {
@@ -56,7 +56,7 @@ TEST_CASE("near one wall: mirror position and reversed velocity and equal pressu
   CHECK(g[0].p == Approx(s->particles().field("p")[0]));
   CHECK(g[0].p > 0);
   CHECK(g[0].rho == 1002.0);
-  CHECK(s->particles().ghost_source()[0] == 0);
+  CHECK(s->particles().halo_source()[0] == 0);
 }
 
 TEST_CASE("free slip reverses only the wall-normal velocity") {
@@ -156,7 +156,7 @@ TEST_CASE("3D: a particle near three walls gets 3 side, 3 edge and 1 corner ghos
   p.field("y")[0] = 0.02;
   p.field("z")[0] = 0.03;
   s->refresh();
-  REQUIRE(p.ghost_count() == 7);
+  REQUIRE(p.halo_count() == 7);
   std::set<std::array<long, 3>> positions;
   for (std::size_t g = p.fluid_count(); g < p.total_count(); ++g)
     positions.insert(

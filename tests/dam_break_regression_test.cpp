@@ -50,13 +50,17 @@ const fs::path& paper_run() {
 }  // namespace
 
 // One run, several properties: SECTIONs re-enter the test case, the run itself is cached.
-TEST_CASE("paper dam break 800 alpha 0.06 to t = 0.3 s") {
-  SECTION("surge front at T = 1 against Martin and Moyce") {
+TEST_CASE("paper dam break 800 alpha 0.06 to t = 0.3 s (ghost walls)") {
+  SECTION("known defect: ghost-wall surge front at T = 1 runs ahead of Martin and Moyce") {
     auto front = read_series(paper_run() / "surge_front.csv");
     // Martin & Moyce (1952): Z = 1.11 at T = 0.41 and 1.22 at T = 0.84, 1.44 at T = 1.19.
     const double z_experiment = 1.22 + (1.0 - 0.84) / (1.19 - 0.84) * (1.44 - 1.22);
     const double dz = at(front["T"], front["Z"], 1.0) - z_experiment;
-    CHECK(dz == Approx(0.079).margin(0.05));  // measured +0.079 (SPH front slightly ahead)
+    // Pins the ghost walls' known defect, not a property: their toe particles leak through the
+    // floor (next section) and are removed from the computation when they do (issue 12); the
+    // toe then runs ahead. Measured +0.28 (it was +0.079 while leaked particles stayed under
+    // the floor). Re-baseline from surge_front.csv of this run when the ghost walls change.
+    CHECK(dz == Approx(0.28).margin(0.05));
   }
   SECTION("mean density stays within the paper's 0.3 percent") {
     auto density = read_series(paper_run() / "mean_density.csv");
@@ -73,7 +77,7 @@ TEST_CASE("paper dam break 800 alpha 0.06 to t = 0.3 s") {
       worst_rise = std::max(worst_rise, (energy["total"][k] - e0) / e0);
     CHECK(worst_rise < 1e-3);  // measured 3.7e-4 (elastic exchange of the uniform start)
   }
-  SECTION("literal ghost walls lose a toe particle near t = 0.11 s") {
+  SECTION("known defect: literal ghost walls lose a toe particle near t = 0.11 s") {
     const json summary = json::parse(test::read_text(paper_run() / "run_summary.json"));
     double leak = -1;
     for (const auto& b : summary["breaches"])

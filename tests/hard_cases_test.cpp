@@ -54,7 +54,9 @@ TEST_CASE("hydrostatic tank for 1 s: hydrostatic ghost pressure holds the water 
   CHECK(f.outside == 0);
 }
 
-TEST_CASE("hydrostatic tank for 1 s: the paper's P_g = P_i walls let the bottom row sink") {
+// Pins a known defect of the paper's ghost walls (re-baseline from this test's figures when the
+// ghost walls change): with P_g = P_i the wall carries no hydrostatic pressure difference.
+TEST_CASE("known defect: hydrostatic tank for 1 s, the paper's P_g = P_i ghost walls let the bottom row sink") {
   const TankFigures f = hydrostatic_tank("mirror", 1.0);
   CHECK(f.bottom_error == Approx(0.030).margin(0.012));  // measured +0.030 (1 s), +0.40 over 10 s
   CHECK(f.max_drift > 0.05);                             // measured 0.119 dx (1 s), 7.4 over 10 s
@@ -82,7 +84,9 @@ double first_breach(const json& summary, const std::string& criterion) {
 
 }  // namespace
 
-TEST_CASE("hard impact: a 4 m column in the 4 m tank loses its first particle through a wall near 0.31 s") {
+// Pins a known defect of the ghost walls: the impact drives a particle through the wall (it is
+// removed when it leaves the domain). Re-baseline from run_summary.json's left_domain breach.
+TEST_CASE("known defect: hard impact, a 4 m column in the 4 m tank loses its first particle through a ghost wall near 0.31 s") {
   const json s = monitored_run("dam_break_tall_impact", {"run.t_end=0.35", "models.observers=[]"});
   CHECK(first_breach(s, "left_domain") == Approx(0.307).margin(0.05));  // measured 0.3068 s, left wall
   CHECK(first_breach(s, "not_finite") < 0);

@@ -48,7 +48,7 @@ struct SweptPair {
 inline std::vector<std::vector<SweptPair>> swept_neighbours(const Simulation& s) {
   std::vector<std::vector<SweptPair>> rows(s.particles().fluid_count());
   SweepScratch scratch;
-  sweep_pairs(s.grid(), s.particles(), s.particles().fluid_count(), s.context().support_radius, s.kernel(), false,
+  sweep_pairs(s.grid(), s.particles(), 0, s.particles().fluid_count(), s.context().support_radius, s.kernel(), false,
               scratch, [&](const PairBlock& block) {
                 for (std::size_t i = block.first; i < block.last; ++i)
                   for (std::uint32_t k = block.begin(i); k < block.end(i); ++k)

@@ -21,7 +21,7 @@ using PairSet = std::set<std::pair<std::uint32_t, std::uint32_t>>;
 ParticleSet make_particles(int dimension, const std::vector<std::array<double, 3>>& points) {
   ParticleSet p(dimension);
   for (int d = 0; d < dimension; ++d) p.add_field(ParticleSet::position_names()[d]);
-  p.resize_fluid(points.size());
+  p.resize_persistent(points.size());
   auto x = p.vector_field(ParticleSet::position_names());
   for (std::size_t i = 0; i < points.size(); ++i)
     for (int d = 0; d < dimension; ++d) x[d][i] = points[i][d];
@@ -62,7 +62,7 @@ std::vector<std::vector<std::uint32_t>> sweep_rows(const ParticleSet& p, const C
   const DistanceKernel kernel;
   const auto x = p.vector_field(ParticleSet::position_names());
   std::atomic<std::size_t> bad_values{0};
-  sweep_pairs(grid, p, p.fluid_count(), radius, kernel, false, scratch, [&](const PairBlock& block) {
+  sweep_pairs(grid, p, 0, p.fluid_count(), radius, kernel, false, scratch, [&](const PairBlock& block) {
     for (std::size_t i = block.first; i < block.last; ++i)
       for (std::uint32_t k = block.begin(i); k < block.end(i); ++k) {
         const std::uint32_t j = block.j[k];

@@ -11,7 +11,7 @@ using namespace sphlab;
 TEST_CASE("VTU output parses back to the same points and fields") {
   ParticleSet p(3);
   for (const char* name : {"x", "y", "z", "rho", "p"}) p.add_field(name);
-  p.resize_fluid(4);
+  p.resize_persistent(4);
   for (std::size_t i = 0; i < 4; ++i) {
     p.field("x")[i] = 0.1 * i;
     p.field("y")[i] = -0.25 * i;

@@ -41,8 +41,8 @@ TEST_CASE("a doubly periodic lattice has the full kernel sum everywhere, corners
   CHECK(highest - lowest < 1e-9 * highest);
   CHECK(lowest == Approx(1000).epsilon(0.01));
   // Images: every particle within one support (2.6 dx) of a face, and of two faces at corners.
-  CHECK(p.ghost_count() > 0);
-  for (std::size_t g = 0; g < p.ghost_count(); ++g) CHECK(p.ghost_source()[g] < p.fluid_count());
+  CHECK(p.halo_count() > 0);
+  for (std::size_t g = 0; g < p.halo_count(); ++g) CHECK(p.halo_source()[g] < p.fluid_count());
 }
 
 TEST_CASE("uniform flow through a periodic box stays uniform and every particle stays inside") {

@@ -23,6 +23,7 @@ TEST_CASE("every shipped plugin is registered (none dropped by the linker)") {
       {"viscosity", "monaghan_artificial"},
       {"viscosity", "xsph"},
       {"boundary", "ghost_mirror"},
+      {"boundary", "dynamic_particles"},
       {"tracker", "free_surface"},
       {"integrator", "improved_euler"},
       {"integrator", "euler"},

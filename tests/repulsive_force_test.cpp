@@ -13,7 +13,7 @@ TEST_CASE("repulsive_force pushes a particle within r0 of a wall back along its 
   scene["models"]["viscosity"] = json::array();
   auto s = test::make_simulation(scene);
   auto& p = s->particles();
-  CHECK(p.ghost_count() == 0);
+  CHECK(p.halo_count() == 0);
   const double v_max = s->context().v_max, r0 = 0.01, D = 2.5 * v_max * v_max;
   for (double y : {0.004, 0.008, 0.0099, 0.012}) {
     INFO("distance from the floor " << y);

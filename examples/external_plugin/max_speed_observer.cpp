@@ -13,7 +13,7 @@ class MaxSpeed : public SeriesObserver {
  public:
   MaxSpeed(const Params& params, const SceneContext& context)
       : SeriesObserver(params, context, "max_speed.csv", {"t", "max_speed"}) {}
-  void observe(Simulation& simulation) override {
+  void observe(const Simulation& simulation) override {
     const ParticleSet& p = simulation.particles();
     const auto v = p.vector_field(ParticleSet::velocity_names());
     double largest = 0;

@@ -108,7 +108,7 @@ void grow(SweepScratch::Arrays& a, int dimension, std::size_t needed) {
   a.F.resize(size);
 }
 
-/// Gathers the neighbours of fluid particles [first, last) into `a`; returns the pair count.
+/// Gathers the neighbours of particles [first, last) into `a`; returns the pair count.
 template <int D>
 std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3>& x, std::size_t first,
                          std::size_t last, double radius_sq, SweepScratch::Arrays& a) {
@@ -165,7 +165,8 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
 
 }  // namespace
 
-void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t fluid_count, double radius,
+void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t first_particle,
+                 std::size_t last_particle, double radius,
                  const Kernel& kernel, bool relative_velocity, SweepScratch& scratch,
                  const std::function<void(const PairBlock&)>& on_block) {
   const auto x = particles.vector_field(ParticleSet::position_names());
@@ -174,14 +175,15 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
   const double radius_sq = radius * radius;
   const int D = particles.dimension();
   scratch.per_thread.resize(static_cast<std::size_t>(omp_get_max_threads()));
-  const auto blocks = static_cast<std::ptrdiff_t>((fluid_count + kPairBlockSize - 1) / kPairBlockSize);
+  const std::size_t count = last_particle - first_particle;
+  const auto blocks = static_cast<std::ptrdiff_t>((count + kPairBlockSize - 1) / kPairBlockSize);
 #pragma omp parallel
   {
     SweepScratch::Arrays& a = scratch.per_thread[static_cast<std::size_t>(omp_get_thread_num())];
 #pragma omp for schedule(dynamic, 2)
     for (std::ptrdiff_t b = 0; b < blocks; ++b) {
-      const std::size_t first = static_cast<std::size_t>(b) * kPairBlockSize;
-      const std::size_t last = std::min(fluid_count, first + kPairBlockSize);
+      const std::size_t first = first_particle + static_cast<std::size_t>(b) * kPairBlockSize;
+      const std::size_t last = std::min(last_particle, first + kPairBlockSize);
       const std::size_t pairs = D == 2 ? gather_block<2>(grid, x, first, last, radius_sq, a)
                                        : gather_block<3>(grid, x, first, last, radius_sq, a);
       kernel.evaluate(a.r2.data(), a.W.data(), a.F.data(), pairs);

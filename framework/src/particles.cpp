@@ -5,30 +5,48 @@
 
 namespace sphlab {
 
+const char* kind_name(Kind kind) { return kind == Kind::fluid ? "fluid" : "wall"; }
+
 ParticleSet::ParticleSet(int dimension) : dimension_(dimension) {
   if (dimension != 2 && dimension != 3) throw std::logic_error("ParticleSet: dimension must be 2 or 3");
 }
 
-void ParticleSet::resize_fluid(std::size_t count) {
-  fluid_count_ = total_count_ = count;
-  for (auto& [name, data] : fields_) data.resize(count, 0.0);
-  ghost_source_.clear();
+void ParticleSet::resize_storage(std::size_t count) {
+  const std::size_t growth = count > total_count_ ? count - total_count_ : 0;
+  auto fit = [&](auto& data) {
+    // Room for half as much growth again, not the library's doubling of the whole field.
+    if (count > data.capacity()) data.reserve(count + growth / 2 + 64);
+    data.resize(count, 0);
+  };
+  for (auto& [name, data] : fields_) fit(data);
+  fit(kind_);
+  total_count_ = count;
 }
 
-void ParticleSet::resize_ghosts(std::size_t count) {
-  total_count_ = fluid_count_ + count;
-  for (auto& [name, data] : fields_) {
-    // Room for half as many ghosts again, not the library's doubling of the whole field.
-    if (total_count_ > data.capacity()) data.reserve(total_count_ + count / 2 + 64);
-    data.resize(total_count_, 0.0);
-  }
-  ghost_source_.resize(count);
+void ParticleSet::reset_persistent_roles() {
+  std::fill(kind_.begin(), kind_.begin() + static_cast<std::ptrdiff_t>(counts_[0]), std::uint8_t(Kind::fluid));
+  std::fill(kind_.begin() + static_cast<std::ptrdiff_t>(counts_[0]),
+            kind_.begin() + static_cast<std::ptrdiff_t>(persistent_count()), std::uint8_t(Kind::wall));
 }
 
-void ParticleSet::permute_fluid(const std::uint32_t* order, std::vector<double>& scratch) {
-  resize_ghosts(0);
-  scratch.resize(fluid_count_);
-  const auto n = static_cast<std::ptrdiff_t>(fluid_count_);
+void ParticleSet::resize_persistent(std::size_t fluid, std::size_t wall) {
+  counts_ = {fluid, wall};
+  resize_storage(fluid + wall);
+  reset_persistent_roles();
+  halo_source_.clear();
+}
+
+void ParticleSet::resize_halos(std::size_t count) {
+  resize_storage(persistent_count() + count);
+  std::fill(kind_.begin() + static_cast<std::ptrdiff_t>(persistent_count()), kind_.end(), std::uint8_t(Kind::fluid));
+  halo_source_.resize(count);
+}
+
+void ParticleSet::permute_persistent(const std::uint32_t* order, std::vector<double>& scratch) {
+  resize_halos(0);
+  const std::size_t count = persistent_count();
+  scratch.resize(count);
+  const auto n = static_cast<std::ptrdiff_t>(count);
   for (auto& [name, data] : fields_) {
     double* values = data.data();
 #pragma omp parallel for schedule(static)
@@ -37,17 +55,38 @@ void ParticleSet::permute_fluid(const std::uint32_t* order, std::vector<double>&
   }
 }
 
+std::size_t ParticleSet::remove_persistent(const std::vector<std::uint8_t>& remove) {
+  resize_halos(0);
+  const std::size_t count = persistent_count();
+  std::array<std::size_t, kPersistentKinds> removed{0, 0};
+  for (std::size_t i = 0; i < count; ++i) removed[kind_[i]] += remove[i] != 0;
+  if (removed[0] + removed[1] == 0) return 0;
+  for (auto& [name, data] : fields_) {
+    std::size_t out = 0;
+    for (std::size_t i = 0; i < count; ++i)
+      if (remove[i] == 0) data[out++] = data[i];
+  }
+  counts_[0] -= removed[0];
+  counts_[1] -= removed[1];
+  resize_storage(persistent_count());
+  reset_persistent_roles();
+  return removed[0];
+}
+
 void ParticleSet::copy_particles(const std::vector<std::uint32_t>& from, std::size_t first) {
-  if (first < fluid_count_ || first + from.size() > total_count_)
-    throw std::logic_error("ParticleSet::copy_particles: targets must be existing ghosts");
+  const std::size_t persistent = persistent_count();
+  if (first < persistent || first + from.size() > total_count_)
+    throw std::logic_error("ParticleSet::copy_particles: targets must be existing halos");
   for (auto& [name, data] : fields_)
     for (std::size_t m = 0; m < from.size(); ++m) data[first + m] = data[from[m]];
-  for (std::size_t m = 0; m < from.size(); ++m)
-    ghost_source_[first + m - fluid_count_] = from[m] < fluid_count_ ? from[m] : ghost_source_[from[m] - fluid_count_];
+  for (std::size_t m = 0; m < from.size(); ++m) {
+    kind_[first + m] = kind_[from[m]];
+    halo_source_[first + m - persistent] = from[m] < persistent ? from[m] : halo_source_[from[m] - persistent];
+  }
 }
 
 std::size_t ParticleSet::memory_bytes() const {
-  std::size_t bytes = ghost_source_.capacity() * sizeof(std::size_t);
+  std::size_t bytes = halo_source_.capacity() * sizeof(std::size_t) + kind_.capacity();
   for (const auto& entry : fields_) bytes += entry.second.capacity() * sizeof(double);
   return bytes;
 }

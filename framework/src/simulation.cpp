@@ -9,7 +9,9 @@
 #include <fstream>
 #include <limits>
 
+#include "sphlab/initial_conditions.hpp"
 #include "sphlab/output.hpp"
+#include "sphlab/wall_geometry.hpp"
 #include "sphlab/version.hpp"
 
 namespace sphlab {
@@ -142,6 +144,15 @@ Simulation::Simulation(Scene scene) : scene_(std::move(scene)), particles_(scene
 
 Simulation::~Simulation() = default;
 
+void Simulation::declare_state() {
+  const WallParticleSpec walls = boundary_->wall_particles();
+  const StateLayout::Scalar density{"rho", "drho", true};
+  layout_ = StateLayout{};
+  layout_.of(Kind::fluid).moves = true;
+  layout_.of(Kind::fluid).scalars.push_back(density);
+  if (walls.integrates_density) layout_.of(Kind::wall).scalars.push_back(density);
+}
+
 void Simulation::initialise() {
   const SceneContext& c = scene_.context;
   const int D = c.dimension;
@@ -158,58 +169,24 @@ void Simulation::initialise() {
   }
   for (const auto& term : trackers_) term->add_fields(p);
   if (needs_sound_speed_) p.add_field("c");
-  integrator_->add_fields(p);
+  declare_state();
+  integrator_->add_fields(p, layout_);
   accumulated_fields_ = {"drho"};
   for (const auto& term : rate_terms_)
     for (const auto& f : term->accumulated_fields(D)) accumulated_fields_.push_back(f);
 
-  p.resize_fluid(c.fluid_count);
-  auto x = p.vector_field(ParticleSet::position_names());
-  auto v = p.vector_field(ParticleSet::velocity_names());
-  double* rho = p.field("rho");
-  double* mass = p.field("mass");
-  double* id = p.field("id");
-  std::size_t i = 0;
-  const double dx = c.spacing;
-  const double g = c.gravity_magnitude();
-  for (const auto& block : scene_.resolved["fluid"]) {
-    std::array<double, 3> lo{0, 0, 0}, hi{0, 0, 0}, vel{0, 0, 0};
-    std::array<std::size_t, 3> n{1, 1, 1};
-    for (int d = 0; d < D; ++d) {
-      lo[d] = block["min"][d];
-      hi[d] = block["max"][d];
-      vel[d] = block["velocity"][d];
-      n[d] = static_cast<std::size_t>(std::llround((hi[d] - lo[d]) / dx));
-    }
-    const bool hydrostatic = block["initial_density"] == "hydrostatic";
-    const bool taylor_green = block["taylor_green_amplitude"].is_number();
-    const double amplitude = taylor_green ? block["taylor_green_amplitude"].get<double>() : 0.0;
-    const double wavenumber = 2 * M_PI / (c.domain_hi[0] - c.domain_lo[0]);
-    for (std::size_t k = 0; k < n[2]; ++k)
-      for (std::size_t jy = 0; jy < n[1]; ++jy)
-        for (std::size_t ix = 0; ix < n[0]; ++ix, ++i) {
-          const std::size_t index[3] = {ix, jy, k};
-          for (int d = 0; d < D; ++d) {
-            x[d][i] = lo[d] + (static_cast<double>(index[d]) + 0.5) * dx;
-            v[d][i] = vel[d];
-          }
-          mass[i] = c.particle_mass;
-          id[i] = static_cast<double>(i);
-          // Hydrostatic start: p = rho0 g (top - y), rho from the inverse EOS (y is vertical).
-          rho[i] = hydrostatic ? eos_->density(eos_->pressure(c.rho0) + c.rho0 * g * (hi[1] - x[1][i])) : c.rho0;
-          if (taylor_green) {
-            const double kx = wavenumber * (x[0][i] - c.domain_lo[0]), ky = wavenumber * (x[1][i] - c.domain_lo[1]);
-            v[0][i] = amplitude * std::sin(kx) * std::cos(ky);
-            v[1][i] = -amplitude * std::cos(kx) * std::sin(ky);
-            const double p_tg = c.rho0 * amplitude * amplitude * (std::cos(2 * kx) + std::cos(2 * ky)) / 4;
-            rho[i] = eos_->density(eos_->pressure(c.rho0) + p_tg);
-          }
-        }
-  }
+  const WallParticleSpec wall_spec = boundary_->wall_particles();
+  const auto wall_positions = tank_wall_particles(c, wall_spec.layers);
+  p.resize_persistent(c.fluid_count, wall_positions.size());
+  place_fluid_blocks(p, scene_.resolved["fluid"], c, *eos_);
+  place_wall_particles(p, wall_positions, wall_spec.hydrostatic_start, scene_.resolved["fluid"], c, *eos_);
+
+  // The grid covers the domain, its wall layers and one support radius around it.
+  const double margin = std::max(c.support_radius, wall_thickness(c, wall_spec.layers) + 0.5 * c.spacing);
   std::array<double, 3> lo = c.domain_lo, hi = c.domain_hi;
   for (int d = 0; d < D; ++d) {
-    lo[d] -= c.support_radius;
-    hi[d] += c.support_radius;
+    lo[d] -= margin;
+    hi[d] += margin;
   }
   grid_.configure(D, lo, hi, c.support_radius);
   periodic_ = c.periodic[0] || c.periodic[1] || c.periodic[2];
@@ -237,7 +214,7 @@ void Simulation::refresh() {
   wall_corrections_ += boundary_->enforce(p);
   phase_times_.boundary += seconds_since(t);
   t = Clock::now();
-  eos_->update(p.field("rho"), p.field("p"), needs_sound_speed_ ? p.field("c") : nullptr, p.fluid_count());
+  eos_->update(p.field("rho"), p.field("p"), needs_sound_speed_ ? p.field("c") : nullptr, p.persistent_count());
   phase_times_.eos += seconds_since(t);
   t = Clock::now();
   boundary_->update_ghosts(p);
@@ -256,31 +233,81 @@ void Simulation::refresh() {
   t = Clock::now();
   grid_.build(p, p.total_count());
   phase_times_.binning += seconds_since(t);
+  state_changed_ = false;
+}
+
+IntegratedState Simulation::state() {
+  state_changed_ = true;  // the integrator may write through the views
+  ParticleSet& p = particles_;
+  IntegratedState s;
+  s.dimension = p.dimension();
+  const bool corrected = p.has_field(ParticleSet::position_correction_names()[0]);
+  for (int k = 0; k < kPersistentKinds; ++k) {
+    const auto kind = static_cast<Kind>(k);
+    const StateLayout::KindState& declared = layout_.of(kind);
+    if (p.count(kind) == 0) continue;
+    if (declared.moves) {
+      MotionState m;
+      m.x = p.vector_field(ParticleSet::position_names());
+      m.v = p.vector_field(ParticleSet::velocity_names());
+      const ParticleSet& read = p;
+      m.a = read.vector_field(ParticleSet::acceleration_names());
+      if (corrected) m.correction = read.vector_field(ParticleSet::position_correction_names());
+      m.first = p.first(kind);
+      m.count = p.count(kind);
+      s.motions.push_back(m);
+    }
+    for (const auto& scalar : declared.scalars) {
+      // Adjacent ranges of one field (fluid and wall density) are one variable.
+      if (!s.scalars.empty() && s.scalars.back().name == scalar.value &&
+          s.scalars.back().first + s.scalars.back().count == p.first(kind)) {
+        s.scalars.back().count += p.count(kind);
+        continue;
+      }
+      s.scalars.push_back({scalar.value, p.field(scalar.value), p.field(scalar.rate), scalar.proportional,
+                           p.first(kind), p.count(kind)});
+    }
+  }
+  return s;
+}
+
+IntegratedState Simulation::rates() {
+  if (state_changed_) refresh();
+  compute_rates();
+  return state();
 }
 
 void Simulation::sweep(const std::vector<std::unique_ptr<PairTerm>>& terms) {
   if (terms.empty()) return;
-  bool relative_velocity = false;
-  for (const auto& term : terms) {
-    term->prepare(*this);
-    relative_velocity |= term->needs_relative_velocity();
+  for (const auto& term : terms) term->prepare(*this);
+  std::vector<const PairTerm*> acting;
+  for (int k = 0; k < kPersistentKinds; ++k) {
+    const auto kind = static_cast<Kind>(k);
+    acting.clear();
+    bool relative_velocity = false;
+    for (const auto& term : terms)
+      if (term->acts_on(kind, layout_)) {
+        acting.push_back(term.get());
+        relative_velocity |= term->needs_relative_velocity();
+      }
+    const std::size_t first = particles_.first(kind), count = particles_.count(kind);
+    if (acting.empty() || count == 0) continue;
+    sweep_pairs(grid_, particles_, first, first + count, scene_.context.support_radius, *kernel_, relative_velocity,
+                sweep_scratch_, [&](const PairBlock& block) {
+                  for (const PairTerm* term : acting) term->accumulate(block);
+                });
   }
-  sweep_pairs(grid_, particles_, particles_.fluid_count(), scene_.context.support_radius, *kernel_,
-              relative_velocity, sweep_scratch_,
-              [&](const PairBlock& block) {
-                for (const auto& term : terms) term->accumulate(block);
-              });
 }
 
 void Simulation::compute_rates() {
   ParticleSet& p = particles_;
   const auto t = Clock::now();
-  const std::size_t n = p.fluid_count();
-  const auto count = static_cast<std::ptrdiff_t>(n);
+  const auto count = static_cast<std::ptrdiff_t>(p.fluid_count());
+  const auto persistent = static_cast<std::ptrdiff_t>(p.persistent_count());
   for (const auto& name : accumulated_fields_) {
     double* field = p.field(name);
 #pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t i = 0; i < count; ++i) field[i] = 0.0;
+    for (std::ptrdiff_t i = 0; i < persistent; ++i) field[i] = 0.0;
   }
   for (int d = 0; d < p.dimension(); ++d) {
     double* a = p.field(ParticleSet::acceleration_names()[d]);
@@ -349,22 +376,49 @@ void Simulation::add_periodic_images() {
         image_shifts_.push_back(-period);
       }
     }
-    p.resize_ghosts(p.ghost_count() + image_sources_.size());
+    p.resize_halos(p.halo_count() + image_sources_.size());
     p.copy_particles(image_sources_, count);
     double* shifted = p.field(ParticleSet::position_names()[a]);
     for (std::size_t m = 0; m < image_sources_.size(); ++m) shifted[count + m] += image_shifts_[m];
   }
 }
 
-void Simulation::reorder_fluid() {
+void Simulation::reorder_particles() {
   const auto t = Clock::now();
-  const std::size_t n = particles_.fluid_count();
+  const std::size_t persistent = particles_.persistent_count();
   reorder_order_.clear();
-  reorder_order_.reserve(n);
-  for (const std::uint32_t k : grid_.sorted())
-    if (k < n) reorder_order_.push_back(k);
-  particles_.permute_fluid(reorder_order_.data(), reorder_scratch_);
+  reorder_order_.reserve(persistent);
+  const std::uint8_t* kind = particles_.kind();
+  for (int k = 0; k < kPersistentKinds; ++k)  // kind by kind, so each keeps its range
+    for (const std::uint32_t i : grid_.sorted())
+      if (i < persistent && kind[i] == k) reorder_order_.push_back(i);
+  particles_.permute_persistent(reorder_order_.data(), reorder_scratch_);
   phase_times_.reorder += seconds_since(t);
+}
+
+void Simulation::remove_escaped() {
+  const SceneContext& c = scene_.context;
+  ParticleSet& p = particles_;
+  wall_corrections_ += boundary_->enforce(p);
+  const std::size_t n = p.fluid_count();
+  const auto x = p.vector_field(ParticleSet::position_names());
+  escape_flags_.assign(p.persistent_count(), 0);
+  if (periodic_) wrap_periodic();  // through a periodic face is not out
+  std::size_t first_escaped = n;
+  for (std::size_t i = 0; i < n; ++i) {
+    bool inside = true;
+    for (int d = 0; d < c.dimension; ++d) inside &= x[d][i] >= c.domain_lo[d] && x[d][i] <= c.domain_hi[d];
+    // NaN positions stay, for the monitor to report.
+    for (int d = 0; d < c.dimension; ++d) inside |= std::isnan(x[d][i]);
+    if (inside) continue;
+    escape_flags_[i] = 1;
+    if (first_escaped == n) first_escaped = i;
+  }
+  if (first_escaped == n) return;
+  record_breach("left_domain", first_escaped, "fluid particle left the domain box (removed from the computation)");
+  const std::size_t removed = p.remove_persistent(escape_flags_);
+  escapes_.push_back({time_, steps_, removed});
+  escaped_total_ += removed;
 }
 
 void Simulation::advance() {
@@ -373,7 +427,8 @@ void Simulation::advance() {
   integrator_->step(*this, dt_);
   time_ += dt_;
   ++steps_;
-  if (steps_ % kReorderEvery == 0) reorder_fluid();
+  if (steps_ % kReorderEvery == 0) reorder_particles();
+  remove_escaped();
   refresh();
   phase_times_.steps += seconds_since(t);
 }
@@ -411,19 +466,42 @@ void Simulation::save_last_good() {
   last_good_.resize(field_names_.size());
   for (std::size_t k = 0; k < field_names_.size(); ++k)
     last_good_[k].assign(particles_.field(field_names_[k]),
-                         particles_.field(field_names_[k]) + particles_.fluid_count());
+                         particles_.field(field_names_[k]) + particles_.persistent_count());
+  last_good_counts_ = {particles_.fluid_count(), particles_.wall_count()};
+  last_good_escapes_ = escapes_;
   last_good_time_ = time_;
   last_good_steps_ = steps_;
 }
 
 void Simulation::restore_last_good() {
   if (last_good_.empty()) return;
-  particles_.resize_ghosts(0);
+  particles_.resize_persistent(last_good_counts_[0], last_good_counts_[1]);
   for (std::size_t k = 0; k < field_names_.size(); ++k)
     std::copy(last_good_[k].begin(), last_good_[k].end(), particles_.field(field_names_[k]));
+  escapes_ = last_good_escapes_;
+  escaped_total_ = 0;
+  for (const auto& e : escapes_) escaped_total_ += e.count;
   time_ = last_good_time_;
   steps_ = last_good_steps_;
   refresh();
+}
+
+void Simulation::record_breach(const std::string& criterion, std::size_t i, const std::string& detail) {
+  Monitor& m = *monitor_;
+  if (m.recorded(criterion)) return;
+  const ParticleSet& p = particles_;
+  const int D = p.dimension();
+  const auto x = p.vector_field(ParticleSet::position_names());
+  Monitor::Breach b{criterion, detail, time_, steps_, 0, {0, 0, 0}, 0};
+  if (i < p.persistent_count()) {  // a run can lose every fluid particle
+    b.particle = static_cast<std::size_t>(p.field("id")[i]);
+    b.position = {x[0][i], x[1][i], D == 3 ? x[2][i] : 0.0};
+    b.neighbours = neighbour_count(i);
+  }
+  m.breaches.push_back(b);
+  spdlog::warn("stability: {} at t = {:.5f} s (step {}), particle {} at ({:.4g}, {:.4g}{}), {} neighbours: {}",
+               criterion, time_, steps_, b.particle, b.position[0], b.position[1],
+               D == 3 ? fmt::format(", {:.4g}", b.position[2]) : "", b.neighbours, detail);
 }
 
 void Simulation::check_stability() {
@@ -433,41 +511,24 @@ void Simulation::check_stability() {
   const auto x = p.vector_field(ParticleSet::position_names());
   const auto v = p.vector_field(ParticleSet::velocity_names());
   const double* rho = p.field("rho");
-  Monitor& m = *monitor_;
-  const double* id = p.field("id");
-  auto record = [&](const std::string& criterion, std::size_t i, const std::string& detail) {
-    if (m.recorded(criterion)) return;
-    Monitor::Breach b{criterion,
-                      detail,
-                      time_,
-                      steps_,
-                      static_cast<std::size_t>(id[i]),
-                      {x[0][i], x[1][i], D == 3 ? x[2][i] : 0.0},
-                      neighbour_count(i)};
-    m.breaches.push_back(b);
-    spdlog::warn("stability: {} at t = {:.5f} s (step {}), particle {} at ({:.4g}, {:.4g}{}), {} neighbours: {}",
-                 criterion, time_, steps_, b.particle, b.position[0], b.position[1],
-                 D == 3 ? fmt::format(", {:.4g}", b.position[2]) : "", b.neighbours, detail);
-  };
+  const Monitor& m = *monitor_;
+  // Leaving the domain is recorded where the particle is removed (remove_escaped()).
   for (std::size_t i = 0; i < p.fluid_count(); ++i) {
     double v2 = 0;
     bool finite = std::isfinite(rho[i]);
-    bool inside = true;
     for (int d = 0; d < D; ++d) {
       finite &= std::isfinite(x[d][i]) && std::isfinite(v[d][i]);
-      inside &= x[d][i] >= c.domain_lo[d] && x[d][i] <= c.domain_hi[d];
       v2 += v[d][i] * v[d][i];
     }
-    if (!finite) record("not_finite", i, "NaN or Inf in position, velocity or density");
-    if (!inside) record("left_domain", i, "particle outside the domain box");
+    if (!finite) record_breach("not_finite", i, "NaN or Inf in position, velocity or density");
     if (std::abs(rho[i] / c.rho0 - 1.0) > m.density_band)
-      record("density", i, fmt::format("rho = {:.6g} outside rho0 (1 +- {})", rho[i], m.density_band));
+      record_breach("density", i, fmt::format("rho = {:.6g} outside rho0 (1 +- {})", rho[i], m.density_band));
     if (v2 > m.speed_limit * m.speed_limit)
-      record("speed", i, fmt::format("|v| = {:.4g} m/s above {:.4g} m/s", std::sqrt(v2), m.speed_limit));
+      record_breach("speed", i, fmt::format("|v| = {:.4g} m/s above {:.4g} m/s", std::sqrt(v2), m.speed_limit));
   }
   const double energy = monitored_energy().total();
   if (energy > m.initial_energy + m.energy_rise * std::abs(m.initial_potential))
-    record("energy_rise", 0, fmt::format("total energy {:.6g} J above its start {:.6g} J", energy, m.initial_energy));
+    record_breach("energy_rise", 0, fmt::format("total energy {:.6g} J above its start {:.6g} J", energy, m.initial_energy));
 }
 
 void Simulation::observe_due(bool force) {
@@ -511,7 +572,7 @@ RunSummary Simulation::run(const RunOptions& options) {
   auto last_progress = start;
   std::size_t last_steps = steps_;
   const double first_time = time_;
-  const std::size_t n = particles_.fluid_count();
+  const std::size_t n = particles_.fluid_count();  // at the start, for the rate
   while (time_ < t_end - 0.5 * dt_) {
     save_last_good();
     advance();
@@ -553,8 +614,9 @@ RunSummary Simulation::run(const RunOptions& options) {
       const double rate = static_cast<double>(steps_ - last_steps) / since;
       const double elapsed = std::chrono::duration<double>(now - start).count();
       const double eta = time_ > first_time ? elapsed * (t_end - time_) / (time_ - first_time) : 0;
-      spdlog::info("t = {:.4f} / {:.4f} s  step {}  {:.0f} steps/s  {:.3g} M particle-steps/s  ETA {:.0f} s", time_,
-                   t_end, steps_, rate, rate * n * 1e-6, eta);
+      spdlog::info("t = {:.4f} / {:.4f} s  step {}  {:.0f} steps/s  {:.3g} M particle-steps/s  escaped {}  ETA {:.0f} s",
+                   time_, t_end, steps_, rate, rate * static_cast<double>(particles_.fluid_count()) * 1e-6,
+                   escaped_total_, eta);
       last_progress = now;
       last_steps = steps_;
     }
@@ -570,6 +632,13 @@ RunSummary Simulation::run(const RunOptions& options) {
   stability["stopped"] = summary.exit_code == kExitUnstable;
   stability["stopped_by"] = summary.breach.empty() ? json(nullptr) : json(summary.breach);
   stability["wall_corrections"] = wall_corrections_;
+  stability["escaped_particles"] = escaped_total_;
+  stability["fluid_particles"] = particles_.fluid_count();
+  stability["wall_particles"] = particles_.wall_count();
+  summary.escaped = escaped_total_;
+  write_file_atomic(scene_.context.output_dir / "escaped_particles.csv", escapes_csv());
+  if (escaped_total_ > 0)
+    spdlog::warn("{} fluid particles left the domain and were removed (escaped_particles.csv)", escaped_total_);
   stability["steps"] = steps_;
   stability["time"] = time_;
   stability["wall_seconds"] = summary.wall_seconds;
@@ -589,6 +658,8 @@ void Simulation::write_checkpoint() const {
                        {"version", kVersion},
                        {"dimension", p.dimension()},
                        {"fluid_count", p.fluid_count()},
+                       {"wall_count", p.wall_count()},
+                       {"escapes", escapes_json()},
                        {"fields", p.field_names()},
                        {"time", time_},
                        {"steps", steps_},
@@ -599,8 +670,24 @@ void Simulation::write_checkpoint() const {
                        {"wall_corrections", wall_corrections_}};
   std::string content = header.dump() + "\n";
   for (const auto& name : p.field_names())
-    content.append(reinterpret_cast<const char*>(p.field(name)), p.fluid_count() * sizeof(double));
+    content.append(reinterpret_cast<const char*>(p.field(name)), p.persistent_count() * sizeof(double));
   write_file_atomic(scene_.context.output_dir / "checkpoint.bin", content);
+}
+
+json Simulation::escapes_json() const {
+  json list = json::array();
+  for (const auto& e : escapes_) list.push_back({e.time, e.step, e.count});
+  return list;
+}
+
+std::string Simulation::escapes_csv() const {
+  std::string text = "t_s,step,removed,removed_total\n";
+  std::size_t total = 0;
+  for (const auto& e : escapes_) {
+    total += e.count;
+    text += fmt::format("{:.10g},{},{},{}\n", e.time, e.step, e.count, total);
+  }
+  return text;
 }
 
 json Simulation::read_checkpoint() {
@@ -619,14 +706,17 @@ json Simulation::read_checkpoint() {
   }
   ParticleSet& p = particles_;
   if (header.value("format", "") != "sphlab-checkpoint" || header["version"] != kVersion ||
-      header["dimension"] != p.dimension() || header["fluid_count"] != p.fluid_count() ||
+      header["dimension"] != p.dimension() || !header["fluid_count"].is_number_unsigned() ||
+      header["fluid_count"].get<std::size_t>() > p.fluid_count() || header["wall_count"] != p.wall_count() ||
       header["fields"] != json(p.field_names()) || header["observers"].size() != observers_.size() ||
       header["next_observation"].size() != observers_.size())
     throw InputError(path.string(), "checkpoint does not match this scene or sphlab version " + std::string(kVersion),
                      "resume with the scene.resolved.json it was written with");
-  p.resize_ghosts(0);
+  // Fluid particles removed before the checkpoint stay removed.
+  p.resize_persistent(header["fluid_count"], header["wall_count"]);
   for (const auto& name : p.field_names()) {
-    in.read(reinterpret_cast<char*>(p.field(name)), static_cast<std::streamsize>(p.fluid_count() * sizeof(double)));
+    in.read(reinterpret_cast<char*>(p.field(name)),
+            static_cast<std::streamsize>(p.persistent_count() * sizeof(double)));
     if (!in) throw InputError(path.string(), "checkpoint is truncated", "resume from a complete checkpoint");
   }
   time_ = header["time"];
@@ -635,6 +725,12 @@ json Simulation::read_checkpoint() {
   next_observation_ = header["next_observation"].get<std::vector<double>>();
   monitor_->restore(header["monitor"]);
   wall_corrections_ = header["wall_corrections"];
+  escapes_.clear();
+  escaped_total_ = 0;
+  for (const auto& e : header["escapes"]) {
+    escapes_.push_back({e[0].get<double>(), e[1].get<std::size_t>(), e[2].get<std::size_t>()});
+    escaped_total_ += escapes_.back().count;
+  }
   refresh();
   return header;
 }

@@ -84,21 +84,24 @@ class GhostMirror : public Boundary {
             }
       }
     }
-    particles.resize_ghosts(pending_.size());
+    particles.resize_halos(pending_.size());
     auto x = particles.vector_field(ParticleSet::position_names());
     auto v = particles.vector_field(ParticleSet::velocity_names());
     double* rho = particles.field("rho");
     double* p = particles.field("p");
     double* mass = particles.field("mass");
     double* c = particles.has_field("c") ? particles.field("c") : nullptr;
-    auto& source = particles.ghost_source();
+    auto& source = particles.halo_source();
+    std::uint8_t* role = particles.kind();  // ghosts stand for the wall
+    const std::size_t halo_first = particles.persistent_count();
     const auto count = static_cast<std::ptrdiff_t>(pending_.size());
 #pragma omp parallel for schedule(static)
     for (std::ptrdiff_t k = 0; k < count; ++k) {
       const Ghost& g = pending_[k];
       const std::size_t i = g.source;
-      const std::size_t ghost = n + static_cast<std::size_t>(k);
+      const std::size_t ghost = halo_first + static_cast<std::size_t>(k);
       source[k] = i;
+      role[ghost] = static_cast<std::uint8_t>(Kind::wall);
       double hydrostatic_difference = 0;
       for (int a = 0; a < D; ++a) {
         const bool mirrored = g.wall[a] >= 0;

@@ -19,7 +19,7 @@ class RepulsiveForce : public Boundary {
       : walls_(context.walls),
         strength_(params.number("strength") * context.v_max * context.v_max),
         range_(params.number("range") * context.spacing) {}
-  void update_ghosts(ParticleSet& particles) const override { particles.resize_ghosts(0); }
+  void update_ghosts(ParticleSet& particles) const override { particles.resize_halos(0); }
   void add_forces(Simulation& simulation) const override {
     ParticleSet& particles = simulation.particles();
     const auto x = particles.vector_field(ParticleSet::position_names());

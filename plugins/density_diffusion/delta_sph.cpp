@@ -24,7 +24,7 @@ class DeltaSph : public PairTerm {
   void prepare(Simulation& simulation) override {
     fields_ = PairFields(simulation.particles());
     drho_ = simulation.particles().field("drho");
-    fluid_count_ = simulation.particles().fluid_count();
+    kind_ = simulation.particles().kind();
   }
   void accumulate(const PairBlock& block) const override {
     const double *rho = fields_.rho, *volume = fields_.volume, *r2 = block.r2, *F = block.F;
@@ -38,7 +38,7 @@ class DeltaSph : public PairTerm {
         const std::uint32_t j = jj[k];
         double difference = rho[j] - rhoi;
         if (fourtakas_) {
-          if (j >= fluid_count_) continue;  // fluid pairs only
+          if (kind_[j] != static_cast<std::uint8_t>(Kind::fluid)) continue;  // fluid pairs only (images too)
           double hydrostatic = 0;         // rho_j^H - rho_i^H
           for (int d = 0; d < D; ++d) hydrostatic += hydrostatic_[d] * dx[d][k];
           difference -= hydrostatic;
@@ -57,7 +57,7 @@ class DeltaSph : public PairTerm {
   double hydrostatic_[3];  ///< -rho0 g / c0^2: rho_j^H - rho_i^H = hydrostatic_ . x_ij
   PairFields fields_;
   double* drho_ = nullptr;
-  std::size_t fluid_count_ = 0;
+  const std::uint8_t* kind_ = nullptr;  ///< role of every particle
 };
 
 const Registrar<DeltaSph> registrar{

@@ -1,5 +1,6 @@
 // Continuity equation in the paper's form (eq. 18):
 //   d rho_i / dt = rho_i * sum_j (m_j / rho_j) v_ij . grad_i W_ij
+// for every particle whose kind integrates the density (fluid; wall particles under DBC).
 #include "sphlab/pair_pass.hpp"
 
 namespace sphlab {
@@ -9,6 +10,8 @@ class Continuity : public PairTerm {
  public:
   Continuity(const Params&, const SceneContext&) {}
   bool needs_relative_velocity() const override { return true; }
+  /// Every kind that integrates its density: the fluid, and dynamic wall particles (DBC).
+  bool acts_on(Kind kind, const StateLayout& layout) const override { return layout.integrates(kind, "rho"); }
   void prepare(Simulation& simulation) override {
     fields_ = PairFields(simulation.particles());
     drho_ = simulation.particles().field("drho");

@@ -3,8 +3,9 @@
 //   rho_{n+1} = rho_n + drho_n dt                              (25), P_{n+1} = EOS (27)
 //   x_{n+1}   = x_n + (v_{n+1} + vcorr_n) dt + 0.5 a_n dt^2   (29)
 // Note: with v_{n+1} in (29) the displacement holds 1.5 a dt^2, not 0.5; the scheme is first
-// order. Kept literal so the paper's scheme can be compared with improved_euler.
-#include "integrator/integrated_fields.hpp"
+// order. Kept literal so the paper's scheme can be compared with improved_euler. Every scalar
+// the kinds integrate is updated as rho is.
+#include "sphlab/simulation.hpp"
 
 namespace sphlab {
 namespace {
@@ -12,15 +13,16 @@ namespace {
 class Euler : public Integrator {
  public:
   Euler(const Params&, const SceneContext&) {}
-  void step(Simulation& simulation, double dt) override {
-    simulation.compute_rates();
-    const IntegratedFields f(simulation.particles());
-    for (int d = 0; d < f.D; ++d)
-      for (std::size_t i = 0; i < f.n; ++i) {
-        f.v[d][i] += f.a[d][i] * dt;
-        f.x[d][i] += f.w(d, i) * dt + 0.5 * f.a[d][i] * dt * dt;
-      }
-    for (std::size_t i = 0; i < f.n; ++i) f.rho[i] += f.drho[i] * dt;
+  void step(Stepper& stepper, double dt) override {
+    const IntegratedState state = stepper.rates();
+    for (const MotionState& m : state.motions)
+      for (int d = 0; d < state.dimension; ++d)
+        for (std::size_t i = m.first; i < m.first + m.count; ++i) {
+          m.v[d][i] += m.a[d][i] * dt;
+          m.x[d][i] += m.w(d, i) * dt + 0.5 * m.a[d][i] * dt * dt;
+        }
+    for (const ScalarState& s : state.scalars)
+      for (std::size_t i = s.first; i < s.first + s.count; ++i) s.value[i] += s.rate[i] * dt;
   }
 };
 

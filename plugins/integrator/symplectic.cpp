@@ -4,8 +4,10 @@
 //   corrector  rates at n+1/2;  v_{n+1} = v_n + dt a_{n+1/2},
 //              x_{n+1} = x_{n+1/2} + dt/2 (v_{n+1} + vcorr_{n+1/2}),
 //              rho_{n+1} = rho_n (2 - eps) / (2 + eps),  eps = -(drho_{n+1/2} / rho_{n+1/2}) dt
-// Second order, time-reversible without dissipation; two rate evaluations per step.
-#include "integrator/integrated_fields.hpp"
+// The rho form applies to every scalar whose rate is proportional to it (the density); other
+// scalars take the midpoint rule s_{n+1} = s_n + dt ds_{n+1/2}. Second order, time-reversible
+// without dissipation; two rate evaluations per step.
+#include "sphlab/simulation.hpp"
 
 namespace sphlab {
 namespace {
@@ -14,39 +16,53 @@ class Symplectic : public Integrator {
  public:
   Symplectic(const Params&, const SceneContext&) {}
   std::size_t memory_bytes() const override {
-    std::size_t doubles = rho_start_.capacity();
-    for (const auto& v : v_start_) doubles += v.capacity();
+    std::size_t doubles = 0;
+    for (const auto& group : start_) doubles += group.capacity();
     return doubles * sizeof(double);
   }
-  void step(Simulation& simulation, double dt) override {
-    simulation.compute_rates();
-    const IntegratedFields start(simulation.particles());
-    for (int d = 0; d < start.D; ++d) {
-      v_start_[d].assign(start.v[d], start.v[d] + start.n);
-      for (std::size_t i = 0; i < start.n; ++i) {
-        start.x[d][i] += 0.5 * dt * start.w(d, i);
-        start.v[d][i] += 0.5 * dt * start.a[d][i];
+  void step(Stepper& stepper, double dt) override {
+    const IntegratedState start = stepper.rates();
+    const int D = start.dimension;
+    start_.resize(D * start.motions.size() + start.scalars.size());
+    std::size_t slot = 0;
+    for (const MotionState& m : start.motions)
+      for (int d = 0; d < D; ++d) {
+        start_[slot++].assign(m.v[d] + m.first, m.v[d] + m.first + m.count);
+        for (std::size_t i = m.first; i < m.first + m.count; ++i) {
+          m.x[d][i] += 0.5 * dt * m.w(d, i);
+          m.v[d][i] += 0.5 * dt * m.a[d][i];
+        }
       }
+    for (const ScalarState& s : start.scalars) {
+      start_[slot++].assign(s.value + s.first, s.value + s.first + s.count);
+      for (std::size_t i = s.first; i < s.first + s.count; ++i) s.value[i] += 0.5 * dt * s.rate[i];
     }
-    rho_start_.assign(start.rho, start.rho + start.n);
-    for (std::size_t i = 0; i < start.n; ++i) start.rho[i] += 0.5 * dt * start.drho[i];
 
-    simulation.refresh();  // ghosts rebuilt: pointers fetched again
-    simulation.compute_rates();
-    const IntegratedFields half(simulation.particles());
-    for (int d = 0; d < half.D; ++d)
-      for (std::size_t i = 0; i < half.n; ++i) {
-        half.v[d][i] = v_start_[d][i] + dt * half.a[d][i];
-        half.x[d][i] += 0.5 * dt * half.w(d, i);  // w with v_{n+1}
+    const IntegratedState half = stepper.rates();
+    slot = 0;
+    for (const MotionState& m : half.motions)
+      for (int d = 0; d < D; ++d) {
+        const std::vector<double>& v_start = start_[slot++];
+        for (std::size_t i = m.first; i < m.first + m.count; ++i) {
+          m.v[d][i] = v_start[i - m.first] + dt * m.a[d][i];
+          m.x[d][i] += 0.5 * dt * m.w(d, i);  // w with v_{n+1}
+        }
       }
-    for (std::size_t i = 0; i < half.n; ++i) {
-      const double eps = -half.drho[i] / half.rho[i] * dt;
-      half.rho[i] = rho_start_[i] * (2.0 - eps) / (2.0 + eps);
+    for (const ScalarState& s : half.scalars) {
+      const std::vector<double>& s_start = start_[slot++];
+      for (std::size_t i = s.first; i < s.first + s.count; ++i) {
+        if (s.proportional) {
+          const double eps = -s.rate[i] / s.value[i] * dt;
+          s.value[i] = s_start[i - s.first] * (2.0 - eps) / (2.0 + eps);
+        } else {
+          s.value[i] = s_start[i - s.first] + dt * s.rate[i];
+        }
+      }
     }
   }
 
  private:
-  std::vector<double> v_start_[3], rho_start_;
+  std::vector<std::vector<double>> start_;  ///< v_n per component and s_n per scalar
 };
 
 const Registrar<Symplectic> registrar{

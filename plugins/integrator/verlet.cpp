@@ -3,40 +3,45 @@
 // and every `euler_every` steps (and on the first) the leapfrog is reset by
 //   v_{n+1} = v_n + dt a_n,  rho_{n+1} = rho_n + dt drho_n,
 // which damps the odd-even decoupling of the two interleaved sequences. One rate evaluation
-// per step. v_{n-1}, rho_{n-1} are particle fields (so they follow reordering and checkpoints).
-#include "integrator/integrated_fields.hpp"
+// per step. The previous values (v_{n-1} and every integrated scalar's s_{n-1}) are particle
+// fields "verlet_<field>", so they follow reordering, removal and checkpoints.
+#include "sphlab/simulation.hpp"
 
 namespace sphlab {
 namespace {
 
-const std::array<std::string, 3> kPreviousVelocity = {"verlet_vx", "verlet_vy", "verlet_vz"};
+std::string previous_name(const std::string& field) { return "verlet_" + field; }
 
 class Verlet : public Integrator {
  public:
   Verlet(const Params& params, const SceneContext&) : euler_every_(params.integer("euler_every")) {}
-  void add_fields(ParticleSet& particles) override {
-    for (int d = 0; d < particles.dimension(); ++d) particles.add_field(kPreviousVelocity[d]);
-    particles.add_field("verlet_rho");
+  void add_fields(ParticleSet& particles, const StateLayout& layout) override {
+    if (layout.anything_moves())
+      for (int d = 0; d < particles.dimension(); ++d)
+        particles.add_field(previous_name(ParticleSet::velocity_names()[d]));
+    for (const auto& name : layout.scalar_fields()) particles.add_field(previous_name(name));
   }
-  void step(Simulation& simulation, double dt) override {
-    simulation.compute_rates();
-    ParticleSet& particles = simulation.particles();
-    const IntegratedFields f(particles);
-    auto v_previous = particles.vector_field(kPreviousVelocity);
-    double* rho_previous = particles.field("verlet_rho");
-    const std::size_t step = simulation.steps();
+  void step(Stepper& stepper, double dt) override {
+    const std::size_t step = stepper.steps();
     const bool euler = step == 0 || step % static_cast<std::size_t>(euler_every_) == 0;
-    for (int d = 0; d < f.D; ++d)
-      for (std::size_t i = 0; i < f.n; ++i) {
-        f.x[d][i] += dt * f.w(d, i) + 0.5 * dt * dt * f.a[d][i];
-        const double next = euler ? f.v[d][i] + dt * f.a[d][i] : v_previous[d][i] + 2.0 * dt * f.a[d][i];
-        v_previous[d][i] = f.v[d][i];
-        f.v[d][i] = next;
+    const IntegratedState state = stepper.rates();
+    for (const MotionState& m : state.motions)
+      for (int d = 0; d < state.dimension; ++d) {
+        double* v_previous = stepper.field(previous_name(ParticleSet::velocity_names()[d]));
+        for (std::size_t i = m.first; i < m.first + m.count; ++i) {
+          m.x[d][i] += dt * m.w(d, i) + 0.5 * dt * dt * m.a[d][i];
+          const double next = euler ? m.v[d][i] + dt * m.a[d][i] : v_previous[i] + 2.0 * dt * m.a[d][i];
+          v_previous[i] = m.v[d][i];
+          m.v[d][i] = next;
+        }
       }
-    for (std::size_t i = 0; i < f.n; ++i) {
-      const double next = euler ? f.rho[i] + dt * f.drho[i] : rho_previous[i] + 2.0 * dt * f.drho[i];
-      rho_previous[i] = f.rho[i];
-      f.rho[i] = next;
+    for (const ScalarState& s : state.scalars) {
+      double* previous = stepper.field(previous_name(s.name));
+      for (std::size_t i = s.first; i < s.first + s.count; ++i) {
+        const double next = euler ? s.value[i] + dt * s.rate[i] : previous[i] + 2.0 * dt * s.rate[i];
+        previous[i] = s.value[i];
+        s.value[i] = next;
+      }
     }
   }
 

@@ -9,7 +9,7 @@ class Energy : public SeriesObserver {
  public:
   Energy(const Params& params, const SceneContext& context)
       : SeriesObserver(params, context, "energy.csv", {"t", "kinetic", "potential", "total"}) {}
-  void observe(Simulation& simulation) override {
+  void observe(const Simulation& simulation) override {
     const SceneContext& c = simulation.context();
     const FluidEnergy e = fluid_energy(simulation.particles(), c.gravity, c.domain_lo);
     append({simulation.time(), e.kinetic, e.potential, e.total()});

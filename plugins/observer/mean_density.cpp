@@ -11,7 +11,7 @@ class MeanDensity : public SeriesObserver {
   MeanDensity(const Params& params, const SceneContext& context)
       : SeriesObserver(params, context, "mean_density.csv",
                        {"t", "mean_rho", "min_rho", "max_rho", "relative_deviation"}) {}
-  void observe(Simulation& simulation) override {
+  void observe(const Simulation& simulation) override {
     const ParticleSet& p = simulation.particles();
     const double* rho = p.field("rho");
     const std::size_t n = p.fluid_count();

@@ -35,7 +35,7 @@ class PoiseuilleError : public SeriesObserver {
     }
     return u;
   }
-  void observe(Simulation& simulation) override {
+  void observe(const Simulation& simulation) override {
     const ParticleSet& p = simulation.particles();
     const double *y = p.field("y"), *vx = p.field("vx");
     const double t = simulation.time();

@@ -27,13 +27,13 @@ class Snapshots : public Observer {
     return std::find(formats_.begin(), formats_.end(), format) != formats_.end();
   }
 
-  void start(Simulation& simulation) override {
+  void start(const Simulation& simulation) override {
     output_dir_ = simulation.context().output_dir;
     folder_ = output_dir_ / "particles";
     std::filesystem::create_directories(folder_);
   }
 
-  void observe(Simulation& simulation) override {
+  void observe(const Simulation& simulation) override {
     const ParticleSet& p = simulation.particles();
     const std::size_t count = include_ghosts_ ? p.total_count() : p.fluid_count();
     std::vector<std::string> fields;

@@ -19,7 +19,7 @@ class SurgeFront : public SeriesObserver {
   SurgeFront(const Params& params, const SceneContext& context)
       : SeriesObserver(params, context, "surge_front.csv", {"t", "front", "column_height", "T", "Z", "tau", "eta"}),
         band_(params.number("band")) {}
-  void observe(Simulation& simulation) override {
+  void observe(const Simulation& simulation) override {
     const SceneContext& c = simulation.context();
     const ParticleSet& p = simulation.particles();
     const double* x = p.field("x");

@@ -21,7 +21,7 @@ class TaylorGreenError : public SeriesObserver {
       throw InputError("", "taylor_green_error needs a 2D domain periodic along x and y",
                        "set dimension 2 and domain.periodic [\"x\", \"y\"]");
   }
-  void observe(Simulation& simulation) override {
+  void observe(const Simulation& simulation) override {
     const ParticleSet& p = simulation.particles();
     const double *x = p.field("x"), *y = p.field("y"), *vx = p.field("vx"), *vy = p.field("vy");
     const double decay = amplitude_ * std::exp(-2 * nu_ * k_ * k_ * simulation.time());

@@ -28,7 +28,7 @@ class WallPressureForce : public SeriesObserver {
     }
     wall_ = *wall;
   }
-  void observe(Simulation& simulation) override {
+  void observe(const Simulation& simulation) override {
     const SceneContext& c = simulation.context();
     const ParticleSet& p = simulation.particles();
     const int D = c.dimension;

@@ -1,6 +1,6 @@
 #pragma once
 // The plugin interfaces. Cold interfaces (boundary, integrator, time step, observer, EOS) are
-// called once per pass; the hot ones (kernel, pair terms) once per block of 64 particles of
+// called once per pass; the hot ones (kernel, pair terms) once per block of 32 particles of
 // the neighbour sweep, with the dimension fixed at compile time inside: no virtual call per pair.
 #include <array>
 #include <cstddef>
@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "sphlab/integrated_state.hpp"
 #include "sphlab/neighbours.hpp"
 #include "sphlab/particles.hpp"
 #include "sphlab/registry.hpp"
@@ -83,6 +84,13 @@ class PairTerm : public Plugin {
     (void)dimension;
     return {};
   }
+  /// Whether the term acts on (writes the rows of) particles of `kind`: fluid only unless a
+  /// term says otherwise (continuity also acts on every kind that integrates the density).
+  /// Its neighbours are every particle, persistent or halo, whatever their kind.
+  virtual bool acts_on(Kind kind, const StateLayout& layout) const {
+    (void)layout;
+    return kind == Kind::fluid;
+  }
   /// Whether the term needs the per-particle sound speed field "c".
   virtual bool needs_sound_speed() const { return false; }
   /// Whether the term reads v_ij from the block (PairBlock::dv, gathered once per sweep).
@@ -94,15 +102,26 @@ class PairTerm : public Plugin {
   virtual void accumulate(const PairBlock& block) const = 0;
 };
 
+/// What a boundary model needs of wall particles: none (ghost or force walls), or layers of
+/// wall particles filling the solid walls, with the fields it integrates on them.
+struct WallParticleSpec {
+  int layers = 0;                   ///< layers of spacing dx behind each wall face
+  bool integrates_density = false;  ///< wall density from the density rate (DBC)
+  bool hydrostatic_start = false;   ///< initial wall density from the hydrostatic pressure
+};
+
 class Boundary : public Plugin {
  public:
-  /// Puts fluid particles that crossed a wall back (for boundaries that do so); called on
-  /// every refresh before the ghosts are built. Returns how many were corrected.
+  virtual WallParticleSpec wall_particles() const { return {}; }
+  /// Puts fluid particles that crossed a wall back, or corrects wall particles' state (for
+  /// boundaries that do so); called on every refresh before the EOS and the halos. Returns
+  /// how many fluid particles were put back.
   virtual std::size_t enforce(ParticleSet& particles) const {
     (void)particles;
     return 0;
   }
-  /// Rebuilds ghosts/halo particles from the fluid state (called whenever positions change).
+  /// Rebuilds its halo particles (mirror ghosts) from the persistent state (called whenever
+  /// positions change); boundaries without ghosts leave the halo range empty.
   virtual void update_ghosts(ParticleSet& particles) const = 0;
   /// Adds wall forces to the accelerations (for boundaries that act by forces).
   virtual void add_forces(Simulation& simulation) const { (void)simulation; }
@@ -110,12 +129,15 @@ class Boundary : public Plugin {
 
 class Integrator : public Plugin {
  public:
-  virtual void add_fields(ParticleSet& particles) { (void)particles; }
+  /// Registers per-particle fields the scheme keeps between steps (previous values).
+  virtual void add_fields(ParticleSet& particles, const StateLayout& layout) {
+    (void)particles;
+    (void)layout;
+  }
   /// Bytes of state the integrator keeps outside the particle fields (for reports).
   virtual std::size_t memory_bytes() const { return 0; }
-  /// Advances by dt. On entry the simulation is refreshed at the current state; the
-  /// integrator calls compute_rates() and refresh() as its stages need.
-  virtual void step(Simulation& simulation, double dt) = 0;
+  /// Advances the declared state by dt, calling stepper.rates() for each stage.
+  virtual void step(Stepper& stepper, double dt) = 0;
 };
 
 class TimeStep : public Plugin {
@@ -128,11 +150,11 @@ class TimeStep : public Plugin {
 class Observer : public Plugin {
  public:
   /// Called once before the first observation; output_dir exists.
-  virtual void start(Simulation& simulation) { (void)simulation; }
+  virtual void start(const Simulation& simulation) { (void)simulation; }
   /// Called at t = 0 and every interval() seconds of simulated time, on a refreshed state.
-  virtual void observe(Simulation& simulation) = 0;
+  virtual void observe(const Simulation& simulation) = 0;
   /// Called once after the last observation (also when the run stops early).
-  virtual void finish(Simulation& simulation) { (void)simulation; }
+  virtual void finish(const Simulation& simulation) { (void)simulation; }
   virtual double interval() const = 0;
   /// What the observer must remember to continue after a checkpoint (written files' content).
   virtual json save_state() const { return nullptr; }

@@ -4,7 +4,7 @@
 // CellGrid bins particles into uniform cells of half the kernel support radius with a stable
 // counting sort and keeps cell-ordered copies of their positions, so that each row of 5
 // cells of the stencil is one contiguous range (5x5 cells of R/2 hold 6.25 R^2 of candidates
-// in 2D, against 9 R^2 for 3x3 cells of R). sweep_pairs() walks the fluid particles in
+// in 2D, against 9 R^2 for 3x3 cells of R). sweep_pairs() walks one kind's particles in
 // blocks: for a block it gathers the in-support neighbours of each particle (compacted,
 // with x_ij, r^2, W and dW/dr / r) into per-thread scratch arrays and hands the block to
 // the caller, which runs every selected pair term on it while the block is still in cache.
@@ -76,7 +76,7 @@ class CellGrid {
   std::array<std::vector<double>, 3> sorted_x_;
 };
 
-/// The in-support neighbours of the fluid particles [first, last), in compressed rows:
+/// The in-support neighbours of the particles [first, last), in compressed rows:
 /// pairs [begin(i), end(i)) belong to particle i. Per pair k: j[k] (never i), x_ij = x_i -
 /// x_j in dx[d][k], r2[k] = |x_ij|^2, W[k] = W(r_ij, h), F[k] = (dW/dr)/r, so that
 /// grad_i W_ij = F[k] x_ij; when asked for, v_ij = v_i - v_j in dv[d][k]. Valid only during
@@ -110,14 +110,15 @@ struct SweepScratch {
   std::size_t memory_bytes() const;
 };
 
-/// Fluid particles per block of sweep_pairs() (its pair arrays stay within the L2 cache).
+/// Particles per block of sweep_pairs() (its pair arrays stay within the L2 cache).
 inline constexpr std::size_t kPairBlockSize = 32;
 
-/// Calls on_block(block) for consecutive blocks of fluid particles [0, fluid_count), in
-/// parallel over blocks; the neighbours are all binned particles of `grid` within `radius`.
+/// Calls on_block(block) for consecutive blocks of particles [first, last) (one kind's
+/// range), in parallel over blocks; the neighbours are all binned particles of `grid` within
+/// `radius`, whatever their kind.
 /// `kernel` fills W and F; with `relative_velocity`, dv is filled too. on_block must only
 /// write to the rows of its block's particles.
-void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t fluid_count, double radius,
+void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t first, std::size_t last, double radius,
                  const Kernel& kernel, bool relative_velocity, SweepScratch& scratch,
                  const std::function<void(const PairBlock&)>& on_block);
 

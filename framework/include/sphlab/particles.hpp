@@ -1,7 +1,11 @@
 #pragma once
-// Structure-of-arrays particle storage. Fluid particles come first, [0, fluid_count());
-// ghost/halo copies follow, [fluid_count(), total_count()). Fields are registered by name and
-// allocated only when a plugin asks for them.
+// Structure-of-arrays particle storage in kinds. Persistent kinds come first, each a
+// contiguous range in this order: fluid [0, fluid_count()), wall [fluid_count(),
+// persistent_count()). Rebuilt halo particles (mirror ghosts, periodic images, later MPI
+// halos) follow, [persistent_count(), total_count()), and are rebuilt whenever positions
+// change. Every particle carries a role (kind()): the kind it acts as in pair terms; a halo
+// copy takes its source's role unless its provider sets another (mirror ghosts act as wall).
+// Fields are registered by name and allocated only when a plugin asks for them.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -11,25 +15,40 @@
 
 namespace sphlab {
 
+/// The persistent particle kinds, in storage order.
+enum class Kind : std::uint8_t { fluid = 0, wall = 1 };
+inline constexpr int kPersistentKinds = 2;
+const char* kind_name(Kind kind);
+
 class ParticleSet {
  public:
   explicit ParticleSet(int dimension);
 
   int dimension() const { return dimension_; }
-  std::size_t fluid_count() const { return fluid_count_; }
-  std::size_t ghost_count() const { return total_count_ - fluid_count_; }
+  std::size_t count(Kind kind) const { return counts_[static_cast<int>(kind)]; }
+  /// First index of a persistent kind's range.
+  std::size_t first(Kind kind) const { return kind == Kind::fluid ? 0 : counts_[0]; }
+  std::size_t fluid_count() const { return counts_[0]; }
+  std::size_t wall_count() const { return counts_[1]; }
+  std::size_t persistent_count() const { return counts_[0] + counts_[1]; }
+  std::size_t halo_count() const { return total_count_ - persistent_count(); }
   std::size_t total_count() const { return total_count_; }
 
-  /// Sets the number of fluid particles and drops all ghosts.
-  void resize_fluid(std::size_t count);
-  /// Sets the number of ghosts after the fluid particles (every field follows).
-  void resize_ghosts(std::size_t count);
+  /// Sets the number of fluid and wall particles (fields keep their values where the index
+  /// stays valid) and drops all halos.
+  void resize_persistent(std::size_t fluid, std::size_t wall = 0);
+  /// Sets the number of halo particles after the persistent ones (every field follows);
+  /// new halos have role fluid until their provider sets it.
+  void resize_halos(std::size_t count);
 
-  /// Reorders the fluid particles: new particle k is old particle order[k] (a permutation of
-  /// [0, fluid_count())), in every field; drops the ghosts. `scratch` is reused storage.
-  void permute_fluid(const std::uint32_t* order, std::vector<double>& scratch);
-  /// Copies particles from[m] (any index) into [first, first + from.size()), every field;
-  /// the targets must be ghosts, and their ghost_source is that of the copied particle.
+  /// Reorders the persistent particles: new particle k is old particle order[k], in every
+  /// field. `order` must map each kind's range onto itself. Drops the halos.
+  void permute_persistent(const std::uint32_t* order, std::vector<double>& scratch);
+  /// Removes the persistent particles with remove[i] != 0 (i < persistent_count()), keeping
+  /// the order of the others; drops the halos. Returns how many fluid particles went.
+  std::size_t remove_persistent(const std::vector<std::uint8_t>& remove);
+  /// Copies particles from[m] (any index) into [first, first + from.size()), every field and
+  /// the role; the targets must be halos, and their halo_source is that of the copied particle.
   void copy_particles(const std::vector<std::uint32_t>& from, std::size_t first);
   /// Bytes the fields hold.
   std::size_t memory_bytes() const;
@@ -40,6 +59,10 @@ class ParticleSet {
   double* field(const std::string& name);
   const double* field(const std::string& name) const;
   std::vector<std::string> field_names() const;
+
+  /// Role of every particle (values of Kind), total_count() entries.
+  std::uint8_t* kind() { return kind_.data(); }
+  const std::uint8_t* kind() const { return kind_.data(); }
 
   /// Component names: "x","y","z"; "vx","vy","vz"; "ax","ay","az".
   static const std::array<std::string, 3>& position_names();
@@ -52,16 +75,22 @@ class ParticleSet {
   std::array<double*, 3> vector_field(const std::array<std::string, 3>& names);
   std::array<const double*, 3> vector_field(const std::array<std::string, 3>& names) const;
 
-  /// For each ghost (index - fluid_count()), the fluid particle it copies.
-  std::vector<std::size_t>& ghost_source() { return ghost_source_; }
-  const std::vector<std::size_t>& ghost_source() const { return ghost_source_; }
+  /// For each halo (index - persistent_count()), the persistent particle it copies.
+  std::vector<std::size_t>& halo_source() { return halo_source_; }
+  const std::vector<std::size_t>& halo_source() const { return halo_source_; }
 
  private:
+  /// Resizes every field and the roles to `count` entries (growing with slack).
+  void resize_storage(std::size_t count);
+  /// Sets the roles of the persistent ranges from the counts.
+  void reset_persistent_roles();
+
   int dimension_;
-  std::size_t fluid_count_ = 0;
+  std::array<std::size_t, kPersistentKinds> counts_{0, 0};
   std::size_t total_count_ = 0;
   std::map<std::string, std::vector<double>> fields_;
-  std::vector<std::size_t> ghost_source_;
+  std::vector<std::uint8_t> kind_;
+  std::vector<std::size_t> halo_source_;
 };
 
 }  // namespace sphlab

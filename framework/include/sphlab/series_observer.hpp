@@ -14,7 +14,7 @@ class SeriesObserver : public Observer {
   SeriesObserver(const Params& params, const SceneContext& context, std::string file, std::vector<std::string> columns)
       : interval_(observer_interval(params, context)), file_(std::move(file)), columns_(std::move(columns)) {}
   double interval() const override { return interval_; }
-  void start(Simulation& simulation) override {
+  void start(const Simulation& simulation) override {
     series_ = CsvSeries(simulation.context().output_dir / file_, columns_);
   }
   json save_state() const override { return series_.content(); }

@@ -1,10 +1,13 @@
 #pragma once
 // The solver loop: composes the plugins a scene selects and advances the particles.
 //
-// One step: the integrator calls compute_rates() (body force, one neighbour sweep running
-// every pair term, wall forces) and refresh() (EOS, ghosts, cell binning) as its stages
-// need; after the step the fluid is reordered by cell now and then (kReorderEvery), the
-// state refreshed, checked by the stability monitor and, when due, observed.
+// One step: the integrator advances the state the particle kinds declare (StateLayout),
+// asking the engine for rates() at each stage; the engine refreshes first (EOS, halos, cell
+// binning) and then computes the rates (body force, one neighbour sweep per kind running the
+// pair terms that act on it, wall forces). After the step the persistent particles are
+// reordered by cell now and then (kReorderEvery), fluid particles that left the domain are
+// removed (counted and reported), the state is refreshed, checked by the stability monitor
+// and, when due, observed.
 #include <atomic>
 #include <filesystem>
 #include <memory>
@@ -29,6 +32,14 @@ struct RunSummary {
   double time = 0;
   double wall_seconds = 0;
   std::string breach;  ///< first stability breach, empty if none
+  std::size_t escaped = 0;  ///< fluid particles removed after leaving the domain
+};
+
+/// Fluid particles that left the domain in one step (and were removed from the computation).
+struct EscapeRecord {
+  double time = 0;
+  std::size_t step = 0;
+  std::size_t count = 0;
 };
 
 /// Kinetic and potential energy of the fluid particles (eq. 37): potential -m g . (x - reference).
@@ -63,27 +74,30 @@ inline constexpr std::size_t kReorderEvery = 10;
 /// Set by SIGINT/SIGTERM handlers: the run finishes its step, writes its output and stops.
 extern std::atomic<bool> g_stop_requested;
 
-class Simulation {
+class Simulation : private Stepper {
  public:
   /// Composes the selected plugins; their context checks raise InputError with JSON pointers.
   explicit Simulation(Scene scene);
   ~Simulation();
 
-  /// Allocates and places the particles (lattice per fluid block) and refreshes.
+  /// Allocates and places the particles (lattice per fluid block, wall particles when the
+  /// boundary model asks for them) and refreshes.
   void initialise();
   /// Runs to run.t_end, writing output into context().output_dir (which must exist).
   RunSummary run(const RunOptions& options);
-  /// Writes output_dir/checkpoint.bin: the fluid fields, time, observer and monitor state.
+  /// Writes output_dir/checkpoint.bin: the persistent particles' fields (every kind), time,
+  /// observer and monitor state.
   void write_checkpoint() const;
   /// Advances one step (no observers, no monitor); for tests and benchmarks.
   void advance();
 
-  /// EOS, ghosts, volumes, cell binning for the current positions. Resizes the ghost range,
+  /// EOS, ghosts, volumes, cell binning for the current positions. Resizes the halo range,
   /// so raw field pointers taken before it are invalid after it.
   void refresh();
   /// Zeroes the accumulated fields, then body force, pair terms and wall forces.
   void compute_rates();
-  /// Runs one neighbour sweep with the given terms (prepare(), then every block).
+  /// Runs the given terms: prepare() each, then one neighbour sweep per persistent kind with
+  /// the terms that act on it.
   void sweep(const std::vector<std::unique_ptr<PairTerm>>& terms);
   /// Number of particles within the support radius of fluid particle i (cold path).
   std::size_t neighbour_count(std::size_t i) const;
@@ -97,9 +111,14 @@ class Simulation {
   const Scene& scene() const { return scene_; }
   const Kernel& kernel() const { return *kernel_; }
   const EquationOfState& equation_of_state() const { return *eos_; }
+  /// What each particle kind integrates.
+  const StateLayout& state_layout() const { return layout_; }
+  /// Fluid particles removed after leaving the domain, per step with removals, and in all.
+  const std::vector<EscapeRecord>& escapes() const { return escapes_; }
+  std::size_t escaped_count() const { return escaped_total_; }
   double time() const { return time_; }
   /// Steps taken so far (restored with a checkpoint).
-  std::size_t steps() const { return steps_; }
+  std::size_t steps() const override { return steps_; }
   const PhaseTimes& phase_times() const { return phase_times_; }
   /// Bytes held by particle fields, grid, sweep scratch and integrator state (for reports).
   std::size_t memory_bytes() const;
@@ -110,6 +129,17 @@ class Simulation {
   json composition() const;
 
  private:
+  // Stepper: what the integrator sees.
+  IntegratedState rates() override;
+  IntegratedState state() override;
+  double* field(const std::string& name) override { return particles_.field(name); }
+
+  /// Declares what each kind integrates, from the boundary's wall-particle needs.
+  void declare_state();
+  /// Removes fluid particles outside the domain box (after the boundary's enforce()), counts
+  /// them and records the monitor's left_domain breach at the first.
+  void remove_escaped();
+  void record_breach(const std::string& criterion, std::size_t i, const std::string& detail);
   void check_stability();
   /// Periodic axes: moves fluid particles that left through a periodic face to the other side.
   void wrap_periodic();
@@ -117,9 +147,9 @@ class Simulation {
   /// every particle, fluid or ghost, within the support radius of a periodic face, axis by
   /// axis, so that corners get images of images.
   void add_periodic_images();
-  /// Puts the fluid particles in the grid's cell order (fields permuted, the "id" field
-  /// keeps each particle's original index).
-  void reorder_fluid();
+  /// Puts each persistent kind's particles in the grid's cell order (fields permuted, the
+  /// "id" field keeps each particle's original index).
+  void reorder_particles();
   /// With monitor action "stop": keep the state before each step, to write the last good
   /// state if the step breaches (the breach itself is in run_summary.json).
   void save_last_good();
@@ -127,6 +157,9 @@ class Simulation {
   /// Reads and checks write_checkpoint()'s file and restores the particle, time and monitor
   /// state (after initialise()); returns its header, which holds the observers' states.
   json read_checkpoint();
+  json escapes_json() const;
+  /// escaped_particles.csv: one row per step that removed particles.
+  std::string escapes_csv() const;
   /// Energy the monitor compares with its start: potential relative to the lowest fluid point.
   FluidEnergy monitored_energy() const;
   void observe_due(bool force);
@@ -153,11 +186,18 @@ class Simulation {
   std::vector<double> last_observed_;  ///< time of each observer's last row
   std::vector<std::string> accumulated_fields_;
   bool needs_sound_speed_ = false;
+  StateLayout layout_;
+  bool state_changed_ = true;  ///< the state may differ from the last refresh
+  std::vector<std::uint8_t> escape_flags_;
+  std::vector<EscapeRecord> escapes_;
+  std::size_t escaped_total_ = 0;
   double time_ = 0;
   double dt_ = 0;
   std::size_t steps_ = 0;
   std::size_t wall_corrections_ = 0;
-  std::vector<std::vector<double>> last_good_;  ///< fluid fields before the current step
+  std::vector<std::vector<double>> last_good_;  ///< persistent particles' fields before the current step
+  std::array<std::size_t, kPersistentKinds> last_good_counts_{0, 0};
+  std::vector<EscapeRecord> last_good_escapes_;
   std::vector<std::string> field_names_;        ///< the fields last_good_ holds, in order
   double last_good_time_ = 0;
   std::size_t last_good_steps_ = 0;

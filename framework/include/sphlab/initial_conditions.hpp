@@ -1,0 +1,22 @@
+#pragma once
+// Initial particle state: the fluid blocks of the scene on their lattices (uniform density,
+// hydrostatic start, Taylor-Green field) and the wall particles a boundary model asks for.
+#include "sphlab/interfaces.hpp"
+#include "sphlab/params.hpp"
+
+namespace sphlab {
+
+/// Fills the fluid range of `particles` (already sized to context.fluid_count) from the
+/// resolved fluid blocks: positions, velocities, mass, density and id.
+void place_fluid_blocks(ParticleSet& particles, const json& blocks, const SceneContext& context,
+                        const EquationOfState& eos);
+
+/// Fills the wall range [first(wall), persistent_count()) at `positions`: mass rho0 dx^D,
+/// zero velocity, ids after the fluid's; density rho0, or with `hydrostatic` the hydrostatic
+/// density of the fluid column above (p = rho0 g (top - y) for walls under or beside a fluid
+/// block, within the kernel support of its horizontal extent; rho0 elsewhere).
+void place_wall_particles(ParticleSet& particles, const std::vector<std::array<double, 3>>& positions,
+                          bool hydrostatic, const json& blocks, const SceneContext& context,
+                          const EquationOfState& eos);
+
+}  // namespace sphlab

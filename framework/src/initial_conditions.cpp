@@ -1,0 +1,104 @@
+#include "sphlab/initial_conditions.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace sphlab {
+
+namespace {
+
+struct BlockBox {
+  std::array<double, 3> lo{0, 0, 0}, hi{0, 0, 0};
+};
+
+BlockBox block_box(const json& block, int D) {
+  BlockBox b;
+  for (int d = 0; d < D; ++d) {
+    b.lo[d] = block["min"][d];
+    b.hi[d] = block["max"][d];
+  }
+  return b;
+}
+
+}  // namespace
+
+void place_fluid_blocks(ParticleSet& p, const json& blocks, const SceneContext& c, const EquationOfState& eos) {
+  const int D = c.dimension;
+  auto x = p.vector_field(ParticleSet::position_names());
+  auto v = p.vector_field(ParticleSet::velocity_names());
+  double* rho = p.field("rho");
+  double* mass = p.field("mass");
+  double* id = p.field("id");
+  std::size_t i = 0;
+  const double dx = c.spacing;
+  const double g = c.gravity_magnitude();
+  for (const auto& block : blocks) {
+    const BlockBox box = block_box(block, D);
+    std::array<double, 3> vel{0, 0, 0};
+    std::array<std::size_t, 3> n{1, 1, 1};
+    for (int d = 0; d < D; ++d) {
+      vel[d] = block["velocity"][d];
+      n[d] = static_cast<std::size_t>(std::llround((box.hi[d] - box.lo[d]) / dx));
+    }
+    const bool hydrostatic = block["initial_density"] == "hydrostatic";
+    const bool taylor_green = block["taylor_green_amplitude"].is_number();
+    const double amplitude = taylor_green ? block["taylor_green_amplitude"].get<double>() : 0.0;
+    const double wavenumber = 2 * M_PI / (c.domain_hi[0] - c.domain_lo[0]);
+    for (std::size_t k = 0; k < n[2]; ++k)
+      for (std::size_t jy = 0; jy < n[1]; ++jy)
+        for (std::size_t ix = 0; ix < n[0]; ++ix, ++i) {
+          const std::size_t index[3] = {ix, jy, k};
+          for (int d = 0; d < D; ++d) {
+            x[d][i] = box.lo[d] + (static_cast<double>(index[d]) + 0.5) * dx;
+            v[d][i] = vel[d];
+          }
+          mass[i] = c.particle_mass;
+          id[i] = static_cast<double>(i);
+          // Hydrostatic start: p = rho0 g (top - y), rho from the inverse EOS (y is vertical).
+          rho[i] = hydrostatic ? eos.density(eos.pressure(c.rho0) + c.rho0 * g * (box.hi[1] - x[1][i])) : c.rho0;
+          if (taylor_green) {
+            const double kx = wavenumber * (x[0][i] - c.domain_lo[0]), ky = wavenumber * (x[1][i] - c.domain_lo[1]);
+            v[0][i] = amplitude * std::sin(kx) * std::cos(ky);
+            v[1][i] = -amplitude * std::cos(kx) * std::sin(ky);
+            const double p_tg = c.rho0 * amplitude * amplitude * (std::cos(2 * kx) + std::cos(2 * ky)) / 4;
+            rho[i] = eos.density(eos.pressure(c.rho0) + p_tg);
+          }
+        }
+  }
+}
+
+void place_wall_particles(ParticleSet& p, const std::vector<std::array<double, 3>>& positions, bool hydrostatic,
+                          const json& blocks, const SceneContext& c, const EquationOfState& eos) {
+  const int D = c.dimension;
+  auto x = p.vector_field(ParticleSet::position_names());
+  auto v = p.vector_field(ParticleSet::velocity_names());
+  double* rho = p.field("rho");
+  double* mass = p.field("mass");
+  double* id = p.field("id");
+  const std::size_t first = p.first(Kind::wall);
+  const double g = c.gravity_magnitude();
+  for (std::size_t k = 0; k < positions.size(); ++k) {
+    const std::size_t i = first + k;
+    for (int d = 0; d < D; ++d) {
+      x[d][i] = positions[k][d];
+      v[d][i] = 0.0;
+    }
+    mass[i] = c.particle_mass;
+    id[i] = static_cast<double>(i);
+    rho[i] = c.rho0;
+    if (!hydrostatic) continue;
+    double top = -std::numeric_limits<double>::infinity();
+    for (const auto& block : blocks) {
+      const BlockBox box = block_box(block, D);
+      bool beside = true;  // within the support of the block's extent along the horizontal axes
+      for (int d = 0; d < D; ++d)
+        if (d != 1)
+          beside &= positions[k][d] > box.lo[d] - c.support_radius && positions[k][d] < box.hi[d] + c.support_radius;
+      if (beside) top = std::max(top, box.hi[1]);
+    }
+    if (top > positions[k][1]) rho[i] = eos.density(eos.pressure(c.rho0) + c.rho0 * g * (top - positions[k][1]));
+  }
+}
+
+}  // namespace sphlab
