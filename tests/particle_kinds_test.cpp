@@ -1,0 +1,117 @@
+// Particle kinds: persistent fluid and wall ranges, rebuilt halos with roles, removal of
+// escaped fluid particles and the integrated state each kind declares.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "helpers.hpp"
+
+using namespace sphlab;
+
+namespace {
+
+ParticleSet numbered_set(std::size_t fluid, std::size_t wall) {
+  ParticleSet p(2);
+  p.add_field("x");
+  p.resize_persistent(fluid, wall);
+  for (std::size_t i = 0; i < p.persistent_count(); ++i) p.field("x")[i] = static_cast<double>(i);
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("persistent kinds are contiguous ranges with their roles; halos follow") {
+  ParticleSet p = numbered_set(3, 2);
+  CHECK(p.first(Kind::fluid) == 0);
+  CHECK(p.first(Kind::wall) == 3);
+  CHECK(p.persistent_count() == 5);
+  for (std::size_t i = 0; i < 5; ++i) CHECK(p.kind()[i] == (i < 3 ? 0 : 1));
+  p.resize_halos(2);
+  p.copy_particles({4, 1}, 5);  // an image of a wall particle and of a fluid particle
+  CHECK(p.kind()[5] == std::uint8_t(Kind::wall));
+  CHECK(p.kind()[6] == std::uint8_t(Kind::fluid));
+  CHECK(p.halo_source()[0] == 4);
+  CHECK(p.field("x")[6] == 1.0);
+}
+
+TEST_CASE("removing persistent particles keeps the order of the rest and shifts the wall range") {
+  ParticleSet p = numbered_set(4, 3);
+  p.resize_halos(2);
+  const std::size_t removed = p.remove_persistent({0, 1, 0, 1, 0, 0, 0});
+  CHECK(removed == 2);
+  CHECK(p.fluid_count() == 2);
+  CHECK(p.wall_count() == 3);
+  CHECK(p.halo_count() == 0);
+  const std::vector<double> expected{0, 2, 4, 5, 6};
+  for (std::size_t i = 0; i < expected.size(); ++i) CHECK(p.field("x")[i] == expected[i]);
+  for (std::size_t i = 0; i < 5; ++i) CHECK(p.kind()[i] == (i < 2 ? 0 : 1));
+}
+
+TEST_CASE("reordering keeps every kind in its range") {
+  json scene = test::small_scene();
+  scene["models"]["boundary"] = "dynamic_particles";
+  auto s = test::make_simulation(scene);
+  const ParticleSet& p = s->particles();
+  const std::size_t fluid = p.fluid_count(), wall = p.wall_count();
+  REQUIRE(wall > 0);
+  for (std::size_t k = 0; k < kReorderEvery; ++k) s->advance();  // reorders once
+  CHECK(p.fluid_count() == fluid);
+  CHECK(p.wall_count() == wall);
+  const double* id = p.field("id");
+  for (std::size_t i = 0; i < p.persistent_count(); ++i) {
+    INFO(i);
+    CHECK((id[i] < static_cast<double>(fluid)) == (i < fluid));  // wall ids follow the fluid's
+  }
+}
+
+TEST_CASE("a fluid particle that leaves the domain is removed, counted and recorded at once") {
+  json scene = test::small_scene();
+  scene["run"]["monitor"] = {{"action", "record"}};
+  auto s = test::make_simulation(scene);
+  ParticleSet& p = s->particles();
+  const std::size_t n = p.fluid_count();
+  // Particle 7 moves out through the open top within one step.
+  p.field("y")[7] = 0.9999;
+  p.field("vy")[7] = 10.0;
+  s->refresh();
+  s->advance();
+  CHECK(p.fluid_count() == n - 1);
+  CHECK(s->escaped_count() == 1);
+  REQUIRE(s->escapes().size() == 1);
+  CHECK(s->escapes()[0].step == 1);
+  for (std::size_t i = 0; i < p.fluid_count(); ++i) CHECK(p.field("id")[i] != 7.0);
+  // The grid holds only what is inside: the step after costs what one without the particle costs.
+  CHECK(p.total_count() == p.persistent_count() + p.halo_count());
+}
+
+TEST_CASE("a run with escaped particles reports them in run_summary.json and escaped_particles.csv") {
+  json scene = test::small_scene();
+  scene["fluid"][0]["velocity"] = {0.0, 20.0};  // the block shoots out through the open top
+  scene["run"]["t_end"] = 0.06;
+  scene["run"]["time_step"]["dt"] = 2e-5;  // c0 = 10 v_max grows with the block's speed
+  scene["run"]["monitor"] = {{"action", "record"}};
+  const auto path = test::write_scene("escape", scene);
+  const auto out = test::fresh_folder("escape_run");
+  const auto r = test::run_sphlab("run " + path.string() + " --out " + out.string() + " -q");
+  CHECK(r.exit_code == 0);
+  const json summary = json::parse(test::read_text(out / "run_summary.json"));
+  CHECK(summary["escaped_particles"].get<std::size_t>() > 0);
+  CHECK(summary["fluid_particles"].get<std::size_t>() + summary["escaped_particles"].get<std::size_t>() == 100);
+  bool recorded = false;
+  for (const auto& b : summary["breaches"]) recorded |= b["criterion"] == "left_domain";
+  CHECK(recorded);
+  const std::string csv = test::read_text(out / "escaped_particles.csv");
+  CHECK(csv.rfind("t_s,step,removed,removed_total\n", 0) == 0);
+  CHECK_THAT(r.output, Catch::Contains("left the domain and were removed"));
+}
+
+TEST_CASE("kinds declare the integrated state: fluid moves and integrates rho, DBC walls integrate rho") {
+  auto ghost = test::make_simulation(test::small_scene());
+  CHECK(ghost->state_layout().of(Kind::fluid).moves);
+  CHECK(ghost->state_layout().integrates(Kind::fluid, "rho"));
+  CHECK_FALSE(ghost->state_layout().integrates(Kind::wall, "rho"));
+  json scene = test::small_scene();
+  scene["models"]["boundary"] = "dynamic_particles";
+  auto dbc = test::make_simulation(scene);
+  CHECK_FALSE(dbc->state_layout().of(Kind::wall).moves);
+  CHECK(dbc->state_layout().integrates(Kind::wall, "rho"));
+}
