@@ -24,6 +24,7 @@ TEST_CASE("every shipped plugin is registered (none dropped by the linker)") {
       {"viscosity", "xsph"},
       {"boundary", "ghost_mirror"},
       {"boundary", "dynamic_particles"},
+      {"boundary", "generalised_wall"},
       {"tracker", "free_surface"},
       {"integrator", "improved_euler"},
       {"integrator", "euler"},

@@ -121,6 +121,10 @@ Simulation::Simulation(Scene scene) : scene_(std::move(scene)), particles_(scene
       trackers_.push_back(std::move(term));
   }
   boundary_ = make_plugin<Boundary>(slot_named("/models/boundary"), models["boundary"], "/models/boundary", c, issues);
+  if (boundary_)
+    for (auto& term : boundary_->pair_terms()) rate_terms_.push_back(std::move(term));
+  for (const auto& term : rate_terms_) rate_stages_[static_cast<int>(term->stage())].push_back(term.get());
+  for (const auto& term : trackers_) tracker_sweep_.push_back(term.get());
   integrator_ =
       make_plugin<Integrator>(slot_named("/models/integrator"), models["integrator"], "/models/integrator", c, issues);
   time_step_ = make_plugin<TimeStep>(slot_named("/run/time_step"), scene_.resolved["run"]["time_step"],
@@ -189,6 +193,13 @@ void Simulation::initialise() {
     hi[d] += margin;
   }
   grid_.configure(D, lo, hi, c.support_radius);
+  // Fluid leaves the computation beyond an open face, beyond a ghost or force wall's face, or
+  // past the first layer of wall particles (half a spacing behind the face), which is inside
+  // the solid.
+  escape_lo_ = c.domain_lo;
+  escape_hi_ = c.domain_hi;
+  if (wall_spec.layers > 0)
+    for (const Wall& w : c.walls) (w.side == 0 ? escape_lo_ : escape_hi_)[w.axis] += w.outward_normal_sign() * 0.5 * c.spacing;
   periodic_ = c.periodic[0] || c.periodic[1] || c.periodic[2];
   time_ = 0;
   steps_ = 0;
@@ -277,17 +288,17 @@ IntegratedState Simulation::rates() {
   return state();
 }
 
-void Simulation::sweep(const std::vector<std::unique_ptr<PairTerm>>& terms) {
+void Simulation::sweep(const std::vector<PairTerm*>& terms) {
   if (terms.empty()) return;
-  for (const auto& term : terms) term->prepare(*this);
+  for (PairTerm* term : terms) term->prepare(*this);
   std::vector<const PairTerm*> acting;
   for (int k = 0; k < kPersistentKinds; ++k) {
     const auto kind = static_cast<Kind>(k);
     acting.clear();
     bool relative_velocity = false;
-    for (const auto& term : terms)
+    for (const PairTerm* term : terms)
       if (term->acts_on(kind, layout_)) {
-        acting.push_back(term.get());
+        acting.push_back(term);
         relative_velocity |= term->needs_relative_velocity();
       }
     const std::size_t first = particles_.first(kind), count = particles_.count(kind);
@@ -315,7 +326,7 @@ void Simulation::compute_rates() {
 #pragma omp parallel for schedule(static)
     for (std::ptrdiff_t i = 0; i < count; ++i) a[i] = g;
   }
-  sweep(rate_terms_);
+  for (const auto& stage : rate_stages_) sweep(stage);
   boundary_->add_forces(*this);
   phase_times_.pair_sweep += seconds_since(t);
   ++phase_times_.rate_evaluations;
@@ -323,7 +334,7 @@ void Simulation::compute_rates() {
 
 void Simulation::update_trackers() {
   const auto t = Clock::now();
-  sweep(trackers_);
+  sweep(tracker_sweep_);
   phase_times_.trackers += seconds_since(t);
 }
 
@@ -407,7 +418,7 @@ void Simulation::remove_escaped() {
   std::size_t first_escaped = n;
   for (std::size_t i = 0; i < n; ++i) {
     bool inside = true;
-    for (int d = 0; d < c.dimension; ++d) inside &= x[d][i] >= c.domain_lo[d] && x[d][i] <= c.domain_hi[d];
+    for (int d = 0; d < c.dimension; ++d) inside &= x[d][i] >= escape_lo_[d] && x[d][i] <= escape_hi_[d];
     // NaN positions stay, for the monitor to report.
     for (int d = 0; d < c.dimension; ++d) inside |= std::isnan(x[d][i]);
     if (inside) continue;
@@ -415,7 +426,7 @@ void Simulation::remove_escaped() {
     if (first_escaped == n) first_escaped = i;
   }
   if (first_escaped == n) return;
-  record_breach("left_domain", first_escaped, "fluid particle left the domain box (removed from the computation)");
+  record_breach("left_domain", first_escaped, "fluid particle left the domain (removed from the computation)");
   const std::size_t removed = p.remove_persistent(escape_flags_);
   escapes_.push_back({time_, steps_, removed});
   escaped_total_ += removed;

@@ -5,6 +5,7 @@
 #include <array>
 #include <cstddef>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -71,6 +72,12 @@ class EquationOfState : public Plugin {
   virtual void update(const double* rho, double* p, double* c, std::size_t n) const = 0;
 };
 
+/// The sweeps of one rate evaluation, in this order: the terms of a stage run in one fused
+/// neighbour sweep after every term of the stages before it, so they read what those wrote
+/// (wall particles' state from the fluid, corrections, then the rates).
+enum class SweepStage : int { wall_state = 0, correction = 1, rates = 2 };
+inline constexpr int kSweepStages = 3;
+
 /// A pair term: a sum over each fluid particle's neighbours, accumulating into particle
 /// fields (rates, corrections or diagnostics). Density rate, pressure gradient, viscosity
 /// treatments and trackers all have this shape. All selected terms run in one neighbour
@@ -91,6 +98,8 @@ class PairTerm : public Plugin {
     (void)layout;
     return kind == Kind::fluid;
   }
+  /// The sweep the term runs in (see SweepStage).
+  virtual SweepStage stage() const { return SweepStage::rates; }
   /// Whether the term needs the per-particle sound speed field "c".
   virtual bool needs_sound_speed() const { return false; }
   /// Whether the term reads v_ij from the block (PairBlock::dv, gathered once per sweep).
@@ -113,6 +122,9 @@ struct WallParticleSpec {
 class Boundary : public Plugin {
  public:
   virtual WallParticleSpec wall_particles() const { return {}; }
+  /// Pair terms the model adds to every rate evaluation (a wall_state sweep that sets wall
+  /// particles' pressure from the fluid, say); the engine owns and runs them like the scene's.
+  virtual std::vector<std::unique_ptr<PairTerm>> pair_terms() const { return {}; }
   /// Puts fluid particles that crossed a wall back, or corrects wall particles' state (for
   /// boundaries that do so); called on every refresh before the EOS and the halos. Returns
   /// how many fluid particles were put back.

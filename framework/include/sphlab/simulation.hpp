@@ -98,7 +98,7 @@ class Simulation : private Stepper {
   void compute_rates();
   /// Runs the given terms: prepare() each, then one neighbour sweep per persistent kind with
   /// the terms that act on it.
-  void sweep(const std::vector<std::unique_ptr<PairTerm>>& terms);
+  void sweep(const std::vector<PairTerm*>& terms);
   /// Number of particles within the support radius of fluid particle i (cold path).
   std::size_t neighbour_count(std::size_t i) const;
   /// Runs the trackers (diagnostic pair terms) on the refreshed state.
@@ -136,8 +136,9 @@ class Simulation : private Stepper {
 
   /// Declares what each kind integrates, from the boundary's wall-particle needs.
   void declare_state();
-  /// Removes fluid particles outside the domain box (after the boundary's enforce()), counts
-  /// them and records the monitor's left_domain breach at the first.
+  /// Removes fluid particles that left the domain (after the boundary's enforce()): beyond an
+  /// open face or a ghost/force wall, or past the first wall-particle layer; counts them and
+  /// records the monitor's left_domain breach at the first.
   void remove_escaped();
   void record_breach(const std::string& criterion, std::size_t i, const std::string& detail);
   void check_stability();
@@ -178,6 +179,8 @@ class Simulation : private Stepper {
   std::unique_ptr<EquationOfState> eos_;
   std::vector<std::unique_ptr<PairTerm>> rate_terms_;
   std::vector<std::unique_ptr<PairTerm>> trackers_;
+  std::array<std::vector<PairTerm*>, kSweepStages> rate_stages_;  ///< rate_terms_ by stage
+  std::vector<PairTerm*> tracker_sweep_;
   std::unique_ptr<Boundary> boundary_;
   std::unique_ptr<Integrator> integrator_;
   std::unique_ptr<TimeStep> time_step_;
@@ -189,6 +192,7 @@ class Simulation : private Stepper {
   StateLayout layout_;
   bool state_changed_ = true;  ///< the state may differ from the last refresh
   std::vector<std::uint8_t> escape_flags_;
+  std::array<double, 3> escape_lo_{}, escape_hi_{};  ///< fluid beyond these bounds is removed
   std::vector<EscapeRecord> escapes_;
   std::size_t escaped_total_ = 0;
   double time_ = 0;
