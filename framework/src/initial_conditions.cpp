@@ -1,5 +1,7 @@
 #include "sphlab/initial_conditions.hpp"
 
+#include "sphlab/wall_geometry.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -66,6 +68,16 @@ void place_fluid_blocks(ParticleSet& p, const json& blocks, const SceneContext& 
           }
         }
   }
+}
+
+void exclude_solids(ParticleSet& p, const std::vector<const Shape*>& solids) {
+  const auto x = p.vector_field(ParticleSet::position_names());
+  std::vector<std::uint8_t> inside(p.persistent_count(), 0);
+  for (std::size_t i = 0; i < p.fluid_count(); ++i)
+    inside[i] = inside_any(solids, {x[0][i], x[1][i], p.dimension() == 3 ? x[2][i] : 0.0});
+  p.remove_persistent(inside);
+  double* id = p.field("id");
+  for (std::size_t i = 0; i < p.fluid_count(); ++i) id[i] = static_cast<double>(i);
 }
 
 void place_wall_particles(ParticleSet& p, const std::vector<std::array<double, 3>>& positions, bool hydrostatic,

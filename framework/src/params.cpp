@@ -21,6 +21,10 @@ std::string to_string(ParamType type) {
       return "choice";
     case ParamType::ChoiceList:
       return "list of choices";
+    case ParamType::Vector:
+      return "vector";
+    case ParamType::VectorList:
+      return "list of vectors";
   }
   return "?";
 }
@@ -84,6 +88,19 @@ ParamSpec ParamSpec::choice_list(std::string name, json default_value, std::vect
   ParamSpec s = string(std::move(name), std::move(default_value), std::move(doc));
   s.type = ParamType::ChoiceList;
   s.choices = std::move(choices);
+  return s;
+}
+
+ParamSpec ParamSpec::vector(std::string name, json default_value, std::string units, std::string doc) {
+  ParamSpec s = string(std::move(name), std::move(default_value), std::move(doc));
+  s.type = ParamType::Vector;
+  s.units = std::move(units);
+  return s;
+}
+
+ParamSpec ParamSpec::vector_list(std::string name, json default_value, std::string units, std::string doc) {
+  ParamSpec s = vector(std::move(name), std::move(default_value), std::move(units), std::move(doc));
+  s.type = ParamType::VectorList;
   return s;
 }
 
@@ -172,6 +189,23 @@ static void check_value(const ParamSpec& spec, const json& value, const std::str
       }
       return;
     }
+    case ParamType::Vector: {
+      if (!value.is_array() || value.empty()) return wrong_type();
+      for (std::size_t i = 0; i < value.size(); ++i)
+        if (!value[i].is_number() || !std::isfinite(value[i].get<double>()))
+          issues.add(pointer + "/" + std::to_string(i), "expected a finite number, got " + value[i].dump(),
+                     "give " + expected);
+      return;
+    }
+    case ParamType::VectorList: {
+      if (!value.is_array() || value.empty()) return wrong_type();
+      for (std::size_t i = 0; i < value.size(); ++i) {
+        ParamSpec element = spec;
+        element.type = ParamType::Vector;
+        check_value(element, value[i], pointer + "/" + std::to_string(i), issues);
+      }
+      return;
+    }
   }
 }
 
@@ -217,6 +251,10 @@ bool Params::boolean(const std::string& name) const { return at(name).get<bool>(
 std::string Params::string(const std::string& name) const { return at(name).get<std::string>(); }
 std::vector<std::string> Params::string_list(const std::string& name) const {
   return at(name).get<std::vector<std::string>>();
+}
+std::vector<double> Params::vector(const std::string& name) const { return at(name).get<std::vector<double>>(); }
+std::vector<std::vector<double>> Params::vector_list(const std::string& name) const {
+  return at(name).get<std::vector<std::vector<double>>>();
 }
 bool Params::has(const std::string& name) const { return values_.contains(name) && !values_.at(name).is_null(); }
 

@@ -27,6 +27,7 @@ const std::vector<CategoryInfo>& Registry::categories() {
       {"pressure_gradient", "pair term giving the pressure acceleration"},
       {"viscosity", "dissipative pair terms: artificial or physical viscosity, position corrections (a list)"},
       {"boundary", "wall treatment"},
+      {"shape", "solid shapes of the scene (/solids), filled with wall particles (a list)"},
       {"tracker", "per-particle diagnostic fields computed from neighbours (a list)"},
       {"integrator", "time integration scheme"},
       {"time_step", "time-step control"},

@@ -26,6 +26,7 @@ const std::vector<SlotInfo>& scene_slots() {
       {"/models/trackers", "tracker", true, json::array()},
       {"/models/integrator", "integrator", false, "improved_euler"},
       {"/models/observers", "observer", true, json::array()},
+      {"/solids", "shape", true, json::array()},
       {"/run/time_step", "time_step", false, nullptr},
   };
   return slots;
@@ -270,6 +271,22 @@ std::size_t estimate_memory_bytes(const SceneContext& c) {
 
 // ---------------------------------------------------------------------------------- resolve
 
+static const SlotInfo& slot_at(const std::string& pointer) {
+  for (const auto& slot : scene_slots())
+    if (slot.pointer == pointer) return slot;
+  throw std::logic_error("no scene slot " + pointer);
+}
+
+/// Solids: each shape validated by its registered parameters; file paths are taken from the
+/// scene's folder and recorded absolute, so scene.resolved.json runs from anywhere.
+static json resolve_solids(const json& raw, const std::filesystem::path& scene_folder, IssueList& issues) {
+  json solids = resolve_slot(slot_at("/solids"), raw.contains("solids") ? &raw["solids"] : nullptr, issues);
+  for (auto& solid : solids)
+    if (solid.is_object() && solid.contains("file") && solid["file"].is_string())
+      solid["file"] = std::filesystem::weakly_canonical(scene_folder / solid["file"].get<std::string>()).string();
+  return solids;
+}
+
 Scene resolve_scene(const json& raw, const std::string& source) {
   IssueList issues;
   Scene scene;
@@ -278,19 +295,20 @@ Scene resolve_scene(const json& raw, const std::string& source) {
   if (!raw.is_object())
     throw InputError("/", "a scene is a JSON object, got " + std::string(raw.type_name()), "see docs/scene-format.md");
   check_keys(raw,
-             {"name", "description", "plugins", "dimension", "domain", "fluid", "material", "models", "run", "output"},
+             {"name", "description", "plugins", "dimension", "domain", "fluid", "solids", "material", "models", "run",
+              "output"},
              "", issues);
 
   // Plugin libraries first: the models they register are selected below. Relative paths are
   // taken from the scene's folder; the resolved scene records absolute ones.
+  c.scene_folder = source.empty() ? std::filesystem::current_path() : std::filesystem::absolute(source).parent_path();
   json plugin_paths = json::array();
   if (raw.contains("plugins")) {
     const json& list = raw["plugins"];
     if (!list.is_array()) {
       issues.add("/plugins", "expected a list of shared-library paths", "write \"plugins\": [\"path/libmodels.so\"]");
     } else {
-      const std::filesystem::path base =
-          source.empty() ? std::filesystem::current_path() : std::filesystem::absolute(source).parent_path();
+      const std::filesystem::path& base = c.scene_folder;
       for (std::size_t k = 0; k < list.size(); ++k) {
         const std::string where = "/plugins/" + std::to_string(k);
         if (!list[k].is_string()) {
@@ -410,6 +428,8 @@ Scene resolve_scene(const json& raw, const std::string& source) {
                        {"c0_factor", r.value("c0_factor", json())}};
   }
 
+  out["solids"] = resolve_solids(raw, c.scene_folder, issues);
+
   // fluid blocks
   struct Block {
     Vec lo, hi;
@@ -522,7 +542,7 @@ Scene resolve_scene(const json& raw, const std::string& source) {
                        issues, {"time_step", "monitor"});
     if (resolved.value("t_end", json()).is_number()) t_end = resolved["t_end"];
     out["run"] = {{"t_end", resolved.value("t_end", json())}};
-    const SlotInfo& ts = scene_slots().back();
+    const SlotInfo& ts = slot_at("/run/time_step");
     out["run"]["time_step"] =
         resolve_slot(ts, r.is_object() && r.contains("time_step") ? &r["time_step"] : nullptr, issues);
     const json monitor_given = r.is_object() && r.contains("monitor") ? r["monitor"] : json::object();

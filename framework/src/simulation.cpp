@@ -121,6 +121,16 @@ Simulation::Simulation(Scene scene) : scene_(std::move(scene)), particles_(scene
       trackers_.push_back(std::move(term));
   }
   boundary_ = make_plugin<Boundary>(slot_named("/models/boundary"), models["boundary"], "/models/boundary", c, issues);
+  for (std::size_t k = 0; k < scene_.resolved["solids"].size(); ++k) {
+    const std::string pointer = "/solids/" + std::to_string(k);
+    if (auto solid = make_plugin<Shape>(slot_named("/solids"), scene_.resolved["solids"][k], pointer, c, issues))
+      solids_.push_back(std::move(solid));
+  }
+  if (boundary_ && !solids_.empty() && boundary_->wall_particles().layers == 0)
+    issues.add("/solids",
+               "boundary '" + models["boundary"]["type"].get<std::string>() +
+                   "' acts on the faces of the domain box only and cannot model solids",
+               "select a wall-particle boundary (dynamic_particles or generalised_wall) or remove /solids");
   if (boundary_)
     for (auto& term : boundary_->pair_terms()) rate_terms_.push_back(std::move(term));
   for (const auto& term : rate_terms_) rate_stages_[static_cast<int>(term->stage())].push_back(term.get());
@@ -179,10 +189,16 @@ void Simulation::initialise() {
   for (const auto& term : rate_terms_)
     for (const auto& f : term->accumulated_fields(D)) accumulated_fields_.push_back(f);
 
-  const WallParticleSpec wall_spec = boundary_->wall_particles();
-  const auto wall_positions = tank_wall_particles(c, wall_spec.layers);
-  p.resize_persistent(c.fluid_count, wall_positions.size());
+  p.resize_persistent(c.fluid_count, 0);
   place_fluid_blocks(p, scene_.resolved["fluid"], c, *eos_);
+  std::vector<const Shape*> solids;
+  for (const auto& solid : solids_) solids.push_back(solid.get());
+  if (!solids.empty()) exclude_solids(p, solids);
+  const WallParticleSpec wall_spec = boundary_->wall_particles();
+  auto wall_positions = tank_wall_particles(c, wall_spec.layers);
+  const auto solid_positions = solid_wall_particles(c, solids, wall_spec.layers);
+  wall_positions.insert(wall_positions.end(), solid_positions.begin(), solid_positions.end());
+  p.resize_persistent(p.fluid_count(), wall_positions.size());
   place_wall_particles(p, wall_positions, wall_spec.hydrostatic_start, scene_.resolved["fluid"], c, *eos_);
 
   // The grid covers the domain, its wall layers and one support radius around it.

@@ -11,6 +11,9 @@ namespace sphlab {
 void place_fluid_blocks(ParticleSet& particles, const json& blocks, const SceneContext& context,
                         const EquationOfState& eos);
 
+/// Removes the fluid particles inside any of the solids and renumbers the ids of the rest.
+void exclude_solids(ParticleSet& particles, const std::vector<const Shape*>& solids);
+
 /// Fills the wall range [first(wall), persistent_count()) at `positions`: mass rho0 dx^D,
 /// zero velocity, ids after the fluid's; density rho0, or with `hydrostatic` the hydrostatic
 /// density of the fluid column above (p = rho0 g (top - y) for walls under or beside a fluid

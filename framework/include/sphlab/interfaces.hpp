@@ -50,6 +50,7 @@ struct SceneContext {
   double output_interval = 0;  ///< default observer interval [s]
   std::vector<std::string> output_formats;
   std::filesystem::path output_dir;  ///< empty when only checking
+  std::filesystem::path scene_folder;  ///< folder of the scene file (relative paths in it start here)
   double gravity_magnitude() const;
   const Wall* wall(const std::string& name) const;
 };
@@ -137,6 +138,16 @@ class Boundary : public Plugin {
   virtual void update_ghosts(ParticleSet& particles) const = 0;
   /// Adds wall forces to the accelerations (for boundaries that act by forces).
   virtual void add_forces(Simulation& simulation) const { (void)simulation; }
+};
+
+/// A solid of the scene (/solids: obstacles, inner walls), filled with wall particles by the
+/// wall-particle boundaries. Cold path: asked once per lattice point when walls are placed.
+class Shape : public Plugin {
+ public:
+  /// Whether `point` lies inside the solid (components beyond the dimension are 0).
+  virtual bool contains(const std::array<double, 3>& point) const = 0;
+  /// Corners of an axis-aligned box holding the solid.
+  virtual std::array<std::array<double, 3>, 2> bounds() const = 0;
 };
 
 class Integrator : public Plugin {

@@ -12,7 +12,7 @@ namespace sphlab {
 
 using json = nlohmann::ordered_json;
 
-enum class ParamType { Number, Integer, Boolean, String, Choice, ChoiceList };
+enum class ParamType { Number, Integer, Boolean, String, Choice, ChoiceList, Vector, VectorList };
 std::string to_string(ParamType type);
 
 struct ParamSpec {
@@ -37,6 +37,10 @@ struct ParamSpec {
   static ParamSpec choice(std::string name, std::string default_value, std::vector<std::string> choices,
                           std::string doc);
   static ParamSpec choice_list(std::string name, json default_value, std::vector<std::string> choices, std::string doc);
+  /// A list of finite numbers (a point or a direction; the model checks its length).
+  static ParamSpec vector(std::string name, json default_value, std::string units, std::string doc);
+  /// A list of such lists (polygon vertices).
+  static ParamSpec vector_list(std::string name, json default_value, std::string units, std::string doc);
   /// Marks the parameter as one the scene must give (no default).
   ParamSpec& must_be_given();
 
@@ -60,6 +64,8 @@ class Params {
   bool boolean(const std::string& name) const;
   std::string string(const std::string& name) const;
   std::vector<std::string> string_list(const std::string& name) const;
+  std::vector<double> vector(const std::string& name) const;
+  std::vector<std::vector<double>> vector_list(const std::string& name) const;
   bool has(const std::string& name) const;  ///< present and not null
   const json& values() const { return values_; }
 

@@ -182,6 +182,7 @@ class Simulation : private Stepper {
   std::array<std::vector<PairTerm*>, kSweepStages> rate_stages_;  ///< rate_terms_ by stage
   std::vector<PairTerm*> tracker_sweep_;
   std::unique_ptr<Boundary> boundary_;
+  std::vector<std::unique_ptr<Shape>> solids_;
   std::unique_ptr<Integrator> integrator_;
   std::unique_ptr<TimeStep> time_step_;
   std::vector<std::unique_ptr<Observer>> observers_;

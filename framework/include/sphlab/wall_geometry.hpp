@@ -13,6 +13,16 @@ namespace sphlab {
 
 std::vector<std::array<double, 3>> tank_wall_particles(const SceneContext& context, int layers);
 
+/// Whether `point` lies inside any of the solids.
+bool inside_any(const std::vector<const Shape*>& solids, const std::array<double, 3>& point);
+
+/// Wall particles for the scene's solids: the points of the fluid's lattice inside the domain
+/// and inside a solid that lie within `layers` lattice steps, along some axis, of a lattice
+/// point inside the domain and in no solid (the solid's skin facing the fluid; the core,
+/// which no fluid particle can reach, stays empty).
+std::vector<std::array<double, 3>> solid_wall_particles(const SceneContext& context,
+                                                        const std::vector<const Shape*>& solids, int layers);
+
 /// Thickness of `layers` wall layers [m].
 inline double wall_thickness(const SceneContext& context, int layers) { return layers * context.spacing; }
 

@@ -1,0 +1,49 @@
+// A simple polygon solid (2D) given by its vertices in order; inside by the even-odd
+// crossing rule (a ray along +x crosses the boundary an odd number of times).
+#include <algorithm>
+
+#include "shape/shape_params.hpp"
+
+namespace sphlab {
+namespace {
+
+class Polygon : public Shape {
+ public:
+  Polygon(const Params& params, const SceneContext& context) {
+    if (context.dimension != 2) throw InputError("/type", "polygon is a 2D shape", "use stl_mesh in a 3D scene");
+    const auto vertices = params.vector_list("vertices");
+    if (vertices.size() < 3) throw InputError("/vertices", "a polygon needs at least 3 vertices", "add vertices");
+    for (std::size_t k = 0; k < vertices.size(); ++k) {
+      if (vertices[k].size() != 2)
+        throw InputError("/vertices/" + std::to_string(k), "expected [x, y]", "give two numbers per vertex");
+      x_.push_back(vertices[k][0]);
+      y_.push_back(vertices[k][1]);
+    }
+  }
+  bool contains(const std::array<double, 3>& p) const override {
+    bool inside = false;
+    for (std::size_t a = 0, b = x_.size() - 1; a < x_.size(); b = a++) {
+      if ((y_[a] > p[1]) == (y_[b] > p[1])) continue;  // edge does not straddle the ray
+      const double x_cross = x_[a] + (p[1] - y_[a]) / (y_[b] - y_[a]) * (x_[b] - x_[a]);
+      if (p[0] < x_cross) inside = !inside;
+    }
+    return inside;
+  }
+  std::array<std::array<double, 3>, 2> bounds() const override {
+    return {{{*std::min_element(x_.begin(), x_.end()), *std::min_element(y_.begin(), y_.end()), 0},
+             {*std::max_element(x_.begin(), x_.end()), *std::max_element(y_.begin(), y_.end()), 0}}};
+  }
+
+ private:
+  std::vector<double> x_, y_;
+};
+
+const Registrar<Polygon> registrar{
+    {"shape",
+     "polygon",
+     "simple polygon from its vertices in order (2D; even-odd inside rule)",
+     "-",
+     {ParamSpec::vector_list("vertices", nullptr, "m", "[[x, y], ...], at least 3, in order").must_be_given()}}};
+
+}  // namespace
+}  // namespace sphlab
