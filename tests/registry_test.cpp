@@ -37,6 +37,7 @@ TEST_CASE("every shipped plugin is registered (none dropped by the linker)") {
       {"observer", "mean_density"},
       {"observer", "energy"},
       {"observer", "wall_pressure_force"},
+      {"observer", "boundary_force"},
       {"observer", "surge_front"},
       {"observer", "snapshots"},
   };

@@ -348,6 +348,46 @@ void Simulation::compute_rates() {
   ++phase_times_.rate_evaluations;
 }
 
+std::array<double, 3> Simulation::compute_boundary_force() {
+  ParticleSet& p = particles_;
+  const int D = p.dimension();
+  const std::size_t n = p.fluid_count(), persistent = p.persistent_count();
+  std::vector<std::string> kept = accumulated_fields_;
+  for (int d = 0; d < D; ++d) kept.push_back(ParticleSet::acceleration_names()[d]);
+  saved_rates_.resize(kept.size());
+  for (std::size_t k = 0; k < kept.size(); ++k) {
+    double* field = p.field(kept[k]);
+    saved_rates_[k].assign(field, field + persistent);
+    std::fill(field, field + persistent, 0.0);
+  }
+  sweep(rate_stages_[static_cast<int>(SweepStage::wall_state)]);
+  sweep(rate_stages_[static_cast<int>(SweepStage::correction)]);
+  const auto& terms = rate_stages_[static_cast<int>(SweepStage::rates)];
+  std::vector<const PairTerm*> acting;
+  bool relative_velocity = false;
+  for (PairTerm* term : terms) {
+    term->prepare(*this);
+    if (!term->acts_on(Kind::fluid, layout_)) continue;
+    acting.push_back(term);
+    relative_velocity |= term->needs_relative_velocity();
+  }
+  if (!acting.empty() && n > 0)
+    sweep_pairs(grid_, p, 0, n, scene_.context.support_radius, *kernel_, relative_velocity, sweep_scratch_,
+                [&](const PairBlock& block) {
+                  for (const PairTerm* term : acting) term->accumulate(block);
+                },
+                static_cast<int>(Kind::wall));
+  boundary_->add_forces(*this);
+  const auto a = p.vector_field(ParticleSet::acceleration_names());
+  const double* mass = p.field("mass");
+  std::array<double, 3> force{0, 0, 0};
+  for (int d = 0; d < D; ++d)
+    for (std::size_t i = 0; i < n; ++i) force[d] += mass[i] * a[d][i];
+  for (std::size_t k = 0; k < kept.size(); ++k) std::copy(saved_rates_[k].begin(), saved_rates_[k].end(), p.field(kept[k]));
+  boundary_force_ = force;
+  return force;
+}
+
 void Simulation::update_trackers() {
   const auto t = Clock::now();
   sweep(tracker_sweep_);
@@ -565,6 +605,9 @@ void Simulation::observe_due(bool force) {
     if (last_observed_[k] == time_) continue;  // never two rows for one state
     if (!trackers_done) {
       update_trackers();
+      bool force_needed = false;
+      for (const auto& o : observers_) force_needed |= o->needs_boundary_force();
+      if (force_needed) compute_boundary_force();
       trackers_done = true;
     }
     observers_[k]->observe(*this);

@@ -179,6 +179,8 @@ class Observer : public Plugin {
   /// Called once after the last observation (also when the run stops early).
   virtual void finish(const Simulation& simulation) { (void)simulation; }
   virtual double interval() const = 0;
+  /// Whether observe() reads Simulation::boundary_force() (computed for it before the call).
+  virtual bool needs_boundary_force() const { return false; }
   /// What the observer must remember to continue after a checkpoint (written files' content).
   virtual json save_state() const { return nullptr; }
   /// Restores save_state() on resume (called after start()), rewriting its files to match.

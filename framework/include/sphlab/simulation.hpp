@@ -103,6 +103,13 @@ class Simulation : private Stepper {
   std::size_t neighbour_count(std::size_t i) const;
   /// Runs the trackers (diagnostic pair terms) on the refreshed state.
   void update_trackers();
+  /// The force the boundary exerts on the fluid, sum_i m_i a_i over the fluid of the part of
+  /// the rates that comes from the boundary: the rate terms swept with wall-role neighbours
+  /// only (wall particles, mirror ghosts) plus the boundary's own forces (repulsive walls).
+  /// Leaves the rates the integrator and time step read unchanged. Cold path (observers).
+  std::array<double, 3> compute_boundary_force();
+  /// The last compute_boundary_force() (observers that ask for it get it computed first).
+  const std::array<double, 3>& boundary_force() const { return boundary_force_; }
 
   ParticleSet& particles() { return particles_; }
   const ParticleSet& particles() const { return particles_; }
@@ -191,6 +198,8 @@ class Simulation : private Stepper {
   std::vector<std::string> accumulated_fields_;
   bool needs_sound_speed_ = false;
   StateLayout layout_;
+  std::array<double, 3> boundary_force_{0, 0, 0};
+  std::vector<std::vector<double>> saved_rates_;  ///< scratch of compute_boundary_force()
   bool state_changed_ = true;  ///< the state may differ from the last refresh
   std::vector<std::uint8_t> escape_flags_;
   std::array<double, 3> escape_lo_{}, escape_hi_{};  ///< fluid beyond these bounds is removed
