@@ -9,7 +9,11 @@ target_compile_definitions(sphlab_tests PRIVATE
   SPHLAB_BINARY="$<TARGET_FILE:sphlab>")
 add_dependencies(sphlab_tests sphlab)
 # One thread per test: ctest runs tests side by side (-j), and oversubscribed OpenMP spins.
-catch_discover_tests(sphlab_tests PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
+catch_discover_tests(sphlab_tests TEST_SPEC "~[threads]" PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
+# Tests tagged [threads] compare 1 and 2 threads: label "threads" (ctest -L threads), run alone
+# with two threads so that races can show.
+catch_discover_tests(sphlab_tests TEST_SPEC "[threads]" TEST_PREFIX "threads: "
+                     PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2" LABELS threads RUN_SERIAL TRUE)
 
 # Out-of-tree plugin: install, build examples/external_plugin against it, load and run it.
 add_test(NAME external_plugin_library_builds_loads_and_acts

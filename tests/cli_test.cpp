@@ -141,7 +141,7 @@ TEST_CASE("scene.resolved.json repeats the run exactly") {
         test::read_text(second / "particles/frame_000002.csv"));
 }
 
-TEST_CASE("results are bit-identical for 1 and 2 threads") {
+TEST_CASE("results are bit-identical for 1 and 2 threads", "[threads]") {
   const fs::path scene = test::write_scene("threads", observed_scene());
   const fs::path one = test::fresh_folder("threads_1"), two = test::fresh_folder("threads_2");
   REQUIRE(test::run_sphlab("run " + scene.string() + " --out " + one.string() + " --threads 1 -q").exit_code == 0);

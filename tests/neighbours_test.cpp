@@ -159,7 +159,7 @@ TEST_CASE("degenerate inputs") {
   }
 }
 
-TEST_CASE("neighbour rows are ordered the same for any thread count") {
+TEST_CASE("neighbour rows are ordered the same for any thread count", "[threads]") {
   const auto p = make_particles(2, random_points(2000, 2, 0, 1, 13));
   CellGrid grid;
   grid.configure(2, {0, 0, 0}, {1, 1, 1}, 0.05);
