@@ -37,8 +37,9 @@ void ParticleSet::resize_persistent(std::size_t fluid, std::size_t wall) {
 }
 
 void ParticleSet::resize_halos(std::size_t count) {
+  const std::size_t kept = std::min(total_count_, persistent_count() + count);
   resize_storage(persistent_count() + count);
-  std::fill(kind_.begin() + static_cast<std::ptrdiff_t>(persistent_count()), kind_.end(), std::uint8_t(Kind::fluid));
+  std::fill(kind_.begin() + static_cast<std::ptrdiff_t>(kept), kind_.end(), std::uint8_t(Kind::fluid));
   halo_source_.resize(count);
 }
 

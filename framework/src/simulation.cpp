@@ -92,7 +92,8 @@ struct Simulation::Monitor {
   }
 };
 
-Simulation::Simulation(Scene scene) : scene_(std::move(scene)), particles_(scene_.context.dimension) {
+Simulation::Simulation(Scene scene)
+    : scene_(std::move(scene)), particles_(scene_.context.dimension), reductions_(std::make_unique<Reductions>()) {
   const SceneContext& c = scene_.context;
   IssueList issues;
   const json& models = scene_.resolved["models"];
@@ -216,7 +217,7 @@ void Simulation::initialise() {
   escape_hi_ = c.domain_hi;
   if (wall_spec.layers > 0)
     for (const Wall& w : c.walls) (w.side == 0 ? escape_lo_ : escape_hi_)[w.axis] += w.outward_normal_sign() * 0.5 * c.spacing;
-  periodic_ = c.periodic[0] || c.periodic[1] || c.periodic[2];
+  if (c.periodic[0] || c.periodic[1] || c.periodic[2]) halo_providers_.push_back(std::make_unique<PeriodicHalo>(c));
   time_ = 0;
   steps_ = 0;
   dt_ = time_step_->nominal_dt();
@@ -237,7 +238,7 @@ double seconds_since(Clock::time_point start) { return std::chrono::duration<dou
 void Simulation::refresh() {
   ParticleSet& p = particles_;
   auto t = Clock::now();
-  if (periodic_) wrap_periodic();
+  for (const auto& provider : halo_providers_) provider->migrate(p);
   wall_corrections_ += boundary_->enforce(p);
   phase_times_.boundary += seconds_since(t);
   t = Clock::now();
@@ -245,7 +246,7 @@ void Simulation::refresh() {
   phase_times_.eos += seconds_since(t);
   t = Clock::now();
   boundary_->update_ghosts(p);
-  if (periodic_) add_periodic_images();
+  for (const auto& provider : halo_providers_) provider->append_halos(p);
   phase_times_.boundary += seconds_since(t);
   t = Clock::now();
   {
@@ -383,6 +384,7 @@ std::array<double, 3> Simulation::compute_boundary_force() {
   std::array<double, 3> force{0, 0, 0};
   for (int d = 0; d < D; ++d)
     for (std::size_t i = 0; i < n; ++i) force[d] += mass[i] * a[d][i];
+  force = reductions_->sum(force);
   for (std::size_t k = 0; k < kept.size(); ++k) std::copy(saved_rates_[k].begin(), saved_rates_[k].end(), p.field(kept[k]));
   boundary_force_ = force;
   return force;
@@ -408,48 +410,6 @@ std::size_t Simulation::neighbour_count(std::size_t i) const {
   return count;
 }
 
-void Simulation::wrap_periodic() {
-  const SceneContext& c = scene_.context;
-  for (int a = 0; a < c.dimension; ++a) {
-    if (!c.periodic[a]) continue;
-    double* x = particles_.field(ParticleSet::position_names()[a]);
-    const double lo = c.domain_lo[a], hi = c.domain_hi[a], period = hi - lo;
-    for (std::size_t i = 0; i < particles_.fluid_count(); ++i) {
-      if (x[i] < lo)
-        x[i] += period;
-      else if (x[i] >= hi)
-        x[i] -= period;
-    }
-  }
-}
-
-void Simulation::add_periodic_images() {
-  const SceneContext& c = scene_.context;
-  ParticleSet& p = particles_;
-  for (int a = 0; a < c.dimension; ++a) {
-    if (!c.periodic[a]) continue;
-    const double lo = c.domain_lo[a], hi = c.domain_hi[a], period = hi - lo, reach = c.support_radius;
-    const std::size_t count = p.total_count();
-    image_sources_.clear();
-    image_shifts_.clear();
-    const double* x = p.field(ParticleSet::position_names()[a]);
-    for (std::size_t k = 0; k < count; ++k) {
-      if (x[k] < lo + reach) {
-        image_sources_.push_back(static_cast<std::uint32_t>(k));
-        image_shifts_.push_back(period);
-      }
-      if (x[k] >= hi - reach) {
-        image_sources_.push_back(static_cast<std::uint32_t>(k));
-        image_shifts_.push_back(-period);
-      }
-    }
-    p.resize_halos(p.halo_count() + image_sources_.size());
-    p.copy_particles(image_sources_, count);
-    double* shifted = p.field(ParticleSet::position_names()[a]);
-    for (std::size_t m = 0; m < image_sources_.size(); ++m) shifted[count + m] += image_shifts_[m];
-  }
-}
-
 void Simulation::reorder_particles() {
   const auto t = Clock::now();
   const std::size_t persistent = particles_.persistent_count();
@@ -470,7 +430,7 @@ void Simulation::remove_escaped() {
   const std::size_t n = p.fluid_count();
   const auto x = p.vector_field(ParticleSet::position_names());
   escape_flags_.assign(p.persistent_count(), 0);
-  if (periodic_) wrap_periodic();  // through a periodic face is not out
+  for (const auto& provider : halo_providers_) provider->migrate(p);  // through a periodic face is not out
   std::size_t first_escaped = n;
   for (std::size_t i = 0; i < n; ++i) {
     bool inside = true;
@@ -481,9 +441,11 @@ void Simulation::remove_escaped() {
     escape_flags_[i] = 1;
     if (first_escaped == n) first_escaped = i;
   }
-  if (first_escaped == n) return;
-  record_breach("left_domain", first_escaped, "fluid particle left the domain (removed from the computation)");
-  const std::size_t removed = p.remove_persistent(escape_flags_);
+  const double escaped_anywhere = reductions_->sum(first_escaped == n ? 0.0 : 1.0);
+  if (escaped_anywhere == 0) return;
+  if (first_escaped < n)
+    record_breach("left_domain", first_escaped, "fluid particle left the domain (removed from the computation)");
+  const auto removed = static_cast<std::size_t>(reductions_->sum(static_cast<double>(p.remove_persistent(escape_flags_))));
   escapes_.push_back({time_, steps_, removed});
   escaped_total_ += removed;
 }
@@ -506,7 +468,7 @@ std::size_t Simulation::memory_bytes() const {
 }
 
 FluidEnergy fluid_energy(const ParticleSet& particles, const std::array<double, 3>& gravity,
-                         const std::array<double, 3>& reference) {
+                         const std::array<double, 3>& reference, const Reductions& reductions) {
   const auto x = particles.vector_field(ParticleSet::position_names());
   const auto v = particles.vector_field(ParticleSet::velocity_names());
   const double* mass = particles.field("mass");
@@ -520,11 +482,12 @@ FluidEnergy fluid_energy(const ParticleSet& particles, const std::array<double, 
     e.potential -= mass[i] * g_dot_x;
     e.kinetic += 0.5 * mass[i] * v2;
   }
-  return e;
+  const auto total = reductions.sum(std::array<double, 2>{e.kinetic, e.potential});
+  return {total[0], total[1]};
 }
 
 FluidEnergy Simulation::monitored_energy() const {
-  return fluid_energy(particles_, scene_.context.gravity, {0.0, scene_.context.fluid_base, 0.0});
+  return fluid_energy(particles_, scene_.context.gravity, {0.0, scene_.context.fluid_base, 0.0}, *reductions_);
 }
 
 void Simulation::save_last_good() {

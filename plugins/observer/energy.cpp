@@ -11,7 +11,7 @@ class Energy : public SeriesObserver {
       : SeriesObserver(params, context, "energy.csv", {"t", "kinetic", "potential", "total"}) {}
   void observe(const Simulation& simulation) override {
     const SceneContext& c = simulation.context();
-    const FluidEnergy e = fluid_energy(simulation.particles(), c.gravity, c.domain_lo);
+    const FluidEnergy e = fluid_energy(simulation.particles(), c.gravity, c.domain_lo, simulation.reductions());
     append({simulation.time(), e.kinetic, e.potential, e.total()});
   }
 };

@@ -1,6 +1,8 @@
 // Mean fluid density against time (paper Fig. 7): mean, min, max and (mean - rho0) / rho0.
 #include <algorithm>
 
+#include <limits>
+
 #include "sphlab/series_observer.hpp"
 
 namespace sphlab {
@@ -15,13 +17,17 @@ class MeanDensity : public SeriesObserver {
     const ParticleSet& p = simulation.particles();
     const double* rho = p.field("rho");
     const std::size_t n = p.fluid_count();
-    double sum = 0, lo = rho[0], hi = rho[0];
+    double sum = 0, lo = std::numeric_limits<double>::infinity(), hi = -lo;
     for (std::size_t i = 0; i < n; ++i) {
       sum += rho[i];
       lo = std::min(lo, rho[i]);
       hi = std::max(hi, rho[i]);
     }
-    const double mean = sum / static_cast<double>(n);
+    const Reductions& global = simulation.reductions();
+    const auto totals = global.sum(std::array<double, 2>{sum, static_cast<double>(n)});
+    lo = global.min(lo);
+    hi = global.max(hi);
+    const double mean = totals[0] / totals[1];
     append({simulation.time(), mean, lo, hi, mean / simulation.context().rho0 - 1.0});
   }
 };

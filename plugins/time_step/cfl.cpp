@@ -41,6 +41,11 @@ class CflTimeStep : public TimeStep {
       v2_max = std::max(v2_max, v2);
       a2_max = std::max(a2_max, a2);
     }
+    double maxima[3] = {rho_max, v2_max, a2_max};  // over every process
+    simulation.reductions().max(maxima, 3);
+    rho_max = maxima[0];
+    v2_max = maxima[1];
+    a2_max = maxima[2];
     const double c_max = simulation.equation_of_state().sound_speed(rho_max);
     double dt = h_ / (c_max + std::sqrt(v2_max));
     if (a2_max > 0) dt = std::min(dt, std::sqrt(h_ / std::sqrt(a2_max)));

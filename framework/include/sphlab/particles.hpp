@@ -38,7 +38,7 @@ class ParticleSet {
   /// stays valid) and drops all halos.
   void resize_persistent(std::size_t fluid, std::size_t wall = 0);
   /// Sets the number of halo particles after the persistent ones (every field follows);
-  /// new halos have role fluid until their provider sets it.
+  /// halos that stay keep their roles, new ones have role fluid until their provider sets it.
   void resize_halos(std::size_t count);
 
   /// Reorders the persistent particles: new particle k is old particle order[k], in every

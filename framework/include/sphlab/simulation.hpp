@@ -15,6 +15,8 @@
 #include <vector>
 
 #include "sphlab/interfaces.hpp"
+#include "sphlab/periodic_halo.hpp"
+#include "sphlab/reductions.hpp"
 #include "sphlab/scene.hpp"
 
 namespace sphlab {
@@ -49,7 +51,7 @@ struct FluidEnergy {
   double total() const { return kinetic + potential; }
 };
 FluidEnergy fluid_energy(const ParticleSet& particles, const std::array<double, 3>& gravity,
-                         const std::array<double, 3>& reference);
+                         const std::array<double, 3>& reference, const Reductions& reductions);
 
 /// Wall time spent in each phase, summed over all steps (for benchmarks; always measured:
 /// a few clock reads per step).
@@ -118,6 +120,8 @@ class Simulation : private Stepper {
   const Scene& scene() const { return scene_; }
   const Kernel& kernel() const { return *kernel_; }
   const EquationOfState& equation_of_state() const { return *eos_; }
+  /// Global sums and maxima (plugins reduce their particles, then combine through this).
+  const Reductions& reductions() const { return *reductions_; }
   /// What each particle kind integrates.
   const StateLayout& state_layout() const { return layout_; }
   /// Fluid particles removed after leaving the domain, per step with removals, and in all.
@@ -149,12 +153,6 @@ class Simulation : private Stepper {
   void remove_escaped();
   void record_breach(const std::string& criterion, std::size_t i, const std::string& detail);
   void check_stability();
-  /// Periodic axes: moves fluid particles that left through a periodic face to the other side.
-  void wrap_periodic();
-  /// Periodic axes: appends images (all fields copied, position shifted by the period) of
-  /// every particle, fluid or ghost, within the support radius of a periodic face, axis by
-  /// axis, so that corners get images of images.
-  void add_periodic_images();
   /// Puts each persistent kind's particles in the grid's cell order (fields permuted, the
   /// "id" field keeps each particle's original index).
   void reorder_particles();
@@ -177,9 +175,8 @@ class Simulation : private Stepper {
   CellGrid grid_;
   SweepScratch sweep_scratch_;
   std::vector<std::uint32_t> reorder_order_;
-  std::vector<std::uint32_t> image_sources_;
-  std::vector<double> image_shifts_;
-  bool periodic_ = false;
+  std::unique_ptr<Reductions> reductions_;
+  std::vector<std::unique_ptr<HaloProvider>> halo_providers_;  ///< after the boundary's ghosts
   std::vector<double> reorder_scratch_;
   PhaseTimes phase_times_;
   std::unique_ptr<Kernel> kernel_;
