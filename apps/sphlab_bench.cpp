@@ -10,7 +10,8 @@
 // symmetric pressure gradient, alpha = 0.06 + XSPH eps = 0.03, ghost walls, improved Euler,
 // dt at Courant number 0.24 like the paper's 5000-particle run) scaled to N fluid particles.
 // Variants: "solver" (no trackers, no observers), "solver_verlet" (the same with the Verlet
-// integrator: one rate evaluation per step, as DualSPHysics' Verlet), "paper" (+ free-surface
+// integrator: one rate evaluation per step, as DualSPHysics' Verlet), "solver_dynamic_particles"
+// and "solver_generalised_wall" (wall particles in place of the ghost walls), "paper" (+ free-surface
 // tracker and four observers every 10 steps), "paper_no_xsph", "paper_no_tracker",
 // "paper_no_observers".
 // Times are medians over repetitions (the observed run of a "paper" variant is timed once);
@@ -91,10 +92,13 @@ json bench_scene(std::size_t particles, int dimension, const std::string& varian
     scene["material"]["gravity"] = {0, -9.81, 0};
   }
   json& models = scene["models"];
-  if (variant == "solver" || variant == "solver_verlet") {
+  if (variant == "solver" || variant == "solver_verlet" || variant == "solver_dynamic_particles" ||
+      variant == "solver_generalised_wall") {
     models["trackers"] = json::array();
     models["observers"] = json::array();
     if (variant == "solver_verlet") models["integrator"] = "verlet";
+    if (variant == "solver_dynamic_particles") models["boundary"] = "dynamic_particles";
+    if (variant == "solver_generalised_wall") models["boundary"] = "generalised_wall";
   } else if (variant == "paper_no_xsph") {
     models["viscosity"].erase(1);
   } else if (variant == "paper_no_tracker") {
@@ -103,7 +107,8 @@ json bench_scene(std::size_t particles, int dimension, const std::string& varian
     models["observers"] = json::array();
   } else if (variant != "paper") {
     throw InputError("--variant", "unknown variant '" + variant + "'",
-                     "use solver, solver_verlet, paper, paper_no_xsph, paper_no_tracker or paper_no_observers");
+                     "use solver, solver_verlet, solver_dynamic_particles, solver_generalised_wall, paper, "
+                     "paper_no_xsph, paper_no_tracker or paper_no_observers");
   }
   return scene;
 }
@@ -291,13 +296,14 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
       {"steps", steps},
       {"reps", reps},
       {"ghosts", simulation.particles().halo_count()},
+      {"wall_particles", simulation.particles().wall_count()},
       {"neighbours_per_particle", neighbours},
       {"candidates_per_particle", candidates},
       {"wall_per_step_s", w / static_cast<double>(steps)},
       {"cpu_per_step_s", median(cpu) / static_cast<double>(steps)},
       // With observers, the rate of the whole run (observers, trackers and monitor included).
       {"particle_steps_per_s",
-       static_cast<double>(n * steps) / (variant == "solver" || variant == "solver_verlet" ? w : run_wall)},
+       static_cast<double>(n * steps) / (variant.rfind("solver", 0) == 0 ? w : run_wall)},
       {"ns_per_pair", 1e9 * phase(1) / pairs_per_step},
       {"binning_s", phase(0)},
       {"pair_sweep_s", phase(1)},
@@ -362,6 +368,9 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
   for (std::size_t s : quick ? std::vector<std::size_t>{10000} : std::vector<std::size_t>{100000, 1000000})
     cases.push_back({s, 2, "solver_verlet"});
   cases.push_back({quick ? 5000u : 50000u, 3, "solver"});
+  // Wall-particle boundaries against the ghost walls of "solver" (same fluid, walls extra).
+  for (std::size_t s : quick ? std::vector<std::size_t>{10000} : std::vector<std::size_t>{10000, 100000, 1000000})
+    for (const char* v : {"solver_dynamic_particles", "solver_generalised_wall"}) cases.push_back({s, 2, v});
   const std::size_t variant_size = quick ? 5000 : 100000;
   for (const char* v : {"paper", "paper_no_xsph", "paper_no_tracker", "paper_no_observers"})
     cases.push_back({variant_size, 2, v});
@@ -382,6 +391,7 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
   const std::vector<std::string> columns = {"dimension",
                                             "particles",
                                             "variant",
+                                            "wall_particles",
                                             "neighbours_per_particle",
                                             "candidates_per_particle",
                                             "ns_per_pair",
