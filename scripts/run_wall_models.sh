@@ -3,8 +3,9 @@
 #   hydrostatic tank (scenes/hydrostatic_tank.json) to t = 10 s, and
 #   the paper's 5000-particle dam break (scenes/dam_break_paper_5000.json) to t = 2 s,
 # each with ghost_mirror (the paper's, and with the hydrostatic ghost pressure),
-# repulsive_force, dynamic_particles and generalised_wall. About 15 minutes on 1 thread.
-# usage: bash scripts/run_wall_models.sh [RESULTS_DIR]   (default results/wall_models)
+# repulsive_force, dynamic_particles, modified_dynamic and generalised_wall. About 20 minutes
+# on 1 thread.
+# usage: bash scripts/run_wall_models.sh [RESULTS_DIR [MODEL...]]   (default results/wall_models, all)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out="${1:-results/wall_models}"
@@ -14,9 +15,11 @@ declare -A boundary=(
   [ghost_hydrostatic]='{"type": "ghost_mirror", "pressure": "hydrostatic"}'
   [repulsive_force]='{"type": "repulsive_force"}'
   [dynamic_particles]='{"type": "dynamic_particles"}'
+  [modified_dynamic]='{"type": "modified_dynamic"}'
   [generalised_wall]='{"type": "generalised_wall"}'
 )
-models=(ghost_mirror ghost_hydrostatic repulsive_force dynamic_particles generalised_wall)
+models=(ghost_mirror ghost_hydrostatic repulsive_force dynamic_particles modified_dynamic generalised_wall)
+[ $# -ge 2 ] && models=("${@:2}")  # a subset: bash scripts/run_wall_models.sh DIR model...
 run() {  # scene, folder, boundary, extra --set arguments...
   local scene=$1 folder=$2 selection=$3
   shift 3

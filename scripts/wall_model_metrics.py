@@ -24,7 +24,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 from dam_break_metrics import columns, interpolate  # noqa: E402
 
-MODELS = ["ghost_mirror", "ghost_hydrostatic", "repulsive_force", "dynamic_particles", "generalised_wall"]
+MODELS = ["ghost_mirror", "ghost_hydrostatic", "repulsive_force", "dynamic_particles", "modified_dynamic",
+          "generalised_wall"]
 
 
 def rows(path):

@@ -3,7 +3,7 @@ include(Catch)
 
 file(GLOB SPHLAB_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(sphlab_tests test_main.cpp ${SPHLAB_TEST_SOURCES})
-target_link_libraries(sphlab_tests PRIVATE sphlab_core Catch2::Catch2)
+target_link_libraries(sphlab_tests PRIVATE sphlab_core Catch2::Catch2 Eigen3::Eigen)
 target_compile_definitions(sphlab_tests PRIVATE
   SPHLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SPHLAB_BINARY="$<TARGET_FILE:sphlab>")

@@ -60,7 +60,8 @@ double worst_window_residual(const std::string& boundary, double t_end) {
 
 TEST_CASE("boundary force matches the fluid's momentum balance within 2 % over 10 ms windows") {
   // To t = 0.1 s: the collapse and the surge along the floor, before the ghost walls' first leak.
-  for (const char* boundary : {"dynamic_particles", "generalised_wall", "ghost_mirror", "repulsive_force"}) {
+  for (const char* boundary :
+       {"dynamic_particles", "modified_dynamic", "generalised_wall", "ghost_mirror", "repulsive_force"}) {
     INFO(boundary);
     const double worst = worst_window_residual(std::string("\"") + boundary + "\"", 0.1);
     INFO("worst window residual " << worst);

@@ -125,7 +125,7 @@ TEST_CASE("solids with a boundary that has no wall particles are refused with th
   const auto r = test::run_sphlab("check " + path.string());
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Catch::Contains("/solids"));
-  CHECK_THAT(r.output, Catch::Contains("dynamic_particles or generalised_wall"));
+  CHECK_THAT(r.output, Catch::Contains("dynamic_particles, modified_dynamic or generalised_wall"));
   scene["solids"] = {{{"type", "stl_mesh"}, {"file", "missing.stl"}}};
   scene["models"]["boundary"] = "dynamic_particles";
   const auto bad = test::run_sphlab("check " + test::write_scene("solids_bad", scene).string());

@@ -25,6 +25,7 @@ TEST_CASE("every shipped plugin is registered (none dropped by the linker)") {
       {"boundary", "ghost_mirror"},
       {"boundary", "dynamic_particles"},
       {"boundary", "generalised_wall"},
+      {"boundary", "modified_dynamic"},
       {"shape", "box"},
       {"shape", "circle"},
       {"shape", "cylinder"},

@@ -131,7 +131,8 @@ Simulation::Simulation(Scene scene)
     issues.add("/solids",
                "boundary '" + models["boundary"]["type"].get<std::string>() +
                    "' acts on the faces of the domain box only and cannot model solids",
-               "select a wall-particle boundary (dynamic_particles or generalised_wall) or remove /solids");
+               "select a wall-particle boundary (dynamic_particles, modified_dynamic or generalised_wall) or remove "
+               "/solids");
   if (boundary_)
     for (auto& term : boundary_->pair_terms()) rate_terms_.push_back(std::move(term));
   for (const auto& term : rate_terms_) rate_stages_[static_cast<int>(term->stage())].push_back(term.get());
@@ -201,6 +202,13 @@ void Simulation::initialise() {
   wall_positions.insert(wall_positions.end(), solid_positions.begin(), solid_positions.end());
   p.resize_persistent(p.fluid_count(), wall_positions.size());
   place_wall_particles(p, wall_positions, wall_spec.hydrostatic_start, scene_.resolved["fluid"], c, *eos_);
+  if (wall_spec.ghost_nodes) {
+    const auto nodes = ghost_nodes(c, solids, wall_positions);
+    for (int d = 0; d < D; ++d) {
+      double* node = p.add_field(ghost_node_names()[d]);
+      for (std::size_t k = 0; k < nodes.size(); ++k) node[p.first(Kind::wall) + k] = nodes[k][d];
+    }
+  }
 
   // The grid covers the domain, its wall layers and one support radius around it.
   const double margin = std::max(c.support_radius, wall_thickness(c, wall_spec.layers) + 0.5 * c.spacing);

@@ -118,4 +118,35 @@ std::vector<std::array<double, 3>> solid_wall_particles(const SceneContext& c, c
   return points;
 }
 
+const std::array<std::string, 3>& ghost_node_names() {
+  static const std::array<std::string, 3> names = {"ghost_node_x", "ghost_node_y", "ghost_node_z"};
+  return names;
+}
+
+std::vector<std::array<double, 3>> ghost_nodes(const SceneContext& c, const std::vector<const Shape*>& solids,
+                                               const std::vector<std::array<double, 3>>& wall_positions) {
+  std::vector<std::array<double, 3>> nodes;
+  nodes.reserve(wall_positions.size());
+  for (const auto& x : wall_positions) {
+    std::array<double, 3> node = x;
+    bool behind_face = false;
+    for (const Wall& w : c.walls) {
+      const double depth = (x[w.axis] - w.position) * w.outward_normal_sign();
+      if (depth > 0) {
+        node[w.axis] = 2 * w.position - x[w.axis];
+        behind_face = true;
+      }
+    }
+    if (!behind_face)
+      for (const Shape* solid : solids)
+        if (solid->contains(x)) {
+          const auto s = solid->closest_surface_point(x);
+          for (int d = 0; d < c.dimension; ++d) node[d] = 2 * s[d] - x[d];
+          break;
+        }
+    nodes.push_back(node);
+  }
+  return nodes;
+}
+
 }  // namespace sphlab

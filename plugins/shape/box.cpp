@@ -1,4 +1,7 @@
 // An axis-aligned box solid (2D rectangle or 3D box): [min, max] along every axis.
+#include <algorithm>
+#include <cmath>
+
 #include "shape/shape_params.hpp"
 
 namespace sphlab {
@@ -19,6 +22,24 @@ class Box : public Shape {
     return true;
   }
   std::array<std::array<double, 3>, 2> bounds() const override { return {lo_, hi_}; }
+  std::array<double, 3> closest_surface_point(const std::array<double, 3>& point) const override {
+    std::array<double, 3> q = point;
+    if (!contains(point)) {  // outside: clamp onto the box
+      for (int d = 0; d < dimension_; ++d) q[d] = std::clamp(point[d], lo_[d], hi_[d]);
+      return q;
+    }
+    int face_axis = 0;  // inside: project onto the nearest face
+    double nearest = INFINITY, target = 0;
+    for (int d = 0; d < dimension_; ++d)
+      for (double face : {lo_[d], hi_[d]})
+        if (std::abs(point[d] - face) < nearest) {
+          nearest = std::abs(point[d] - face);
+          face_axis = d;
+          target = face;
+        }
+    q[face_axis] = target;
+    return q;
+  }
 
  private:
   int dimension_;

@@ -1,4 +1,6 @@
 // A disc solid (2D): points within `radius` of `center`.
+#include <cmath>
+
 #include "shape/shape_params.hpp"
 
 namespace sphlab {
@@ -14,6 +16,11 @@ class Circle : public Shape {
   bool contains(const std::array<double, 3>& p) const override {
     const double dx = p[0] - center_[0], dy = p[1] - center_[1];
     return dx * dx + dy * dy <= radius_ * radius_;
+  }
+  std::array<double, 3> closest_surface_point(const std::array<double, 3>& p) const override {
+    const double dx = p[0] - center_[0], dy = p[1] - center_[1], r = std::hypot(dx, dy);
+    if (r == 0) return {center_[0] + radius_, center_[1], 0};
+    return {center_[0] + radius_ * dx / r, center_[1] + radius_ * dy / r, 0};
   }
   std::array<std::array<double, 3>, 2> bounds() const override {
     return {{{center_[0] - radius_, center_[1] - radius_, 0}, {center_[0] + radius_, center_[1] + radius_, 0}}};

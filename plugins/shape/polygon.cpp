@@ -1,6 +1,7 @@
 // A simple polygon solid (2D) given by its vertices in order; inside by the even-odd
 // crossing rule (a ray along +x crosses the boundary an odd number of times).
 #include <algorithm>
+#include <cmath>
 
 #include "shape/shape_params.hpp"
 
@@ -28,6 +29,21 @@ class Polygon : public Shape {
       if (p[0] < x_cross) inside = !inside;
     }
     return inside;
+  }
+  std::array<double, 3> closest_surface_point(const std::array<double, 3>& p) const override {
+    std::array<double, 3> best{x_[0], y_[0], 0};
+    double best2 = INFINITY;
+    for (std::size_t a = 0, b = x_.size() - 1; a < x_.size(); b = a++) {
+      const double ex = x_[a] - x_[b], ey = y_[a] - y_[b], length2 = ex * ex + ey * ey;
+      const double s = length2 > 0 ? std::clamp(((p[0] - x_[b]) * ex + (p[1] - y_[b]) * ey) / length2, 0.0, 1.0) : 0.0;
+      const double qx = x_[b] + s * ex, qy = y_[b] + s * ey;
+      const double d2 = (qx - p[0]) * (qx - p[0]) + (qy - p[1]) * (qy - p[1]);
+      if (d2 < best2) {
+        best2 = d2;
+        best = {qx, qy, 0};
+      }
+    }
+    return best;
   }
   std::array<std::array<double, 3>, 2> bounds() const override {
     return {{{*std::min_element(x_.begin(), x_.end()), *std::min_element(y_.begin(), y_.end()), 0},

@@ -87,6 +87,31 @@ Crossing ray_crossing(const Vec3& origin, const Vec3& dir, const Triangle& t) {
   return Crossing::through;
 }
 
+/// The point of triangle t nearest to p (Ericson, Real-Time Collision Detection, 5.1.5).
+Vec3 closest_on_triangle(const Vec3& p, const Triangle& t) {
+  auto along = [](const Vec3& origin, const Vec3& e, double s) {
+    return Vec3{origin[0] + s * e[0], origin[1] + s * e[1], origin[2] + s * e[2]};
+  };
+  const Vec3 ab = sub(t.b, t.a), ac = sub(t.c, t.a), ap = sub(p, t.a);
+  const double d1 = dot(ab, ap), d2 = dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return t.a;
+  const Vec3 bp = sub(p, t.b);
+  const double d3 = dot(ab, bp), d4 = dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return t.b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return along(t.a, ab, d1 / (d1 - d3));
+  const Vec3 cp = sub(p, t.c);
+  const double d5 = dot(ab, cp), d6 = dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return t.c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return along(t.a, ac, d2 / (d2 - d6));
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) return along(t.b, sub(t.c, t.b), (d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  const double denominator = 1 / (va + vb + vc);
+  const double v = vb * denominator, w = vc * denominator;
+  return {t.a[0] + ab[0] * v + ac[0] * w, t.a[1] + ab[1] * v + ac[1] * w, t.a[2] + ab[2] * v + ac[2] * w};
+}
+
 class StlMesh : public Shape {
  public:
   StlMesh(const Params& params, const SceneContext& context) {
@@ -126,6 +151,19 @@ class StlMesh : public Shape {
     return false;  // on the surface within round-off along every direction
   }
   std::array<std::array<double, 3>, 2> bounds() const override { return {lo_, hi_}; }
+  Vec3 closest_surface_point(const Vec3& point) const override {
+    Vec3 best = triangles_.front().a;
+    double best2 = INFINITY;
+    for (const Triangle& t : triangles_) {
+      const Vec3 q = closest_on_triangle(point, t);
+      const Vec3 d = sub(q, point);
+      if (dot(d, d) < best2) {
+        best2 = dot(d, d);
+        best = q;
+      }
+    }
+    return best;
+  }
 
  private:
   std::vector<Triangle> triangles_;

@@ -118,6 +118,9 @@ struct WallParticleSpec {
   int layers = 0;                   ///< layers of spacing dx behind each wall face
   bool integrates_density = false;  ///< wall density from the density rate (DBC)
   bool hydrostatic_start = false;   ///< initial wall density from the hydrostatic pressure
+  /// Each wall particle's mirror image through the wall surface, in the fields
+  /// ghost_node_x/y/z (mDBC).
+  bool ghost_nodes = false;
 };
 
 class Boundary : public Plugin {
@@ -148,6 +151,9 @@ class Shape : public Plugin {
   virtual bool contains(const std::array<double, 3>& point) const = 0;
   /// Corners of an axis-aligned box holding the solid.
   virtual std::array<std::array<double, 3>, 2> bounds() const = 0;
+  /// The point of the solid's surface nearest to `point` (for mirroring wall particles into
+  /// the fluid, mDBC's ghost nodes).
+  virtual std::array<double, 3> closest_surface_point(const std::array<double, 3>& point) const = 0;
 };
 
 class Integrator : public Plugin {

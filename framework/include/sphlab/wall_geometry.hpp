@@ -5,6 +5,7 @@
 // the domain length is not a multiple of dx), so that the last wall layer sits dx from the
 // first fluid row, as in DualSPHysics' boundary particles.
 #include <array>
+#include <string>
 #include <vector>
 
 #include "sphlab/interfaces.hpp"
@@ -22,6 +23,16 @@ bool inside_any(const std::vector<const Shape*>& solids, const std::array<double
 /// which no fluid particle can reach, stays empty).
 std::vector<std::array<double, 3>> solid_wall_particles(const SceneContext& context,
                                                         const std::vector<const Shape*>& solids, int layers);
+
+/// Each wall particle's mirror image through the wall surface into the fluid (mDBC's ghost
+/// node): behind the domain's faces, reflected through each face it lies behind (a corner
+/// particle through both, to the diagonal); inside a solid, 2 s - x with s the solid's
+/// nearest surface point.
+std::vector<std::array<double, 3>> ghost_nodes(const SceneContext& context, const std::vector<const Shape*>& solids,
+                                               const std::vector<std::array<double, 3>>& wall_positions);
+
+/// Names of the ghost-node position fields ("ghost_node_x", ...).
+const std::array<std::string, 3>& ghost_node_names();
 
 /// Thickness of `layers` wall layers [m].
 inline double wall_thickness(const SceneContext& context, int layers) { return layers * context.spacing; }
