@@ -80,8 +80,12 @@ json bench_scene(std::size_t particles, int dimension, const std::string& varian
         {"boundary", "ghost_mirror"},
         {"trackers", json::array({"free_surface"})},
         {"integrator", "improved_euler"},
-        {"observers", {"mean_density", "energy", {{"type", "wall_pressure_force"}, {"wall", "right"}}, "surge_front"}}}},
-      {"run", {{"t_end", 1.0}, {"time_step", {{"type", "fixed"}, {"dt", 0.24 * h / c0}}}, {"monitor", {{"action", "record"}}}}},
+        {"observers",
+         {"mean_density", "energy", {{"type", "wall_pressure_force"}, {"wall", "right"}}, "surge_front"}}}},
+      {"run",
+       {{"t_end", 1.0},
+        {"time_step", {{"type", "fixed"}, {"dt", 0.24 * h / c0}}},
+        {"monitor", {{"action", "record"}}}}},
       {"output", {{"interval", 10 * 0.24 * h / c0}}}};
   if (dimension == 3) {
     scene["domain"]["min"] = {0, 0, 0};
@@ -250,7 +254,8 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
     neighbours += static_cast<double>(simulation.neighbour_count(i));
     const std::uint32_t cell = grid.cell_of(i);
     const int nx = grid.cells(0), ny = grid.cells(1), nz = grid.cells(2), reach = grid.reach();
-    const int cx = static_cast<int>(cell % nx), cy = static_cast<int>(cell / nx % ny), cz = static_cast<int>(cell / nx / ny);
+    const int cx = static_cast<int>(cell % nx), cy = static_cast<int>(cell / nx % ny),
+              cz = static_cast<int>(cell / nx / ny);
     for (int z = std::max(cz - reach, 0); z <= std::min(cz + reach, nz - 1); ++z)
       for (int y = std::max(cy - reach, 0); y <= std::min(cy + reach, ny - 1); ++y) {
         const std::size_t row = (static_cast<std::size_t>(z) * ny + y) * nx;
@@ -302,8 +307,7 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
       {"wall_per_step_s", w / static_cast<double>(steps)},
       {"cpu_per_step_s", median(cpu) / static_cast<double>(steps)},
       // With observers, the rate of the whole run (observers, trackers and monitor included).
-      {"particle_steps_per_s",
-       static_cast<double>(n * steps) / (variant.rfind("solver", 0) == 0 ? w : run_wall)},
+      {"particle_steps_per_s", static_cast<double>(n * steps) / (variant.rfind("solver", 0) == 0 ? w : run_wall)},
       {"ns_per_pair", 1e9 * phase(1) / pairs_per_step},
       {"binning_s", phase(0)},
       {"pair_sweep_s", phase(1)},
@@ -381,9 +385,9 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
     const bool scaling = c.variant == "solver" || c.variant == "solver_verlet";
     const json two = scaling ? run_child(self, c, 2, reps) : json();
     one["particle_steps_per_s_2_threads"] = two.is_null() ? json(nullptr) : two["particle_steps_per_s"];
-    one["speedup_2_threads"] = two.is_null() ? json(nullptr)
-                                             : json(two["particle_steps_per_s"].get<double>() /
-                                                    one["particle_steps_per_s"].get<double>());
+    one["speedup_2_threads"] =
+        two.is_null() ? json(nullptr)
+                      : json(two["particle_steps_per_s"].get<double>() / one["particle_steps_per_s"].get<double>());
     std::cerr << one.dump() << "\n";
     rows.push_back(one);
   }
@@ -424,11 +428,14 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
     csv += "\n";
   }
 
-  auto mega = [](const json& v) { return v.is_null() ? std::string("-") : fmt::format("{:.2f}", v.get<double>() * 1e-6); };
+  auto mega = [](const json& v) {
+    return v.is_null() ? std::string("-") : fmt::format("{:.2f}", v.get<double>() * 1e-6);
+  };
   auto ms = [](const json& v) { return fmt::format("{:.3f}", v.get<double>() * 1e3); };
   std::string md = fmt::format("Machine: {}. {} repetitions per case, medians.\n\n", machine_line(), reps);
-  md += "| case | particles | neighbours / candidates | ns per pair | M particle-steps/s, 1 thread | 2 threads | "
-        "speed-up | bytes per particle | peak RSS MB |\n|---|---|---|---|---|---|---|---|---|\n";
+  md +=
+      "| case | particles | neighbours / candidates | ns per pair | M particle-steps/s, 1 thread | 2 threads | "
+      "speed-up | bytes per particle | peak RSS MB |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows) {
     md += fmt::format("| {}D {} | {} | {:.1f} / {:.1f} | {:.2f} | {} | {} | {} | {:.0f} | {:.0f} |\n",
                       r["dimension"].get<int>(), r["variant"].get<std::string>(), r["particles"].get<std::size_t>(),
@@ -439,10 +446,11 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
                                                        : fmt::format("{:.2f}", r["speedup_2_threads"].get<double>()),
                       r["memory_bytes_per_particle"].get<double>(), r["peak_rss_bytes"].get<double>() / 1e6);
   }
-  md += "\nPer step, 1 thread, milliseconds (observers: those of the case, run every 10 steps, with the "
-        "free-surface tracker they trigger):\n\n| case | particles | binning | pair sweep | ghosts | EOS+volumes | "
-        "reorder | integration | observers | monitor | composed rates | hand-fused rates | fused/composed | max rel. "
-        "difference |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  md +=
+      "\nPer step, 1 thread, milliseconds (observers: those of the case, run every 10 steps, with the "
+      "free-surface tracker they trigger):\n\n| case | particles | binning | pair sweep | ghosts | EOS+volumes | "
+      "reorder | integration | observers | monitor | composed rates | hand-fused rates | fused/composed | max rel. "
+      "difference |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows) {
     const bool fused = r["fused_eval_s"].get<double>() > 0;
     md += fmt::format(

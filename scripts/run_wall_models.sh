@@ -16,9 +16,14 @@ declare -A boundary=(
   [repulsive_force]='{"type": "repulsive_force"}'
   [dynamic_particles]='{"type": "dynamic_particles"}'
   [modified_dynamic]='{"type": "modified_dynamic"}'
+  [modified_dynamic_delta]='{"type": "modified_dynamic"}'
   [generalised_wall]='{"type": "generalised_wall"}'
 )
-models=(ghost_mirror ghost_hydrostatic repulsive_force dynamic_particles modified_dynamic generalised_wall)
+# mDBC is usually run with density diffusion (DualSPHysics); without it the tank at rest drifts
+# into a growing pressure oscillation after about 6 s (docs/wall-models.md).
+declare -A extra=([modified_dynamic_delta]='models.density_diffusion=[{"type": "delta_sph", "delta": 0.1, "form": "fourtakas"}]')
+models=(ghost_mirror ghost_hydrostatic repulsive_force dynamic_particles modified_dynamic modified_dynamic_delta
+        generalised_wall)
 [ $# -ge 2 ] && models=("${@:2}")  # a subset: bash scripts/run_wall_models.sh DIR model...
 run() {  # scene, folder, boundary, extra --set arguments...
   local scene=$1 folder=$2 selection=$3
@@ -29,11 +34,11 @@ run() {  # scene, folder, boundary, extra --set arguments...
   if [ "$status" -ne 0 ] && [ "$status" -ne 3 ]; then exit "$status"; fi
 }
 for m in "${models[@]}"; do
-  run scenes/hydrostatic_tank.json "$out/hydrostatic_$m" "${boundary[$m]}" \
+  run scenes/hydrostatic_tank.json "$out/hydrostatic_$m" "${boundary[$m]}" --set "${extra[$m]:-run.t_end=10}" \
     --set 'models.observers=["energy", "boundary_force", {"type": "snapshots", "every": 1.0}]'
 done
 for m in "${models[@]}"; do
-  run scenes/dam_break_paper_5000.json "$out/dam_break_$m" "${boundary[$m]}" \
+  run scenes/dam_break_paper_5000.json "$out/dam_break_$m" "${boundary[$m]}" --set "${extra[$m]:-run.t_end=2}" \
     --set 'models.observers=["mean_density", "energy", "surge_front", "boundary_force", {"type": "snapshots", "every": 0.05}]'
 done
 /usr/bin/python3 scripts/wall_model_metrics.py "$out"

@@ -25,7 +25,7 @@ sys.path.insert(0, HERE)
 from dam_break_metrics import columns, interpolate  # noqa: E402
 
 MODELS = ["ghost_mirror", "ghost_hydrostatic", "repulsive_force", "dynamic_particles", "modified_dynamic",
-          "generalised_wall"]
+          "modified_dynamic_delta", "generalised_wall"]
 
 
 def rows(path):

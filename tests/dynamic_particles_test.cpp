@@ -115,8 +115,9 @@ TEST_CASE("DBC: a resumed run with wall particles continues bit-identically") {
   const auto path = test::write_scene("dbc_resume", scene);
   const auto whole = test::fresh_folder("dbc_whole"), parts = test::fresh_folder("dbc_parts");
   REQUIRE(test::run_sphlab("run " + path.string() + " --out " + whole.string() + " -q").exit_code == 0);
-  REQUIRE(test::run_sphlab("run " + path.string() + " --out " + parts.string() + " --set run.t_end=0.015 -q")
-              .exit_code == 0);
+  REQUIRE(
+      test::run_sphlab("run " + path.string() + " --out " + parts.string() + " --set run.t_end=0.015 -q").exit_code ==
+      0);
   REQUIRE(test::run_sphlab("run --resume " + parts.string() + " --set run.t_end=0.03 -q").exit_code == 0);
   CHECK(test::read_text(whole / "energy.csv") == test::read_text(parts / "energy.csv"));
   // include_ghosts writes the wall particles too: their densities resume exactly.

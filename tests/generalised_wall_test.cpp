@@ -19,7 +19,7 @@ json adami_scene() {
 
 TEST_CASE("generalised wall: wall pressure is the Shepard sum of the fluid's with the hydrostatic term (eq. 27)") {
   auto s = test::make_simulation(adami_scene());
-  ParticleSet& p = s->particles();
+  ParticleSet &p = s->particles();
   // A disturbed fluid state, so that every term of eq. 27 matters.
   for (std::size_t i = 0; i < p.fluid_count(); ++i) p.field("rho")[i] = 1000.0 + 3.0 * std::sin(11.0 * p.field("x")[i]);
   s->refresh();
@@ -52,7 +52,7 @@ TEST_CASE("generalised wall: the wall under a column at rest carries the column'
   scene["fluid"][0] = {{"min", {0, 0}}, {"max", {1, 0.4}}, {"spacing", 0.02}, {"initial_density", "hydrostatic"}};
   auto s = test::make_simulation(scene);
   s->compute_rates();
-  const ParticleSet& p = s->particles();
+  const ParticleSet &p = s->particles();
   const double *x = p.field("x"), *y = p.field("y"), *pressure = p.field("p");
   double worst = 0;
   for (std::size_t w = p.first(Kind::wall); w < p.persistent_count(); ++w) {

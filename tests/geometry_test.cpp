@@ -66,9 +66,8 @@ TEST_CASE("shapes: inside tests of box, circle, concave polygon and cylinder") {
 }
 
 TEST_CASE("STL meshes: a closed binary cube and the shipped ASCII box are inside exactly where their boxes are") {
-  auto cube = make_shape({{"type", "stl_mesh"}, {"file", binary_cube_stl().string()}, {"scale", 2.0},
-                          {"offset", {1.0, 0.0, 0.0}}},
-                         3);
+  auto cube = make_shape(
+      {{"type", "stl_mesh"}, {"file", binary_cube_stl().string()}, {"scale", 2.0}, {"offset", {1.0, 0.0, 0.0}}}, 3);
   const auto b = cube->bounds();
   CHECK(b[0][0] == 1.0);
   CHECK(b[1][0] == 3.0);
@@ -89,14 +88,13 @@ TEST_CASE("STL meshes: a closed binary cube and the shipped ASCII box are inside
       }
   CHECK(inside > 100);
   CHECK(checked > 1000);
-  auto ascii = make_shape({{"type", "stl_mesh"},
-                           {"file", std::string(SPHLAB_SOURCE_DIR) + "/scenes/geometry/spheric2_box.stl"}},
-                          3);
-  auto spheric_box =
-      make_shape({{"type", "box"}, {"min", {0.6635, 0.0, 0.2985}}, {"max", {0.8245, 0.161, 0.7015}}}, 3);
+  auto ascii = make_shape(
+      {{"type", "stl_mesh"}, {"file", std::string(SPHLAB_SOURCE_DIR) + "/scenes/geometry/spheric2_box.stl"}}, 3);
+  auto spheric_box = make_shape({{"type", "box"}, {"min", {0.6635, 0.0, 0.2985}}, {"max", {0.8245, 0.161, 0.7015}}}, 3);
   for (double x = 0.6; x < 0.9; x += 0.0123)
     for (double y = 0.0061; y < 0.2; y += 0.0123)
-      for (double z = 0.25; z < 0.75; z += 0.0123) CHECK(ascii->contains({x, y, z}) == spheric_box->contains({x, y, z}));
+      for (double z = 0.25; z < 0.75; z += 0.0123)
+        CHECK(ascii->contains({x, y, z}) == spheric_box->contains({x, y, z}));
 }
 
 TEST_CASE("a solid is filled with a skin of wall particles facing the fluid, and no fluid is placed inside it") {
@@ -113,7 +111,8 @@ TEST_CASE("a solid is filled with a skin of wall particles facing the fluid, and
   // The box's lattice points (10 x 15) within 3 steps of the fluid along an axis: all but the
   // 4 x 12 core cells that are 3+ steps from the sides and the top (the floor below is wall).
   std::size_t in_box = 0;
-  for (std::size_t i = p.first(Kind::wall); i < p.persistent_count(); ++i) in_box += x[i] > 0.4 && x[i] < 0.6 && y[i] > 0;
+  for (std::size_t i = p.first(Kind::wall); i < p.persistent_count(); ++i)
+    in_box += x[i] > 0.4 && x[i] < 0.6 && y[i] > 0;
   CHECK(in_box == 10 * 15 - 4 * 12);
   for (std::size_t i = 0; i < p.fluid_count(); ++i) CHECK(p.field("id")[i] == static_cast<double>(i));
 }
@@ -135,8 +134,9 @@ TEST_CASE("solids with a boundary that has no wall particles are refused with th
 
 TEST_CASE("2D dam break against a block on the floor runs end to end and keeps its fluid") {
   const auto out = test::fresh_folder("obstacle_2d");
-  const auto r = test::run_sphlab("run " + std::string(SPHLAB_SOURCE_DIR) + "/scenes/dam_break_obstacle_2d.json --out " +
-                                  out.string() + " --set run.t_end=0.8 --set 'models.observers=[\"energy\"]' -q");
+  const auto r =
+      test::run_sphlab("run " + std::string(SPHLAB_SOURCE_DIR) + "/scenes/dam_break_obstacle_2d.json --out " +
+                       out.string() + " --set run.t_end=0.8 --set 'models.observers=[\"energy\"]' -q");
   REQUIRE(r.exit_code == 0);
   const json summary = json::parse(test::read_text(out / "run_summary.json"));
   CHECK(summary["escaped_particles"] == 0);

@@ -86,7 +86,9 @@ double first_breach(const json& summary, const std::string& criterion) {
 
 // Pins a known defect of the ghost walls: the impact drives a particle through the wall (it is
 // removed when it leaves the domain). Re-baseline from run_summary.json's left_domain breach.
-TEST_CASE("known defect: hard impact, a 4 m column in the 4 m tank loses its first particle through a ghost wall near 0.31 s") {
+TEST_CASE(
+    "known defect: hard impact, a 4 m column in the 4 m tank loses its first particle through a ghost wall near 0.31 "
+    "s") {
   const json s = monitored_run("dam_break_tall_impact", {"run.t_end=0.35", "models.observers=[]"});
   CHECK(first_breach(s, "left_domain") == Approx(0.307).margin(0.05));  // measured 0.3068 s, left wall
   CHECK(first_breach(s, "not_finite") < 0);

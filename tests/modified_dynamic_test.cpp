@@ -1,7 +1,7 @@
 // Modified dynamic boundary particles (mDBC): ghost nodes, the linear extrapolation against a
 // direct evaluation and against a hydrostatic column, and a dam break kept in the tank.
-#include <catch2/catch.hpp>
 #include <Eigen/Dense>
+#include <catch2/catch.hpp>
 #include <cmath>
 
 #include "helpers.hpp"
@@ -23,7 +23,7 @@ json mdbc_scene() {
 
 TEST_CASE("mDBC ghost nodes mirror wall particles through faces, corners and curved solids") {
   auto s = test::make_simulation(mdbc_scene());
-  const ParticleSet& p = s->particles();
+  const ParticleSet &p = s->particles();
   const double *x = p.field("x"), *y = p.field("y");
   const double *gx = p.field(ghost_node_names()[0]), *gy = p.field(ghost_node_names()[1]);
   for (std::size_t w = p.first(Kind::wall); w < p.persistent_count(); ++w) {
@@ -41,7 +41,7 @@ TEST_CASE("mDBC ghost nodes mirror wall particles through faces, corners and cur
 
 TEST_CASE("mDBC wall density is the first-order fit at the ghost node, extrapolated to the wall") {
   auto s = test::make_simulation(mdbc_scene());
-  ParticleSet& p = s->particles();
+  ParticleSet &p = s->particles();
   for (std::size_t i = 0; i < p.fluid_count(); ++i) p.field("rho")[i] += 0.8 * std::sin(9.0 * p.field("x")[i]);
   s->refresh();
   s->compute_rates();
@@ -73,7 +73,7 @@ TEST_CASE("mDBC wall density is the first-order fit at the ghost node, extrapola
 TEST_CASE("mDBC: walls under a column at rest carry the hydrostatic pressure to 0.1 percent") {
   auto s = test::make_simulation(mdbc_scene());
   s->compute_rates();
-  const ParticleSet& p = s->particles();
+  const ParticleSet &p = s->particles();
   const double *x = p.field("x"), *y = p.field("y"), *pressure = p.field("p");
   double worst = 0;
   std::size_t checked = 0;

@@ -1,12 +1,11 @@
 #include "sphlab/neighbours.hpp"
 
-#include <cmath>
-
 #include <omp.h>
 
 #include <algorithm>
 #include <atomic>
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <random>
 #include <set>
 

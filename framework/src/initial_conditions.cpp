@@ -1,10 +1,10 @@
 #include "sphlab/initial_conditions.hpp"
 
-#include "sphlab/wall_geometry.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include "sphlab/wall_geometry.hpp"
 
 namespace sphlab {
 

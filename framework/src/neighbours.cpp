@@ -11,8 +11,8 @@
 
 namespace sphlab {
 
-void CellGrid::configure(int dimension, const std::array<double, 3>& lo, const std::array<double, 3>& hi,
-                         double radius, int subdivisions) {
+void CellGrid::configure(int dimension, const std::array<double, 3>& lo, const std::array<double, 3>& hi, double radius,
+                         int subdivisions) {
   if (!(radius > 0) || subdivisions < 1) throw std::logic_error("CellGrid: radius and subdivisions must be positive");
   const double cell_size = radius / subdivisions;
   reach_ = subdivisions;
@@ -79,8 +79,7 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count) {
 }
 
 std::size_t CellGrid::memory_bytes() const {
-  std::size_t bytes =
-      (cell_of_.capacity() + cell_start_.capacity() + sorted_.capacity() + rank_.capacity()) * 4;
+  std::size_t bytes = (cell_of_.capacity() + cell_start_.capacity() + sorted_.capacity() + rank_.capacity()) * 4;
   for (const auto& s : sorted_x_) bytes += s.capacity() * sizeof(double);
   return bytes;
 }
@@ -123,7 +122,8 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
   std::size_t n = 0;
   for (std::size_t i = first; i < last; ++i) {
     const std::uint32_t cell = grid.cell_of(i);
-    const int cx = static_cast<int>(cell % nx), cy = static_cast<int>(cell / nx % ny), cz = static_cast<int>(cell / nx / ny);
+    const int cx = static_cast<int>(cell % nx), cy = static_cast<int>(cell / nx % ny),
+              cz = static_cast<int>(cell / nx / ny);
     const int x_lo = std::max(cx - reach, 0), x_hi = std::min(cx + reach, nx - 1);
     double xi[3];
     for (int d = 0; d < D; ++d) xi[d] = x[d][i];
@@ -170,9 +170,8 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
 }  // namespace
 
 void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t first_particle,
-                 std::size_t last_particle, double radius,
-                 const Kernel& kernel, bool relative_velocity, SweepScratch& scratch,
-                 const std::function<void(const PairBlock&)>& on_block, int source_role) {
+                 std::size_t last_particle, double radius, const Kernel& kernel, bool relative_velocity,
+                 SweepScratch& scratch, const std::function<void(const PairBlock&)>& on_block, int source_role) {
   const auto x = particles.vector_field(ParticleSet::position_names());
   std::array<const double*, 3> v{};
   if (relative_velocity) v = particles.vector_field(ParticleSet::velocity_names());
@@ -190,12 +189,11 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
       const std::size_t last = std::min(last_particle, first + kPairBlockSize);
       const std::uint8_t* roles = particles.kind();
       const auto role = static_cast<std::uint8_t>(source_role);
-      const std::size_t pairs =
-          source_role < 0
-              ? (D == 2 ? gather_block<2, false>(grid, x, first, last, radius_sq, a, roles, role)
-                        : gather_block<3, false>(grid, x, first, last, radius_sq, a, roles, role))
-              : (D == 2 ? gather_block<2, true>(grid, x, first, last, radius_sq, a, roles, role)
-                        : gather_block<3, true>(grid, x, first, last, radius_sq, a, roles, role));
+      const std::size_t pairs = source_role < 0
+                                    ? (D == 2 ? gather_block<2, false>(grid, x, first, last, radius_sq, a, roles, role)
+                                              : gather_block<3, false>(grid, x, first, last, radius_sq, a, roles, role))
+                                    : (D == 2 ? gather_block<2, true>(grid, x, first, last, radius_sq, a, roles, role)
+                                              : gather_block<3, true>(grid, x, first, last, radius_sq, a, roles, role));
       kernel.evaluate(a.r2.data(), a.W.data(), a.F.data(), pairs);
       if (relative_velocity) {
         for (int d = 0; d < D; ++d) {

@@ -395,7 +395,8 @@ Scene resolve_scene(const json& raw, const std::string& source) {
           for (const auto& wn : kWallNames)
             if (name == wn.name && wn.axis < D) {
               if (c.periodic[wn.axis])
-                issues.add("/domain/walls", fmt::format("wall '{}' is on the periodic axis {}", name, kAxisNames[wn.axis]),
+                issues.add("/domain/walls",
+                           fmt::format("wall '{}' is on the periodic axis {}", name, kAxisNames[wn.axis]),
                            fmt::format("remove '{}' from walls or '{}' from periodic", name, kAxisNames[wn.axis]));
               c.walls.push_back({name, wn.axis, wn.side, wn.side == 0 ? c.domain_lo[wn.axis] : c.domain_hi[wn.axis]});
             }
@@ -624,7 +625,8 @@ Scene resolve_scene(const json& raw, const std::string& source) {
     double speed2 = 0;
     for (const auto& component : block["velocity"]) speed2 += component.get<double>() * component.get<double>();
     c.v_max = std::max(c.v_max, std::sqrt(speed2));
-    if (block["taylor_green_amplitude"].is_number()) c.v_max = std::max(c.v_max, block["taylor_green_amplitude"].get<double>());
+    if (block["taylor_green_amplitude"].is_number())
+      c.v_max = std::max(c.v_max, block["taylor_green_amplitude"].get<double>());
   }
   c.c0 = given_c0 ? *given_c0 : c0_factor * c.v_max;
   if (!(c.c0 > 0))

@@ -11,8 +11,8 @@
 
 #include "sphlab/initial_conditions.hpp"
 #include "sphlab/output.hpp"
-#include "sphlab/wall_geometry.hpp"
 #include "sphlab/version.hpp"
+#include "sphlab/wall_geometry.hpp"
 
 namespace sphlab {
 
@@ -224,7 +224,8 @@ void Simulation::initialise() {
   escape_lo_ = c.domain_lo;
   escape_hi_ = c.domain_hi;
   if (wall_spec.layers > 0)
-    for (const Wall& w : c.walls) (w.side == 0 ? escape_lo_ : escape_hi_)[w.axis] += w.outward_normal_sign() * 0.5 * c.spacing;
+    for (const Wall& w : c.walls)
+      (w.side == 0 ? escape_lo_ : escape_hi_)[w.axis] += w.outward_normal_sign() * 0.5 * c.spacing;
   if (c.periodic[0] || c.periodic[1] || c.periodic[2]) halo_providers_.push_back(std::make_unique<PeriodicHalo>(c));
   time_ = 0;
   steps_ = 0;
@@ -381,11 +382,12 @@ std::array<double, 3> Simulation::compute_boundary_force() {
     relative_velocity |= term->needs_relative_velocity();
   }
   if (!acting.empty() && n > 0)
-    sweep_pairs(grid_, p, 0, n, scene_.context.support_radius, *kernel_, relative_velocity, sweep_scratch_,
-                [&](const PairBlock& block) {
-                  for (const PairTerm* term : acting) term->accumulate(block);
-                },
-                static_cast<int>(Kind::wall));
+    sweep_pairs(
+        grid_, p, 0, n, scene_.context.support_radius, *kernel_, relative_velocity, sweep_scratch_,
+        [&](const PairBlock& block) {
+          for (const PairTerm* term : acting) term->accumulate(block);
+        },
+        static_cast<int>(Kind::wall));
   boundary_->add_forces(*this);
   const auto a = p.vector_field(ParticleSet::acceleration_names());
   const double* mass = p.field("mass");
@@ -393,7 +395,8 @@ std::array<double, 3> Simulation::compute_boundary_force() {
   for (int d = 0; d < D; ++d)
     for (std::size_t i = 0; i < n; ++i) force[d] += mass[i] * a[d][i];
   force = reductions_->sum(force);
-  for (std::size_t k = 0; k < kept.size(); ++k) std::copy(saved_rates_[k].begin(), saved_rates_[k].end(), p.field(kept[k]));
+  for (std::size_t k = 0; k < kept.size(); ++k)
+    std::copy(saved_rates_[k].begin(), saved_rates_[k].end(), p.field(kept[k]));
   boundary_force_ = force;
   return force;
 }
@@ -453,7 +456,8 @@ void Simulation::remove_escaped() {
   if (escaped_anywhere == 0) return;
   if (first_escaped < n)
     record_breach("left_domain", first_escaped, "fluid particle left the domain (removed from the computation)");
-  const auto removed = static_cast<std::size_t>(reductions_->sum(static_cast<double>(p.remove_persistent(escape_flags_))));
+  const auto removed =
+      static_cast<std::size_t>(reductions_->sum(static_cast<double>(p.remove_persistent(escape_flags_))));
   escapes_.push_back({time_, steps_, removed});
   escaped_total_ += removed;
 }
@@ -566,7 +570,8 @@ void Simulation::check_stability() {
   }
   const double energy = monitored_energy().total();
   if (energy > m.initial_energy + m.energy_rise * std::abs(m.initial_potential))
-    record_breach("energy_rise", 0, fmt::format("total energy {:.6g} J above its start {:.6g} J", energy, m.initial_energy));
+    record_breach("energy_rise", 0,
+                  fmt::format("total energy {:.6g} J above its start {:.6g} J", energy, m.initial_energy));
 }
 
 void Simulation::observe_due(bool force) {
@@ -623,8 +628,8 @@ RunSummary Simulation::run(const RunOptions& options) {
     // NaN/Inf ends the run even in record mode: nothing after it means anything.
     std::string stopping;  // the first recorded breach that ends the run
     for (const auto& b : monitor_->breaches) {
-      const bool listed = std::find(monitor_->stop_on.begin(), monitor_->stop_on.end(), b.criterion) !=
-                          monitor_->stop_on.end();
+      const bool listed =
+          std::find(monitor_->stop_on.begin(), monitor_->stop_on.end(), b.criterion) != monitor_->stop_on.end();
       if (stopping.empty() && (b.criterion == "not_finite" || (monitor_->stop_on_breach && listed)))
         stopping = b.criterion;
     }
@@ -655,16 +660,17 @@ RunSummary Simulation::run(const RunOptions& options) {
       const double rate = static_cast<double>(steps_ - last_steps) / since;
       const double elapsed = std::chrono::duration<double>(now - start).count();
       const double eta = time_ > first_time ? elapsed * (t_end - time_) / (time_ - first_time) : 0;
-      spdlog::info("t = {:.4f} / {:.4f} s  step {}  {:.0f} steps/s  {:.3g} M particle-steps/s  escaped {}  ETA {:.0f} s",
-                   time_, t_end, steps_, rate, rate * static_cast<double>(particles_.fluid_count()) * 1e-6,
-                   escaped_total_, eta);
+      spdlog::info(
+          "t = {:.4f} / {:.4f} s  step {}  {:.0f} steps/s  {:.3g} M particle-steps/s  escaped {}  ETA {:.0f} s", time_,
+          t_end, steps_, rate, rate * static_cast<double>(particles_.fluid_count()) * 1e-6, escaped_total_, eta);
       last_progress = now;
       last_steps = steps_;
     }
   }
   // An interrupted run's current state, or a breached run's last good one, unless observed already.
   if (summary.exit_code != kExitOk) observe_due(true);
-  if (summary.exit_code == kExitOk && options.final_checkpoint) write_checkpoint();  // a finished run can be extended with --resume
+  if (summary.exit_code == kExitOk && options.final_checkpoint)
+    write_checkpoint();  // a finished run can be extended with --resume
   for (const auto& o : observers_) o->finish(*this);
   summary.steps = steps_ - first_step;
   summary.time = time_;

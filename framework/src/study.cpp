@@ -209,8 +209,10 @@ Study load_study(const fs::path& path, const fs::path& output) {
   else
     study.noise_cutoff_hz = cutoff;
   const json wall = metrics.is_object() ? metrics.value("wall", json("right")) : json();
-  if (!wall.is_string()) issues.add("/metrics/wall", "expected a wall name", "give e.g. \"right\"");
-  else study.wall = wall;
+  if (!wall.is_string())
+    issues.add("/metrics/wall", "expected a wall name", "give e.g. \"right\"");
+  else
+    study.wall = wall;
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   const json jobs = raw.value("jobs", json(static_cast<int>(cores)));
   if (!jobs.is_number_integer() || jobs.get<int>() < 1)
@@ -261,6 +263,7 @@ json run_metrics(const fs::path& folder, const Study& study) {
   m["end_time"] = summary["time"];
   m["wall_time"] = summary["wall_seconds"];
   m["particle_steps_per_s"] = summary["particle_steps_per_second"];
+  m["escaped_particles"] = summary.value("escaped_particles", json());
 
   const auto front = read_columns(folder / "surge_front.csv");
   if (front.count("T") && !study.experiment.empty()) {
@@ -268,7 +271,8 @@ json run_metrics(const fs::path& folder, const Study& study) {
     const double a = scene["fluid"][0]["max"][0].get<double>() - scene["fluid"][0]["min"][0].get<double>();
     const double z_wall = (scene["domain"]["max"][0].get<double>() - scene["domain"]["min"][0].get<double>()) / a;
     const auto &T = front.at("T"), &Z = front.at("Z");
-    m["front_rms"] = number_or_null(front_rms(T, Z, experiment.at("T"), experiment.at("Z"), study.front_window, z_wall, 0));
+    m["front_rms"] =
+        number_or_null(front_rms(T, Z, experiment.at("T"), experiment.at("Z"), study.front_window, z_wall, 0));
     double best = kNaN, best_shift = 0;
     for (int k = -100; k <= 100; ++k) {
       const double shift = 0.005 * k;
@@ -293,7 +297,14 @@ json run_metrics(const fs::path& folder, const Study& study) {
   const auto force = read_columns(folder / ("wall_force_" + study.wall + ".csv"));
   if (force.count("force")) {
     m["wall_force_peak"] = *std::max_element(force.at("force").begin(), force.at("force").end());
-    m["wall_force_noise"] = number_or_null(high_frequency_fraction(force.at("t"), force.at("force"), study.noise_cutoff_hz));
+    m["wall_force_noise"] =
+        number_or_null(high_frequency_fraction(force.at("t"), force.at("force"), study.noise_cutoff_hz));
+  }
+  const auto boundary = read_columns(folder / "boundary_force.csv");
+  if (boundary.count("fx_N")) {
+    const auto& fx = boundary.at("fx_N");
+    m["boundary_force_x_peak"] = *std::max_element(fx.begin(), fx.end());
+    m["boundary_force_x_noise"] = number_or_null(high_frequency_fraction(boundary.at("t"), fx, study.noise_cutoff_hz));
   }
   const auto tg = read_columns(folder / "taylor_green.csv");
   if (tg.count("l1_error")) {
@@ -325,8 +336,8 @@ int run_study(const Study& study, const fs::path& output, const std::string& sph
     changed[k] = fs::exists(run.folder) && read(run.folder / "study_run.json") != overrides_text(run);
     if (changed[k] || !fs::exists(run.folder / "run_summary.json")) pending.push_back(k);
   }
-  spdlog::info("study {}: {} runs, {} done already, {} at a time with {} threads each", study.name,
-               study.runs.size(), study.runs.size() - pending.size(), study.jobs, threads);
+  spdlog::info("study {}: {} runs, {} done already, {} at a time with {} threads each", study.name, study.runs.size(),
+               study.runs.size() - pending.size(), study.jobs, threads);
   std::map<pid_t, std::size_t> running;
   std::vector<int> exit_codes(study.runs.size(), 0);
   std::size_t next = 0;
@@ -406,7 +417,8 @@ int run_study(const Study& study, const fs::path& output, const std::string& sph
         sum += (mine.at("Z")[k] - z) * (mine.at("Z")[k] - z);
         ++count;
       }
-      row["metrics"]["front_vs_reference_rms"] = count > 0 ? json(std::sqrt(sum / static_cast<double>(count))) : json(nullptr);
+      row["metrics"]["front_vs_reference_rms"] =
+          count > 0 ? json(std::sqrt(sum / static_cast<double>(count))) : json(nullptr);
     }
   }
   std::vector<std::string> metric_names;
@@ -441,13 +453,11 @@ int run_study(const Study& study, const fs::path& output, const std::string& sph
   }
   write_file_atomic(output / "results.csv", csv);
   write_file_atomic(output / "results.md", md);
-  write_file_atomic(output / "results.json",
-                    json{{"study", study.name},
-                         {"axes", study.axis_names},
-                         {"experiment", study.experiment.string()},
-                         {"runs", rows}}
-                        .dump(2) +
-                        "\n");
+  write_file_atomic(
+      output / "results.json",
+      json{{"study", study.name}, {"axes", study.axis_names}, {"experiment", study.experiment.string()}, {"runs", rows}}
+              .dump(2) +
+          "\n");
   int failures = 0;
   for (std::size_t k = 0; k < study.runs.size(); ++k)
     if (exit_codes[k] != 0 && exit_codes[k] != kExitUnstable) {

@@ -11,7 +11,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "sphlab/interfaces.hpp"
+#include "boundary/wall_particle_params.hpp"
 
 namespace sphlab {
 namespace {
@@ -19,16 +19,10 @@ namespace {
 class DynamicParticles : public Boundary {
  public:
   DynamicParticles(const Params& params, const SceneContext& context)
-      : layers_(params.integer("layers") > 0
-                    ? params.integer("layers")
-                    : static_cast<int>(std::ceil(context.support_radius / context.spacing - 1e-9))),
+      : layers_(wall_layers(params, context, "dynamic_particles")),
         hydrostatic_start_(params.string("initial_density") == "hydrostatic"),
         clamp_(params.boolean("clamp_density")),
-        rho0_(context.rho0) {
-    if (context.walls.empty())
-      throw InputError("", "dynamic_particles selected but the domain has no walls",
-                       "list the solid faces in /domain/walls or choose another boundary");
-  }
+        rho0_(context.rho0) {}
 
   WallParticleSpec wall_particles() const override { return {layers_, true, hydrostatic_start_}; }
 
@@ -54,7 +48,7 @@ const Registrar<DynamicParticles> registrar{
      "dynamic_particles",
      "dynamic boundary particles (DBC): wall particles with continuity and EOS, fixed in place",
      "Crespo, Gomez-Gesteira & Dalrymple, CMC 5 (2007) 173; Crespo et al., Comput. Phys. Commun. 187 (2015) 204",
-     {ParamSpec::integer("layers", 0, 0, 10, "layers of wall particles behind each wall face (0: ceil(kappa h / dx))"),
+     {wall_layers_param(),
       ParamSpec::choice("initial_density", "hydrostatic", {"reference", "hydrostatic"},
                         "reference: rho0; hydrostatic: from the fluid column above (walls under or beside it)"),
       ParamSpec::boolean("clamp_density", true, "keep wall density >= rho0 (DualSPHysics)")}}};

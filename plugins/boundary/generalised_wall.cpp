@@ -10,6 +10,7 @@
 // no-slip velocity extrapolation of Adami's viscous term is not implemented.
 #include <cmath>
 
+#include "boundary/wall_particle_params.hpp"
 #include "sphlab/pair_pass.hpp"
 
 namespace sphlab {
@@ -65,14 +66,7 @@ class WallPressureFromFluid : public PairTerm {
 class GeneralisedWall : public Boundary {
  public:
   GeneralisedWall(const Params& params, const SceneContext& context)
-      : context_(context),
-        layers_(params.integer("layers") > 0
-                    ? params.integer("layers")
-                    : static_cast<int>(std::ceil(context.support_radius / context.spacing - 1e-9))) {
-    if (context.walls.empty())
-      throw InputError("", "generalised_wall selected but the domain has no walls",
-                       "list the solid faces in /domain/walls or choose another boundary");
-  }
+      : context_(context), layers_(wall_layers(params, context, "generalised_wall")) {}
   WallParticleSpec wall_particles() const override { return {layers_, false, true}; }
   std::vector<std::unique_ptr<PairTerm>> pair_terms() const override {
     std::vector<std::unique_ptr<PairTerm>> terms;
@@ -91,7 +85,7 @@ const Registrar<GeneralisedWall> registrar{
      "generalised_wall",
      "generalised wall boundary: wall-particle pressure from the fluid by a Shepard sum with the hydrostatic term",
      "Adami, Hu & Adams, J. Comput. Phys. 231 (2012) 7057, eqs. 27-28",
-     {ParamSpec::integer("layers", 0, 0, 10, "layers of wall particles behind each wall face (0: ceil(kappa h / dx))")}}};
+     {wall_layers_param()}}};
 
 }  // namespace
 }  // namespace sphlab

@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "boundary/wall_particle_params.hpp"
 #include "sphlab/pair_pass.hpp"
 #include "sphlab/wall_geometry.hpp"
 
@@ -113,15 +114,9 @@ class ModifiedDynamic : public Boundary {
  public:
   ModifiedDynamic(const Params& params, const SceneContext& context)
       : context_(context),
-        layers_(params.integer("layers") > 0
-                    ? params.integer("layers")
-                    : static_cast<int>(std::ceil(context.support_radius / context.spacing - 1e-9))),
+        layers_(wall_layers(params, context, "modified_dynamic")),
         threshold_(params.number("determinant_threshold")),
-        clamp_(params.boolean("clamp_density")) {
-    if (context.walls.empty())
-      throw InputError("", "modified_dynamic selected but the domain has no walls",
-                       "list the solid faces in /domain/walls or choose another boundary");
-  }
+        clamp_(params.boolean("clamp_density")) {}
   WallParticleSpec wall_particles() const override {
     WallParticleSpec spec;
     spec.layers = layers_;
@@ -148,7 +143,7 @@ const Registrar<ModifiedDynamic> registrar{
      "modified_dynamic",
      "modified dynamic boundary particles (mDBC): wall density extrapolated from a ghost node mirrored into the fluid",
      "English, Dominguez, Vacondio, Crespo, Stansby, Lind, Chiapponi, Gomez-Gesteira, Comp. Part. Mech. 9 (2022) 1",
-     {ParamSpec::integer("layers", 0, 0, 10, "layers of wall particles behind each wall face (0: ceil(kappa h / dx))"),
+     {wall_layers_param(),
       ParamSpec::number("determinant_threshold", 0.05, 0, 1, "-",
                         "below this |det| of the system over its zeroth moment, the Shepard value is used "
                         "(1e-3 diverged in the 800-particle dam break at the run-up, 0.05 did not)"),

@@ -39,7 +39,7 @@ class DeltaSph : public PairTerm {
         double difference = rho[j] - rhoi;
         if (fourtakas_) {
           if (kind_[j] != static_cast<std::uint8_t>(Kind::fluid)) continue;  // fluid pairs only (images too)
-          double hydrostatic = 0;         // rho_j^H - rho_i^H
+          double hydrostatic = 0;                                            // rho_j^H - rho_i^H
           for (int d = 0; d < D; ++d) hydrostatic += hydrostatic_[d] * dx[d][k];
           difference -= hydrostatic;
         }
@@ -66,8 +66,9 @@ const Registrar<DeltaSph> registrar{
      "delta-SPH density diffusion, delta h c0 sum psi_ij . grad W_ij V_j (Molteni-Colagrossi or Fourtakas)",
      "Molteni & Colagrossi, Comput. Phys. Commun. 180 (2009) 861; Fourtakas et al., Comput. Fluids 190 (2019) 346",
      {ParamSpec::number("delta", 0.1, 0.0, 1.0, "-", "diffusion coefficient (0.1 is the usual choice)"),
-      ParamSpec::choice("form", "molteni_colagrossi", {"molteni_colagrossi", "fourtakas"},
-                        "molteni_colagrossi: every neighbour; fourtakas: hydrostatic part removed, fluid pairs only")}}};
+      ParamSpec::choice(
+          "form", "molteni_colagrossi", {"molteni_colagrossi", "fourtakas"},
+          "molteni_colagrossi: every neighbour; fourtakas: hydrostatic part removed, fluid pairs only")}}};
 
 }  // namespace
 }  // namespace sphlab

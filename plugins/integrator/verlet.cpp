@@ -54,8 +54,9 @@ const Registrar<Verlet> registrar{
      "verlet",
      "Verlet with a periodic Euler reset (DualSPHysics), 1 evaluation/step",
      "Verlet, Phys. Rev. 159 (1967) 98; Crespo et al., Comput. Phys. Commun. 187 (2015) 204, eqs. 17-19",
-     {ParamSpec::integer("euler_every", 40, 1, 100000, "steps between the Euler steps that couple the sequences "
-                                                        "(DualSPHysics: 40)")}}};
+     {ParamSpec::integer("euler_every", 40, 1, 100000,
+                         "steps between the Euler steps that couple the sequences "
+                         "(DualSPHysics: 40)")}}};
 
 }  // namespace
 }  // namespace sphlab

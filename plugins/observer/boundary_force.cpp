@@ -11,7 +11,8 @@ namespace {
 class BoundaryForce : public SeriesObserver {
  public:
   BoundaryForce(const Params& params, const SceneContext& context)
-      : SeriesObserver(params, context, "boundary_force.csv", columns(context.dimension)), dimension_(context.dimension) {}
+      : SeriesObserver(params, context, "boundary_force.csv", columns(context.dimension)),
+        dimension_(context.dimension) {}
   bool needs_boundary_force() const override { return true; }
   void observe(const Simulation& simulation) override {
     const auto& f = simulation.boundary_force();

@@ -1,6 +1,5 @@
 // Mean fluid density against time (paper Fig. 7): mean, min, max and (mean - rho0) / rho0.
 #include <algorithm>
-
 #include <limits>
 
 #include "sphlab/series_observer.hpp"

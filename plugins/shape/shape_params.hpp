@@ -12,7 +12,8 @@ namespace sphlab {
 inline std::array<double, 3> point_param(const Params& params, const std::string& name, int length) {
   const auto values = params.vector(name);
   if (static_cast<int>(values.size()) != length)
-    throw InputError("/" + name, "expected " + std::to_string(length) + " components, got " + std::to_string(values.size()),
+    throw InputError("/" + name,
+                     "expected " + std::to_string(length) + " components, got " + std::to_string(values.size()),
                      "give " + std::to_string(length) + " numbers");
   std::array<double, 3> point{0, 0, 0};
   for (int d = 0; d < length; ++d) point[d] = values[d];

@@ -60,7 +60,8 @@ std::vector<Triangle> read_stl(const std::string& path) {
   if (vertices.empty() || vertices.size() % 3 != 0)
     throw InputError("/file", path + " is neither binary STL nor ASCII STL with whole facets",
                      "export the surface as STL (ASCII or binary)");
-  for (std::size_t k = 0; k < vertices.size(); k += 3) triangles.push_back({vertices[k], vertices[k + 1], vertices[k + 2]});
+  for (std::size_t k = 0; k < vertices.size(); k += 3)
+    triangles.push_back({vertices[k], vertices[k + 1], vertices[k + 2]});
   return triangles;
 }
 

@@ -18,8 +18,7 @@ void exclude_solids(ParticleSet& particles, const std::vector<const Shape*>& sol
 /// zero velocity, ids after the fluid's; density rho0, or with `hydrostatic` the hydrostatic
 /// density of the fluid column above (p = rho0 g (top - y) for walls under or beside a fluid
 /// block, within the kernel support of its horizontal extent; rho0 elsewhere).
-void place_wall_particles(ParticleSet& particles, const std::vector<std::array<double, 3>>& positions,
-                          bool hydrostatic, const json& blocks, const SceneContext& context,
-                          const EquationOfState& eos);
+void place_wall_particles(ParticleSet& particles, const std::vector<std::array<double, 3>>& positions, bool hydrostatic,
+                          const json& blocks, const SceneContext& context, const EquationOfState& eos);
 
 }  // namespace sphlab

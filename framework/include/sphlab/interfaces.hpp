@@ -35,12 +35,12 @@ struct SceneContext {
   std::array<double, 3> domain_hi{0, 0, 0};
   std::vector<Wall> walls;
   std::array<bool, 3> periodic{false, false, false};  ///< axes along which the domain repeats
-  double spacing = 0;         ///< dx, particle spacing of the fluid blocks [m]
-  double h = 0;               ///< smoothing length [m]
-  double support_radius = 0;  ///< kappa * h [m]
-  double rho0 = 1000;         ///< reference density [kg/m^3]
-  double c0 = 0;              ///< reference sound speed [m/s]
-  double v_max = 0;           ///< sqrt(2 g H) of the tallest fluid block [m/s]
+  double spacing = 0;                                 ///< dx, particle spacing of the fluid blocks [m]
+  double h = 0;                                       ///< smoothing length [m]
+  double support_radius = 0;                          ///< kappa * h [m]
+  double rho0 = 1000;                                 ///< reference density [kg/m^3]
+  double c0 = 0;                                      ///< reference sound speed [m/s]
+  double v_max = 0;                                   ///< sqrt(2 g H) of the tallest fluid block [m/s]
   std::array<double, 3> gravity{0, 0, 0};
   double fluid_height = 0;   ///< H, height of the tallest fluid block [m]
   double fluid_width = 0;    ///< extent along x of the first fluid block [m]
@@ -49,7 +49,7 @@ struct SceneContext {
   std::size_t fluid_count = 0;
   double output_interval = 0;  ///< default observer interval [s]
   std::vector<std::string> output_formats;
-  std::filesystem::path output_dir;  ///< empty when only checking
+  std::filesystem::path output_dir;    ///< empty when only checking
   std::filesystem::path scene_folder;  ///< folder of the scene file (relative paths in it start here)
   double gravity_magnitude() const;
   const Wall* wall(const std::string& name) const;

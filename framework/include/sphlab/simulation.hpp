@@ -33,7 +33,7 @@ struct RunSummary {
   std::size_t steps = 0;
   double time = 0;
   double wall_seconds = 0;
-  std::string breach;  ///< first stability breach, empty if none
+  std::string breach;       ///< first stability breach, empty if none
   std::size_t escaped = 0;  ///< fluid particles removed after leaving the domain
 };
 
@@ -65,7 +65,7 @@ struct PhaseTimes {
   double observers = 0;
   double monitor = 0;
   std::size_t rate_evaluations = 0;  ///< compute_rates() calls
-  double steps = 0;  ///< whole advance() calls, including the phases above but observers/monitor
+  double steps = 0;                  ///< whole advance() calls, including the phases above but observers/monitor
   /// Integrator arithmetic and state copies: what the steps spent outside the other phases.
   double integration() const { return steps - boundary - eos - binning - pair_sweep - reorder; }
 };
@@ -197,7 +197,7 @@ class Simulation : private Stepper {
   StateLayout layout_;
   std::array<double, 3> boundary_force_{0, 0, 0};
   std::vector<std::vector<double>> saved_rates_;  ///< scratch of compute_boundary_force()
-  bool state_changed_ = true;  ///< the state may differ from the last refresh
+  bool state_changed_ = true;                     ///< the state may differ from the last refresh
   std::vector<std::uint8_t> escape_flags_;
   std::array<double, 3> escape_lo_{}, escape_hi_{};  ///< fluid beyond these bounds is removed
   std::vector<EscapeRecord> escapes_;
@@ -209,7 +209,7 @@ class Simulation : private Stepper {
   std::vector<std::vector<double>> last_good_;  ///< persistent particles' fields before the current step
   std::array<std::size_t, kPersistentKinds> last_good_counts_{0, 0};
   std::vector<EscapeRecord> last_good_escapes_;
-  std::vector<std::string> field_names_;        ///< the fields last_good_ holds, in order
+  std::vector<std::string> field_names_;  ///< the fields last_good_ holds, in order
   double last_good_time_ = 0;
   std::size_t last_good_steps_ = 0;
 
