@@ -6,9 +6,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <fstream>
 #include <limits>
 
+#include "simulation_monitor.hpp"
 #include "sphlab/initial_conditions.hpp"
 #include "sphlab/output.hpp"
 #include "sphlab/version.hpp"
@@ -38,59 +38,6 @@ const SlotInfo& slot_named(const std::string& pointer) {
 }
 
 }  // namespace
-
-// Stability monitor: cheap checks on every step (NaN/Inf, density band, speed, leaving the
-// domain, total energy rising); the first breach of each criterion is recorded.
-struct Simulation::Monitor {
-  struct Breach {
-    std::string criterion;
-    std::string detail;
-    double time = 0;
-    std::size_t step = 0;
-    std::size_t particle = 0;
-    std::array<double, 3> position{0, 0, 0};
-    std::size_t neighbours = 0;
-  };
-  double density_band = 0.2;
-  double speed_limit = 0;
-  double energy_rise = 0.01;
-  bool stop_on_breach = true;
-  std::vector<std::string> stop_on;  ///< criteria that stop the run in stop mode
-  double initial_energy = 0;
-  double initial_potential = 0;
-  std::vector<Breach> breaches;
-
-  bool recorded(const std::string& criterion) const {
-    for (const auto& b : breaches)
-      if (b.criterion == criterion) return true;
-    return false;
-  }
-  void restore(const json& state) {
-    initial_energy = state["initial_energy"];
-    initial_potential = state["initial_potential"];
-    breaches.clear();
-    for (const auto& b : state["breaches"])
-      breaches.push_back({b["criterion"], b["detail"], b["time"], b["step"], b["particle"],
-                          b["position"].get<std::array<double, 3>>(), b["neighbours"]});
-  }
-  json to_json() const {
-    json list = json::array();
-    for (const auto& b : breaches)
-      list.push_back({{"criterion", b.criterion},
-                      {"detail", b.detail},
-                      {"time", b.time},
-                      {"step", b.step},
-                      {"particle", b.particle},
-                      {"position", b.position},
-                      {"neighbours", b.neighbours}});
-    return {{"density_band", density_band},
-            {"speed_limit", speed_limit},
-            {"energy_rise", energy_rise},
-            {"initial_energy", initial_energy},
-            {"initial_potential", initial_potential},
-            {"breaches", list}};
-  }
-};
 
 Simulation::Simulation(Scene scene)
     : scene_(std::move(scene)), particles_(scene_.context.dimension), reductions_(std::make_unique<Reductions>()) {
@@ -502,78 +449,6 @@ FluidEnergy Simulation::monitored_energy() const {
   return fluid_energy(particles_, scene_.context.gravity, {0.0, scene_.context.fluid_base, 0.0}, *reductions_);
 }
 
-void Simulation::save_last_good() {
-  if (!monitor_->stop_on_breach) return;  // record mode never rolls back
-  if (field_names_.empty()) field_names_ = particles_.field_names();
-  last_good_.resize(field_names_.size());
-  for (std::size_t k = 0; k < field_names_.size(); ++k)
-    last_good_[k].assign(particles_.field(field_names_[k]),
-                         particles_.field(field_names_[k]) + particles_.persistent_count());
-  last_good_counts_ = {particles_.fluid_count(), particles_.wall_count()};
-  last_good_escapes_ = escapes_;
-  last_good_time_ = time_;
-  last_good_steps_ = steps_;
-}
-
-void Simulation::restore_last_good() {
-  if (last_good_.empty()) return;
-  particles_.resize_persistent(last_good_counts_[0], last_good_counts_[1]);
-  for (std::size_t k = 0; k < field_names_.size(); ++k)
-    std::copy(last_good_[k].begin(), last_good_[k].end(), particles_.field(field_names_[k]));
-  escapes_ = last_good_escapes_;
-  escaped_total_ = 0;
-  for (const auto& e : escapes_) escaped_total_ += e.count;
-  time_ = last_good_time_;
-  steps_ = last_good_steps_;
-  refresh();
-}
-
-void Simulation::record_breach(const std::string& criterion, std::size_t i, const std::string& detail) {
-  Monitor& m = *monitor_;
-  if (m.recorded(criterion)) return;
-  const ParticleSet& p = particles_;
-  const int D = p.dimension();
-  const auto x = p.vector_field(ParticleSet::position_names());
-  Monitor::Breach b{criterion, detail, time_, steps_, 0, {0, 0, 0}, 0};
-  if (i < p.persistent_count()) {  // a run can lose every fluid particle
-    b.particle = static_cast<std::size_t>(p.field("id")[i]);
-    b.position = {x[0][i], x[1][i], D == 3 ? x[2][i] : 0.0};
-    b.neighbours = neighbour_count(i);
-  }
-  m.breaches.push_back(b);
-  spdlog::warn("stability: {} at t = {:.5f} s (step {}), particle {} at ({:.4g}, {:.4g}{}), {} neighbours: {}",
-               criterion, time_, steps_, b.particle, b.position[0], b.position[1],
-               D == 3 ? fmt::format(", {:.4g}", b.position[2]) : "", b.neighbours, detail);
-}
-
-void Simulation::check_stability() {
-  const ParticleSet& p = particles_;
-  const SceneContext& c = scene_.context;
-  const int D = c.dimension;
-  const auto x = p.vector_field(ParticleSet::position_names());
-  const auto v = p.vector_field(ParticleSet::velocity_names());
-  const double* rho = p.field("rho");
-  const Monitor& m = *monitor_;
-  // Leaving the domain is recorded where the particle is removed (remove_escaped()).
-  for (std::size_t i = 0; i < p.fluid_count(); ++i) {
-    double v2 = 0;
-    bool finite = std::isfinite(rho[i]);
-    for (int d = 0; d < D; ++d) {
-      finite &= std::isfinite(x[d][i]) && std::isfinite(v[d][i]);
-      v2 += v[d][i] * v[d][i];
-    }
-    if (!finite) record_breach("not_finite", i, "NaN or Inf in position, velocity or density");
-    if (std::abs(rho[i] / c.rho0 - 1.0) > m.density_band)
-      record_breach("density", i, fmt::format("rho = {:.6g} outside rho0 (1 +- {})", rho[i], m.density_band));
-    if (v2 > m.speed_limit * m.speed_limit)
-      record_breach("speed", i, fmt::format("|v| = {:.4g} m/s above {:.4g} m/s", std::sqrt(v2), m.speed_limit));
-  }
-  const double energy = monitored_energy().total();
-  if (energy > m.initial_energy + m.energy_rise * std::abs(m.initial_potential))
-    record_breach("energy_rise", 0,
-                  fmt::format("total energy {:.6g} J above its start {:.6g} J", energy, m.initial_energy));
-}
-
 void Simulation::observe_due(bool force) {
   bool trackers_done = false;
   for (std::size_t k = 0; k < observers_.size(); ++k) {
@@ -693,93 +568,6 @@ RunSummary Simulation::run(const RunOptions& options) {
       summary.wall_seconds > 0 ? static_cast<double>(summary.steps * n) / summary.wall_seconds : 0.0;
   write_file_atomic(scene_.context.output_dir / "run_summary.json", stability.dump(2) + "\n");
   return summary;
-}
-
-// Checkpoint file: one line of JSON (state and field list), then each fluid field's values as
-// raw doubles in that order. Restoring it and refreshing reproduces the run bit for bit.
-void Simulation::write_checkpoint() const {
-  const ParticleSet& p = particles_;
-  json observers = json::array();
-  for (const auto& o : observers_) observers.push_back(o->save_state());
-  const json header = {{"format", "sphlab-checkpoint"},
-                       {"version", kVersion},
-                       {"dimension", p.dimension()},
-                       {"fluid_count", p.fluid_count()},
-                       {"wall_count", p.wall_count()},
-                       {"escapes", escapes_json()},
-                       {"fields", p.field_names()},
-                       {"time", time_},
-                       {"steps", steps_},
-                       {"dt", dt_},
-                       {"next_observation", next_observation_},
-                       {"observers", observers},
-                       {"monitor", monitor_->to_json()},
-                       {"wall_corrections", wall_corrections_}};
-  std::string content = header.dump() + "\n";
-  for (const auto& name : p.field_names())
-    content.append(reinterpret_cast<const char*>(p.field(name)), p.persistent_count() * sizeof(double));
-  write_file_atomic(scene_.context.output_dir / "checkpoint.bin", content);
-}
-
-json Simulation::escapes_json() const {
-  json list = json::array();
-  for (const auto& e : escapes_) list.push_back({e.time, e.step, e.count});
-  return list;
-}
-
-std::string Simulation::escapes_csv() const {
-  std::string text = "t_s,step,removed,removed_total\n";
-  std::size_t total = 0;
-  for (const auto& e : escapes_) {
-    total += e.count;
-    text += fmt::format("{:.10g},{},{},{}\n", e.time, e.step, e.count, total);
-  }
-  return text;
-}
-
-json Simulation::read_checkpoint() {
-  const auto path = scene_.context.output_dir / "checkpoint.bin";
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw InputError("--resume " + scene_.context.output_dir.string(), "no checkpoint.bin in this folder",
-                     "resume a folder written by sphlab run (checkpoints: output.checkpoint_every)");
-  std::string line;
-  std::getline(in, line);
-  json header;
-  try {
-    header = json::parse(line);
-  } catch (const json::parse_error&) {
-    throw InputError(path.string(), "not a sphlab checkpoint", "resume a folder written by sphlab run");
-  }
-  ParticleSet& p = particles_;
-  if (header.value("format", "") != "sphlab-checkpoint" || header["version"] != kVersion ||
-      header["dimension"] != p.dimension() || !header["fluid_count"].is_number_unsigned() ||
-      header["fluid_count"].get<std::size_t>() > p.fluid_count() || header["wall_count"] != p.wall_count() ||
-      header["fields"] != json(p.field_names()) || header["observers"].size() != observers_.size() ||
-      header["next_observation"].size() != observers_.size())
-    throw InputError(path.string(), "checkpoint does not match this scene or sphlab version " + std::string(kVersion),
-                     "resume with the scene.resolved.json it was written with");
-  // Fluid particles removed before the checkpoint stay removed.
-  p.resize_persistent(header["fluid_count"], header["wall_count"]);
-  for (const auto& name : p.field_names()) {
-    in.read(reinterpret_cast<char*>(p.field(name)),
-            static_cast<std::streamsize>(p.persistent_count() * sizeof(double)));
-    if (!in) throw InputError(path.string(), "checkpoint is truncated", "resume from a complete checkpoint");
-  }
-  time_ = header["time"];
-  steps_ = header["steps"];
-  dt_ = header["dt"];
-  next_observation_ = header["next_observation"].get<std::vector<double>>();
-  monitor_->restore(header["monitor"]);
-  wall_corrections_ = header["wall_corrections"];
-  escapes_.clear();
-  escaped_total_ = 0;
-  for (const auto& e : header["escapes"]) {
-    escapes_.push_back({e[0].get<double>(), e[1].get<std::size_t>(), e[2].get<std::size_t>()});
-    escaped_total_ += escapes_.back().count;
-  }
-  refresh();
-  return header;
 }
 
 json Simulation::composition() const {

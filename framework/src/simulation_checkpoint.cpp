@@ -1,0 +1,99 @@
+// Checkpoints: writing, reading and checking them, and the escaped-particle records they carry.
+#include <fmt/format.h>
+
+#include <fstream>
+
+#include "simulation_monitor.hpp"
+#include "sphlab/output.hpp"
+#include "sphlab/version.hpp"
+
+namespace sphlab {
+
+// Checkpoint file: one line of JSON (state and field list), then each fluid field's values as
+// raw doubles in that order. Restoring it and refreshing reproduces the run bit for bit.
+void Simulation::write_checkpoint() const {
+  const ParticleSet& p = particles_;
+  json observers = json::array();
+  for (const auto& o : observers_) observers.push_back(o->save_state());
+  const json header = {{"format", "sphlab-checkpoint"},
+                       {"version", kVersion},
+                       {"dimension", p.dimension()},
+                       {"fluid_count", p.fluid_count()},
+                       {"wall_count", p.wall_count()},
+                       {"escapes", escapes_json()},
+                       {"fields", p.field_names()},
+                       {"time", time_},
+                       {"steps", steps_},
+                       {"dt", dt_},
+                       {"next_observation", next_observation_},
+                       {"observers", observers},
+                       {"monitor", monitor_->to_json()},
+                       {"wall_corrections", wall_corrections_}};
+  std::string content = header.dump() + "\n";
+  for (const auto& name : p.field_names())
+    content.append(reinterpret_cast<const char*>(p.field(name)), p.persistent_count() * sizeof(double));
+  write_file_atomic(scene_.context.output_dir / "checkpoint.bin", content);
+}
+
+json Simulation::escapes_json() const {
+  json list = json::array();
+  for (const auto& e : escapes_) list.push_back({e.time, e.step, e.count});
+  return list;
+}
+
+std::string Simulation::escapes_csv() const {
+  std::string text = "t_s,step,removed,removed_total\n";
+  std::size_t total = 0;
+  for (const auto& e : escapes_) {
+    total += e.count;
+    text += fmt::format("{:.10g},{},{},{}\n", e.time, e.step, e.count, total);
+  }
+  return text;
+}
+
+json Simulation::read_checkpoint() {
+  const auto path = scene_.context.output_dir / "checkpoint.bin";
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw InputError("--resume " + scene_.context.output_dir.string(), "no checkpoint.bin in this folder",
+                     "resume a folder written by sphlab run (checkpoints: output.checkpoint_every)");
+  std::string line;
+  std::getline(in, line);
+  json header;
+  try {
+    header = json::parse(line);
+  } catch (const json::parse_error&) {
+    throw InputError(path.string(), "not a sphlab checkpoint", "resume a folder written by sphlab run");
+  }
+  ParticleSet& p = particles_;
+  if (header.value("format", "") != "sphlab-checkpoint" || header["version"] != kVersion ||
+      header["dimension"] != p.dimension() || !header["fluid_count"].is_number_unsigned() ||
+      header["fluid_count"].get<std::size_t>() > p.fluid_count() || header["wall_count"] != p.wall_count() ||
+      header["fields"] != json(p.field_names()) || header["observers"].size() != observers_.size() ||
+      header["next_observation"].size() != observers_.size())
+    throw InputError(path.string(), "checkpoint does not match this scene or sphlab version " + std::string(kVersion),
+                     "resume with the scene.resolved.json it was written with");
+  // Fluid particles removed before the checkpoint stay removed.
+  p.resize_persistent(header["fluid_count"], header["wall_count"]);
+  for (const auto& name : p.field_names()) {
+    in.read(reinterpret_cast<char*>(p.field(name)),
+            static_cast<std::streamsize>(p.persistent_count() * sizeof(double)));
+    if (!in) throw InputError(path.string(), "checkpoint is truncated", "resume from a complete checkpoint");
+  }
+  time_ = header["time"];
+  steps_ = header["steps"];
+  dt_ = header["dt"];
+  next_observation_ = header["next_observation"].get<std::vector<double>>();
+  monitor_->restore(header["monitor"]);
+  wall_corrections_ = header["wall_corrections"];
+  escapes_.clear();
+  escaped_total_ = 0;
+  for (const auto& e : header["escapes"]) {
+    escapes_.push_back({e[0].get<double>(), e[1].get<std::size_t>(), e[2].get<std::size_t>()});
+    escaped_total_ += escapes_.back().count;
+  }
+  refresh();
+  return header;
+}
+
+}  // namespace sphlab

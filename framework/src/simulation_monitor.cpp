@@ -1,0 +1,83 @@
+// The stability monitor's checks, its breach records and the last good state it rolls back to.
+#include "simulation_monitor.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+
+namespace sphlab {
+
+void Simulation::save_last_good() {
+  if (!monitor_->stop_on_breach) return;  // record mode never rolls back
+  if (field_names_.empty()) field_names_ = particles_.field_names();
+  last_good_.resize(field_names_.size());
+  for (std::size_t k = 0; k < field_names_.size(); ++k)
+    last_good_[k].assign(particles_.field(field_names_[k]),
+                         particles_.field(field_names_[k]) + particles_.persistent_count());
+  last_good_counts_ = {particles_.fluid_count(), particles_.wall_count()};
+  last_good_escapes_ = escapes_;
+  last_good_time_ = time_;
+  last_good_steps_ = steps_;
+}
+
+void Simulation::restore_last_good() {
+  if (last_good_.empty()) return;
+  particles_.resize_persistent(last_good_counts_[0], last_good_counts_[1]);
+  for (std::size_t k = 0; k < field_names_.size(); ++k)
+    std::copy(last_good_[k].begin(), last_good_[k].end(), particles_.field(field_names_[k]));
+  escapes_ = last_good_escapes_;
+  escaped_total_ = 0;
+  for (const auto& e : escapes_) escaped_total_ += e.count;
+  time_ = last_good_time_;
+  steps_ = last_good_steps_;
+  refresh();
+}
+
+void Simulation::record_breach(const std::string& criterion, std::size_t i, const std::string& detail) {
+  Monitor& m = *monitor_;
+  if (m.recorded(criterion)) return;
+  const ParticleSet& p = particles_;
+  const int D = p.dimension();
+  const auto x = p.vector_field(ParticleSet::position_names());
+  Monitor::Breach b{criterion, detail, time_, steps_, 0, {0, 0, 0}, 0};
+  if (i < p.persistent_count()) {  // a run can lose every fluid particle
+    b.particle = static_cast<std::size_t>(p.field("id")[i]);
+    b.position = {x[0][i], x[1][i], D == 3 ? x[2][i] : 0.0};
+    b.neighbours = neighbour_count(i);
+  }
+  m.breaches.push_back(b);
+  spdlog::warn("stability: {} at t = {:.5f} s (step {}), particle {} at ({:.4g}, {:.4g}{}), {} neighbours: {}",
+               criterion, time_, steps_, b.particle, b.position[0], b.position[1],
+               D == 3 ? fmt::format(", {:.4g}", b.position[2]) : "", b.neighbours, detail);
+}
+
+void Simulation::check_stability() {
+  const ParticleSet& p = particles_;
+  const SceneContext& c = scene_.context;
+  const int D = c.dimension;
+  const auto x = p.vector_field(ParticleSet::position_names());
+  const auto v = p.vector_field(ParticleSet::velocity_names());
+  const double* rho = p.field("rho");
+  const Monitor& m = *monitor_;
+  // Leaving the domain is recorded where the particle is removed (remove_escaped()).
+  for (std::size_t i = 0; i < p.fluid_count(); ++i) {
+    double v2 = 0;
+    bool finite = std::isfinite(rho[i]);
+    for (int d = 0; d < D; ++d) {
+      finite &= std::isfinite(x[d][i]) && std::isfinite(v[d][i]);
+      v2 += v[d][i] * v[d][i];
+    }
+    if (!finite) record_breach("not_finite", i, "NaN or Inf in position, velocity or density");
+    if (std::abs(rho[i] / c.rho0 - 1.0) > m.density_band)
+      record_breach("density", i, fmt::format("rho = {:.6g} outside rho0 (1 +- {})", rho[i], m.density_band));
+    if (v2 > m.speed_limit * m.speed_limit)
+      record_breach("speed", i, fmt::format("|v| = {:.4g} m/s above {:.4g} m/s", std::sqrt(v2), m.speed_limit));
+  }
+  const double energy = monitored_energy().total();
+  if (energy > m.initial_energy + m.energy_rise * std::abs(m.initial_potential))
+    record_breach("energy_rise", 0,
+                  fmt::format("total energy {:.6g} J above its start {:.6g} J", energy, m.initial_energy));
+}
+
+}  // namespace sphlab
