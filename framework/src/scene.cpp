@@ -282,8 +282,11 @@ static const SlotInfo& slot_at(const std::string& pointer) {
 static json resolve_solids(const json& raw, const std::filesystem::path& scene_folder, IssueList& issues) {
   json solids = resolve_slot(slot_at("/solids"), raw.contains("solids") ? &raw["solids"] : nullptr, issues);
   for (auto& solid : solids)
-    if (solid.is_object() && solid.contains("file") && solid["file"].is_string())
-      solid["file"] = std::filesystem::weakly_canonical(scene_folder / solid["file"].get<std::string>()).string();
+    if (solid.is_object() && solid.contains("file") && solid["file"].is_string()) {
+      std::error_code ec;
+      const auto path = std::filesystem::weakly_canonical(scene_folder / solid["file"].get<std::string>(), ec);
+      if (!ec) solid["file"] = path.string();  // else left as given: the shape reports the bad path
+    }
   return solids;
 }
 

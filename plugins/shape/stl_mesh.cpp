@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -29,6 +30,9 @@ struct Triangle {
 
 /// Reads binary STL when the size matches 84 + 50 n, else ASCII ("vertex x y z" lines).
 std::vector<Triangle> read_stl(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError("/file", "no STL file " + path, "give the path of an .stl file (relative to the scene)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("/file", "cannot read STL file " + path, "give the path of an .stl file");
   std::stringstream buffer;
