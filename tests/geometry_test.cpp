@@ -163,3 +163,25 @@ TEST_CASE("3D dam break with the SPHERIC box: from the scene and from an STL fil
   const auto r = test::run_sphlab(arguments);
   REQUIRE(r.exit_code == 0);
 }
+
+TEST_CASE("a fluid block's region keeps only the lattice points inside its shape (a sloping wedge)") {
+  json scene = test::small_scene();
+  scene["fluid"][0] = {{"min", {0, 0}},
+                       {"max", {1, 0.4}},
+                       {"spacing", 0.02},
+                       {"region", {{"type", "polygon"}, {"vertices", {{0.0, 0.0}, {1.0, 0.0}, {0.0, 0.4}}}}}};
+  auto s = test::make_simulation(scene);
+  std::size_t expected = 0;
+  for (int i = 0; i < 50; ++i)
+    for (int j = 0; j < 20; ++j) {
+      const double x = (i + 0.5) * 0.02, y = (j + 0.5) * 0.02;
+      expected += y < 0.4 * (1 - x);
+    }
+  CHECK(s->particles().fluid_count() == expected);
+  const double *x = s->particles().field("x"), *y = s->particles().field("y");
+  for (std::size_t i = 0; i < s->particles().fluid_count(); ++i) CHECK(y[i] < 0.4 * (1 - x[i]));
+  scene["fluid"][0]["region"] = {{"type", "circle"}, {"centre", {0.5, 0.2}}, {"radius", 0.1}};
+  const auto bad = test::run_sphlab("check " + test::write_scene("bad_region", scene).string());
+  CHECK(bad.exit_code == 2);
+  CHECK_THAT(bad.output, Catch::Contains("/fluid/0/region/centre"));
+}

@@ -25,7 +25,9 @@ BlockBox block_box(const json& block, int D) {
 
 }  // namespace
 
-void place_fluid_blocks(ParticleSet& p, const json& blocks, const SceneContext& c, const EquationOfState& eos) {
+std::vector<std::size_t> place_fluid_blocks(ParticleSet& p, const json& blocks, const SceneContext& c,
+                                            const EquationOfState& eos) {
+  std::vector<std::size_t> ends;
   const int D = c.dimension;
   auto x = p.vector_field(ParticleSet::position_names());
   auto v = p.vector_field(ParticleSet::velocity_names());
@@ -67,15 +69,24 @@ void place_fluid_blocks(ParticleSet& p, const json& blocks, const SceneContext& 
             rho[i] = eos.density(eos.pressure(c.rho0) + p_tg);
           }
         }
+    ends.push_back(i);
   }
+  return ends;
 }
 
-void exclude_solids(ParticleSet& p, const std::vector<const Shape*>& solids) {
+void exclude_fluid(ParticleSet& p, const std::vector<std::size_t>& block_ends, const std::vector<const Shape*>& regions,
+                   const std::vector<const Shape*>& solids) {
+  const bool any_region = std::any_of(regions.begin(), regions.end(), [](const Shape* r) { return r != nullptr; });
+  if (!any_region && solids.empty()) return;
   const auto x = p.vector_field(ParticleSet::position_names());
-  std::vector<std::uint8_t> inside(p.persistent_count(), 0);
-  for (std::size_t i = 0; i < p.fluid_count(); ++i)
-    inside[i] = inside_any(solids, {x[0][i], x[1][i], p.dimension() == 3 ? x[2][i] : 0.0});
-  p.remove_persistent(inside);
+  std::vector<std::uint8_t> excluded(p.persistent_count(), 0);
+  std::size_t block = 0;
+  for (std::size_t i = 0; i < p.fluid_count(); ++i) {
+    while (i >= block_ends[block]) ++block;
+    const std::array<double, 3> point{x[0][i], x[1][i], p.dimension() == 3 ? x[2][i] : 0.0};
+    excluded[i] = (regions[block] != nullptr && !regions[block]->contains(point)) || inside_any(solids, point);
+  }
+  p.remove_persistent(excluded);
   double* id = p.field("id");
   for (std::size_t i = 0; i < p.fluid_count(); ++i) id[i] = static_cast<double>(i);
 }

@@ -277,16 +277,20 @@ static const SlotInfo& slot_at(const std::string& pointer) {
   throw std::logic_error("no scene slot " + pointer);
 }
 
-/// Solids: each shape validated by its registered parameters; file paths are taken from the
-/// scene's folder and recorded absolute, so scene.resolved.json runs from anywhere.
+/// A shape's "file" is taken from the scene's folder and recorded absolute, so that
+/// scene.resolved.json runs from anywhere; a path that cannot be resolved is left for the
+/// shape to report.
+static void absolute_file(json& shape, const std::filesystem::path& scene_folder) {
+  if (!shape.is_object() || !shape.contains("file") || !shape["file"].is_string()) return;
+  std::error_code ec;
+  const auto path = std::filesystem::weakly_canonical(scene_folder / shape["file"].get<std::string>(), ec);
+  if (!ec) shape["file"] = path.string();
+}
+
+/// Solids: each shape validated by its registered parameters.
 static json resolve_solids(const json& raw, const std::filesystem::path& scene_folder, IssueList& issues) {
   json solids = resolve_slot(slot_at("/solids"), raw.contains("solids") ? &raw["solids"] : nullptr, issues);
-  for (auto& solid : solids)
-    if (solid.is_object() && solid.contains("file") && solid["file"].is_string()) {
-      std::error_code ec;
-      const auto path = std::filesystem::weakly_canonical(scene_folder / solid["file"].get<std::string>(), ec);
-      if (!ec) solid["file"] = path.string();  // else left as given: the shape reports the bad path
-    }
+  for (auto& solid : solids) absolute_file(solid, scene_folder);
   return solids;
 }
 
@@ -461,7 +465,7 @@ Scene resolve_scene(const json& raw, const std::string& source) {
              ParamSpec::positive("taylor_green_amplitude", nullptr, "m/s",
                                  "U of a Taylor-Green vortex start (2D, periodic x and y, k = 2 pi / L_x): "
                                  "u = U sin kx cos ky, v = -U cos kx sin ky, p = rho0 U^2 (cos 2kx + cos 2ky) / 4")},
-            b, p, issues, {"min", "max", "velocity"});
+            b, p, issues, {"min", "max", "velocity", "region"});
         if (!b.is_object()) {
           blocks.push_back(block);
           out["fluid"].push_back(json::object());
@@ -511,7 +515,13 @@ Scene resolve_scene(const json& raw, const std::string& source) {
                                 {"velocity", vector_json(velocity, D)},
                                 {"spacing", r.value("spacing", json())},
                                 {"initial_density", r.value("initial_density", json())},
-                                {"taylor_green_amplitude", r.value("taylor_green_amplitude", json())}});
+                                {"taylor_green_amplitude", r.value("taylor_green_amplitude", json())},
+                                {"region", json(nullptr)}});
+        if (b.contains("region") && !b["region"].is_null()) {
+          json region = resolve_selection(slot_at("/solids"), b["region"], p + "/region", issues);
+          absolute_file(region, c.scene_folder);
+          out["fluid"].back()["region"] = region;
+        }
         if (r.value("taylor_green_amplitude", json()).is_number() && (D != 2 || !c.periodic[0] || !c.periodic[1]))
           issues.add(p + "/taylor_green_amplitude", "a Taylor-Green start needs a 2D domain periodic along x and y",
                      "set domain.periodic to [\"x\", \"y\"] or remove taylor_green_amplitude");

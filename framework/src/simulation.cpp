@@ -74,6 +74,13 @@ Simulation::Simulation(Scene scene)
     if (auto solid = make_plugin<Shape>(slot_named("/solids"), scene_.resolved["solids"][k], pointer, c, issues))
       solids_.push_back(std::move(solid));
   }
+  for (std::size_t k = 0; k < scene_.resolved["fluid"].size(); ++k) {
+    const json& region = scene_.resolved["fluid"][k]["region"];
+    fluid_regions_.push_back(
+        region.is_object()
+            ? make_plugin<Shape>(slot_named("/solids"), region, "/fluid/" + std::to_string(k) + "/region", c, issues)
+            : nullptr);
+  }
   if (boundary_ && !solids_.empty() && boundary_->wall_particles().layers == 0)
     issues.add("/solids",
                "boundary '" + models["boundary"]["type"].get<std::string>() +
@@ -139,10 +146,11 @@ void Simulation::initialise() {
     for (const auto& f : term->accumulated_fields(D)) accumulated_fields_.push_back(f);
 
   p.resize_persistent(c.fluid_count, 0);
-  place_fluid_blocks(p, scene_.resolved["fluid"], c, *eos_);
-  std::vector<const Shape*> solids;
+  const auto block_ends = place_fluid_blocks(p, scene_.resolved["fluid"], c, *eos_);
+  std::vector<const Shape*> solids, regions;
   for (const auto& solid : solids_) solids.push_back(solid.get());
-  if (!solids.empty()) exclude_solids(p, solids);
+  for (const auto& region : fluid_regions_) regions.push_back(region.get());
+  exclude_fluid(p, block_ends, regions, solids);
   const WallParticleSpec wall_spec = boundary_->wall_particles();
   auto wall_positions = tank_wall_particles(c, wall_spec.layers);
   const auto solid_positions = solid_wall_particles(c, solids, wall_spec.layers);

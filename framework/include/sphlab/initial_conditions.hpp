@@ -7,12 +7,15 @@
 namespace sphlab {
 
 /// Fills the fluid range of `particles` (already sized to context.fluid_count) from the
-/// resolved fluid blocks: positions, velocities, mass, density and id.
-void place_fluid_blocks(ParticleSet& particles, const json& blocks, const SceneContext& context,
-                        const EquationOfState& eos);
+/// resolved fluid blocks: positions, velocities, mass, density and id. Returns the end of
+/// each block's range.
+std::vector<std::size_t> place_fluid_blocks(ParticleSet& particles, const json& blocks, const SceneContext& context,
+                                            const EquationOfState& eos);
 
-/// Removes the fluid particles inside any of the solids and renumbers the ids of the rest.
-void exclude_solids(ParticleSet& particles, const std::vector<const Shape*>& solids);
+/// Removes the fluid particles outside their block's region (regions[b], null: the whole
+/// block) or inside any of the solids, and renumbers the ids of the rest.
+void exclude_fluid(ParticleSet& particles, const std::vector<std::size_t>& block_ends,
+                   const std::vector<const Shape*>& regions, const std::vector<const Shape*>& solids);
 
 /// Fills the wall range [first(wall), persistent_count()) at `positions`: mass rho0 dx^D,
 /// zero velocity, ids after the fluid's; density rho0, or with `hydrostatic` the hydrostatic

@@ -187,6 +187,7 @@ class Simulation : private Stepper {
   std::vector<PairTerm*> tracker_sweep_;
   std::unique_ptr<Boundary> boundary_;
   std::vector<std::unique_ptr<Shape>> solids_;
+  std::vector<std::unique_ptr<Shape>> fluid_regions_;  ///< per fluid block, null where it has none
   std::unique_ptr<Integrator> integrator_;
   std::unique_ptr<TimeStep> time_step_;
   std::vector<std::unique_ptr<Observer>> observers_;
