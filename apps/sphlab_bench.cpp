@@ -10,10 +10,10 @@
 // symmetric pressure gradient, alpha = 0.06 + XSPH eps = 0.03, ghost walls, improved Euler,
 // dt at Courant number 0.24 like the paper's 5000-particle run) scaled to N fluid particles.
 // Variants: "solver" (no trackers, no observers), "solver_verlet" (the same with the Verlet
-// integrator: one rate evaluation per step, as DualSPHysics' Verlet), "solver_dynamic_particles"
-// and "solver_generalised_wall" (wall particles in place of the ghost walls), "paper" (+ free-surface
-// tracker and four observers every 10 steps), "paper_no_xsph", "paper_no_tracker",
-// "paper_no_observers".
+// integrator: one rate evaluation per step, as DualSPHysics' Verlet), "solver_dynamic_particles",
+// "solver_modified_dynamic" and "solver_generalised_wall" (wall particles in place of the ghost
+// walls), "paper" (+ free-surface tracker and four observers every 10 steps), "paper_no_xsph",
+// "paper_no_tracker", "paper_no_observers".
 // Times are medians over repetitions (the observed run of a "paper" variant is timed once);
 // particle-steps count fluid particles only.
 #include <fmt/format.h>
@@ -97,11 +97,12 @@ json bench_scene(std::size_t particles, int dimension, const std::string& varian
   }
   json& models = scene["models"];
   if (variant == "solver" || variant == "solver_verlet" || variant == "solver_dynamic_particles" ||
-      variant == "solver_generalised_wall") {
+      variant == "solver_modified_dynamic" || variant == "solver_generalised_wall") {
     models["trackers"] = json::array();
     models["observers"] = json::array();
     if (variant == "solver_verlet") models["integrator"] = "verlet";
     if (variant == "solver_dynamic_particles") models["boundary"] = "dynamic_particles";
+    if (variant == "solver_modified_dynamic") models["boundary"] = "modified_dynamic";
     if (variant == "solver_generalised_wall") models["boundary"] = "generalised_wall";
   } else if (variant == "paper_no_xsph") {
     models["viscosity"].erase(1);
@@ -111,7 +112,8 @@ json bench_scene(std::size_t particles, int dimension, const std::string& varian
     models["observers"] = json::array();
   } else if (variant != "paper") {
     throw InputError("--variant", "unknown variant '" + variant + "'",
-                     "use solver, solver_verlet, solver_dynamic_particles, solver_generalised_wall, paper, "
+                     "use solver, solver_verlet, solver_dynamic_particles, solver_modified_dynamic, "
+                     "solver_generalised_wall, paper, "
                      "paper_no_xsph, paper_no_tracker or paper_no_observers");
   }
   return scene;
@@ -374,7 +376,8 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
   cases.push_back({quick ? 5000u : 50000u, 3, "solver"});
   // Wall-particle boundaries against the ghost walls of "solver" (same fluid, walls extra).
   for (std::size_t s : quick ? std::vector<std::size_t>{10000} : std::vector<std::size_t>{10000, 100000, 1000000})
-    for (const char* v : {"solver_dynamic_particles", "solver_generalised_wall"}) cases.push_back({s, 2, v});
+    for (const char* v : {"solver_dynamic_particles", "solver_modified_dynamic", "solver_generalised_wall"})
+      cases.push_back({s, 2, v});
   const std::size_t variant_size = quick ? 5000 : 100000;
   for (const char* v : {"paper", "paper_no_xsph", "paper_no_tracker", "paper_no_observers"})
     cases.push_back({variant_size, 2, v});
