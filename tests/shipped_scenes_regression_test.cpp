@@ -20,7 +20,11 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr std::size_t kIdStride = 5;
-constexpr double kTolerance = 1e-9;  // relative to the field's scale; round-off is ~1e-13
+// Relative to the field's scale. The Release build that wrote the references reproduces them
+// within 1e-9; the sanitizer build (other optimisation, other fused multiply-adds) differs by
+// up to 1.6e-9 after 200 steps (the Poiseuille start-up, whose velocities are ~1e-5 m/s). A
+// change of the scheme itself shows orders of magnitude above this.
+constexpr double kTolerance = 1e-7;
 
 /// Rows: id, then x.., v.., rho of the particles whose id is a multiple of kIdStride.
 std::vector<std::vector<double>> sampled_state(const Simulation& s) {

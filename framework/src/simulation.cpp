@@ -272,7 +272,7 @@ IntegratedState Simulation::rates() {
 void Simulation::sweep(const std::vector<PairTerm*>& terms) {
   if (terms.empty()) return;
   for (PairTerm* term : terms) term->prepare(*this);
-  std::vector<const PairTerm*> acting;
+  std::vector<const PairTerm*>& acting = acting_terms_;  // reused: no allocation per sweep
   for (int k = 0; k < kPersistentKinds; ++k) {
     const auto kind = static_cast<Kind>(k);
     acting.clear();
@@ -395,20 +395,20 @@ void Simulation::remove_escaped() {
   wall_corrections_ += boundary_->enforce(p);
   const std::size_t n = p.fluid_count();
   const auto x = p.vector_field(ParticleSet::position_names());
-  escape_flags_.assign(p.persistent_count(), 0);
   for (const auto& provider : halo_providers_) provider->migrate(p);  // through a periodic face is not out
-  std::size_t first_escaped = n;
-  for (std::size_t i = 0; i < n; ++i) {
+  auto outside = [&](std::size_t i) {
     bool inside = true;
     for (int d = 0; d < c.dimension; ++d) inside &= x[d][i] >= escape_lo_[d] && x[d][i] <= escape_hi_[d];
-    // NaN positions stay, for the monitor to report.
-    for (int d = 0; d < c.dimension; ++d) inside |= std::isnan(x[d][i]);
-    if (inside) continue;
-    escape_flags_[i] = 1;
-    if (first_escaped == n) first_escaped = i;
-  }
+    for (int d = 0; d < c.dimension; ++d) inside |= std::isnan(x[d][i]);  // NaN stays, for the monitor
+    return !inside;
+  };
+  std::size_t first_escaped = n;
+  for (std::size_t i = 0; i < n && first_escaped == n; ++i)
+    if (outside(i)) first_escaped = i;
   const double escaped_anywhere = reductions_->sum(first_escaped == n ? 0.0 : 1.0);
   if (escaped_anywhere == 0) return;
+  escape_flags_.assign(p.persistent_count(), 0);
+  for (std::size_t i = first_escaped; i < n; ++i) escape_flags_[i] = outside(i);
   if (first_escaped < n)
     record_breach("left_domain", first_escaped, "fluid particle left the domain (removed from the computation)");
   const auto removed =

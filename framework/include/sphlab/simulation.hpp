@@ -185,6 +185,7 @@ class Simulation : private Stepper {
   std::vector<std::unique_ptr<PairTerm>> trackers_;
   std::array<std::vector<PairTerm*>, kSweepStages> rate_stages_;  ///< rate_terms_ by stage
   std::vector<PairTerm*> tracker_sweep_;
+  std::vector<const PairTerm*> acting_terms_;  ///< scratch of sweep(): the terms acting on one kind
   std::unique_ptr<Boundary> boundary_;
   std::vector<std::unique_ptr<Shape>> solids_;
   std::vector<std::unique_ptr<Shape>> fluid_regions_;  ///< per fluid block, null where it has none
