@@ -23,17 +23,24 @@ BlockBox block_box(const json& block, int D) {
   return b;
 }
 
+/// The fields an initial condition writes.
+struct PlacedFields {
+  std::array<double*, 3> x, v;
+  double *rho, *mass, *id;
+};
+
+PlacedFields placed_fields(ParticleSet& p) {
+  return {p.vector_field(ParticleSet::position_names()), p.vector_field(ParticleSet::velocity_names()), p.field("rho"),
+          p.field("mass"), p.field("id")};
+}
+
 }  // namespace
 
 std::vector<std::size_t> place_fluid_blocks(ParticleSet& p, const json& blocks, const SceneContext& c,
                                             const EquationOfState& eos) {
   std::vector<std::size_t> ends;
   const int D = c.dimension;
-  auto x = p.vector_field(ParticleSet::position_names());
-  auto v = p.vector_field(ParticleSet::velocity_names());
-  double* rho = p.field("rho");
-  double* mass = p.field("mass");
-  double* id = p.field("id");
+  auto [x, v, rho, mass, id] = placed_fields(p);
   std::size_t i = 0;
   const double dx = c.spacing;
   const double g = c.gravity_magnitude();
@@ -94,11 +101,7 @@ void exclude_fluid(ParticleSet& p, const std::vector<std::size_t>& block_ends, c
 void place_wall_particles(ParticleSet& p, const std::vector<std::array<double, 3>>& positions, bool hydrostatic,
                           const json& blocks, const SceneContext& c, const EquationOfState& eos) {
   const int D = c.dimension;
-  auto x = p.vector_field(ParticleSet::position_names());
-  auto v = p.vector_field(ParticleSet::velocity_names());
-  double* rho = p.field("rho");
-  double* mass = p.field("mass");
-  double* id = p.field("id");
+  auto [x, v, rho, mass, id] = placed_fields(p);
   const std::size_t first = p.first(Kind::wall);
   const double g = c.gravity_magnitude();
   for (std::size_t k = 0; k < positions.size(); ++k) {
