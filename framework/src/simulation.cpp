@@ -272,23 +272,27 @@ IntegratedState Simulation::rates() {
 void Simulation::sweep(const std::vector<PairTerm*>& terms) {
   if (terms.empty()) return;
   for (PairTerm* term : terms) term->prepare(*this);
+  for (int k = 0; k < kPersistentKinds; ++k) sweep_kind(static_cast<Kind>(k), terms, -1);
+}
+
+void Simulation::sweep_kind(Kind kind, const std::vector<PairTerm*>& terms, int source_role) {
   std::vector<const PairTerm*>& acting = acting_terms_;  // reused: no allocation per sweep
-  for (int k = 0; k < kPersistentKinds; ++k) {
-    const auto kind = static_cast<Kind>(k);
-    acting.clear();
-    bool relative_velocity = false;
-    for (const PairTerm* term : terms)
-      if (term->acts_on(kind, layout_)) {
-        acting.push_back(term);
-        relative_velocity |= term->needs_relative_velocity();
-      }
-    const std::size_t first = particles_.first(kind), count = particles_.count(kind);
-    if (acting.empty() || count == 0) continue;
-    sweep_pairs(grid_, particles_, first, first + count, scene_.context.support_radius, *kernel_, relative_velocity,
-                sweep_scratch_, [&](const PairBlock& block) {
-                  for (const PairTerm* term : acting) term->accumulate(block);
-                });
-  }
+  acting.clear();
+  bool relative_velocity = false;
+  for (const PairTerm* term : terms)
+    if (term->acts_on(kind, layout_)) {
+      acting.push_back(term);
+      relative_velocity |= term->needs_relative_velocity();
+    }
+  const std::size_t first = particles_.first(kind), count = particles_.count(kind);
+  if (acting.empty() || count == 0) return;
+  sweep_pairs(
+      grid_, particles_, first, first + count, scene_.context.support_radius, *kernel_, relative_velocity,
+      sweep_scratch_,
+      [&](const PairBlock& block) {
+        for (const PairTerm* term : acting) term->accumulate(block);
+      },
+      source_role);
 }
 
 void Simulation::compute_rates() {
@@ -328,21 +332,8 @@ std::array<double, 3> Simulation::compute_boundary_force() {
   sweep(rate_stages_[static_cast<int>(SweepStage::wall_state)]);
   sweep(rate_stages_[static_cast<int>(SweepStage::correction)]);
   const auto& terms = rate_stages_[static_cast<int>(SweepStage::rates)];
-  std::vector<const PairTerm*> acting;
-  bool relative_velocity = false;
-  for (PairTerm* term : terms) {
-    term->prepare(*this);
-    if (!term->acts_on(Kind::fluid, layout_)) continue;
-    acting.push_back(term);
-    relative_velocity |= term->needs_relative_velocity();
-  }
-  if (!acting.empty() && n > 0)
-    sweep_pairs(
-        grid_, p, 0, n, scene_.context.support_radius, *kernel_, relative_velocity, sweep_scratch_,
-        [&](const PairBlock& block) {
-          for (const PairTerm* term : acting) term->accumulate(block);
-        },
-        static_cast<int>(Kind::wall));
+  for (PairTerm* term : terms) term->prepare(*this);
+  sweep_kind(Kind::fluid, terms, static_cast<int>(Kind::wall));
   boundary_->add_forces(*this);
   const auto a = p.vector_field(ParticleSet::acceleration_names());
   const double* mass = p.field("mass");

@@ -101,6 +101,9 @@ class Simulation : private Stepper {
   /// Runs the given terms: prepare() each, then one neighbour sweep per persistent kind with
   /// the terms that act on it.
   void sweep(const std::vector<PairTerm*>& terms);
+  /// One neighbour sweep over `kind`'s particles with the (prepared) terms acting on it; with
+  /// source_role >= 0 only neighbours of that role are seen.
+  void sweep_kind(Kind kind, const std::vector<PairTerm*>& terms, int source_role);
   /// Number of particles within the support radius of fluid particle i (cold path).
   std::size_t neighbour_count(std::size_t i) const;
   /// Runs the trackers (diagnostic pair terms) on the refreshed state.
