@@ -18,7 +18,8 @@ find_package(nlohmann_json REQUIRED)
 find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(OpenMP REQUIRED)
-# Fixed-size small matrices for per-particle solves (mDBC's extrapolation).
+# Fixed-size vectors and small matrices: pair terms' accumulation, per-particle vector and
+# matrix fields, per-particle solves (mDBC's extrapolation, kernel gradient correction).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 add_compile_options(-Wall -Wextra)
@@ -57,7 +58,8 @@ target_include_directories(sphlab_core
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/framework/include> $<INSTALL_INTERFACE:include>
   PRIVATE plugins)
 target_link_libraries(sphlab_core PUBLIC nlohmann_json::nlohmann_json fmt::fmt spdlog::spdlog OpenMP::OpenMP_CXX
-                                  PRIVATE Eigen3::Eigen ${CMAKE_DL_LIBS})
+                                         Eigen3::Eigen
+                                  PRIVATE ${CMAKE_DL_LIBS})
 set_target_properties(sphlab_core PROPERTIES VERSION ${PROJECT_VERSION} EXPORT_NAME core)
 
 add_executable(sphlab apps/sphlab.cpp)

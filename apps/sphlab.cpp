@@ -193,9 +193,7 @@ int command_run(const Arguments& a) {
       load_scene(resume ? fs::path(a.resume) / "scene.resolved.json" : fs::path(a.positional[0]), a.overrides);
   fs::path out = resume ? fs::path(a.resume) : fs::path(a.out);
   if (out.empty()) {
-    const json& folder = scene.resolved["output"]["folder"];
-    out = folder.is_string() ? fs::path(folder.get<std::string>())
-                             : fs::path("results") / scene.resolved["name"].get<std::string>();
+    out = scene.output_folder ? fs::path(*scene.output_folder) : fs::path("results") / scene.name;
   }
   scene.context.output_dir = out;
   Simulation run(std::move(scene));  // all plugin context checks, before anything is written
@@ -203,7 +201,7 @@ int command_run(const Arguments& a) {
   if (a.threads > 0) omp_set_num_threads(a.threads);
   const json derived = run.composition()["derived"];
   spdlog::info("scene {}: {} fluid particles, h = {:.4g} m, c0 = {:.4g} m/s, dt = {:.3g} s, {} threads -> {}",
-               run.scene().resolved["name"].get<std::string>(), derived["fluid_particles"].get<std::size_t>(),
+               run.scene().name, derived["fluid_particles"].get<std::size_t>(),
                derived["smoothing_length_h"].get<double>(), derived["c0"].get<double>(), derived["dt"].get<double>(),
                omp_get_max_threads(), out.string());
   std::signal(SIGINT, request_stop);

@@ -236,9 +236,10 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
   // Observers, trackers and the stability monitor: the same steps through Simulation::run.
   double observer_seconds = 0, monitor_seconds = 0, run_wall = 0;
   if (variant.rfind("paper", 0) == 0) {
-    Scene observed = resolve_scene(raw, "bench");
+    json observed_raw = raw;
+    observed_raw["run"]["t_end"] = static_cast<double>(steps) * dt;
+    Scene observed = resolve_scene(observed_raw, "bench");
     observed.context.output_dir = dir;
-    observed.resolved["run"]["t_end"] = static_cast<double>(steps) * dt;
     Simulation with_observers(observed);
     with_observers.initialise();
     const double w0 = wall_seconds();

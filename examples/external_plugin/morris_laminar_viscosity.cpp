@@ -12,9 +12,9 @@ class MorrisLaminar : public PairTerm {
  public:
   MorrisLaminar(const Params& params, const SceneContext& context) : nu_(params.number("nu")), h_(context.h) {}
   bool needs_relative_velocity() const override { return true; }
-  void prepare(Simulation& simulation) override {
-    fields_ = PairFields(simulation.particles());
-    a_ = simulation.particles().vector_field(ParticleSet::acceleration_names());
+  void prepare(const SweepView& view) override {
+    fields_ = PairFields(view.particles);
+    a_ = view.particles.vector_field(ParticleSet::acceleration_names());
   }
   void accumulate(const PairBlock& block) const override {
     const PairFields& f = fields_;

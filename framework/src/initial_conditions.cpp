@@ -10,19 +10,6 @@ namespace sphlab {
 
 namespace {
 
-struct BlockBox {
-  std::array<double, 3> lo{0, 0, 0}, hi{0, 0, 0};
-};
-
-BlockBox block_box(const json& block, int D) {
-  BlockBox b;
-  for (int d = 0; d < D; ++d) {
-    b.lo[d] = block["min"][d];
-    b.hi[d] = block["max"][d];
-  }
-  return b;
-}
-
 /// The fields an initial condition writes.
 struct PlacedFields {
   std::array<double*, 3> x, v;
@@ -36,25 +23,20 @@ PlacedFields placed_fields(ParticleSet& p) {
 
 }  // namespace
 
-std::vector<std::size_t> place_fluid_blocks(ParticleSet& p, const json& blocks, const SceneContext& c,
-                                            const EquationOfState& eos) {
+std::vector<std::size_t> place_fluid_blocks(ParticleSet& p, const std::vector<FluidBlock>& blocks,
+                                            const SceneContext& c, const EquationOfState& eos) {
   std::vector<std::size_t> ends;
   const int D = c.dimension;
   auto [x, v, rho, mass, id] = placed_fields(p);
   std::size_t i = 0;
   const double dx = c.spacing;
   const double g = c.gravity_magnitude();
-  for (const auto& block : blocks) {
-    const BlockBox box = block_box(block, D);
-    std::array<double, 3> vel{0, 0, 0};
+  for (const FluidBlock& box : blocks) {
     std::array<std::size_t, 3> n{1, 1, 1};
-    for (int d = 0; d < D; ++d) {
-      vel[d] = block["velocity"][d];
-      n[d] = static_cast<std::size_t>(std::llround((box.hi[d] - box.lo[d]) / dx));
-    }
-    const bool hydrostatic = block["initial_density"] == "hydrostatic";
-    const bool taylor_green = block["taylor_green_amplitude"].is_number();
-    const double amplitude = taylor_green ? block["taylor_green_amplitude"].get<double>() : 0.0;
+    for (int d = 0; d < D; ++d) n[d] = static_cast<std::size_t>(std::llround((box.hi[d] - box.lo[d]) / dx));
+    const bool hydrostatic = box.hydrostatic;
+    const bool taylor_green = box.taylor_green_amplitude.has_value();
+    const double amplitude = box.taylor_green_amplitude.value_or(0.0);
     const double wavenumber = 2 * M_PI / (c.domain_hi[0] - c.domain_lo[0]);
     for (std::size_t k = 0; k < n[2]; ++k)
       for (std::size_t jy = 0; jy < n[1]; ++jy)
@@ -62,7 +44,7 @@ std::vector<std::size_t> place_fluid_blocks(ParticleSet& p, const json& blocks, 
           const std::size_t index[3] = {ix, jy, k};
           for (int d = 0; d < D; ++d) {
             x[d][i] = box.lo[d] + (static_cast<double>(index[d]) + 0.5) * dx;
-            v[d][i] = vel[d];
+            v[d][i] = box.velocity[d];
           }
           mass[i] = c.particle_mass;
           id[i] = static_cast<double>(i);
@@ -99,7 +81,7 @@ void exclude_fluid(ParticleSet& p, const std::vector<std::size_t>& block_ends, c
 }
 
 void place_wall_particles(ParticleSet& p, const std::vector<std::array<double, 3>>& positions, bool hydrostatic,
-                          const json& blocks, const SceneContext& c, const EquationOfState& eos) {
+                          const std::vector<FluidBlock>& blocks, const SceneContext& c, const EquationOfState& eos) {
   const int D = c.dimension;
   auto [x, v, rho, mass, id] = placed_fields(p);
   const std::size_t first = p.first(Kind::wall);
@@ -115,8 +97,7 @@ void place_wall_particles(ParticleSet& p, const std::vector<std::array<double, 3
     rho[i] = c.rho0;
     if (!hydrostatic) continue;
     double top = -std::numeric_limits<double>::infinity();
-    for (const auto& block : blocks) {
-      const BlockBox box = block_box(block, D);
+    for (const FluidBlock& box : blocks) {
       bool beside = true;  // within the support of the block's extent along the horizontal axes
       for (int d = 0; d < D; ++d)
         if (d != 1)

@@ -142,4 +142,45 @@ std::array<const double*, 3> ParticleSet::vector_field(const std::array<std::str
   return components;
 }
 
+std::array<std::string, 3> ParticleSet::vector_component_names(const std::string& name) {
+  return {name + "_x", name + "_y", name + "_z"};
+}
+
+std::array<std::string, 9> ParticleSet::matrix_component_names(const std::string& name) {
+  static const char* axes = "xyz";
+  std::array<std::string, 9> names;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) names[3 * r + c] = name + "_" + axes[r] + axes[c];
+  return names;
+}
+
+std::array<double*, 3> ParticleSet::add_vector_field(const std::string& name) {
+  const auto names = vector_component_names(name);
+  for (int d = 0; d < dimension_; ++d) add_field(names[d]);
+  return vector_field(names);
+}
+
+std::array<double*, 9> ParticleSet::add_matrix_field(const std::string& name) {
+  const auto names = matrix_component_names(name);
+  for (int r = 0; r < dimension_; ++r)
+    for (int c = 0; c < dimension_; ++c) add_field(names[3 * r + c]);
+  return matrix_field(name);
+}
+
+std::array<double*, 9> ParticleSet::matrix_field(const std::string& name) {
+  const auto names = matrix_component_names(name);
+  std::array<double*, 9> components{};
+  for (int r = 0; r < dimension_; ++r)
+    for (int c = 0; c < dimension_; ++c) components[3 * r + c] = field(names[3 * r + c]);
+  return components;
+}
+
+std::array<const double*, 9> ParticleSet::matrix_field(const std::string& name) const {
+  const auto names = matrix_component_names(name);
+  std::array<const double*, 9> components{};
+  for (int r = 0; r < dimension_; ++r)
+    for (int c = 0; c < dimension_; ++c) components[3 * r + c] = field(names[3 * r + c]);
+  return components;
+}
+
 }  // namespace sphlab

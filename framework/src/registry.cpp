@@ -19,21 +19,35 @@ Registry& Registry::instance() {
 }
 
 const std::vector<CategoryInfo>& Registry::categories() {
+  using R = CategoryRole;
+  const json none = json::array();
   static const std::vector<CategoryInfo> list = {
-      {"kernel", "smoothing kernel W(r, h) and its gradient"},
-      {"equation_of_state", "pressure from density"},
-      {"density_rate", "pair term giving d rho / dt"},
-      {"density_diffusion", "pair terms added to d rho / dt against pressure noise (a list)"},
-      {"pressure_gradient", "pair term giving the pressure acceleration"},
-      {"viscosity", "dissipative pair terms: artificial or physical viscosity, position corrections (a list)"},
-      {"boundary", "wall treatment"},
-      {"shape", "solid shapes of the scene (/solids), filled with wall particles (a list)"},
-      {"tracker", "per-particle diagnostic fields computed from neighbours (a list)"},
-      {"integrator", "time integration scheme"},
-      {"time_step", "time-step control"},
-      {"observer", "diagnostics and output written while the run goes (a list)"},
+      {"kernel", "smoothing kernel W(r, h) and its gradient", "/models/kernel", false, "cubic_spline", R::kernel},
+      {"equation_of_state", "pressure from density", "/models/equation_of_state", false, "tait", R::equation_of_state},
+      {"density_rate", "pair term giving d rho / dt", "/models/density_rate", false, "continuity", R::rate_term},
+      {"density_diffusion", "pair terms added to d rho / dt against pressure noise (a list)",
+       "/models/density_diffusion", true, none, R::rate_term},
+      {"pressure_gradient", "pair term giving the pressure acceleration", "/models/pressure_gradient", false,
+       "symmetric", R::rate_term},
+      {"viscosity", "dissipative pair terms: artificial or physical viscosity, position corrections (a list)",
+       "/models/viscosity", true, none, R::rate_term},
+      {"boundary", "wall treatment", "/models/boundary", false, "ghost_mirror", R::boundary},
+      {"shape", "solid shapes of the scene (/solids), filled with wall particles (a list)", "/solids", true, none,
+       R::shape},
+      {"tracker", "per-particle diagnostic fields computed from neighbours (a list)", "/models/trackers", true, none,
+       R::tracker},
+      {"integrator", "time integration scheme", "/models/integrator", false, "improved_euler", R::integrator},
+      {"time_step", "time-step control", "/run/time_step", false, nullptr, R::time_step},
+      {"observer", "diagnostics and output written while the run goes (a list)", "/models/observers", true, none,
+       R::observer},
   };
   return list;
+}
+
+const CategoryInfo& Registry::category(const std::string& name) {
+  for (const auto& c : categories())
+    if (c.name == name) return c;
+  throw std::logic_error("no plugin category '" + name + "'");
 }
 
 bool Registry::accepts_version(const char* built_against, const char* model_name) {

@@ -21,20 +21,14 @@ std::atomic<bool> g_stop_requested{false};
 namespace {
 
 template <class Interface>
-std::unique_ptr<Interface> make_plugin(const SlotInfo& slot, const json& selection, const std::string& pointer,
-                                       const SceneContext& context, IssueList& issues) {
+std::unique_ptr<Interface> make_plugin(const ModelSelection& selection, const SceneContext& context,
+                                       IssueList& issues) {
   try {
-    return Registry::instance().create<Interface>(slot.category, selection.at("type"), Params(selection), context);
+    return Registry::instance().create<Interface>(selection.category, selection.type, selection.params, context);
   } catch (const InputError& e) {
-    for (const auto& issue : e.issues()) issues.add(pointer + issue.pointer, issue.message, issue.fix);
+    for (const auto& issue : e.issues()) issues.add(selection.pointer + issue.pointer, issue.message, issue.fix);
   }
   return nullptr;
-}
-
-const SlotInfo& slot_named(const std::string& pointer) {
-  for (const auto& slot : scene_slots())
-    if (slot.pointer == pointer) return slot;
-  throw std::logic_error("no scene slot " + pointer);
 }
 
 }  // namespace
@@ -43,47 +37,45 @@ Simulation::Simulation(Scene scene)
     : scene_(std::move(scene)), particles_(scene_.context.dimension), reductions_(std::make_unique<Reductions>()) {
   const SceneContext& c = scene_.context;
   IssueList issues;
-  const json& models = scene_.resolved["models"];
-  kernel_ = make_plugin<Kernel>(slot_named("/models/kernel"), models["kernel"], "/models/kernel", c, issues);
-  eos_ = make_plugin<EquationOfState>(slot_named("/models/equation_of_state"), models["equation_of_state"],
-                                      "/models/equation_of_state", c, issues);
-  for (const char* key : {"density_rate", "pressure_gradient"}) {
-    const std::string pointer = std::string("/models/") + key;
-    if (auto term = make_plugin<PairTerm>(slot_named(pointer), models[key], pointer, c, issues))
-      rate_terms_.push_back(std::move(term));
+  // Every category of the table, in its order (the rate terms' order is the table's).
+  for (const CategoryInfo& category : Registry::categories()) {
+    for (const ModelSelection& selection : scene_.models(category.name)) {
+      switch (category.role) {
+        case CategoryRole::kernel:
+          kernel_ = make_plugin<Kernel>(selection, c, issues);
+          break;
+        case CategoryRole::equation_of_state:
+          eos_ = make_plugin<EquationOfState>(selection, c, issues);
+          break;
+        case CategoryRole::rate_term:
+          if (auto term = make_plugin<PairTerm>(selection, c, issues)) rate_terms_.push_back(std::move(term));
+          break;
+        case CategoryRole::tracker:
+          if (auto term = make_plugin<PairTerm>(selection, c, issues)) trackers_.push_back(std::move(term));
+          break;
+        case CategoryRole::boundary:
+          boundary_ = make_plugin<Boundary>(selection, c, issues);
+          break;
+        case CategoryRole::shape:
+          if (auto solid = make_plugin<Shape>(selection, c, issues)) solids_.push_back(std::move(solid));
+          break;
+        case CategoryRole::integrator:
+          integrator_ = make_plugin<Integrator>(selection, c, issues);
+          break;
+        case CategoryRole::time_step:
+          time_step_ = make_plugin<TimeStep>(selection, c, issues);
+          break;
+        case CategoryRole::observer:
+          if (auto observer = make_plugin<Observer>(selection, c, issues)) observers_.push_back(std::move(observer));
+          break;
+      }
+    }
   }
-  for (std::size_t k = 0; k < models["density_diffusion"].size(); ++k) {
-    const std::string pointer = "/models/density_diffusion/" + std::to_string(k);
-    if (auto term = make_plugin<PairTerm>(slot_named("/models/density_diffusion"), models["density_diffusion"][k],
-                                          pointer, c, issues))
-      rate_terms_.push_back(std::move(term));
-  }
-  for (std::size_t k = 0; k < models["viscosity"].size(); ++k) {
-    const std::string pointer = "/models/viscosity/" + std::to_string(k);
-    if (auto term = make_plugin<PairTerm>(slot_named("/models/viscosity"), models["viscosity"][k], pointer, c, issues))
-      rate_terms_.push_back(std::move(term));
-  }
-  for (std::size_t k = 0; k < models["trackers"].size(); ++k) {
-    const std::string pointer = "/models/trackers/" + std::to_string(k);
-    if (auto term = make_plugin<PairTerm>(slot_named("/models/trackers"), models["trackers"][k], pointer, c, issues))
-      trackers_.push_back(std::move(term));
-  }
-  boundary_ = make_plugin<Boundary>(slot_named("/models/boundary"), models["boundary"], "/models/boundary", c, issues);
-  for (std::size_t k = 0; k < scene_.resolved["solids"].size(); ++k) {
-    const std::string pointer = "/solids/" + std::to_string(k);
-    if (auto solid = make_plugin<Shape>(slot_named("/solids"), scene_.resolved["solids"][k], pointer, c, issues))
-      solids_.push_back(std::move(solid));
-  }
-  for (std::size_t k = 0; k < scene_.resolved["fluid"].size(); ++k) {
-    const json& region = scene_.resolved["fluid"][k]["region"];
-    fluid_regions_.push_back(
-        region.is_object()
-            ? make_plugin<Shape>(slot_named("/solids"), region, "/fluid/" + std::to_string(k) + "/region", c, issues)
-            : nullptr);
-  }
+  for (const FluidBlock& block : scene_.fluid)
+    fluid_regions_.push_back(block.region ? make_plugin<Shape>(*block.region, c, issues) : nullptr);
   if (boundary_ && !solids_.empty() && boundary_->wall_particles().layers == 0)
     issues.add("/solids",
-               "boundary '" + models["boundary"]["type"].get<std::string>() +
+               "boundary '" + scene_.model("boundary").type +
                    "' acts on the faces of the domain box only and cannot model solids",
                "select a wall-particle boundary (dynamic_particles, modified_dynamic or generalised_wall) or remove "
                "/solids");
@@ -91,25 +83,15 @@ Simulation::Simulation(Scene scene)
     for (auto& term : boundary_->pair_terms()) rate_terms_.push_back(std::move(term));
   for (const auto& term : rate_terms_) rate_stages_[static_cast<int>(term->stage())].push_back(term.get());
   for (const auto& term : trackers_) tracker_sweep_.push_back(term.get());
-  integrator_ =
-      make_plugin<Integrator>(slot_named("/models/integrator"), models["integrator"], "/models/integrator", c, issues);
-  time_step_ = make_plugin<TimeStep>(slot_named("/run/time_step"), scene_.resolved["run"]["time_step"],
-                                     "/run/time_step", c, issues);
-  for (std::size_t k = 0; k < models["observers"].size(); ++k) {
-    const std::string pointer = "/models/observers/" + std::to_string(k);
-    if (auto observer =
-            make_plugin<Observer>(slot_named("/models/observers"), models["observers"][k], pointer, c, issues))
-      observers_.push_back(std::move(observer));
-  }
   issues.throw_if_any();
 
-  const json& m = scene_.resolved["run"]["monitor"];
+  const MonitorSettings& m = scene_.monitor;
   monitor_ = std::make_unique<Monitor>();
-  monitor_->density_band = m["density_band"];
-  monitor_->speed_limit = m["speed_factor"].get<double>() * c.v_max;
-  monitor_->energy_rise = m["energy_rise"];
-  monitor_->stop_on_breach = m["action"] == "stop";
-  monitor_->stop_on = m["stop_on"].get<std::vector<std::string>>();
+  monitor_->density_band = m.density_band;
+  monitor_->speed_limit = m.speed_factor * c.v_max;
+  monitor_->energy_rise = m.energy_rise;
+  monitor_->stop_on_breach = m.stop_on_breach;
+  monitor_->stop_on = m.stop_on;
 }
 
 Simulation::~Simulation() = default;
@@ -146,7 +128,7 @@ void Simulation::initialise() {
     for (const auto& f : term->accumulated_fields(D)) accumulated_fields_.push_back(f);
 
   p.resize_persistent(c.fluid_count, 0);
-  const auto block_ends = place_fluid_blocks(p, scene_.resolved["fluid"], c, *eos_);
+  const auto block_ends = place_fluid_blocks(p, scene_.fluid, c, *eos_);
   std::vector<const Shape*> solids, regions;
   for (const auto& solid : solids_) solids.push_back(solid.get());
   for (const auto& region : fluid_regions_) regions.push_back(region.get());
@@ -156,7 +138,7 @@ void Simulation::initialise() {
   const auto solid_positions = solid_wall_particles(c, solids, wall_spec.layers);
   wall_positions.insert(wall_positions.end(), solid_positions.begin(), solid_positions.end());
   p.resize_persistent(p.fluid_count(), wall_positions.size());
-  place_wall_particles(p, wall_positions, wall_spec.hydrostatic_start, scene_.resolved["fluid"], c, *eos_);
+  place_wall_particles(p, wall_positions, wall_spec.hydrostatic_start, scene_.fluid, c, *eos_);
   if (wall_spec.ghost_nodes) {
     const auto nodes = ghost_nodes(c, solids, wall_positions);
     for (int d = 0; d < D; ++d) {
@@ -271,7 +253,7 @@ IntegratedState Simulation::rates() {
 
 void Simulation::sweep(const std::vector<PairTerm*>& terms) {
   if (terms.empty()) return;
-  for (PairTerm* term : terms) term->prepare(*this);
+  for (PairTerm* term : terms) term->prepare(SweepView{particles_, *kernel_, *eos_, grid_});
   for (int k = 0; k < kPersistentKinds; ++k) sweep_kind(static_cast<Kind>(k), terms, -1);
 }
 
@@ -312,7 +294,7 @@ void Simulation::compute_rates() {
     for (std::ptrdiff_t i = 0; i < count; ++i) a[i] = g;
   }
   for (const auto& stage : rate_stages_) sweep(stage);
-  boundary_->add_forces(*this);
+  boundary_->add_forces(particles_);
   phase_times_.pair_sweep += seconds_since(t);
   ++phase_times_.rate_evaluations;
 }
@@ -332,9 +314,9 @@ std::array<double, 3> Simulation::compute_boundary_force() {
   sweep(rate_stages_[static_cast<int>(SweepStage::wall_state)]);
   sweep(rate_stages_[static_cast<int>(SweepStage::correction)]);
   const auto& terms = rate_stages_[static_cast<int>(SweepStage::rates)];
-  for (PairTerm* term : terms) term->prepare(*this);
+  for (PairTerm* term : terms) term->prepare(SweepView{particles_, *kernel_, *eos_, grid_});
   sweep_kind(Kind::fluid, terms, static_cast<int>(Kind::wall));
-  boundary_->add_forces(*this);
+  boundary_->add_forces(particles_);
   const auto a = p.vector_field(ParticleSet::acceleration_names());
   const double* mass = p.field("mass");
   std::array<double, 3> force{0, 0, 0};
@@ -469,7 +451,7 @@ void Simulation::observe_due(bool force) {
 RunSummary Simulation::run(const RunOptions& options) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
-  const double t_end = scene_.resolved["run"]["t_end"];
+  const double t_end = scene_.t_end;
   // A checkpoint is read and checked before any file is touched.
   const json checkpoint = options.resume ? read_checkpoint() : json();
   write_file_atomic(scene_.context.output_dir / "scene.resolved.json", scene_.resolved.dump(2) + "\n");
@@ -484,7 +466,7 @@ RunSummary Simulation::run(const RunOptions& options) {
     observe_due(true);
   }
   const std::size_t first_step = steps_;
-  const double checkpoint_every = scene_.resolved["output"]["checkpoint_every"];
+  const double checkpoint_every = scene_.checkpoint_every;
   double next_checkpoint =
       checkpoint_every > 0 ? (std::floor(time_ / checkpoint_every + 1e-9) + 1) * checkpoint_every : 0;
 
@@ -572,23 +554,23 @@ RunSummary Simulation::run(const RunOptions& options) {
 json Simulation::composition() const {
   const SceneContext& c = scene_.context;
   json slots = json::object();
-  for (const auto& slot : scene_slots()) {
-    const json& selection = scene_.slot(slot);
-    auto describe = [&](const json& s) {
-      const PluginInfo& info = Registry::instance().find(slot.category, s["type"]);
-      json parameters = s;
+  for (const CategoryInfo& category : Registry::categories()) {
+    auto describe = [&](const ModelSelection& selection) {
+      const PluginInfo& info = Registry::instance().find(category.name, selection.type);
+      json parameters = selection.params.values();
       parameters.erase("type");
       return json{{"plugin", info.name},
                   {"description", info.description},
                   {"reference", info.reference},
                   {"parameters", parameters}};
     };
-    if (slot.is_list) {
+    const auto& selections = scene_.models(category.name);
+    if (category.is_list) {
       json list = json::array();
-      for (const auto& s : selection) list.push_back(describe(s));
-      slots[slot.pointer] = list;
+      for (const auto& selection : selections) list.push_back(describe(selection));
+      slots[category.slot] = list;
     } else {
-      slots[slot.pointer] = describe(selection);
+      slots[category.slot] = describe(selections.front());
     }
   }
   const double g = c.gravity_magnitude();
@@ -609,7 +591,7 @@ json Simulation::composition() const {
                   {"stable_dt_force_0.25sqrt_h_over_g", std::isfinite(dt_force) ? json(dt_force) : json(nullptr)},
                   {"memory_estimate_bytes", estimate_memory_bytes(c)}};
   return {{"sphlab_version", kVersion},
-          {"scene", scene_.resolved["name"]},
+          {"scene", scene_.name},
           {"source", scene_.source},
           {"slots", slots},
           {"derived", derived}};

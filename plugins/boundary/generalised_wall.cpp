@@ -22,9 +22,9 @@ class WallPressureFromFluid : public PairTerm {
   explicit WallPressureFromFluid(const SceneContext& context) : gravity_(context.gravity) {}
   SweepStage stage() const override { return SweepStage::wall_state; }
   bool acts_on(Kind kind, const StateLayout&) const override { return kind == Kind::wall; }
-  void prepare(Simulation& simulation) override {
-    ParticleSet& p = simulation.particles();
-    eos_ = &simulation.equation_of_state();
+  void prepare(const SweepView& view) override {
+    ParticleSet& p = view.particles;
+    eos_ = &view.equation_of_state;
     fields_ = PairFields(p);
     kind_ = p.kind();
     pressure_ = p.field("p");

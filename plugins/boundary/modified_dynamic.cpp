@@ -34,24 +34,23 @@ class GhostNodeExtrapolation : public PairTerm {
       : rho0_(context.rho0), radius_(context.support_radius), threshold_(threshold), clamp_(clamp) {}
   SweepStage stage() const override { return SweepStage::wall_state; }
   bool acts_on(Kind, const StateLayout&) const override { return false; }
-  void prepare(Simulation& simulation) override {
-    ParticleSet& p = simulation.particles();
-    if (p.dimension() == 2)
-      extrapolate<2>(simulation);
+  void prepare(const SweepView& view) override {
+    if (view.particles.dimension() == 2)
+      extrapolate<2>(view);
     else
-      extrapolate<3>(simulation);
+      extrapolate<3>(view);
   }
   void accumulate(const PairBlock&) const override {}
 
  private:
   template <int D>
-  void extrapolate(Simulation& simulation) const {
+  void extrapolate(const SweepView& view) const {
     using Matrix = Eigen::Matrix<double, D + 1, D + 1>;
     using Vector = Eigen::Matrix<double, D + 1, 1>;
-    ParticleSet& p = simulation.particles();
-    const Kernel& kernel = simulation.kernel();
-    const EquationOfState& eos = simulation.equation_of_state();
-    const CellGrid& grid = simulation.grid();
+    ParticleSet& p = view.particles;
+    const Kernel& kernel = view.kernel;
+    const EquationOfState& eos = view.equation_of_state;
+    const CellGrid& grid = view.grid;
     const auto x = p.vector_field(ParticleSet::position_names());
     const auto node = p.vector_field(ghost_node_names());
     const double *mass = p.field("mass"), *volume = p.field("volume");

@@ -8,7 +8,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "sphlab/simulation.hpp"
+#include "sphlab/interfaces.hpp"
 
 namespace sphlab {
 namespace {
@@ -20,8 +20,7 @@ class RepulsiveForce : public Boundary {
         strength_(params.number("strength") * context.v_max * context.v_max),
         range_(params.number("range") * context.spacing) {}
   void update_ghosts(ParticleSet& particles) const override { particles.resize_halos(0); }
-  void add_forces(Simulation& simulation) const override {
-    ParticleSet& particles = simulation.particles();
+  void add_forces(ParticleSet& particles) const override {
     const auto x = particles.vector_field(ParticleSet::position_names());
     const auto a = particles.vector_field(ParticleSet::acceleration_names());
     const std::size_t n = particles.fluid_count();

@@ -21,10 +21,10 @@ class DeltaSph : public PairTerm {
         hydrostatic_{-context.rho0 * context.gravity[0] / (context.c0 * context.c0),
                      -context.rho0 * context.gravity[1] / (context.c0 * context.c0),
                      -context.rho0 * context.gravity[2] / (context.c0 * context.c0)} {}
-  void prepare(Simulation& simulation) override {
-    fields_ = PairFields(simulation.particles());
-    drho_ = simulation.particles().field("drho");
-    kind_ = simulation.particles().kind();
+  void prepare(const SweepView& view) override {
+    fields_ = PairFields(view.particles);
+    drho_ = view.particles.field("drho");
+    kind_ = view.particles.kind();
   }
   void accumulate(const PairBlock& block) const override {
     const double *rho = fields_.rho, *volume = fields_.volume, *r2 = block.r2, *F = block.F;

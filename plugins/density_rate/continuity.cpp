@@ -12,9 +12,9 @@ class Continuity : public PairTerm {
   bool needs_relative_velocity() const override { return true; }
   /// Every kind that integrates its density: the fluid, and dynamic wall particles (DBC).
   bool acts_on(Kind kind, const StateLayout& layout) const override { return layout.integrates(kind, "rho"); }
-  void prepare(Simulation& simulation) override {
-    fields_ = PairFields(simulation.particles());
-    drho_ = simulation.particles().field("drho");
+  void prepare(const SweepView& view) override {
+    fields_ = PairFields(view.particles);
+    drho_ = view.particles.field("drho");
   }
   void accumulate(const PairBlock& block) const override {
     const PairFields& f = fields_;
@@ -23,12 +23,8 @@ class Continuity : public PairTerm {
       const double *volume = f.volume, *F = block.F;
       const std::uint32_t* jj = block.j;
       const auto dx = block.dx, dv = block.dv;
-      double sum = 0;
-      for (std::uint32_t k = begin; k < end; ++k) {
-        double v_dot_x = 0;  // v_ij . x_ij; grad_i W_ij = F x_ij
-        for (int d = 0; d < D; ++d) v_dot_x += dv[d][k] * dx[d][k];
-        sum += volume[jj[k]] * v_dot_x * F[k];
-      }
+      double sum = 0;  // grad_i W_ij = F x_ij
+      for (std::uint32_t k = begin; k < end; ++k) sum += volume[jj[k]] * pair_dot<D>(dv, dx, k) * F[k];
       drho_[i] += f.rho[i] * sum;
     });
   }

@@ -9,8 +9,8 @@ class SymmetricPressureGradient : public PairTerm {
  public:
   SymmetricPressureGradient(const Params&, const SceneContext&) {}
   void add_fields(ParticleSet& particles) const override { particles.add_field("p_over_rho2"); }
-  void prepare(Simulation& simulation) override {
-    ParticleSet& particles = simulation.particles();
+  void prepare(const SweepView& view) override {
+    ParticleSet& particles = view.particles;
     const double* p = particles.field("p");
     const double* rho = particles.field("rho");
     p_over_rho2_ = particles.field("p_over_rho2");
@@ -21,23 +21,16 @@ class SymmetricPressureGradient : public PairTerm {
     a_ = particles.vector_field(ParticleSet::acceleration_names());
   }
   void accumulate(const PairBlock& block) const override {
+    const double *mass = mass_, *p_over_rho2 = p_over_rho2_, *F = block.F;
+    const std::uint32_t* jj = block.j;
     for_each_particle(block, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
       constexpr int D = decltype(dim)::value;
-      const double pi_term = p_over_rho2_[i];
-      const double *mass = mass_, *p_over_rho2 = p_over_rho2_, *F = block.F;
-      const std::uint32_t* jj = block.j;
-      const auto dx = block.dx;
-      double sx = 0, sy = 0, sz = 0;
-      for (std::uint32_t k = begin; k < end; ++k) {
+      const double pi_term = p_over_rho2[i];
+      const Vector<D> sum = weighted_sum<D>(block.dx, begin, end, [&](std::uint32_t k) {
         const std::uint32_t j = jj[k];
-        const double s = mass[j] * (pi_term + p_over_rho2[j]) * F[k];
-        sx += s * dx[0][k];
-        sy += s * dx[1][k];
-        if constexpr (D == 3) sz += s * dx[2][k];
-      }
-      a_[0][i] -= sx;
-      a_[1][i] -= sy;
-      if constexpr (D == 3) a_[2][i] -= sz;
+        return mass[j] * (pi_term + p_over_rho2[j]) * F[k];
+      });
+      add_to_row<D>(a_, i, -sum);
     });
   }
 

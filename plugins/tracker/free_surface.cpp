@@ -20,8 +20,8 @@ class FreeSurface : public PairTerm {
     particles.add_field("free_surface");
     particles.add_field("free_surface_ratio");
   }
-  void prepare(Simulation& simulation) override {
-    ParticleSet& particles = simulation.particles();
+  void prepare(const SweepView& view) override {
+    ParticleSet& particles = view.particles;
     volume_ = particles.field("volume");
     flag_ = particles.field("free_surface");
     ratio_ = particles.field("free_surface_ratio");

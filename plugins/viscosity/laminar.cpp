@@ -14,29 +14,22 @@ class Laminar : public PairTerm {
   Laminar(const Params& params, const SceneContext& context)
       : nu_(params.number("nu")), eta2_(0.01 * context.h * context.h), morris_(params.string("form") == "morris") {}
   bool needs_relative_velocity() const override { return true; }
-  void prepare(Simulation& simulation) override {
-    fields_ = PairFields(simulation.particles());
-    a_ = simulation.particles().vector_field(ParticleSet::acceleration_names());
+  void prepare(const SweepView& view) override {
+    fields_ = PairFields(view.particles);
+    a_ = view.particles.vector_field(ParticleSet::acceleration_names());
   }
   void accumulate(const PairBlock& block) const override {
     const double *rho = fields_.rho, *mass = fields_.mass, *r2 = block.r2, *F = block.F;
     const std::uint32_t* jj = block.j;
-    const auto dv = block.dv;
     for_each_particle(block, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
       constexpr int D = decltype(dim)::value;
       const double rhoi = rho[i];
-      double sx = 0, sy = 0, sz = 0;
-      for (std::uint32_t k = begin; k < end; ++k) {
+      const Vector<D> sum = weighted_sum<D>(block.dv, begin, end, [&](std::uint32_t k) {
         const std::uint32_t j = jj[k];
         const double density = morris_ ? (rhoi * rho[j]) / (rhoi + rho[j]) : 0.25 * (rhoi + rho[j]);
-        const double s = mass[j] * nu_ * F[k] * r2[k] / ((r2[k] + eta2_) * density);
-        sx += s * dv[0][k];
-        sy += s * dv[1][k];
-        if constexpr (D == 3) sz += s * dv[2][k];
-      }
-      a_[0][i] += sx;
-      a_[1][i] += sy;
-      if constexpr (D == 3) a_[2][i] += sz;
+        return mass[j] * nu_ * F[k] * r2[k] / ((r2[k] + eta2_) * density);
+      });
+      add_to_row<D>(a_, i, sum);
     });
   }
 

@@ -13,36 +13,28 @@ class MonaghanArtificial : public PairTerm {
       : alpha_(params.number("alpha")), beta_(params.number("beta")), h_(context.h) {}
   bool needs_sound_speed() const override { return true; }
   bool needs_relative_velocity() const override { return true; }
-  void prepare(Simulation& simulation) override {
-    fields_ = PairFields(simulation.particles());
-    c_ = simulation.particles().field("c");
-    a_ = simulation.particles().vector_field(ParticleSet::acceleration_names());
+  void prepare(const SweepView& view) override {
+    fields_ = PairFields(view.particles);
+    c_ = view.particles.field("c");
+    a_ = view.particles.vector_field(ParticleSet::acceleration_names());
   }
   void accumulate(const PairBlock& block) const override {
     const PairFields& f = fields_;
-    const double eta2 = 0.01 * h_ * h_;
+    const double eta2 = 0.01 * h_ * h_, h = h_, alpha = alpha_, beta = beta_;
+    const double *c = c_, *rho = f.rho, *mass = f.mass, *r2 = block.r2, *F = block.F;
+    const std::uint32_t* jj = block.j;
     for_each_particle(block, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
       constexpr int D = decltype(dim)::value;
-      const double ci = c_[i], rhoi = f.rho[i], h = h_, alpha = alpha_, beta = beta_;
-      const double *c = c_, *rho = f.rho, *mass = f.mass, *r2 = block.r2, *F = block.F;
-      const std::uint32_t* jj = block.j;
-      const auto dx = block.dx, dv = block.dv;
-      double sx = 0, sy = 0, sz = 0;
-      for (std::uint32_t k = begin; k < end; ++k) {
+      const double ci = c[i], rhoi = rho[i];
+      const Vector<D> sum = weighted_sum<D>(block.dx, begin, end, [&](std::uint32_t k) {
         const std::uint32_t j = jj[k];
-        double v_dot_x = 0;
-        for (int d = 0; d < D; ++d) v_dot_x += dv[d][k] * dx[d][k];
+        const double v_dot_x = pair_dot<D>(block.dv, block.dx, k);
         // Pi_ij with one division: phi = h v.x / q2, Pi = h v.x (-alpha cbar q2 + beta h v.x) / (q2^2 rhobar).
         const double q2 = r2[k] + eta2, hv = h * v_dot_x;
         const double pi_ij = hv * (-alpha * 0.5 * (ci + c[j]) * q2 + beta * hv) / (q2 * q2 * 0.5 * (rhoi + rho[j]));
-        const double s = v_dot_x < 0 ? mass[j] * pi_ij * F[k] : 0.0;  // approaching pairs only
-        sx += s * dx[0][k];
-        sy += s * dx[1][k];
-        if constexpr (D == 3) sz += s * dx[2][k];
-      }
-      a_[0][i] -= sx;
-      a_[1][i] -= sy;
-      if constexpr (D == 3) a_[2][i] -= sz;
+        return v_dot_x < 0 ? mass[j] * pi_ij * F[k] : 0.0;  // approaching pairs only
+      });
+      add_to_row<D>(a_, i, -sum);
     });
   }
 

@@ -19,30 +19,23 @@ class Xsph : public PairTerm {
     const auto& names = ParticleSet::position_correction_names();
     return {names.begin(), names.begin() + dimension};
   }
-  void prepare(Simulation& simulation) override {
-    fields_ = PairFields(simulation.particles());
-    correction_ = simulation.particles().vector_field(ParticleSet::position_correction_names());
+  void prepare(const SweepView& view) override {
+    fields_ = PairFields(view.particles);
+    correction_ = view.particles.vector_field(ParticleSet::position_correction_names());
   }
   void accumulate(const PairBlock& block) const override {
     const PairFields& f = fields_;
+    const bool pair_mean = pair_mean_;
+    const double *mass = f.mass, *rho = f.rho, *volume = f.volume, *W = block.W;
+    const std::uint32_t* jj = block.j;
     for_each_particle(block, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
       constexpr int D = decltype(dim)::value;
-      const double rhoi = f.rho[i];
-      const bool pair_mean = pair_mean_;
-      const double *mass = f.mass, *rho = f.rho, *volume = f.volume, *W = block.W;
-      const std::uint32_t* jj = block.j;
-      const auto dv = block.dv;
-      double sx = 0, sy = 0, sz = 0;
-      for (std::uint32_t k = begin; k < end; ++k) {
+      const double rhoi = rho[i];
+      const Vector<D> sum = weighted_sum<D>(block.dv, begin, end, [&](std::uint32_t k) {
         const std::uint32_t j = jj[k];
-        const double s = (pair_mean ? mass[j] / (0.5 * (rhoi + rho[j])) : volume[j]) * W[k];
-        sx += s * dv[0][k];
-        sy += s * dv[1][k];
-        if constexpr (D == 3) sz += s * dv[2][k];
-      }
-      correction_[0][i] -= epsilon_ * sx;
-      correction_[1][i] -= epsilon_ * sy;
-      if constexpr (D == 3) correction_[2][i] -= epsilon_ * sz;
+        return (pair_mean ? mass[j] / (0.5 * (rhoi + rho[j])) : volume[j]) * W[k];
+      });
+      add_to_row<D>(correction_, i, -epsilon_ * sum);
     });
   }
 

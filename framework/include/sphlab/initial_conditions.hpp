@@ -1,16 +1,15 @@
 #pragma once
 // Initial particle state: the fluid blocks of the scene on their lattices (uniform density,
 // hydrostatic start, Taylor-Green field) and the wall particles a boundary model asks for.
-#include "sphlab/interfaces.hpp"
-#include "sphlab/params.hpp"
+#include "sphlab/scene.hpp"
 
 namespace sphlab {
 
 /// Fills the fluid range of `particles` (already sized to context.fluid_count) from the
-/// resolved fluid blocks: positions, velocities, mass, density and id. Returns the end of
+/// scene's fluid blocks: positions, velocities, mass, density and id. Returns the end of
 /// each block's range.
-std::vector<std::size_t> place_fluid_blocks(ParticleSet& particles, const json& blocks, const SceneContext& context,
-                                            const EquationOfState& eos);
+std::vector<std::size_t> place_fluid_blocks(ParticleSet& particles, const std::vector<FluidBlock>& blocks,
+                                            const SceneContext& context, const EquationOfState& eos);
 
 /// Removes the fluid particles outside their block's region (regions[b], null: the whole
 /// block) or inside any of the solids, and renumbers the ids of the rest.
@@ -22,6 +21,7 @@ void exclude_fluid(ParticleSet& particles, const std::vector<std::size_t>& block
 /// density of the fluid column above (p = rho0 g (top - y) for walls under or beside a fluid
 /// block, within the kernel support of its horizontal extent; rho0 elsewhere).
 void place_wall_particles(ParticleSet& particles, const std::vector<std::array<double, 3>>& positions, bool hydrostatic,
-                          const json& blocks, const SceneContext& context, const EquationOfState& eos);
+                          const std::vector<FluidBlock>& blocks, const SceneContext& context,
+                          const EquationOfState& eos);
 
 }  // namespace sphlab

@@ -17,6 +17,8 @@
 namespace sphlab {
 
 class Simulation;
+class Kernel;
+class EquationOfState;
 
 /// A face of the domain box that acts as a wall. Names: left/right (x), bottom/top (y),
 /// back/front (z); y is vertical by convention (gravity is a scene vector, though).
@@ -79,6 +81,16 @@ class EquationOfState : public Plugin {
 enum class SweepStage : int { wall_state = 0, correction = 1, rates = 2 };
 inline constexpr int kSweepStages = 3;
 
+/// What a pair term sees before its sweep: the particle fields (writable: it keeps pointers
+/// and precomputes per-particle values), the models it may evaluate and the neighbour grid of
+/// the current positions. Nothing of the run loop.
+struct SweepView {
+  ParticleSet& particles;
+  const Kernel& kernel;
+  const EquationOfState& equation_of_state;
+  const CellGrid& grid;
+};
+
 /// A pair term: a sum over each fluid particle's neighbours, accumulating into particle
 /// fields (rates, corrections or diagnostics). Density rate, pressure gradient, viscosity
 /// treatments and trackers all have this shape. All selected terms run in one neighbour
@@ -107,7 +119,7 @@ class PairTerm : public Plugin {
   virtual bool needs_relative_velocity() const { return false; }
   /// Called before each sweep on the refreshed state: fetch field pointers, precompute
   /// per-particle quantities (for fluid and ghost particles alike).
-  virtual void prepare(Simulation& simulation) = 0;
+  virtual void prepare(const SweepView& view) = 0;
   /// Adds the term for the block's particles; writes only their rows.
   virtual void accumulate(const PairBlock& block) const = 0;
 };
@@ -139,8 +151,8 @@ class Boundary : public Plugin {
   /// Rebuilds its halo particles (mirror ghosts) from the persistent state (called whenever
   /// positions change); boundaries without ghosts leave the halo range empty.
   virtual void update_ghosts(ParticleSet& particles) const = 0;
-  /// Adds wall forces to the accelerations (for boundaries that act by forces).
-  virtual void add_forces(Simulation& simulation) const { (void)simulation; }
+  /// Adds wall forces to the fluid's accelerations (for boundaries that act by forces).
+  virtual void add_forces(ParticleSet& particles) const { (void)particles; }
 };
 
 /// A solid of the scene (/solids: obstacles, inner walls), filled with wall particles by the

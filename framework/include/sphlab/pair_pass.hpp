@@ -1,12 +1,14 @@
 #pragma once
 // Shared plumbing of pair terms: raw pointers of the fields most terms read, fetched once per
-// sweep in prepare(), and the dimension dispatch of a block.
+// sweep in prepare(), the dimension dispatch of a block, and Eigen views of the per-particle
+// vectors and matrices stored component by component.
+#include <Eigen/Core>
 #include <array>
 #include <cstddef>
 #include <cstdint>
 
 #include "sphlab/dimension.hpp"
-#include "sphlab/simulation.hpp"
+#include "sphlab/interfaces.hpp"
 
 namespace sphlab {
 
@@ -25,6 +27,64 @@ struct PairFields {
         mass(particles.field("mass")),
         volume(particles.field("volume")) {}
 };
+
+template <int D>
+using Vector = Eigen::Matrix<double, D, 1>;
+template <int D>
+using Matrix = Eigen::Matrix<double, D, D>;
+
+/// Row i of a vector stored as component arrays: a field (ParticleSet::vector_field) or, at
+/// pair k, a block's x_ij (dx) or v_ij (dv).
+template <int D, class T>
+Vector<D> row(const std::array<T*, 3>& components, std::size_t i) {
+  Vector<D> value;
+  for (int d = 0; d < D; ++d) value[d] = components[d][i];
+  return value;
+}
+
+template <int D>
+void add_to_row(const std::array<double*, 3>& components, std::size_t i, const Vector<D>& value) {
+  for (int d = 0; d < D; ++d) components[d][i] += value[d];
+}
+
+/// Row i of a D x D matrix field (ParticleSet::matrix_field, row-major components).
+template <int D, class T>
+Matrix<D> matrix_row(const std::array<T*, 9>& components, std::size_t i) {
+  Matrix<D> value;
+  for (int r = 0; r < D; ++r)
+    for (int c = 0; c < D; ++c) value(r, c) = components[3 * r + c][i];
+  return value;
+}
+
+template <int D>
+void set_matrix_row(const std::array<double*, 9>& components, std::size_t i, const Matrix<D>& value) {
+  for (int r = 0; r < D; ++r)
+    for (int c = 0; c < D; ++c) components[3 * r + c][i] = value(r, c);
+}
+
+/// a_k . b_k of pair k for two component arrays of a block (v_ij . x_ij, say).
+template <int D>
+double pair_dot(const std::array<const double*, 3>& a, const std::array<const double*, 3>& b, std::uint32_t k) {
+  double dot = 0;
+  for (int d = 0; d < D; ++d) dot += a[d][k] * b[d][k];
+  return dot;
+}
+
+/// sum over the pairs [begin, end) of weight(k) times the pair's vector in `components`: the
+/// shape of most pair terms (grad_i W_ij = F x_ij, so a gradient sum is weighted_sum(block.dx,
+/// ..., coefficient_k F[k])). Accumulated component by component, which vectorises over pairs.
+template <int D, class Weight>
+Vector<D> weighted_sum(const std::array<const double*, 3>& components, std::uint32_t begin, std::uint32_t end,
+                       Weight&& weight) {
+  double sum[3] = {0, 0, 0};
+  for (std::uint32_t k = begin; k < end; ++k) {
+    const double w = weight(k);
+    for (int d = 0; d < D; ++d) sum[d] += w * components[d][k];
+  }
+  Vector<D> value;
+  for (int d = 0; d < D; ++d) value[d] = sum[d];
+  return value;
+}
 
 /// Calls body(dim, i, k_begin, k_end) for every particle i of the block, with dim =
 /// std::integral_constant<int, D>: body is a generic lambda, D fixed at compile time.

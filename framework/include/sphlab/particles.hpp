@@ -75,6 +75,16 @@ class ParticleSet {
   std::array<double*, 3> vector_field(const std::array<std::string, 3>& names);
   std::array<const double*, 3> vector_field(const std::array<std::string, 3>& names) const;
 
+  /// Per-particle vectors and D x D matrices, stored as scalar fields NAME_x, NAME_y (, NAME_z)
+  /// and NAME_xx, NAME_xy, ... (row-major), so that reordering, halos, checkpoints and output
+  /// handle them like any field. Components beyond the dimension are null.
+  static std::array<std::string, 3> vector_component_names(const std::string& name);
+  static std::array<std::string, 9> matrix_component_names(const std::string& name);
+  std::array<double*, 3> add_vector_field(const std::string& name);
+  std::array<double*, 9> add_matrix_field(const std::string& name);
+  std::array<double*, 9> matrix_field(const std::string& name);
+  std::array<const double*, 9> matrix_field(const std::string& name) const;
+
   /// For each halo (index - persistent_count()), the persistent particle it copies.
   std::vector<std::size_t>& halo_source() { return halo_source_; }
   const std::vector<std::size_t>& halo_source() const { return halo_source_; }

@@ -31,17 +31,39 @@ struct PluginInfo {
   json to_json() const;  ///< everything but the factory
 };
 
+/// Which interface a category's models implement, and so where the engine runs them.
+enum class CategoryRole {
+  kernel,
+  equation_of_state,
+  rate_term,  ///< pair terms of every rate evaluation, in the order of the category table
+  tracker,    ///< pair terms of the observation sweep (diagnostic fields)
+  boundary,
+  shape,
+  integrator,
+  time_step,
+  observer,
+};
+
+/// One interface category and the scene slot that selects its models: the one table both
+/// the registry and the scene loader read.
 struct CategoryInfo {
   std::string name;
   std::string description;
+  std::string slot;        ///< JSON pointer of the scene slot: "/models/kernel"
+  bool is_list = false;    ///< the slot takes a list of models
+  json default_selection;  ///< when the scene omits the slot; null: the slot is required
+  CategoryRole role = CategoryRole::rate_term;
 };
 
 class Registry {
  public:
   static Registry& instance();
 
-  /// The interface categories a scene can fill (fixed by the framework).
+  /// The interface categories a scene can fill (fixed by the framework), in the order the
+  /// engine composes them (the rate terms' order is their order here).
   static const std::vector<CategoryInfo>& categories();
+  /// The category of that name; throws std::logic_error for an unknown one.
+  static const CategoryInfo& category(const std::string& name);
 
   /// Whether a model compiled against framework version `built_against` may register; a
   /// refusal is remembered (take_refusals) so the plugin loader can report it.

@@ -2,6 +2,8 @@
 // Scene files: parsing (with line and column on malformed JSON), command-line overrides and
 // validation of everything except plugin context checks (see Simulation). docs/scene-format.md.
 #include <filesystem>
+#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -10,21 +12,50 @@
 
 namespace sphlab {
 
-/// A plugin slot of the scene: where it lives, which registry category fills it.
-struct SlotInfo {
-  std::string pointer;   ///< "/models/kernel"
-  std::string category;  ///< registry category
-  bool is_list = false;  ///< a list of models (viscosity, trackers, observers)
-  json default_value;    ///< default selection when the scene omits the slot
+/// One resolved model selection: the model, its parameters (every default filled in) and
+/// the JSON pointer it was selected at (for errors the model raises).
+struct ModelSelection {
+  std::string category;
+  std::string type;
+  Params params;
+  std::string pointer;
 };
-const std::vector<SlotInfo>& scene_slots();
 
+/// A fluid block of the scene: a lattice of spacing dx filling [lo, hi] (cut to `region`).
+struct FluidBlock {
+  std::array<double, 3> lo{0, 0, 0}, hi{0, 0, 0};
+  std::array<double, 3> velocity{0, 0, 0};
+  bool hydrostatic = false;                      ///< initial density from the hydrostatic pressure
+  std::optional<double> taylor_green_amplitude;  ///< U of a Taylor-Green start [m/s]
+  std::optional<ModelSelection> region;          ///< a shape the block is cut to
+};
+
+/// run.monitor: the stability criteria and what a breach does.
+struct MonitorSettings {
+  double density_band = 0.2;
+  double speed_factor = 3.0;
+  double energy_rise = 0.01;
+  bool stop_on_breach = true;
+  std::vector<std::string> stop_on;
+};
+
+/// A scene after validation: the resolved JSON (the record written beside every run) and the
+/// same content in typed form, read by the engine.
 struct Scene {
   json resolved;         ///< the scene with every default filled in
   SceneContext context;  ///< derived values (h, c0, counts, ...)
   std::string source;    ///< file it came from
-  /// Resolved selection(s) of a slot: an object, or an array for list slots.
-  const json& slot(const SlotInfo& slot) const;
+  std::string name;
+  std::vector<FluidBlock> fluid;
+  double t_end = 0;  ///< [s]
+  MonitorSettings monitor;
+  std::optional<std::string> output_folder;  ///< output.folder (null: results/NAME)
+  double checkpoint_every = 0;               ///< [s]; 0: at the end and on signals only
+  /// The selections of a category, in scene order (one for a single slot, any number for a list).
+  const std::vector<ModelSelection>& models(const std::string& category) const;
+  /// The selection of a single-model category.
+  const ModelSelection& model(const std::string& category) const;
+  std::map<std::string, std::vector<ModelSelection>> selections;
 };
 
 /// Parses JSON text; malformed input raises InputError naming line and column.
