@@ -25,7 +25,7 @@ json observed_scene() {
 }  // namespace
 
 TEST_CASE("version and help and unknown commands") {
-  CHECK(test::run_sphlab("--version").output == "sphlab 0.1.0\n");
+  CHECK(test::run_sphlab("--version").output == "sphlab 0.2.0\n");
   for (const char* command : {"--help", "run --help", "check --help", "plugins --help"}) {
     const auto r = test::run_sphlab(command);
     INFO(command);

@@ -63,6 +63,41 @@ TEST_CASE("reordering keeps every kind in its range") {
   }
 }
 
+TEST_CASE("vector and matrix fields are component fields that reordering, removal and halos carry") {
+  ParticleSet p(2);
+  p.resize_persistent(4, 1);
+  const auto n = p.add_vector_field("normal");
+  const auto L = p.add_matrix_field("L");
+  CHECK(p.has_field("normal_x"));
+  CHECK(p.has_field("normal_y"));
+  CHECK_FALSE(p.has_field("normal_z"));  // components beyond the dimension are not stored
+  CHECK(n[2] == nullptr);
+  for (const char* name : {"L_xx", "L_xy", "L_yx", "L_yy"}) CHECK(p.has_field(name));
+  CHECK_FALSE(p.has_field("L_xz"));
+  for (std::size_t i = 0; i < 5; ++i) {
+    n[0][i] = static_cast<double>(i);
+    n[1][i] = 10.0 + static_cast<double>(i);
+    for (int c = 0; c < 4; ++c) L[3 * (c / 2) + c % 2][i] = 100.0 * static_cast<double>(i) + c;
+  }
+  std::vector<double> scratch;
+  const std::uint32_t order[5] = {2, 0, 3, 1, 4};  // fluid permuted, the wall stays
+  p.permute_persistent(order, scratch);
+  p.remove_persistent({0, 1, 0, 0, 0});  // drops old particle 0
+  p.resize_halos(1);
+  p.copy_particles({0}, p.persistent_count());  // an image of old particle 2
+  const auto moved = p.matrix_field("L");
+  const auto normal = p.vector_field(ParticleSet::vector_component_names("normal"));
+  const double expected_old[5] = {2, 3, 1, 4, 2};  // persistent rows, then the halo
+  for (std::size_t i = 0; i < 5; ++i) {
+    INFO(i);
+    const double old = expected_old[i];
+    CHECK(normal[0][i] == old);
+    CHECK(normal[1][i] == 10.0 + old);
+    CHECK(moved[1][i] == 100.0 * old + 1);  // L_xy
+    CHECK(moved[3][i] == 100.0 * old + 2);  // L_yx
+  }
+}
+
 TEST_CASE("a fluid particle that leaves the domain is removed, counted and recorded at once") {
   json scene = test::small_scene();
   scene["run"]["monitor"] = {{"action", "record"}};

@@ -2,6 +2,9 @@
 
 #include <catch2/catch.hpp>
 
+#include "helpers.hpp"
+#include "sphlab/scene.hpp"
+
 using namespace sphlab;
 
 TEST_CASE("every shipped plugin is registered (none dropped by the linker)") {
@@ -47,6 +50,22 @@ TEST_CASE("every shipped plugin is registered (none dropped by the linker)") {
     CHECK(Registry::instance().contains(category, name));
   }
   CHECK(Registry::instance().all().size() == shipped.size());
+}
+
+TEST_CASE("the category table is the one list of slots: every category resolves and composes from it") {
+  const Scene scene = resolve_scene(test::small_scene());
+  for (const CategoryInfo& category : Registry::categories()) {
+    INFO(category.name);
+    CHECK(&Registry::category(category.name) == &category);
+    CHECK(scene.resolved.contains(json::json_pointer(category.slot)));
+    const auto& selections = scene.models(category.name);
+    if (!category.is_list) {
+      REQUIRE(selections.size() == 1);
+      CHECK(selections.front().pointer == category.slot);
+      CHECK(Registry::instance().contains(category.name, selections.front().type));
+    }
+  }
+  CHECK_THROWS_AS(Registry::category("no_such_category"), std::logic_error);
 }
 
 TEST_CASE("every plugin documents itself and its parameters") {

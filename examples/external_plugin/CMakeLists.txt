@@ -9,7 +9,7 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-find_package(sphlab 0.1.0 EXACT REQUIRED)
+find_package(sphlab 0.2.0 EXACT REQUIRED)
 
 add_library(sphlab_example_models MODULE morris_laminar_viscosity.cpp max_speed_observer.cpp)
 target_compile_options(sphlab_example_models PRIVATE -Wall -Wextra)

@@ -1,17 +1,12 @@
+// The engine: composition from the scene, initial state, refresh, rate evaluations in staged
+// sweeps, reordering and escaped-particle removal (the run loop is in simulation_run.cpp,
+// checkpoints in simulation_checkpoint.cpp).
 #include "sphlab/simulation.hpp"
 
-#include <fmt/format.h>
-#include <spdlog/spdlog.h>
-
 #include <algorithm>
-#include <chrono>
-#include <cmath>
-#include <limits>
 
 #include "simulation_monitor.hpp"
 #include "sphlab/initial_conditions.hpp"
-#include "sphlab/output.hpp"
-#include "sphlab/version.hpp"
 #include "sphlab/wall_geometry.hpp"
 
 namespace sphlab {
@@ -174,12 +169,6 @@ void Simulation::initialise() {
   monitor_->initial_potential = start.potential;
 }
 
-namespace {
-
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
-
-}  // namespace
 
 void Simulation::refresh() {
   ParticleSet& p = particles_;
@@ -428,173 +417,6 @@ FluidEnergy fluid_energy(const ParticleSet& particles, const std::array<double, 
 
 FluidEnergy Simulation::monitored_energy() const {
   return fluid_energy(particles_, scene_.context.gravity, {0.0, scene_.context.fluid_base, 0.0}, *reductions_);
-}
-
-void Simulation::observe_due(bool force) {
-  bool trackers_done = false;
-  for (std::size_t k = 0; k < observers_.size(); ++k) {
-    if (!force && time_ + 0.5 * dt_ < next_observation_[k]) continue;
-    if (last_observed_[k] == time_) continue;  // never two rows for one state
-    if (!trackers_done) {
-      update_trackers();
-      bool force_needed = false;
-      for (const auto& o : observers_) force_needed |= o->needs_boundary_force();
-      if (force_needed) compute_boundary_force();
-      trackers_done = true;
-    }
-    observers_[k]->observe(*this);
-    last_observed_[k] = time_;
-    while (next_observation_[k] <= time_ + 0.5 * dt_) next_observation_[k] += observers_[k]->interval();
-  }
-}
-
-RunSummary Simulation::run(const RunOptions& options) {
-  using clock = std::chrono::steady_clock;
-  const auto start = clock::now();
-  const double t_end = scene_.t_end;
-  // A checkpoint is read and checked before any file is touched.
-  const json checkpoint = options.resume ? read_checkpoint() : json();
-  write_file_atomic(scene_.context.output_dir / "scene.resolved.json", scene_.resolved.dump(2) + "\n");
-  write_file_atomic(scene_.context.output_dir / "composition.json", composition().dump(2) + "\n");
-  last_observed_.assign(observers_.size(), -std::numeric_limits<double>::infinity());
-  for (const auto& o : observers_) o->start(*this);
-  if (options.resume) {
-    for (std::size_t k = 0; k < observers_.size(); ++k) observers_[k]->restore_state(checkpoint["observers"][k]);
-    spdlog::info("resumed at t = {:.6g} s (step {})", time_, steps_);
-  } else {
-    next_observation_.assign(observers_.size(), 0.0);
-    observe_due(true);
-  }
-  const std::size_t first_step = steps_;
-  const double checkpoint_every = scene_.checkpoint_every;
-  double next_checkpoint =
-      checkpoint_every > 0 ? (std::floor(time_ / checkpoint_every + 1e-9) + 1) * checkpoint_every : 0;
-
-  RunSummary summary;
-  auto last_progress = start;
-  std::size_t last_steps = steps_;
-  const double first_time = time_;
-  const std::size_t n = particles_.fluid_count();  // at the start, for the rate
-  while (time_ < t_end - 0.5 * dt_) {
-    save_last_good();
-    advance();
-    auto t = Clock::now();
-    check_stability();
-    phase_times_.monitor += seconds_since(t);
-    // NaN/Inf ends the run even in record mode: nothing after it means anything.
-    std::string stopping;  // the first recorded breach that ends the run
-    for (const auto& b : monitor_->breaches) {
-      const bool listed =
-          std::find(monitor_->stop_on.begin(), monitor_->stop_on.end(), b.criterion) != monitor_->stop_on.end();
-      if (stopping.empty() && (b.criterion == "not_finite" || (monitor_->stop_on_breach && listed)))
-        stopping = b.criterion;
-    }
-    if (!stopping.empty()) {
-      summary.exit_code = kExitUnstable;
-      summary.breach = stopping;
-      restore_last_good();
-      break;
-    }
-    t = Clock::now();
-    observe_due(false);
-    phase_times_.observers += seconds_since(t);
-    if (checkpoint_every > 0 && time_ + 0.5 * dt_ >= next_checkpoint) {
-      write_checkpoint();
-      while (next_checkpoint <= time_ + 0.5 * dt_) next_checkpoint += checkpoint_every;
-    }
-    if (g_stop_requested) {
-      write_checkpoint();
-      spdlog::warn(
-          "interrupted at t = {:.5f} s (step {}); output so far and checkpoint.bin are kept (sphlab run --resume DIR)",
-          time_, steps_);
-      summary.exit_code = kExitInterrupted;
-      break;
-    }
-    const auto now = clock::now();
-    const double since = std::chrono::duration<double>(now - last_progress).count();
-    if (options.show_progress && since >= options.progress_seconds) {
-      const double rate = static_cast<double>(steps_ - last_steps) / since;
-      const double elapsed = std::chrono::duration<double>(now - start).count();
-      const double eta = time_ > first_time ? elapsed * (t_end - time_) / (time_ - first_time) : 0;
-      spdlog::info(
-          "t = {:.4f} / {:.4f} s  step {}  {:.0f} steps/s  {:.3g} M particle-steps/s  escaped {}  ETA {:.0f} s", time_,
-          t_end, steps_, rate, rate * static_cast<double>(particles_.fluid_count()) * 1e-6, escaped_total_, eta);
-      last_progress = now;
-      last_steps = steps_;
-    }
-  }
-  // An interrupted run's current state, or a breached run's last good one, unless observed already.
-  if (summary.exit_code != kExitOk) observe_due(true);
-  if (summary.exit_code == kExitOk && options.final_checkpoint)
-    write_checkpoint();  // a finished run can be extended with --resume
-  for (const auto& o : observers_) o->finish(*this);
-  summary.steps = steps_ - first_step;
-  summary.time = time_;
-  summary.wall_seconds = std::chrono::duration<double>(clock::now() - start).count();
-  json stability = monitor_->to_json();
-  stability["stopped"] = summary.exit_code == kExitUnstable;
-  stability["stopped_by"] = summary.breach.empty() ? json(nullptr) : json(summary.breach);
-  stability["wall_corrections"] = wall_corrections_;
-  stability["escaped_particles"] = escaped_total_;
-  stability["fluid_particles"] = particles_.fluid_count();
-  stability["wall_particles"] = particles_.wall_count();
-  summary.escaped = escaped_total_;
-  write_file_atomic(scene_.context.output_dir / "escaped_particles.csv", escapes_csv());
-  if (escaped_total_ > 0)
-    spdlog::warn("{} fluid particles left the domain and were removed (escaped_particles.csv)", escaped_total_);
-  stability["steps"] = steps_;
-  stability["time"] = time_;
-  stability["wall_seconds"] = summary.wall_seconds;
-  stability["particle_steps_per_second"] =
-      summary.wall_seconds > 0 ? static_cast<double>(summary.steps * n) / summary.wall_seconds : 0.0;
-  write_file_atomic(scene_.context.output_dir / "run_summary.json", stability.dump(2) + "\n");
-  return summary;
-}
-
-json Simulation::composition() const {
-  const SceneContext& c = scene_.context;
-  json slots = json::object();
-  for (const CategoryInfo& category : Registry::categories()) {
-    auto describe = [&](const ModelSelection& selection) {
-      const PluginInfo& info = Registry::instance().find(category.name, selection.type);
-      json parameters = selection.params.values();
-      parameters.erase("type");
-      return json{{"plugin", info.name},
-                  {"description", info.description},
-                  {"reference", info.reference},
-                  {"parameters", parameters}};
-    };
-    const auto& selections = scene_.models(category.name);
-    if (category.is_list) {
-      json list = json::array();
-      for (const auto& selection : selections) list.push_back(describe(selection));
-      slots[category.slot] = list;
-    } else {
-      slots[category.slot] = describe(selections.front());
-    }
-  }
-  const double g = c.gravity_magnitude();
-  const double dt_acoustic = 0.4 * c.h / c.c0;
-  const double dt_force = g > 0 ? 0.25 * std::sqrt(c.h / g) : std::numeric_limits<double>::infinity();
-  json derived = {{"dimension", c.dimension},
-                  {"particle_spacing", c.spacing},
-                  {"smoothing_length_h", c.h},
-                  {"support_radius", c.support_radius},
-                  {"fluid_particles", c.fluid_count},
-                  {"particle_mass", c.particle_mass},
-                  {"fluid_height_H", c.fluid_height},
-                  {"v_max", c.v_max},
-                  {"c0", c.c0},
-                  {"dt", time_step_->nominal_dt()},
-                  {"courant_number", time_step_->nominal_dt() * c.c0 / c.h},
-                  {"stable_dt_acoustic_0.4h_over_c0", dt_acoustic},
-                  {"stable_dt_force_0.25sqrt_h_over_g", std::isfinite(dt_force) ? json(dt_force) : json(nullptr)},
-                  {"memory_estimate_bytes", estimate_memory_bytes(c)}};
-  return {{"sphlab_version", kVersion},
-          {"scene", scene_.name},
-          {"source", scene_.source},
-          {"slots", slots},
-          {"derived", derived}};
 }
 
 }  // namespace sphlab

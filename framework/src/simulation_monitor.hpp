@@ -1,11 +1,18 @@
 #pragma once
-// The stability monitor's state (private to the engine: simulation*.cpp).
+// The stability monitor's state and the phase clock (private to the engine: simulation*.cpp).
+#include <chrono>
 #include <string>
 #include <vector>
 
 #include "sphlab/simulation.hpp"
 
 namespace sphlab {
+
+/// Phase timing of the engine (PhaseTimes).
+using Clock = std::chrono::steady_clock;
+inline double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
 
 // Stability monitor: cheap checks on every step (NaN/Inf, density band, speed, leaving the
 // domain, total energy rising); the first breach of each criterion is recorded.
