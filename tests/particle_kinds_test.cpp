@@ -98,6 +98,42 @@ TEST_CASE("vector and matrix fields are component fields that reordering, remova
   }
 }
 
+namespace {
+
+/// Counts, for the fluid it acts on, the neighbours of each role it is handed.
+class RoleCounter : public PairTerm {
+ public:
+  explicit RoleCounter(bool fluid_only) : fluid_only_(fluid_only) {}
+  bool reads_from(Kind kind) const override { return !fluid_only_ || kind == Kind::fluid; }
+  void prepare(const SweepView& view) override { role_ = view.particles.kind(); }
+  void accumulate(const PairBlock& block) const override {
+    for (std::size_t i = block.first; i < block.last; ++i)
+      for (std::uint32_t k = block.begin(i); k < block.end(i); ++k) ++seen[role_[block.j[k]]];
+  }
+  mutable std::array<std::size_t, 2> seen{0, 0};  // one thread in the tests
+
+ private:
+  bool fluid_only_;
+  const std::uint8_t* role_ = nullptr;
+};
+
+}  // namespace
+
+TEST_CASE("a sweep whose terms read only fluid gathers only fluid neighbours") {
+  json scene = test::small_scene();
+  scene["models"]["boundary"] = "dynamic_particles";
+  auto s = test::make_simulation(scene);
+  RoleCounter all(false), fluid(true);
+  s->sweep({&all});
+  s->sweep({&fluid});
+  CHECK(all.seen[1] > 0);  // the fluid next to the walls has wall neighbours
+  CHECK(fluid.seen[0] == all.seen[0]);
+  CHECK(fluid.seen[1] == 0);
+  RoleCounter both(true), mixed(false);
+  s->sweep({&both, &mixed});  // a term reading every kind shares the sweep: it sees walls
+  CHECK(mixed.seen[1] == all.seen[1]);
+}
+
 TEST_CASE("a fluid particle that leaves the domain is removed, counted and recorded at once") {
   json scene = test::small_scene();
   scene["run"]["monitor"] = {{"action", "record"}};

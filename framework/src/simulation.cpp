@@ -257,6 +257,17 @@ void Simulation::sweep_kind(Kind kind, const std::vector<PairTerm*>& terms, int 
     }
   const std::size_t first = particles_.first(kind), count = particles_.count(kind);
   if (acting.empty() || count == 0) return;
+  if (source_role < 0) {  // the kinds the acting terms read: one kind alone filters the gather
+    int read = 0, only = -1;
+    for (int k = 0; k < kPersistentKinds; ++k)
+      if (std::any_of(acting.begin(), acting.end(),
+                      [&](const PairTerm* term) { return term->reads_from(static_cast<Kind>(k)); })) {
+        ++read;
+        only = k;
+      }
+    if (read == 0) return;
+    if (read == 1) source_role = only;
+  }
   sweep_pairs(
       grid_, particles_, first, first + count, scene_.context.support_radius, *kernel_, relative_velocity,
       sweep_scratch_,

@@ -22,6 +22,7 @@ class WallPressureFromFluid : public PairTerm {
   explicit WallPressureFromFluid(const SceneContext& context) : gravity_(context.gravity) {}
   SweepStage stage() const override { return SweepStage::wall_state; }
   bool acts_on(Kind kind, const StateLayout&) const override { return kind == Kind::wall; }
+  bool reads_from(Kind kind) const override { return kind == Kind::fluid; }
   void prepare(const SweepView& view) override {
     ParticleSet& p = view.particles;
     eos_ = &view.equation_of_state;

@@ -21,6 +21,7 @@ class DeltaSph : public PairTerm {
         hydrostatic_{-context.rho0 * context.gravity[0] / (context.c0 * context.c0),
                      -context.rho0 * context.gravity[1] / (context.c0 * context.c0),
                      -context.rho0 * context.gravity[2] / (context.c0 * context.c0)} {}
+  bool reads_from(Kind kind) const override { return !fourtakas_ || kind == Kind::fluid; }
   void prepare(const SweepView& view) override {
     fields_ = PairFields(view.particles);
     drho_ = view.particles.field("drho");

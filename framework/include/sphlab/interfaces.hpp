@@ -111,6 +111,14 @@ class PairTerm : public Plugin {
     (void)layout;
     return kind == Kind::fluid;
   }
+  /// Whether the term reads neighbours whose role is `kind` (PySPH's sources): every kind
+  /// unless a term says otherwise. When all terms of a sweep read one kind only, the sweep
+  /// gathers only neighbours of that role; a term sharing a sweep with others still sees
+  /// every neighbour, so it tests the role itself where that matters.
+  virtual bool reads_from(Kind kind) const {
+    (void)kind;
+    return true;
+  }
   /// The sweep the term runs in (see SweepStage).
   virtual SweepStage stage() const { return SweepStage::rates; }
   /// Whether the term needs the per-particle sound speed field "c".

@@ -102,7 +102,8 @@ class Simulation : private Stepper {
   /// the terms that act on it.
   void sweep(const std::vector<PairTerm*>& terms);
   /// One neighbour sweep over `kind`'s particles with the (prepared) terms acting on it; with
-  /// source_role >= 0 only neighbours of that role are seen.
+  /// source_role >= 0 only neighbours of that role are seen, else those of the kinds the
+  /// terms read (PairTerm::reads_from).
   void sweep_kind(Kind kind, const std::vector<PairTerm*>& terms, int source_role);
   /// Number of particles within the support radius of fluid particle i (cold path).
   std::size_t neighbour_count(std::size_t i) const;
