@@ -67,7 +67,7 @@ TEST_CASE("sphlab check prints the composition and a bad scene exits 2 naming ev
   const fs::path good = test::write_scene("good", test::small_scene());
   const auto ok = test::run_sphlab("check " + good.string());
   CHECK(ok.exit_code == 0);
-  CHECK_THAT(ok.output, Catch::Contains("monaghan_artificial (alpha=0.06, beta=0.0)"));
+  CHECK_THAT(ok.output, Catch::Contains("monaghan_artificial (alpha=0.06, beta=0.0, corrected_gradient=false)"));
   CHECK_THAT(ok.output, Catch::Contains("smoothing_length_h"));
   const auto bad =
       test::run_sphlab("check " + good.string() + " --set models.viscosity.0.alpha=-1 --set run.t_end=abc");

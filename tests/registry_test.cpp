@@ -12,6 +12,8 @@ TEST_CASE("every shipped plugin is registered (none dropped by the linker)") {
       {"kernel", "cubic_spline"},
       {"kernel", "wendland_c2"},
       {"kernel", "quintic_spline"},
+      {"correction", "kernel_gradient_correction"},
+      {"correction", "particle_shifting"},
       {"density_diffusion", "delta_sph"},
       {"viscosity", "laminar"},
       {"observer", "taylor_green_error"},

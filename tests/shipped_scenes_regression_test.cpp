@@ -103,5 +103,7 @@ TEST_CASE("Shipped scenes reproduce their stored reference states", "[reference_
   SECTION("tall impact") { check_scene("dam_break_tall_impact", 300); }
   SECTION("hydrostatic tank") { check_scene("hydrostatic_tank", 300); }
   SECTION("Taylor-Green") { check_scene("taylor_green_re100", 200); }
+  // Pinned when the scene was added (kernel gradient correction, shifting, delta-SPH).
+  SECTION("Taylor-Green delta-plus") { check_scene("taylor_green_delta_plus", 200); }
   SECTION("Poiseuille") { check_scene("poiseuille_startup", 200); }
 }

@@ -183,4 +183,20 @@ std::array<const double*, 9> ParticleSet::matrix_field(const std::string& name) 
   return components;
 }
 
+std::vector<std::string> ParticleSet::stored_fields(const std::string& name) const {
+  if (has_field(name)) return {name};
+  std::vector<std::string> stored;
+  for (const auto& component : vector_component_names(name))
+    if (has_field(component)) stored.push_back(component);
+  for (const auto& component : matrix_component_names(name))
+    if (has_field(component)) stored.push_back(component);
+  return stored;
+}
+
+void ParticleSet::copy_to_halos(const std::string& name) {
+  double* values = field(name);
+  const std::size_t first = persistent_count();
+  for (std::size_t h = 0; h < halo_count(); ++h) values[first + h] = values[halo_source_[h]];
+}
+
 }  // namespace sphlab

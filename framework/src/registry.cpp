@@ -24,6 +24,8 @@ const std::vector<CategoryInfo>& Registry::categories() {
   static const std::vector<CategoryInfo> list = {
       {"kernel", "smoothing kernel W(r, h) and its gradient", "/models/kernel", false, "cubic_spline", R::kernel},
       {"equation_of_state", "pressure from density", "/models/equation_of_state", false, "tait", R::equation_of_state},
+      {"correction", "pair terms that correct the scheme: kernel gradient correction, particle shifting (a list)",
+       "/models/corrections", true, none, R::rate_term},
       {"density_rate", "pair term giving d rho / dt", "/models/density_rate", false, "continuity", R::rate_term},
       {"density_diffusion", "pair terms added to d rho / dt against pressure noise (a list)",
        "/models/density_diffusion", true, none, R::rate_term},

@@ -43,7 +43,10 @@ Simulation::Simulation(Scene scene)
           eos_ = make_plugin<EquationOfState>(selection, c, issues);
           break;
         case CategoryRole::rate_term:
-          if (auto term = make_plugin<PairTerm>(selection, c, issues)) rate_terms_.push_back(std::move(term));
+          if (auto term = make_plugin<PairTerm>(selection, c, issues)) {
+            rate_terms_.push_back(std::move(term));
+            rate_term_slots_.push_back(selection.pointer);
+          }
           break;
         case CategoryRole::tracker:
           if (auto term = make_plugin<PairTerm>(selection, c, issues)) trackers_.push_back(std::move(term));
@@ -75,7 +78,11 @@ Simulation::Simulation(Scene scene)
                "select a wall-particle boundary (dynamic_particles, modified_dynamic or generalised_wall) or remove "
                "/solids");
   if (boundary_)
-    for (auto& term : boundary_->pair_terms()) rate_terms_.push_back(std::move(term));
+    for (auto& term : boundary_->pair_terms()) {
+      rate_terms_.push_back(std::move(term));
+      rate_term_slots_.push_back("/models/boundary");
+    }
+  check_stage_fields(issues);
   for (const auto& term : rate_terms_) rate_stages_[static_cast<int>(term->stage())].push_back(term.get());
   for (const auto& term : trackers_) tracker_sweep_.push_back(term.get());
   issues.throw_if_any();
@@ -90,6 +97,22 @@ Simulation::Simulation(Scene scene)
 }
 
 Simulation::~Simulation() = default;
+
+void Simulation::check_stage_fields(IssueList& issues) const {
+  for (std::size_t t = 0; t < rate_terms_.size(); ++t)
+    for (const std::string& field : rate_terms_[t]->reads()) {
+      const bool provided = std::any_of(rate_terms_.begin(), rate_terms_.end(), [&](const auto& other) {
+        const auto fields = other->provides();
+        return other->stage() < rate_terms_[t]->stage() &&
+               std::find(fields.begin(), fields.end(), field) != fields.end();
+      });
+      if (!provided)
+        issues.add(rate_term_slots_[t],
+                   "reads the per-particle field '" + field + "', which no selected term of an earlier sweep writes",
+                   "select the correction that provides it in /models/corrections (sphlab plugins correction), "
+                   "or turn the option off");
+    }
+}
 
 void Simulation::declare_state() {
   const WallParticleSpec walls = boundary_->wall_particles();
@@ -115,6 +138,12 @@ void Simulation::initialise() {
     needs_sound_speed_ |= term->needs_sound_speed();
   }
   for (const auto& term : trackers_) term->add_fields(p);
+  for (int stage = 0; stage < kSweepStages; ++stage) {
+    provided_fields_[stage].clear();
+    for (const PairTerm* term : rate_stages_[stage])
+      for (const auto& name : term->provides())
+        for (const auto& field : p.stored_fields(name)) provided_fields_[stage].push_back(field);
+  }
   if (needs_sound_speed_) p.add_field("c");
   declare_state();
   integrator_->add_fields(p, layout_);
@@ -168,7 +197,6 @@ void Simulation::initialise() {
   monitor_->initial_energy = start.total();
   monitor_->initial_potential = start.potential;
 }
-
 
 void Simulation::refresh() {
   ParticleSet& p = particles_;
@@ -277,6 +305,12 @@ void Simulation::sweep_kind(Kind kind, const std::vector<PairTerm*>& terms, int 
       source_role);
 }
 
+void Simulation::run_stage(SweepStage stage) {
+  sweep(rate_stages_[static_cast<int>(stage)]);
+  // What the stage wrote on the persistent particles, later stages read of halo neighbours.
+  for (const auto& field : provided_fields_[static_cast<int>(stage)]) particles_.copy_to_halos(field);
+}
+
 void Simulation::compute_rates() {
   ParticleSet& p = particles_;
   const auto t = Clock::now();
@@ -293,7 +327,7 @@ void Simulation::compute_rates() {
 #pragma omp parallel for schedule(static)
     for (std::ptrdiff_t i = 0; i < count; ++i) a[i] = g;
   }
-  for (const auto& stage : rate_stages_) sweep(stage);
+  for (int stage = 0; stage < kSweepStages; ++stage) run_stage(static_cast<SweepStage>(stage));
   boundary_->add_forces(particles_);
   phase_times_.pair_sweep += seconds_since(t);
   ++phase_times_.rate_evaluations;
@@ -311,8 +345,8 @@ std::array<double, 3> Simulation::compute_boundary_force() {
     saved_rates_[k].assign(field, field + persistent);
     std::fill(field, field + persistent, 0.0);
   }
-  sweep(rate_stages_[static_cast<int>(SweepStage::wall_state)]);
-  sweep(rate_stages_[static_cast<int>(SweepStage::correction)]);
+  run_stage(SweepStage::wall_state);
+  run_stage(SweepStage::correction);
   const auto& terms = rate_stages_[static_cast<int>(SweepStage::rates)];
   for (PairTerm* term : terms) term->prepare(SweepView{particles_, *kernel_, *eos_, grid_});
   sweep_kind(Kind::fluid, terms, static_cast<int>(Kind::wall));

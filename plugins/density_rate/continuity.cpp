@@ -8,13 +8,15 @@ namespace {
 
 class Continuity : public PairTerm {
  public:
-  Continuity(const Params&, const SceneContext&) {}
+  explicit Continuity(const Params& params, const SceneContext&) : correction_(params) {}
+  std::vector<std::string> reads() const override { return correction_.reads(); }
   bool needs_relative_velocity() const override { return true; }
   /// Every kind that integrates its density: the fluid, and dynamic wall particles (DBC).
   bool acts_on(Kind kind, const StateLayout& layout) const override { return layout.integrates(kind, "rho"); }
   void prepare(const SweepView& view) override {
     fields_ = PairFields(view.particles);
     drho_ = view.particles.field("drho");
+    correction_.prepare(view.particles);
   }
   void accumulate(const PairBlock& block) const override {
     const PairFields& f = fields_;
@@ -23,13 +25,19 @@ class Continuity : public PairTerm {
       const double *volume = f.volume, *F = block.F;
       const std::uint32_t* jj = block.j;
       const auto dx = block.dx, dv = block.dv;
-      double sum = 0;  // grad_i W_ij = F x_ij
-      for (std::uint32_t k = begin; k < end; ++k) sum += volume[jj[k]] * pair_dot<D>(dv, dx, k) * F[k];
+      double sum = 0;             // grad_i W_ij = F x_ij
+      if (correction_.enabled) {  // v_ij . L_i grad W_ij
+        const Matrix<D> L = matrix_row<D>(correction_.L, i);
+        for (std::uint32_t k = begin; k < end; ++k) sum += volume[jj[k]] * row<D>(dv, k).dot(L * row<D>(dx, k)) * F[k];
+      } else {
+        for (std::uint32_t k = begin; k < end; ++k) sum += volume[jj[k]] * pair_dot<D>(dv, dx, k) * F[k];
+      }
       drho_[i] += f.rho[i] * sum;
     });
   }
 
  private:
+  GradientCorrection correction_;
   PairFields fields_;
   double* drho_ = nullptr;
 };
@@ -38,7 +46,7 @@ const Registrar<Continuity> registrar{{"density_rate",
                                        "continuity",
                                        "d rho_i/dt = rho_i sum_j (m_j/rho_j) v_ij . grad W_ij (paper eq. 18)",
                                        "Zheng & Duan, J. Marine Sci. Appl. 9 (2010) 34, eq. 18",
-                                       {}}};
+                                       {corrected_gradient_param()}}};
 
 }  // namespace
 }  // namespace sphlab

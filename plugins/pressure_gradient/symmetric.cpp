@@ -7,7 +7,8 @@ namespace {
 
 class SymmetricPressureGradient : public PairTerm {
  public:
-  SymmetricPressureGradient(const Params&, const SceneContext&) {}
+  SymmetricPressureGradient(const Params& params, const SceneContext&) : correction_(params) {}
+  std::vector<std::string> reads() const override { return correction_.reads(); }
   void add_fields(ParticleSet& particles) const override { particles.add_field("p_over_rho2"); }
   void prepare(const SweepView& view) override {
     ParticleSet& particles = view.particles;
@@ -19,6 +20,7 @@ class SymmetricPressureGradient : public PairTerm {
     for (std::ptrdiff_t i = 0; i < n; ++i) p_over_rho2_[i] = p[i] / (rho[i] * rho[i]);
     mass_ = particles.field("mass");
     a_ = particles.vector_field(ParticleSet::acceleration_names());
+    correction_.prepare(particles);
   }
   void accumulate(const PairBlock& block) const override {
     const double *mass = mass_, *p_over_rho2 = p_over_rho2_, *F = block.F;
@@ -30,11 +32,12 @@ class SymmetricPressureGradient : public PairTerm {
         const std::uint32_t j = jj[k];
         return mass[j] * (pi_term + p_over_rho2[j]) * F[k];
       });
-      add_to_row<D>(a_, i, -sum);
+      add_to_row<D>(a_, i, -correction_.apply<D>(i, sum));
     });
   }
 
  private:
+  GradientCorrection correction_;
   double* p_over_rho2_ = nullptr;
   const double* mass_ = nullptr;
   std::array<double*, 3> a_{};
@@ -45,7 +48,7 @@ const Registrar<SymmetricPressureGradient> registrar{
      "symmetric",
      "-sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2) grad W_ij (paper eq. 21)",
      "Monaghan, Annu. Rev. Astron. Astrophys. 30 (1992) 543; Zheng & Duan (2010) eq. 21",
-     {}}};
+     {corrected_gradient_param()}}};
 
 }  // namespace
 }  // namespace sphlab

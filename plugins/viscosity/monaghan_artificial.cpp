@@ -10,13 +10,15 @@ namespace {
 class MonaghanArtificial : public PairTerm {
  public:
   MonaghanArtificial(const Params& params, const SceneContext& context)
-      : alpha_(params.number("alpha")), beta_(params.number("beta")), h_(context.h) {}
+      : alpha_(params.number("alpha")), beta_(params.number("beta")), h_(context.h), correction_(params) {}
+  std::vector<std::string> reads() const override { return correction_.reads(); }
   bool needs_sound_speed() const override { return true; }
   bool needs_relative_velocity() const override { return true; }
   void prepare(const SweepView& view) override {
     fields_ = PairFields(view.particles);
     c_ = view.particles.field("c");
     a_ = view.particles.vector_field(ParticleSet::acceleration_names());
+    correction_.prepare(view.particles);
   }
   void accumulate(const PairBlock& block) const override {
     const PairFields& f = fields_;
@@ -34,12 +36,13 @@ class MonaghanArtificial : public PairTerm {
         const double pi_ij = hv * (-alpha * 0.5 * (ci + c[j]) * q2 + beta * hv) / (q2 * q2 * 0.5 * (rhoi + rho[j]));
         return v_dot_x < 0 ? mass[j] * pi_ij * F[k] : 0.0;  // approaching pairs only
       });
-      add_to_row<D>(a_, i, -sum);
+      add_to_row<D>(a_, i, -correction_.apply<D>(i, sum));
     });
   }
 
  private:
   double alpha_, beta_, h_;
+  GradientCorrection correction_;
   PairFields fields_;
   const double* c_ = nullptr;
   std::array<double*, 3> a_{};
@@ -51,7 +54,7 @@ const Registrar<MonaghanArtificial> registrar{
      "Monaghan artificial viscosity for approaching pairs (paper eq. 22; beta term optional)",
      "Monaghan, Annu. Rev. Astron. Astrophys. 30 (1992) 543; Zheng & Duan (2010) eq. 22",
      {ParamSpec::number("alpha", 0.06, 0.0, 10.0, "-", "linear coefficient (paper: 0.01 unstable, 0.06 stable)"),
-      ParamSpec::number("beta", 0.0, 0.0, 10.0, "-", "quadratic coefficient (paper: 0)")}}};
+      ParamSpec::number("beta", 0.0, 0.0, 10.0, "-", "quadratic coefficient (paper: 0)"), corrected_gradient_param()}}};
 
 }  // namespace
 }  // namespace sphlab

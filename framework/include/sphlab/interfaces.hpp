@@ -119,6 +119,11 @@ class PairTerm : public Plugin {
     (void)kind;
     return true;
   }
+  /// Per-particle fields the term writes for terms of later stages to read ("kgc_L").
+  virtual std::vector<std::string> provides() const { return {}; }
+  /// Fields this term reads that a term of an earlier stage must provide; the composition
+  /// fails, naming the term's slot, when none of the selected terms does.
+  virtual std::vector<std::string> reads() const { return {}; }
   /// The sweep the term runs in (see SweepStage).
   virtual SweepStage stage() const { return SweepStage::rates; }
   /// Whether the term needs the per-particle sound speed field "c".

@@ -9,6 +9,7 @@
 
 #include "sphlab/dimension.hpp"
 #include "sphlab/interfaces.hpp"
+#include "sphlab/params.hpp"
 
 namespace sphlab {
 
@@ -85,6 +86,32 @@ Vector<D> weighted_sum(const std::array<const double*, 3>& components, std::uint
   for (int d = 0; d < D; ++d) value[d] = sum[d];
   return value;
 }
+
+/// Option of the terms that can use the kernel gradient correction (plugin
+/// kernel_gradient_correction): grad W_ij replaced by L_i grad W_ij.
+inline ParamSpec corrected_gradient_param() {
+  return ParamSpec::boolean("corrected_gradient", false,
+                            "use L_i grad W_ij (needs kernel_gradient_correction in /models/corrections)");
+}
+
+/// The correction matrix L_i of a term with corrected_gradient: the field kgc_L, read in a
+/// sweep after the correction stage wrote it.
+struct GradientCorrection {
+  bool enabled = false;
+  std::array<const double*, 9> L{};
+  explicit GradientCorrection(const Params& params) : enabled(params.boolean("corrected_gradient")) {}
+  std::vector<std::string> reads() const {
+    return enabled ? std::vector<std::string>{"kgc_L"} : std::vector<std::string>{};
+  }
+  void prepare(const ParticleSet& particles) {
+    if (enabled) L = particles.matrix_field("kgc_L");
+  }
+  /// L_i v for a corrected term, v otherwise: sum_j c_j L_i grad W_ij = L_i sum_j c_j grad W_ij.
+  template <int D>
+  Vector<D> apply(std::size_t i, const Vector<D>& v) const {
+    return enabled ? Vector<D>(matrix_row<D>(L, i) * v) : v;
+  }
+};
 
 /// Calls body(dim, i, k_begin, k_end) for every particle i of the block, with dim =
 /// std::integral_constant<int, D>: body is a generic lambda, D fixed at compile time.

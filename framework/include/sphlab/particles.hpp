@@ -85,6 +85,13 @@ class ParticleSet {
   std::array<double*, 9> matrix_field(const std::string& name);
   std::array<const double*, 9> matrix_field(const std::string& name) const;
 
+  /// The stored fields of `name`: the field itself, or the components of a vector or matrix
+  /// field of that name (empty when none is registered).
+  std::vector<std::string> stored_fields(const std::string& name) const;
+  /// Sets every halo's value of a field to its source's (halo_source): for values computed on
+  /// the persistent particles after the halos were built. Copies, never mirrors.
+  void copy_to_halos(const std::string& field);
+
   /// For each halo (index - persistent_count()), the persistent particle it copies.
   std::vector<std::size_t>& halo_source() { return halo_source_; }
   const std::vector<std::size_t>& halo_source() const { return halo_source_; }

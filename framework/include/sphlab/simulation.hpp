@@ -101,6 +101,8 @@ class Simulation : private Stepper {
   /// Runs the given terms: prepare() each, then one neighbour sweep per persistent kind with
   /// the terms that act on it.
   void sweep(const std::vector<PairTerm*>& terms);
+  /// The rate terms of one stage (sweep()), then their provided fields copied to the halos.
+  void run_stage(SweepStage stage);
   /// One neighbour sweep over `kind`'s particles with the (prepared) terms acting on it; with
   /// source_role >= 0 only neighbours of that role are seen, else those of the kinds the
   /// terms read (PairTerm::reads_from).
@@ -151,6 +153,9 @@ class Simulation : private Stepper {
 
   /// Declares what each kind integrates, from the boundary's wall-particle needs.
   void declare_state();
+  /// Adds an issue for every field a rate term reads (PairTerm::reads) that no term of an
+  /// earlier stage provides.
+  void check_stage_fields(IssueList& issues) const;
   /// Removes fluid particles that left the domain (after the boundary's enforce()): beyond an
   /// open face or a ghost/force wall, or past the first wall-particle layer; counts them and
   /// records the monitor's left_domain breach at the first.
@@ -186,8 +191,11 @@ class Simulation : private Stepper {
   std::unique_ptr<Kernel> kernel_;
   std::unique_ptr<EquationOfState> eos_;
   std::vector<std::unique_ptr<PairTerm>> rate_terms_;
+  std::vector<std::string> rate_term_slots_;  ///< the scene slot of each rate term (for errors)
   std::vector<std::unique_ptr<PairTerm>> trackers_;
   std::array<std::vector<PairTerm*>, kSweepStages> rate_stages_;  ///< rate_terms_ by stage
+  /// Stored fields the terms of each stage provide (copied to the halos after the stage).
+  std::array<std::vector<std::string>, kSweepStages> provided_fields_;
   std::vector<PairTerm*> tracker_sweep_;
   std::vector<const PairTerm*> acting_terms_;  ///< scratch of sweep(): the terms acting on one kind
   std::unique_ptr<Boundary> boundary_;

@@ -1,0 +1,123 @@
+// Kernel gradient correction (plugins/correction/kernel_gradient_correction.cpp) and the terms
+// that apply it: exactness for linear fields on a disordered set, the free-surface fallback,
+// the corrected pressure gradient against L_i times the uncorrected one, and the composition
+// check for a corrected term without the correction.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
+
+#include "helpers.hpp"
+#include "sphlab/pair_pass.hpp"
+
+using namespace sphlab;
+
+namespace {
+
+/// A doubly periodic 1 x 1 box of 20 x 20 particles (no walls, no gravity).
+json periodic_scene() {
+  return json::parse(R"({
+    "name": "kgc", "dimension": 2,
+    "domain": {"min": [0, 0], "max": [1, 1], "walls": [], "periodic": ["x", "y"]},
+    "fluid": [{"min": [0, 0], "max": [1, 1], "spacing": 0.05}],
+    "material": {"gravity": [0, 0], "c0": 10},
+    "models": {"corrections": ["kernel_gradient_correction"]},
+    "run": {"t_end": 0.1, "time_step": {"type": "fixed", "dt": 1e-4}}
+  })");
+}
+
+/// Moves every fluid particle by up to +-amplitude * dx along each axis (fixed seed).
+void jitter(Simulation& s, double amplitude) {
+  ParticleSet& p = s.particles();
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> offset(-amplitude, amplitude);
+  auto x = p.vector_field(ParticleSet::position_names());
+  for (std::size_t i = 0; i < p.fluid_count(); ++i)
+    for (int d = 0; d < 2; ++d) x[d][i] += offset(random) * s.context().spacing;
+  s.refresh();
+}
+
+}  // namespace
+
+TEST_CASE("the corrected gradient of a linear field is exact on a disordered particle set") {
+  auto s = test::make_simulation(periodic_scene());
+  jitter(*s, 0.25);
+  s->compute_rates();  // the correction stage writes kgc_L
+  const ParticleSet& p = s->particles();
+  const auto x = p.vector_field(ParticleSet::position_names());
+  const auto L = p.matrix_field("kgc_L");
+  const double* volume = p.field("volume");
+  const auto f = [&](std::size_t i) { return 3.0 * x[0][i] - 2.0 * x[1][i] + 1.0; };
+  const auto rows = test::swept_neighbours(*s);
+  double worst_corrected = 0, worst_plain = 0;
+  for (std::size_t i = 0; i < p.fluid_count(); ++i) {
+    Vector<2> plain = Vector<2>::Zero();  // sum_j V_j (f_j - f_i) grad_i W_ij
+    for (const auto& pair : rows[i]) {
+      const Vector<2> x_ij(x[0][i] - x[0][pair.j], x[1][i] - x[1][pair.j]);
+      plain += volume[pair.j] * (f(pair.j) - f(i)) * pair.F * x_ij;
+    }
+    const Vector<2> corrected = matrix_row<2>(L, i) * plain;
+    worst_corrected = std::max(worst_corrected, (corrected - Vector<2>(3, -2)).norm());
+    worst_plain = std::max(worst_plain, (plain - Vector<2>(3, -2)).norm());
+  }
+  INFO("uncorrected error " << worst_plain << ", corrected " << worst_corrected);
+  CHECK(worst_plain > 0.05);           // the disorder spoils the plain gradient
+  CHECK(worst_corrected < 1e-12 * 3);  // machine precision relative to |grad f|
+}
+
+TEST_CASE("at a free surface the correction falls back to the plain gradient") {
+  json scene = test::small_scene();
+  scene["models"]["corrections"] = {"kernel_gradient_correction"};
+  auto s = test::make_simulation(scene);
+  s->compute_rates();
+  const ParticleSet& p = s->particles();
+  const auto x = p.vector_field(ParticleSet::position_names());
+  const double* lambda = p.field("kgc_lambda");
+  const auto L = p.matrix_field("kgc_L");
+  std::size_t corner = 0, inside = 0;  // the top right corner of the block; one deep inside
+  for (std::size_t i = 0; i < p.fluid_count(); ++i) {
+    if (x[0][i] + x[1][i] > x[0][corner] + x[1][corner]) corner = i;
+    if (std::abs(x[0][i] - 0.09) < 1e-9 && std::abs(x[1][i] - 0.09) < 1e-9) inside = i;
+  }
+  CHECK(lambda[corner] < 0.4);  // below the default min_eigenvalue
+  CHECK(matrix_row<2>(L, corner) == Matrix<2>::Identity());
+  CHECK(lambda[inside] == Approx(1.0).margin(0.05));
+  CHECK_FALSE(matrix_row<2>(L, inside) == Matrix<2>::Identity());
+}
+
+TEST_CASE("the corrected pressure gradient is L_i times the uncorrected one") {
+  json scene = periodic_scene();
+  scene["models"]["pressure_gradient"] = {{"type", "symmetric"}, {"corrected_gradient", false}};
+  auto plain = test::make_simulation(scene);
+  scene["models"]["pressure_gradient"]["corrected_gradient"] = true;
+  auto corrected = test::make_simulation(scene);
+  for (Simulation* s : {plain.get(), corrected.get()}) {
+    ParticleSet& p = s->particles();
+    double* rho = p.field("rho");
+    const double* x = p.field("x");
+    for (std::size_t i = 0; i < p.fluid_count(); ++i) rho[i] = 1000.0 * (1.0 + 0.01 * std::sin(2 * M_PI * x[i]));
+    jitter(*s, 0.2);
+    s->compute_rates();
+  }
+  const ParticleSet &a = plain->particles(), &b = corrected->particles();
+  const auto L = b.matrix_field("kgc_L");
+  const auto ap = a.vector_field(ParticleSet::acceleration_names());
+  const auto ac = b.vector_field(ParticleSet::acceleration_names());
+  for (std::size_t i = 0; i < a.fluid_count(); ++i) {
+    const Vector<2> expected = matrix_row<2>(L, i) * row<2>(ap, i);  // no gravity: a is the pressure term
+    CHECK((row<2>(ac, i) - expected).norm() <= 1e-12 * expected.norm() + 1e-300);
+  }
+}
+
+TEST_CASE("a corrected term without the correction is refused, naming its slot") {
+  json scene = test::small_scene();
+  scene["models"]["pressure_gradient"] = {{"type", "symmetric"}, {"corrected_gradient", true}};
+  try {
+    Simulation s(resolve_scene(scene));
+    FAIL("accepted");
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    CHECK(what.find("/models/pressure_gradient") != std::string::npos);
+    CHECK(what.find("kgc_L") != std::string::npos);
+    CHECK(what.find("/models/corrections") != std::string::npos);
+  }
+}
