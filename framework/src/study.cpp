@@ -96,6 +96,23 @@ double front_rms(const std::vector<double>& T, const std::vector<double>& Z, con
   return count > 0 ? std::sqrt(sum / static_cast<double>(count)) : kNaN;
 }
 
+/// Least-squares slope of ln(y) against t over the rows with t > 0 and y > 0 (NaN with fewer
+/// than two): minus the exponential decay rate.
+double log_slope(const std::vector<double>& t, const std::vector<double>& y) {
+  double n = 0, st = 0, sl = 0, stt = 0, stl = 0;
+  for (std::size_t k = 0; k < t.size() && k < y.size(); ++k) {
+    if (!(t[k] > 0 && y[k] > 0)) continue;
+    const double l = std::log(y[k]);
+    n += 1;
+    st += t[k];
+    sl += l;
+    stt += t[k] * t[k];
+    stl += t[k] * l;
+  }
+  const double denominator = n * stt - st * st;
+  return n >= 2 && denominator > 0 ? (n * stl - st * sl) / denominator : kNaN;
+}
+
 /// Fraction of the signal's energy (mean removed) above `cutoff` Hz, by a direct DFT of the
 /// uniformly sampled series.
 double high_frequency_fraction(const std::vector<double>& t, const std::vector<double>& x, double cutoff) {
@@ -310,6 +327,13 @@ json run_metrics(const fs::path& folder, const Study& study) {
   if (tg.count("l1_error")) {
     m["taylor_green_l1"] = tg.at("l1_error").back();
     m["taylor_green_decay_error"] = tg.at("max_speed").back() / tg.at("exact_max_speed").back() - 1.0;
+    if (tg.count("l1_speed_error")) m["taylor_green_l1_speed"] = tg.at("l1_speed_error").back();
+    // Kinetic energy decays as exp(-4 nu k^2 t) = (exact max |u|)^2.
+    const auto energy = read_columns(folder / "energy.csv");
+    if (energy.count("kinetic"))
+      m["taylor_green_energy_decay_error"] = number_or_null(
+          log_slope(energy.at("t"), energy.at("kinetic")) / (2 * log_slope(tg.at("t"), tg.at("exact_max_speed"))) -
+          1.0);
   }
   const auto poiseuille = read_columns(folder / "poiseuille.csv");
   if (poiseuille.count("l1_error")) m["poiseuille_l1"] = poiseuille.at("l1_error").back();
