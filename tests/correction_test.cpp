@@ -121,3 +121,47 @@ TEST_CASE("a corrected term without the correction is refused, naming its slot")
     CHECK(what.find("/models/corrections") != std::string::npos);
   }
 }
+
+TEST_CASE("Antuono's density diffusion vanishes for a linear density field, Molteni-Colagrossi's does not") {
+  // A 0.4 x 0.4 block at rest with rho linear in x and y, slightly disordered: continuity gives
+  // 0, so drho is the diffusion alone. Checked where every neighbour's support is full.
+  auto drho_of = [](const std::string& form) {
+    json scene = test::small_scene();
+    scene["fluid"][0]["max"] = {0.4, 0.4};
+    scene["models"]["density_diffusion"] = {{{"type", "delta_sph"}, {"form", form}}};
+    if (form == "antuono") scene["models"]["corrections"] = {"kernel_gradient_correction", "renormalised_density_gradient"};
+    auto s = test::make_simulation(scene);
+    ParticleSet& p = s->particles();
+    std::mt19937 random(5);
+    std::uniform_real_distribution<double> offset(-0.1, 0.1);
+    auto x = p.vector_field(ParticleSet::position_names());
+    double* rho = p.field("rho");
+    for (std::size_t i = 0; i < p.fluid_count(); ++i) {
+      for (int d = 0; d < 2; ++d) x[d][i] += offset(random) * 0.02;
+      rho[i] = 1000.0 + 20.0 * x[0][i] - 50.0 * x[1][i];
+    }
+    s->refresh();
+    s->compute_rates();
+    std::vector<double> inside;
+    const double* drho = p.field("drho");
+    for (std::size_t i = 0; i < p.fluid_count(); ++i)
+      if (std::min({x[0][i], x[1][i], 0.4 - x[0][i], 0.4 - x[1][i]}) > 2.2 * s->context().support_radius)
+        inside.push_back(drho[i]);
+    return inside;
+  };
+  const auto antuono = drho_of("antuono"), molteni = drho_of("molteni_colagrossi");
+  REQUIRE(antuono.size() > 10);
+  double largest_antuono = 0, largest_molteni = 0;
+  for (double v : antuono) largest_antuono = std::max(largest_antuono, std::abs(v));
+  for (double v : molteni) largest_molteni = std::max(largest_molteni, std::abs(v));
+  INFO("max |drho|: antuono " << largest_antuono << ", molteni_colagrossi " << largest_molteni);
+  CHECK(largest_molteni > 1e-3);
+  CHECK(largest_antuono < 1e-9 * largest_molteni);
+}
+
+TEST_CASE("Antuono's form without the renormalised gradient is refused") {
+  json scene = test::small_scene();
+  scene["models"]["density_diffusion"] = {{{"type", "delta_sph"}, {"form", "antuono"}}};
+  scene["models"]["corrections"] = {"kernel_gradient_correction"};
+  CHECK_THROWS_WITH(Simulation(resolve_scene(scene)), Catch::Contains("grad_rho"));
+}

@@ -14,6 +14,7 @@ TEST_CASE("every shipped plugin is registered (none dropped by the linker)") {
       {"kernel", "quintic_spline"},
       {"correction", "kernel_gradient_correction"},
       {"correction", "particle_shifting"},
+      {"correction", "renormalised_density_gradient"},
       {"density_diffusion", "delta_sph"},
       {"viscosity", "laminar"},
       {"observer", "taylor_green_error"},

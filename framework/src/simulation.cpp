@@ -345,8 +345,7 @@ std::array<double, 3> Simulation::compute_boundary_force() {
     saved_rates_[k].assign(field, field + persistent);
     std::fill(field, field + persistent, 0.0);
   }
-  run_stage(SweepStage::wall_state);
-  run_stage(SweepStage::correction);
+  for (int stage = 0; stage < static_cast<int>(SweepStage::rates); ++stage) run_stage(static_cast<SweepStage>(stage));
   const auto& terms = rate_stages_[static_cast<int>(SweepStage::rates)];
   for (PairTerm* term : terms) term->prepare(SweepView{particles_, *kernel_, *eos_, grid_});
   sweep_kind(Kind::fluid, terms, static_cast<int>(Kind::wall));

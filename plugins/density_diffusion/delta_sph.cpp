@@ -6,7 +6,13 @@
 //   fourtakas           (rho_j - rho_i) - (rho_j^H - rho_i^H) in place of rho_j - rho_i, with the
 //                       hydrostatic difference rho_j^H - rho_i^H = -rho0 g . x_ij / c0^2 (the
 //                       linearised Tait form), fluid neighbours only (Fourtakas et al. 2019)
+//   antuono             psi_ij = 2 (rho_j - rho_i) x_ji / r^2 - (<grad rho>_i + <grad rho>_j), with the
+//                       renormalised gradient of renormalised_density_gradient (Antuono et al.
+//                       2010, eq. 7): zero for a linear density field, every neighbour (mirror
+//                       ghosts carry their source's gradient, unmirrored)
 // The hydrostatic correction removes the diffusion's flux against gravity in a tank at rest.
+#include <utility>
+
 #include "sphlab/pair_pass.hpp"
 
 namespace sphlab {
@@ -18,14 +24,20 @@ class DeltaSph : public PairTerm {
       : coefficient_(2.0 * params.number("delta") * context.h * context.c0),
         eta2_(0.01 * context.h * context.h),
         fourtakas_(params.string("form") == "fourtakas"),
+        antuono_(params.string("form") == "antuono"),
         hydrostatic_{-context.rho0 * context.gravity[0] / (context.c0 * context.c0),
                      -context.rho0 * context.gravity[1] / (context.c0 * context.c0),
                      -context.rho0 * context.gravity[2] / (context.c0 * context.c0)} {}
   bool reads_from(Kind kind) const override { return !fourtakas_ || kind == Kind::fluid; }
+  std::vector<std::string> reads() const override {
+    return antuono_ ? std::vector<std::string>{"grad_rho"} : std::vector<std::string>{};
+  }
   void prepare(const SweepView& view) override {
     fields_ = PairFields(view.particles);
     drho_ = view.particles.field("drho");
     kind_ = view.particles.kind();
+    if (antuono_)
+      gradient_ = std::as_const(view.particles).vector_field(ParticleSet::vector_component_names("grad_rho"));
   }
   void accumulate(const PairBlock& block) const override {
     const double *rho = fields_.rho, *volume = fields_.volume, *r2 = block.r2, *F = block.F;
@@ -35,6 +47,16 @@ class DeltaSph : public PairTerm {
       constexpr int D = decltype(dim)::value;
       const double rhoi = rho[i];
       double sum = 0;
+      if (antuono_) {  // psi . grad W = -2 F [(rho_j - rho_i) + (g_i + g_j) . x_ij / 2]
+        const Vector<D> g_i = row<D>(gradient_, i);
+        for (std::uint32_t k = begin; k < end; ++k) {
+          const std::uint32_t j = jj[k];
+          const double mean_gradient = 0.5 * (g_i + row<D>(gradient_, j)).dot(row<D>(dx, k));
+          sum -= (rho[j] - rhoi + mean_gradient) * F[k] * volume[j];
+        }
+        drho_[i] += coefficient_ * sum;
+        return;
+      }
       for (std::uint32_t k = begin; k < end; ++k) {
         const std::uint32_t j = jj[k];
         double difference = rho[j] - rhoi;
@@ -54,22 +76,25 @@ class DeltaSph : public PairTerm {
  private:
   double coefficient_;  ///< 2 delta h c0
   double eta2_;
-  bool fourtakas_;
+  bool fourtakas_, antuono_;
   double hydrostatic_[3];  ///< -rho0 g / c0^2: rho_j^H - rho_i^H = hydrostatic_ . x_ij
   PairFields fields_;
   double* drho_ = nullptr;
-  const std::uint8_t* kind_ = nullptr;  ///< role of every particle
+  const std::uint8_t* kind_ = nullptr;       ///< role of every particle
+  std::array<const double*, 3> gradient_{};  ///< <grad rho> (form antuono)
 };
 
 const Registrar<DeltaSph> registrar{
     {"density_diffusion",
      "delta_sph",
      "delta-SPH density diffusion, delta h c0 sum psi_ij . grad W_ij V_j (Molteni-Colagrossi or Fourtakas)",
-     "Molteni & Colagrossi, Comput. Phys. Commun. 180 (2009) 861; Fourtakas et al., Comput. Fluids 190 (2019) 346",
+     "Molteni & Colagrossi, Comput. Phys. Commun. 180 (2009) 861; Fourtakas et al., Comput. Fluids 190 (2019) 346; "
+     "Antuono et al., Comput. Phys. Commun. 181 (2010) 532",
      {ParamSpec::number("delta", 0.1, 0.0, 1.0, "-", "diffusion coefficient (0.1 is the usual choice)"),
       ParamSpec::choice(
-          "form", "molteni_colagrossi", {"molteni_colagrossi", "fourtakas"},
-          "molteni_colagrossi: every neighbour; fourtakas: hydrostatic part removed, fluid pairs only")}}};
+          "form", "molteni_colagrossi", {"molteni_colagrossi", "fourtakas", "antuono"},
+          "molteni_colagrossi: every neighbour; fourtakas: hydrostatic part removed, fluid pairs only; antuono: "
+          "renormalised gradients removed (needs renormalised_density_gradient)")}}};
 
 }  // namespace
 }  // namespace sphlab

@@ -77,9 +77,10 @@ class EquationOfState : public Plugin {
 
 /// The sweeps of one rate evaluation, in this order: the terms of a stage run in one fused
 /// neighbour sweep after every term of the stages before it, so they read what those wrote
-/// (wall particles' state from the fluid, corrections, then the rates).
-enum class SweepStage : int { wall_state = 0, correction = 1, rates = 2 };
-inline constexpr int kSweepStages = 3;
+/// (wall particles' state from the fluid; correction matrices; gradients that use them, such
+/// as the renormalised density gradient; then the rates).
+enum class SweepStage : int { wall_state = 0, correction = 1, gradient = 2, rates = 3 };
+inline constexpr int kSweepStages = 4;
 
 /// What a pair term sees before its sweep: the particle fields (writable: it keeps pointers
 /// and precomputes per-particle values), the models it may evaluate and the neighbour grid of

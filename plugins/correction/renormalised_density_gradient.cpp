@@ -1,0 +1,56 @@
+// Renormalised density gradient (Antuono et al. 2010, eq. 8), in the sweep after the kernel
+// gradient correction:
+//   <grad rho>_i = L_i sum_j (rho_j - rho_i) grad_i W_ij V_j   (field grad_rho),
+// exact for a linear density field. Read by delta_sph with form "antuono".
+#include "sphlab/pair_pass.hpp"
+
+namespace sphlab {
+namespace {
+
+class RenormalisedDensityGradient : public PairTerm {
+ public:
+  RenormalisedDensityGradient(const Params&, const SceneContext&) {}
+  SweepStage stage() const override { return SweepStage::gradient; }
+  /// Every kind whose density the diffusion term changes.
+  bool acts_on(Kind kind, const StateLayout& layout) const override { return layout.integrates(kind, "rho"); }
+  void add_fields(ParticleSet& particles) const override { particles.add_vector_field("grad_rho"); }
+  std::vector<std::string> provides() const override { return {"grad_rho"}; }
+  std::vector<std::string> reads() const override { return {"kgc_L"}; }
+  void prepare(const SweepView& view) override {
+    const ParticleSet& p = view.particles;
+    rho_ = p.field("rho");
+    volume_ = p.field("volume");
+    L_ = p.matrix_field("kgc_L");
+    gradient_ = view.particles.vector_field(ParticleSet::vector_component_names("grad_rho"));
+  }
+  void accumulate(const PairBlock& block) const override {
+    const double *rho = rho_, *volume = volume_, *F = block.F;
+    const std::uint32_t* jj = block.j;
+    for_each_particle(block, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
+      constexpr int D = decltype(dim)::value;
+      const double rho_i = rho[i];
+      const Vector<D> sum = weighted_sum<D>(block.dx, begin, end, [&](std::uint32_t k) {
+        const std::uint32_t j = jj[k];
+        return (rho[j] - rho_i) * volume[j] * F[k];
+      });
+      const Vector<D> gradient = matrix_row<D>(L_, i) * sum;
+      for (int d = 0; d < D; ++d) gradient_[d][i] = gradient[d];
+    });
+  }
+
+ private:
+  const double *rho_ = nullptr, *volume_ = nullptr;
+  std::array<const double*, 9> L_{};
+  std::array<double*, 3> gradient_{};
+};
+
+const Registrar<RenormalisedDensityGradient> registrar{
+    {"correction",
+     "renormalised_density_gradient",
+     "<grad rho>_i = L_i sum_j (rho_j - rho_i) grad W_ij V_j (for delta_sph form antuono; needs "
+     "kernel_gradient_correction)",
+     "Antuono, Colagrossi, Marrone & Molteni, Comput. Phys. Commun. 181 (2010) 532, eq. 8",
+     {}}};
+
+}  // namespace
+}  // namespace sphlab
