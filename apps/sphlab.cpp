@@ -180,6 +180,20 @@ fs::path prepare_output_folder(const fs::path& folder, bool overwrite) {
 
 extern "C" void request_stop(int) { g_stop_requested = true; }
 
+/// On --resume, --set may change only when the run ends and what it writes (run.t_end,
+/// output.*): the state so far was computed with the rest.
+void refuse_physics_changes(const Scene& original, const Scene& changed) {
+  std::vector<std::string> refused;
+  for (const auto& operation : json::diff(original.resolved, changed.resolved)) {
+    const std::string path = operation["path"];
+    if (path != "/run/t_end" && path.rfind("/output/", 0) != 0) refused.push_back(path);
+  }
+  if (!refused.empty())
+    throw InputError("--set",
+                     "changes " + join(refused) + " of a run being resumed, whose state so far used the old values",
+                     "on --resume only run.t_end and output.* may change; start a new run for the rest");
+}
+
 int command_run(const Arguments& a) {
   if (a.help) return std::fputs(kRunUsage, stdout), kExitOk;
   const bool resume = !a.resume.empty();
@@ -191,6 +205,8 @@ int command_run(const Arguments& a) {
                      "resume a folder written by sphlab run");
   Scene scene =
       load_scene(resume ? fs::path(a.resume) / "scene.resolved.json" : fs::path(a.positional[0]), a.overrides);
+  if (resume && !a.overrides.empty())
+    refuse_physics_changes(load_scene(fs::path(a.resume) / "scene.resolved.json"), scene);
   fs::path out = resume ? fs::path(a.resume) : fs::path(a.out);
   if (out.empty()) {
     out = scene.output_folder ? fs::path(*scene.output_folder) : fs::path("results") / scene.name;
@@ -215,6 +231,12 @@ int command_run(const Arguments& a) {
       "{} steps to t = {:.4f} s in {:.1f} s wall ({:.3g} M particle-steps/s){}", s.steps, s.time, s.wall_seconds,
       s.wall_seconds > 0 ? s.steps * static_cast<double>(run.particles().fluid_count()) / s.wall_seconds * 1e-6 : 0.0,
       s.breach.empty() ? "" : "; stopped: stability breach '" + s.breach + "' (see run_summary.json)");
+  const std::string verdict =
+      fmt::format("{}: {} fluid particles lost, exit code {} (run_summary.json)", s.verdict, s.escaped, s.exit_code);
+  if (s.exit_code == kExitOk)
+    spdlog::info("{}", verdict);
+  else
+    spdlog::warn("{}", verdict);
   return s.exit_code;
 }
 

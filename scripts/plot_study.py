@@ -32,18 +32,29 @@ def columns(path):
     return read_columns(path) if os.path.exists(path) else None
 
 
+def stopped(run):
+    """Whether the run ended early (stability monitor, NaN): its error is not a result."""
+    return run["metrics"].get("stopped_by") is not None
+
+
 def pareto(ax, runs, error_key, error_label):
-    """Error against wall time, one line per value of the first axis; the Pareto front dashed."""
+    """Error against wall time, one line per value of the first axis; the Pareto front dashed.
+    Runs that stopped early are drawn hollow and never enter the front."""
     groups = {}
     for r in runs:
         groups.setdefault(r["labels"][0], []).append(r)
     points = []
     for label, group in groups.items():
-        xy = sorted((r["metrics"]["wall_time"], r["metrics"][error_key]) for r in group
-                    if r["metrics"].get(error_key) and r["metrics"].get("wall_time"))  # the reference's own 0 left out
-        if xy:
-            ax.plot([p[0] for p in xy], [p[1] for p in xy], "o-", label=label)
-            points += xy
+        rows = sorted((r["metrics"]["wall_time"], r["metrics"][error_key], stopped(r)) for r in group
+                      if r["metrics"].get(error_key) and r["metrics"].get("wall_time"))  # the reference's own 0 left out
+        if not rows:
+            continue
+        line, = ax.plot([p[0] for p in rows], [p[1] for p in rows], "-", label=label)
+        for x, y, early in rows:
+            ax.plot(x, y, "o", color=line.get_color(), markerfacecolor="none" if early else line.get_color())
+        points += [(x, y) for x, y, early in rows if not early]
+    if any(stopped(r) for r in runs):
+        ax.plot([], [], "o", color="gray", markerfacecolor="none", label="stopped early (not a result)")
     front, best = [], math.inf
     for x, y in sorted(points):
         if y < best:

@@ -11,3 +11,11 @@ build/sphlab run scenes/dam_break_paper_5000.json --out "$out" --overwrite || st
 if [ "$status" -ne 0 ] && [ "$status" -ne 3 ]; then exit "$status"; fi
 /usr/bin/python3 scripts/plot_dam_break.py "$out"
 echo "results and plots in $out"
+# The verdict last, where it is read: the paper's ghost walls lose fluid at the toe.
+/usr/bin/python3 - "$out/run_summary.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+breaches = ", ".join(f"{b['criterion']} at t = {b['time']:.3f} s" for b in s.get("breaches", []))
+print(f"verdict: {s['verdict']}; {s['escaped_particles']} fluid particles lost" + (f"; breaches: {breaches}" if breaches else ""))
+PY
+exit "$status"

@@ -157,6 +157,7 @@ TEST_CASE("run --resume continues bit-identically to the uninterrupted run") {
   const fs::path path = test::write_scene("resume", scene);
   const fs::path whole = test::fresh_folder("resume_whole"), parts = test::fresh_folder("resume_parts");
   REQUIRE(test::run_sphlab("run " + path.string() + " --out " + whole.string() + " -q").exit_code == 0);
+  CHECK(json::parse(test::read_text(whole / "run_summary.json"))["verdict"] == "completed");
   REQUIRE(
       test::run_sphlab("run " + path.string() + " --out " + parts.string() + " --set run.t_end=0.015 -q").exit_code ==
       0);
@@ -174,8 +175,14 @@ TEST_CASE("run --resume continues bit-identically to the uninterrupted run") {
   const std::string energy_before = test::read_text(parts / "energy.csv");
   const auto mismatch = test::run_sphlab("run --resume " + parts.string() + " --set 'models.observers=[\"energy\"]'");
   CHECK(mismatch.exit_code == 2);
-  CHECK_THAT(mismatch.output, Catch::Contains("checkpoint does not match"));
+  CHECK_THAT(mismatch.output, Catch::Contains("/models/observers"));
   CHECK(test::read_text(parts / "energy.csv") == energy_before);
+  // Physics may not change on resume either: the state so far used the old values.
+  const std::string resolved_before = test::read_text(parts / "scene.resolved.json");
+  const auto physics = test::run_sphlab("run --resume " + parts.string() + " --set models.viscosity.0.alpha=0.5");
+  CHECK(physics.exit_code == 2);
+  CHECK_THAT(physics.output, Catch::Contains("/models/viscosity/0/alpha"));
+  CHECK(test::read_text(parts / "scene.resolved.json") == resolved_before);
 }
 
 TEST_CASE("SIGINT finishes the step and writes a checkpoint and the resumed run matches") {
@@ -190,8 +197,11 @@ TEST_CASE("SIGINT finishes the step and writes a checkpoint and the resumed run 
   REQUIRE(interrupted.exit_code == 4);
   REQUIRE(fs::exists(cut / "checkpoint.bin"));
   CHECK(test::read_text(cut / "energy.csv").rfind("t,kinetic,potential,total\n", 0) == 0);
-  REQUIRE(test::run_sphlab("run --resume " + cut.string() + " -q").exit_code == 0);
-  REQUIRE(test::run_sphlab("run " + path.string() + " --out " + whole.string() + " -q").exit_code == 0);
+  // Record mode: a finished run that recorded breaches exits 3; both runs end alike.
+  const int resumed = test::run_sphlab("run --resume " + cut.string() + " -q").exit_code;
+  const int uninterrupted = test::run_sphlab("run " + path.string() + " --out " + whole.string() + " -q").exit_code;
+  REQUIRE((uninterrupted == 0 || uninterrupted == 3));
+  REQUIRE(resumed == uninterrupted);
   CHECK(test::read_text(cut / "energy.csv") == test::read_text(whole / "energy.csv"));
   CHECK(test::read_text(cut / "particles/frame_000008.csv") == test::read_text(whole / "particles/frame_000008.csv"));
 }

@@ -129,7 +129,8 @@ TEST_CASE("Antuono's density diffusion vanishes for a linear density field, Molt
     json scene = test::small_scene();
     scene["fluid"][0]["max"] = {0.4, 0.4};
     scene["models"]["density_diffusion"] = {{{"type", "delta_sph"}, {"form", form}}};
-    if (form == "antuono") scene["models"]["corrections"] = {"kernel_gradient_correction", "renormalised_density_gradient"};
+    if (form == "antuono")
+      scene["models"]["corrections"] = {"kernel_gradient_correction", "renormalised_density_gradient"};
     auto s = test::make_simulation(scene);
     ParticleSet& p = s->particles();
     std::mt19937 random(5);

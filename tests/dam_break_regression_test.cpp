@@ -41,7 +41,10 @@ const fs::path& paper_run() {
     const auto r =
         test::run_sphlab("run " + std::string(SPHLAB_SOURCE_DIR) + "/scenes/dam_break_paper_800_alpha0.06.json --out " +
                          folder.string() + " --set run.t_end=0.3 --set models.observers.4.every=0.1 -q");
-    REQUIRE(r.exit_code == 0);
+    // Known defect of the paper's ghost walls: fluid leaks at the toe, the monitor (record
+    // mode) records left_domain, so the run completes with breaches: exit code 3.
+    REQUIRE(r.exit_code == 3);
+    REQUIRE(json::parse(test::read_text(folder / "run_summary.json"))["verdict"] == "completed with breaches");
     return folder;
   }();
   return out;

@@ -163,8 +163,10 @@ TEST_CASE("a run with escaped particles reports them in run_summary.json and esc
   const auto path = test::write_scene("escape", scene);
   const auto out = test::fresh_folder("escape_run");
   const auto r = test::run_sphlab("run " + path.string() + " --out " + out.string() + " -q");
-  CHECK(r.exit_code == 0);
+  CHECK(r.exit_code == 3);  // finished, but with the left_domain breach recorded
   const json summary = json::parse(test::read_text(out / "run_summary.json"));
+  CHECK(summary["verdict"] == "completed with breaches");
+  CHECK_THAT(r.output, Catch::Contains("completed with breaches"));
   CHECK(summary["escaped_particles"].get<std::size_t>() > 0);
   CHECK(summary["fluid_particles"].get<std::size_t>() + summary["escaped_particles"].get<std::size_t>() == 100);
   bool recorded = false;

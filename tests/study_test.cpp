@@ -1,9 +1,10 @@
 // sphlab study: validation of study files, the run grid, resuming, and the metrics.
+#include "sphlab/study.hpp"
+
 #include <catch2/catch.hpp>
 #include <fstream>
 
 #include "helpers.hpp"
-#include "sphlab/study.hpp"
 
 using namespace sphlab;
 namespace fs = std::filesystem;
@@ -73,8 +74,7 @@ TEST_CASE("a study runs every combination of its axes, tabulates them and skips 
   // The reference run of each row is the cubic-kernel run: its own difference is zero.
   CHECK(results["runs"][0]["metrics"]["front_vs_reference_rms"] == 0.0);
   // The runs' scenes carry the overrides.
-  const json resolved =
-      json::parse(test::read_text(out / "runs" / "alpha_0.3__wendland" / "scene.resolved.json"));
+  const json resolved = json::parse(test::read_text(out / "runs" / "alpha_0.3__wendland" / "scene.resolved.json"));
   CHECK(resolved["models"]["kernel"]["type"] == "wendland_c2");
   CHECK(resolved["models"]["viscosity"][0]["alpha"] == 0.3);
   // Again: nothing reruns (the summaries are kept byte for byte), the tables are rewritten.
@@ -83,6 +83,15 @@ TEST_CASE("a study runs every combination of its axes, tabulates them and skips 
   CHECK(second.exit_code == 0);
   CHECK_THAT(second.output, Catch::Contains("4 done already"));
   CHECK(test::read_text(out / "runs" / "alpha_0.3__wendland" / "run_summary.json") == summary);
+  // A change to the base scene alone (not to the study) reruns every run it reaches.
+  json changed = test::small_scene();
+  changed["material"] = {{"rho0", 1010.0}};
+  test::write_scene("study_base", changed);
+  const auto third = test::run_sphlab("study " + file.string() + " --out " + out.string() + " --no-plots");
+  CHECK(third.exit_code == 0);
+  CHECK_THAT(third.output, Catch::Contains("0 done already"));
+  const json rerun = json::parse(test::read_text(out / "runs" / "alpha_0.3__wendland" / "scene.resolved.json"));
+  CHECK(rerun["material"]["rho0"] == 1010.0);
 }
 
 TEST_CASE("bad studies are refused with the JSON pointer of the problem, before anything runs") {

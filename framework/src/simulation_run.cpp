@@ -116,11 +116,20 @@ RunSummary Simulation::run(const RunOptions& options) {
   summary.steps = steps_ - first_step;
   summary.time = time_;
   summary.wall_seconds = std::chrono::duration<double>(clock::now() - start).count();
+  // The verdict a user reads first. A run that recorded breaches (record mode) finished but did
+  // not go as it should: it ends with exit code 3 too.
+  const bool stopped = summary.exit_code == kExitUnstable;
+  if (summary.exit_code == kExitOk && !monitor_->breaches.empty()) summary.exit_code = kExitUnstable;
+  summary.verdict = summary.exit_code == kExitInterrupted ? "interrupted"
+                    : stopped                             ? "stopped"
+                    : monitor_->breaches.empty()          ? "completed"
+                                                          : "completed with breaches";
   json stability = monitor_->to_json();
-  stability["stopped"] = summary.exit_code == kExitUnstable;
+  stability["verdict"] = summary.verdict;
+  stability["stopped"] = stopped;
   stability["stopped_by"] = summary.breach.empty() ? json(nullptr) : json(summary.breach);
   stability["wall_corrections"] = wall_corrections_;
-  stability["escaped_particles"] = escaped_total_;
+  stability["escaped_particles"] = escaped_total_;  // fluid particles lost (left the domain)
   stability["fluid_particles"] = particles_.fluid_count();
   stability["wall_particles"] = particles_.wall_count();
   summary.escaped = escaped_total_;

@@ -19,6 +19,7 @@
 #include "sphlab/output.hpp"
 #include "sphlab/scene.hpp"
 #include "sphlab/simulation.hpp"
+#include "sphlab/version.hpp"
 
 namespace fs = std::filesystem;
 
@@ -254,9 +255,9 @@ Study load_study(const fs::path& path, const fs::path& output) {
     if (a == values.size()) break;
   }
   // Every run's scene must be valid before anything runs.
-  for (const auto& run : study.runs) {
+  for (auto& run : study.runs) {
     try {
-      load_scene(study.base_scene, run.overrides);
+      run.resolved_scene = load_scene(study.base_scene, run.overrides).resolved;
     } catch (const InputError& e) {
       for (const auto& issue : e.issues())
         issues.add("run '" + join(run.labels) + "' " + issue.pointer, issue.message, issue.fix);
@@ -274,6 +275,7 @@ json run_metrics(const fs::path& folder, const Study& study) {
   const json scene = read_json_file(folder / "scene.resolved.json");
   const json derived = read_json_file(folder / "composition.json")["derived"];
   m["fluid_particles"] = derived["fluid_particles"];
+  m["verdict"] = summary.value("verdict", json());
   m["stopped_by"] = summary.value("stopped_by", json());
   m["first_breach"] = summary["breaches"].empty() ? json(nullptr) : summary["breaches"][0]["criterion"];
   m["first_breach_time"] = summary["breaches"].empty() ? json(nullptr) : summary["breaches"][0]["time"];
@@ -331,9 +333,9 @@ json run_metrics(const fs::path& folder, const Study& study) {
     // Kinetic energy decays as exp(-4 nu k^2 t) = (exact max |u|)^2.
     const auto energy = read_columns(folder / "energy.csv");
     if (energy.count("kinetic"))
-      m["taylor_green_energy_decay_error"] = number_or_null(
-          log_slope(energy.at("t"), energy.at("kinetic")) / (2 * log_slope(tg.at("t"), tg.at("exact_max_speed"))) -
-          1.0);
+      m["taylor_green_energy_decay_error"] = number_or_null(log_slope(energy.at("t"), energy.at("kinetic")) /
+                                                                (2 * log_slope(tg.at("t"), tg.at("exact_max_speed"))) -
+                                                            1.0);
   }
   const auto poiseuille = read_columns(folder / "poiseuille.csv");
   if (poiseuille.count("l1_error")) m["poiseuille_l1"] = poiseuille.at("l1_error").back();
@@ -344,10 +346,15 @@ int run_study(const Study& study, const fs::path& output, const std::string& sph
   fs::create_directories(output / "runs");
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   const int threads = std::max(1, static_cast<int>(cores) / study.jobs);
-  // A run is done when it has its summary and was made with the same overrides (a changed
-  // study reruns the runs it changed).
+  // A run is done when it has its summary and was made by this version from the same fully
+  // resolved scene: a change to the study, to its base scene or to a model's defaults reruns it.
   auto overrides_text = [&](const StudyRun& run) {
-    return json{{"base", study.base_scene.string()}, {"overrides", run.overrides}}.dump(2) + "\n";
+    return json{{"sphlab", kVersion},
+                {"base", study.base_scene.string()},
+                {"overrides", run.overrides},
+                {"scene", run.resolved_scene}}
+               .dump(2) +
+           "\n";
   };
   auto read = [](const fs::path& path) {
     std::ifstream in(path);

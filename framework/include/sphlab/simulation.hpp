@@ -29,7 +29,9 @@ struct RunOptions {
 };
 
 struct RunSummary {
-  int exit_code = kExitOk;
+  int exit_code = kExitOk;  ///< 3 also for a finished run that recorded breaches
+  /// "completed", "completed with breaches", "stopped" (a breach ended it) or "interrupted".
+  std::string verdict;
   std::size_t steps = 0;
   double time = 0;
   double wall_seconds = 0;

@@ -15,6 +15,7 @@ struct StudyRun {
   std::vector<std::string> labels;     ///< one per axis
   std::vector<std::string> overrides;  ///< "key=JSON" for sphlab run --set, study-wide first
   std::filesystem::path folder;
+  json resolved_scene;  ///< the run's scene after every default: a finished run is reused only for the same
 };
 
 struct Study {
