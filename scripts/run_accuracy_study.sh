@@ -3,9 +3,10 @@
 # treatments x resolution) and PySPH's taylor_green example beside it (Debian python3-pysph,
 # 50 x 50, t = 0.5 s: WCSPH, TVF, WCSPH with kernel gradient correction and shifting). Writes
 # docs/studies/accuracy_treatments.{md,csv,_pareto.png,_time_series.png,_convergence.png} and
-# docs/studies/accuracy_treatments_pysph.md; then the same treatments on the dam break
-# (studies/accuracy_treatments_dam_break.json) into docs/studies/accuracy_treatments_dam_break.*.
-# Run on a quiet machine; about 8 minutes on 2 cores.
+# docs/studies/accuracy_treatments_pysph.md; then the same treatments on the dam break and
+# start-up Poiseuille (studies/accuracy_treatments_{dam_break,poiseuille}.json) into
+# docs/studies/accuracy_treatments_{dam_break,poiseuille}.*. Run on a quiet machine; about 12
+# minutes on 2 cores.
 # Usage: scripts/run_accuracy_study.sh [BUILD_DIR]   (default build)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -29,8 +30,10 @@ cp "$out/results.csv" "$root/docs/studies/accuracy_treatments.csv"
 cp "$out/pareto.png" "$root/docs/studies/accuracy_treatments_pareto.png"
 cp "$out/time_series.png" "$root/docs/studies/accuracy_treatments_time_series.png"
 /usr/bin/python3 "$root/scripts/accuracy_report.py" "$out" "$root/docs/studies"
-dam="$root/results/studies/accuracy_treatments_dam_break"
-"$build/sphlab" study "$root/studies/accuracy_treatments_dam_break.json" --out "$dam"
-for f in results.md:.md results.csv:.csv pareto.png:_pareto.png time_series.png:_time_series.png; do
-  cp "$dam/${f%%:*}" "$root/docs/studies/accuracy_treatments_dam_break${f#*:}"
+for case in dam_break poiseuille; do
+  folder="$root/results/studies/accuracy_treatments_$case"
+  "$build/sphlab" study "$root/studies/accuracy_treatments_$case.json" --out "$folder"
+  for f in results.md:.md results.csv:.csv pareto.png:_pareto.png time_series.png:_time_series.png; do
+    cp "$folder/${f%%:*}" "$root/docs/studies/accuracy_treatments_$case${f#*:}"
+  done
 done
