@@ -19,7 +19,7 @@
 namespace sphlab {
 namespace {
 
-class ParticleShifting : public PairTerm {
+class ParticleShifting : public PositionCorrectionTerm {
  public:
   ParticleShifting(const Params& params, const SceneContext& context)
       : coefficient_(params.number("coefficient") * context.h),
@@ -30,13 +30,6 @@ class ParticleShifting : public PairTerm {
         reference_speed_(context.v_max),
         spacing_(context.spacing) {}
   bool needs_relative_velocity() const override { return true; }
-  void add_fields(ParticleSet& particles) const override {
-    for (int d = 0; d < particles.dimension(); ++d) particles.add_field(ParticleSet::position_correction_names()[d]);
-  }
-  std::vector<std::string> accumulated_fields(int dimension) const override {
-    const auto& names = ParticleSet::position_correction_names();
-    return {names.begin(), names.begin() + dimension};
-  }
   std::vector<std::string> reads() const override {
     return delta_plus_ ? std::vector<std::string>{"kgc_L", "kgc_lambda"} : std::vector<std::string>{};
   }

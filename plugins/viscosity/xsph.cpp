@@ -7,18 +7,11 @@
 namespace sphlab {
 namespace {
 
-class Xsph : public PairTerm {
+class Xsph : public PositionCorrectionTerm {
  public:
   Xsph(const Params& params, const SceneContext&)
       : epsilon_(params.number("epsilon")), pair_mean_(params.string("density") == "pair_mean") {}
   bool needs_relative_velocity() const override { return true; }
-  void add_fields(ParticleSet& particles) const override {
-    for (int d = 0; d < particles.dimension(); ++d) particles.add_field(ParticleSet::position_correction_names()[d]);
-  }
-  std::vector<std::string> accumulated_fields(int dimension) const override {
-    const auto& names = ParticleSet::position_correction_names();
-    return {names.begin(), names.begin() + dimension};
-  }
   void prepare(const SweepView& view) override {
     fields_ = PairFields(view.particles);
     correction_ = view.particles.vector_field(ParticleSet::position_correction_names());

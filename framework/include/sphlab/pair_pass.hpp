@@ -113,6 +113,20 @@ struct GradientCorrection {
   }
 };
 
+/// Base of the terms that add a velocity to the position update only, x' = v + dv (XSPH,
+/// particle shifting): registers the fields ParticleSet::position_correction_names() and has
+/// them zeroed before each evaluation, so that such terms add up.
+class PositionCorrectionTerm : public PairTerm {
+ public:
+  void add_fields(ParticleSet& particles) const override {
+    for (int d = 0; d < particles.dimension(); ++d) particles.add_field(ParticleSet::position_correction_names()[d]);
+  }
+  std::vector<std::string> accumulated_fields(int dimension) const override {
+    const auto& names = ParticleSet::position_correction_names();
+    return {names.begin(), names.begin() + dimension};
+  }
+};
+
 /// Calls body(dim, i, k_begin, k_end) for every particle i of the block, with dim =
 /// std::integral_constant<int, D>: body is a generic lambda, D fixed at compile time.
 template <class Body>
