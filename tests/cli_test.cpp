@@ -183,6 +183,14 @@ TEST_CASE("run --resume continues bit-identically to the uninterrupted run") {
   CHECK(physics.exit_code == 2);
   CHECK_THAT(physics.output, Catch::Contains("/models/viscosity/0/alpha"));
   CHECK(test::read_text(parts / "scene.resolved.json") == resolved_before);
+  // A checkpoint that does not match the scene it is resumed with (edited by hand) is refused.
+  json edited = json::parse(resolved_before);
+  edited["models"]["observers"] = {"energy"};
+  test::write_text(parts / "scene.resolved.json", edited.dump(2));
+  const auto edited_run = test::run_sphlab("run --resume " + parts.string());
+  CHECK(edited_run.exit_code == 2);
+  CHECK_THAT(edited_run.output, Catch::Contains("checkpoint does not match"));
+  CHECK(test::read_text(parts / "energy.csv") == energy_before);
 }
 
 TEST_CASE("SIGINT finishes the step and writes a checkpoint and the resumed run matches") {
@@ -197,11 +205,10 @@ TEST_CASE("SIGINT finishes the step and writes a checkpoint and the resumed run 
   REQUIRE(interrupted.exit_code == 4);
   REQUIRE(fs::exists(cut / "checkpoint.bin"));
   CHECK(test::read_text(cut / "energy.csv").rfind("t,kinetic,potential,total\n", 0) == 0);
-  // Record mode: a finished run that recorded breaches exits 3; both runs end alike.
-  const int resumed = test::run_sphlab("run --resume " + cut.string() + " -q").exit_code;
-  const int uninterrupted = test::run_sphlab("run " + path.string() + " --out " + whole.string() + " -q").exit_code;
-  REQUIRE((uninterrupted == 0 || uninterrupted == 3));
-  REQUIRE(resumed == uninterrupted);
+  // Record mode: the small block leaks through the ghost walls' bottom corner (known defect of
+  // ghost walls), so both runs complete with breaches recorded: exit code 3.
+  REQUIRE(test::run_sphlab("run --resume " + cut.string() + " -q").exit_code == 3);
+  REQUIRE(test::run_sphlab("run " + path.string() + " --out " + whole.string() + " -q").exit_code == 3);
   CHECK(test::read_text(cut / "energy.csv") == test::read_text(whole / "energy.csv"));
   CHECK(test::read_text(cut / "particles/frame_000008.csv") == test::read_text(whole / "particles/frame_000008.csv"));
 }

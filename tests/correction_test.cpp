@@ -64,6 +64,20 @@ TEST_CASE("the corrected gradient of a linear field is exact on a disordered par
   CHECK(worst_corrected < 1e-12 * 3);  // machine precision relative to |grad f|
 }
 
+TEST_CASE("fields a stage provides reach the periodic images before the next stage reads them") {
+  auto s = test::make_simulation(periodic_scene());
+  jitter(*s, 0.25);
+  s->compute_rates();
+  const ParticleSet& p = s->particles();
+  REQUIRE(p.halo_count() > 0);
+  const double* lambda = p.field("kgc_lambda");
+  for (std::size_t h = 0; h < p.halo_count(); ++h) {
+    INFO(h);
+    REQUIRE(lambda[p.persistent_count() + h] == lambda[p.halo_source()[h]]);
+    CHECK(lambda[p.persistent_count() + h] > 0.5);  // computed this evaluation, not the zero of add_field
+  }
+}
+
 TEST_CASE("at a free surface the correction falls back to the plain gradient") {
   json scene = test::small_scene();
   scene["models"]["corrections"] = {"kernel_gradient_correction"};

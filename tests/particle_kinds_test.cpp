@@ -1,5 +1,6 @@
 // Particle kinds: persistent fluid and wall ranges, rebuilt halos with roles, removal of
 // escaped fluid particles and the integrated state each kind declares.
+#include <atomic>
 #include <catch2/catch.hpp>
 #include <cmath>
 
@@ -110,7 +111,7 @@ class RoleCounter : public PairTerm {
     for (std::size_t i = block.first; i < block.last; ++i)
       for (std::uint32_t k = block.begin(i); k < block.end(i); ++k) ++seen[role_[block.j[k]]];
   }
-  mutable std::array<std::size_t, 2> seen{0, 0};  // one thread in the tests
+  mutable std::array<std::atomic<std::size_t>, 2> seen{0, 0};  // blocks run concurrently
 
  private:
   bool fluid_only_;

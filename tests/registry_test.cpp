@@ -55,7 +55,7 @@ TEST_CASE("every shipped plugin is registered (none dropped by the linker)") {
   CHECK(Registry::instance().all().size() == shipped.size());
 }
 
-TEST_CASE("the category table is the one list of slots: every category resolves and composes from it") {
+TEST_CASE("the category table is the one list of slots: every category resolves from it") {
   const Scene scene = resolve_scene(test::small_scene());
   for (const CategoryInfo& category : Registry::categories()) {
     INFO(category.name);

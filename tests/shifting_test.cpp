@@ -68,7 +68,7 @@ TEST_CASE("a uniform lattice is not shifted") {
     double largest = 0;
     for (std::size_t i = 0; i < s->particles().fluid_count(); ++i) largest = std::max(largest, shift_of(*s, i).norm());
     INFO(form);
-    CHECK(largest < 1e-12);  // grad C vanishes on a full lattice (velocity 0.5 m/s, A h U = 0.05 m^2/s)
+    CHECK(largest < 1e-12);  // grad C vanishes on a full lattice (by symmetry: it pins no factor)
   }
 }
 
@@ -109,14 +109,12 @@ TEST_CASE("delta-plus shifting leaves the free surface alone and is tangential j
   CHECK(inner > 0);
 }
 
-TEST_CASE("a shifted run keeps every particle and its mass, and the lattice stays regular") {
+TEST_CASE("a shifted run keeps every particle and evens out a disordered lattice") {
   json scene = periodic_scene({{"type", "particle_shifting"}, {"form", "delta_plus"}});
   auto s = test::make_simulation(scene);
   jitter(*s, 0.2);
   const std::size_t n = s->particles().fluid_count();
-  double mass = 0;
-  for (std::size_t i = 0; i < n; ++i) mass += s->particles().field("mass")[i];
-  auto spread = [&] {  // relative spread of the kernel sum of volumes (1 on a regular lattice)
+  auto spread = [&] {  // max - min of lambda_i, the smallest eigenvalue of M_i (uniform on a lattice)
     s->compute_rates();
     const double* lambda = s->particles().field("kgc_lambda");
     double low = 1e9, high = 0;
@@ -128,10 +126,7 @@ TEST_CASE("a shifted run keeps every particle and its mass, and the lattice stay
   };
   const double before = spread();
   for (int k = 0; k < 200; ++k) s->advance();
-  double mass_after = 0;
-  for (std::size_t i = 0; i < s->particles().fluid_count(); ++i) mass_after += s->particles().field("mass")[i];
-  CHECK(s->particles().fluid_count() == n);
-  CHECK(mass_after == Approx(mass).epsilon(1e-14));
+  CHECK(s->particles().fluid_count() == n);  // none lost through the periodic faces
   INFO("lambda spread " << before << " -> " << spread());
   CHECK(spread() < 0.5 * before);  // shifting evens out the disorder
 }

@@ -23,6 +23,8 @@ class WallPressureFromFluid : public PairTerm {
   SweepStage stage() const override { return SweepStage::wall_state; }
   bool acts_on(Kind kind, const StateLayout&) const override { return kind == Kind::wall; }
   bool reads_from(Kind kind) const override { return kind == Kind::fluid; }
+  /// The wall state it sets, which periodic images of wall particles must carry too.
+  std::vector<std::string> provides() const override { return {"p", "rho", "volume", "c"}; }
   void prepare(const SweepView& view) override {
     ParticleSet& p = view.particles;
     eos_ = &view.equation_of_state;

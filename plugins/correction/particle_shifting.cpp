@@ -7,11 +7,11 @@
 // correction's lambda_i (smallest eigenvalue of M_i) and normal n_i = <grad lambda_i> /
 // |<grad lambda_i>|, <grad lambda_i> = sum_j (lambda_j - lambda_i) L_i grad_i W_ij V_j:
 //   lambda_i < 0.4: no shift (at the surface); 0.4 <= lambda_i <= 0.75: (I - n n) dv_shift;
-//   lambda_i > 0.75: dv_shift.
+//   lambda_i > 0.75: dv_shift. (With kernel_gradient_correction's min_eigenvalue above 0.4,
+//   the normal of particles below it is taken with L_i = I.)
 // With taylor_correction the fields follow the shifted particle (an ALE correction):
 //   dv_i/dt += (grad v)_i dv_shift_i,  drho_i/dt += grad rho_i . dv_shift_i,
 //   (grad v)_i = sum_j V_j (v_j - v_i) (x) grad_i W_ij (Xu et al. 2009, eq. 34, in rate form).
-#include <cmath>
 #include <utility>
 
 #include "sphlab/pair_pass.hpp"
@@ -43,7 +43,7 @@ class ParticleShifting : public PositionCorrectionTerm {
       L_ = std::as_const(p).matrix_field("kgc_L");
       lambda_ = p.field("kgc_lambda");
     }
-    W_dx_ = view.kernel.value(spacing_);
+    inverse_W_dx_ = 1.0 / view.kernel.value(spacing_);
   }
   void accumulate(const PairBlock& block) const override {
     const PairFields& f = fields_;
@@ -52,8 +52,10 @@ class ParticleShifting : public PositionCorrectionTerm {
     for_each_particle(block, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
       constexpr int D = decltype(dim)::value;
       const Vector<D> grad_C = weighted_sum<D>(block.dx, begin, end, [&](std::uint32_t k) {
-        const double ratio = W[k] / W_dx_;
-        return volume[jj[k]] * (1.0 + tensile_ * std::pow(ratio, tensile_power_)) * F[k];
+        const double ratio = W[k] * inverse_W_dx_;
+        double power = 1.0;  // (W_ij / W(dx))^n
+        for (int q = 0; q < tensile_power_; ++q) power *= ratio;
+        return volume[jj[k]] * (1.0 + tensile_ * power) * F[k];
       });
       const double speed = delta_plus_ ? reference_speed_ : row<D>(f.v, i).norm();
       Vector<D> shift = -coefficient_ * speed * grad_C;
@@ -96,7 +98,7 @@ class ParticleShifting : public PositionCorrectionTerm {
   int tensile_power_;
   bool delta_plus_, taylor_;
   double reference_speed_, spacing_;
-  double W_dx_ = 1;
+  double inverse_W_dx_ = 1;
   PairFields fields_;
   std::array<double*, 3> correction_{}, a_{};
   double* drho_ = nullptr;

@@ -11,8 +11,9 @@ class RenormalisedDensityGradient : public PairTerm {
  public:
   RenormalisedDensityGradient(const Params&, const SceneContext&) {}
   SweepStage stage() const override { return SweepStage::gradient; }
-  /// Every kind whose density the diffusion term changes.
-  bool acts_on(Kind kind, const StateLayout& layout) const override { return layout.integrates(kind, "rho"); }
+  /// Every persistent kind: the diffusion reads the gradient of every neighbour (wall
+  /// particles' density is set by then, from the fluid or integrated).
+  bool acts_on(Kind, const StateLayout&) const override { return true; }
   void add_fields(ParticleSet& particles) const override { particles.add_vector_field("grad_rho"); }
   std::vector<std::string> provides() const override { return {"grad_rho"}; }
   std::vector<std::string> reads() const override { return {"kgc_L"}; }

@@ -87,7 +87,7 @@ class DeltaSph : public PairTerm {
 const Registrar<DeltaSph> registrar{
     {"density_diffusion",
      "delta_sph",
-     "delta-SPH density diffusion, delta h c0 sum psi_ij . grad W_ij V_j (Molteni-Colagrossi or Fourtakas)",
+     "delta-SPH density diffusion, delta h c0 sum psi_ij . grad W_ij V_j (Molteni-Colagrossi, Fourtakas or Antuono)",
      "Molteni & Colagrossi, Comput. Phys. Commun. 180 (2009) 861; Fourtakas et al., Comput. Fluids 190 (2019) 346; "
      "Antuono et al., Comput. Phys. Commun. 181 (2010) 532",
      {ParamSpec::number("delta", 0.1, 0.0, 1.0, "-", "diffusion coefficient (0.1 is the usual choice)"),

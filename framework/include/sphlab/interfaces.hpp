@@ -94,8 +94,9 @@ struct SweepView {
 
 /// A pair term: a sum over each fluid particle's neighbours, accumulating into particle
 /// fields (rates, corrections or diagnostics). Density rate, pressure gradient, viscosity
-/// treatments and trackers all have this shape. All selected terms run in one neighbour
-/// sweep: prepare() once, then accumulate() for each block of particles, concurrently.
+/// treatments and trackers all have this shape. The terms of one stage (SweepStage) run in
+/// one fused neighbour sweep: prepare() once, then accumulate() for each block of particles,
+/// concurrently.
 class PairTerm : public Plugin {
  public:
   /// Adds the fields this term reads or writes (called once, before the run).

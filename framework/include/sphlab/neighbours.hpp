@@ -118,7 +118,8 @@ inline constexpr std::size_t kPairBlockSize = 32;
 /// `radius`, whatever their kind.
 /// `kernel` fills W and F; with `relative_velocity`, dv is filled too. on_block must only
 /// write to the rows of its block's particles. With source_role >= 0 only neighbours of that
-/// role (a Kind value) are gathered (for diagnostics: the force the walls exert).
+/// role (a Kind value) are gathered (the kind a sweep's terms read, or the force the walls
+/// exert).
 void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t first, std::size_t last, double radius,
                  const Kernel& kernel, bool relative_velocity, SweepScratch& scratch,
                  const std::function<void(const PairBlock&)>& on_block, int source_role = -1);
