@@ -21,6 +21,8 @@ find_package(OpenMP REQUIRED)
 # Fixed-size vectors and small matrices: pair terms' accumulation, per-particle vector and
 # matrix fields, per-particle solves (mDBC's extrapolation, kernel gradient correction).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# Command-line parsing of sphlab and sphlab-bench (Debian libcli11-dev, header only).
+find_package(CLI11 CONFIG REQUIRED)
 
 add_compile_options(-Wall -Wextra)
 # sqrt without errno, so that loops calling it vectorise (nothing reads errno).
@@ -54,8 +56,11 @@ file(GLOB SPHLAB_FRAMEWORK_SOURCES CONFIGURE_DEPENDS framework/src/*.cpp)
 file(GLOB SPHLAB_PLUGIN_SOURCES CONFIGURE_DEPENDS plugins/*/*.cpp)
 add_library(sphlab_core SHARED ${SPHLAB_FRAMEWORK_SOURCES} ${SPHLAB_PLUGIN_SOURCES})
 add_library(sphlab::core ALIAS sphlab_core)
+# The version's one source is project() above; plugins see it as sphlab/version.hpp.
+configure_file(framework/include/sphlab/version.hpp.in ${PROJECT_BINARY_DIR}/include/sphlab/version.hpp @ONLY)
 target_include_directories(sphlab_core
-  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/framework/include> $<INSTALL_INTERFACE:include>
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/framework/include>
+         $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE plugins)
 target_link_libraries(sphlab_core PUBLIC nlohmann_json::nlohmann_json fmt::fmt spdlog::spdlog OpenMP::OpenMP_CXX
                                          Eigen3::Eigen
@@ -63,18 +68,22 @@ target_link_libraries(sphlab_core PUBLIC nlohmann_json::nlohmann_json fmt::fmt s
 set_target_properties(sphlab_core PROPERTIES VERSION ${PROJECT_VERSION} EXPORT_NAME core)
 
 add_executable(sphlab apps/sphlab.cpp)
-target_link_libraries(sphlab PRIVATE sphlab_core)
-target_compile_definitions(sphlab PRIVATE SPHLAB_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
+target_link_libraries(sphlab PRIVATE sphlab_core CLI11::CLI11)
 # Benchmarks of the paper's scheme (docs/benchmarks.md); holds the hand-fused reference loop.
 add_executable(sphlab-bench apps/sphlab_bench.cpp)
-target_link_libraries(sphlab-bench PRIVATE sphlab_core)
+target_link_libraries(sphlab-bench PRIVATE sphlab_core CLI11::CLI11)
 set_target_properties(sphlab PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 # cmake --install: headers, library, command and a CMake package (find_package(sphlab)).
 include(CMakePackageConfigHelpers)
 install(TARGETS sphlab_core sphlab EXPORT sphlabTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY framework/include/sphlab DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY framework/include/sphlab DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN "*.in" EXCLUDE)
+install(FILES ${PROJECT_BINARY_DIR}/include/sphlab/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sphlab)
+# What the command finds relative to itself (bin/../share/sphlab): plot scripts, scenes,
+# studies, reference data, docs, licence.
+install(DIRECTORY scripts scenes studies data docs DESTINATION ${CMAKE_INSTALL_DATADIR}/sphlab)
+install(FILES LICENSE CITATION.cff README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/sphlab)
 install(EXPORT sphlabTargets NAMESPACE sphlab:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sphlab)
 configure_package_config_file(cmake/sphlabConfig.cmake.in ${PROJECT_BINARY_DIR}/sphlabConfig.cmake
                               INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sphlab)

@@ -1,8 +1,10 @@
 // The sphlab command: run, check and list plugins. Thin: all work is in the framework.
 #include <fmt/format.h>
 #include <omp.h>
+#include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/spdlog.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <csignal>
 #include <cstdio>
@@ -16,6 +18,7 @@
 #include "sphlab/scene.hpp"
 #include "sphlab/simulation.hpp"
 #include "sphlab/study.hpp"
+#include "sphlab/threads.hpp"
 #include "sphlab/version.hpp"
 
 namespace fs = std::filesystem;
@@ -23,106 +26,34 @@ using namespace sphlab;
 
 namespace {
 
-const char* kUsage =
-    "sphlab: composable SPH solver\n\n"
-    "usage: sphlab COMMAND [options]\n\n"
-    "commands:\n"
-    "  run SCENE      run a scene and write its results\n"
-    "  check SCENE    validate a scene and print the composed solver\n"
-    "  plugins [CAT]  list the models of every (or one) category with their parameters\n"
-    "  study STUDY    run a grid of scene variants and tabulate their cost and error\n\n"
-    "options: --help (also after a command), --version, -v (debug log), -q (warnings only),\n"
-    "         --plugin LIB (load a shared library of models first; also the scene key \"plugins\")\n";
-
-const char* kRunUsage =
-    "usage: sphlab run SCENE [--out DIR] [--set KEY=VALUE]... [--overwrite] [--threads N] [-v|-q]\n"
-    "       sphlab run --resume DIR [--set run.t_end=T] [--threads N]\n\n"
-    "  --out DIR        output folder (default: output.folder of the scene, else results/NAME)\n"
-    "  --set KEY=VALUE  override any scene value by dotted path, e.g. --set models.viscosity.0.alpha=0.01\n"
-    "                   (VALUE is JSON, else a string); validated like the scene itself\n"
-    "  --overwrite      allow a non-empty output folder (files of the same name are replaced, others kept)\n"
-    "  --threads N      OpenMP threads (default: OMP_NUM_THREADS or all cores)\n"
-    "  --no-progress    no progress lines\n"
-    "  --resume DIR     continue the run in DIR from its checkpoint.bin (bit-identical to an\n"
-    "                   uninterrupted run); checkpoints: output.checkpoint_every, the end of a run,\n"
-    "                   and SIGINT/SIGTERM (the step is finished, a checkpoint written, exit code 4)\n\n"
-    "exit codes: 0 done, 2 bad input (nothing written), 3 stability breach, 4 interrupted\n";
-
-const char* kCheckUsage =
-    "usage: sphlab check SCENE [--set KEY=VALUE]... [--json]\n\n"
-    "Validates SCENE (every error with its JSON pointer), then prints which plugin fills each\n"
-    "slot with all parameters (defaults included) and the derived values. Exit code 2 if invalid.\n";
-
-const char* kStudyUsage =
-    "usage: sphlab study STUDY [--out DIR] [--no-plots]\n\n"
-    "Runs every combination of the study's axes (docs/studies.md) below DIR/runs (default\n"
-    "results/studies/NAME), several at once where cores allow; finished runs are skipped and\n"
-    "interrupted ones resumed, so the command can be repeated. Then writes results.csv,\n"
-    "results.md and results.json, and plots (scripts/plot_study.py, needs python3-matplotlib).\n"
-    "Exit code 1 if a run failed (a stability breach is a result, not a failure).\n";
-
-const char* kPluginsUsage =
-    "usage: sphlab plugins [CATEGORY] [--json | --markdown]\n\n"
-    "Lists every registered model with its description, reference and parameters.\n";
-
+/// Options of every command; CLI11 fills them (global flags are accepted anywhere).
 struct Arguments {
-  std::vector<std::string> positional;
+  std::string scene;
   std::vector<std::string> overrides;
   std::string out;
   std::string resume;
-  bool overwrite = false, json_output = false, markdown = false, help = false, progress = true, plots = true;
+  std::string category;
+  bool overwrite = false, json_output = false, markdown = false, no_progress = false, no_plots = false;
   int threads = 0;
 };
 
-Arguments parse_arguments(int argc, char** argv, int first) {
-  Arguments a;
-  for (int k = first; k < argc; ++k) {
-    const std::string arg = argv[k];
-    auto value = [&](const std::string& flag) -> std::string {
-      if (k + 1 >= argc) throw InputError(flag, "missing value after " + flag, "write " + flag + " VALUE");
-      return argv[++k];
-    };
-    if (arg == "--help" || arg == "-h")
-      a.help = true;
-    else if (arg == "--set")
-      a.overrides.push_back(value(arg));
-    else if (arg.rfind("--set=", 0) == 0)
-      a.overrides.push_back(arg.substr(6));
-    else if (arg == "--out")
-      a.out = value(arg);
-    else if (arg == "--resume")
-      a.resume = value(arg);
-    else if (arg == "--plugin")
-      load_plugin_library(value(arg), "--plugin");
-    else if (arg == "--overwrite")
-      a.overwrite = true;
-    else if (arg == "--json")
-      a.json_output = true;
-    else if (arg == "--markdown")
-      a.markdown = true;
-    else if (arg == "--no-progress")
-      a.progress = false;
-    else if (arg == "--no-plots")
-      a.plots = false;
-    else if (arg == "--threads") {
-      const std::string v = value(arg);
-      try {
-        a.threads = std::stoi(v);
-      } catch (const std::exception&) {
-        a.threads = 0;
-      }
-      if (a.threads < 1)
-        throw InputError("--threads", "'" + v + "' is not a positive integer", "give e.g. --threads 2");
-    } else if (arg == "-v")
-      spdlog::set_level(spdlog::level::debug);
-    else if (arg == "-q")
-      spdlog::set_level(spdlog::level::warn);
-    else if (arg.size() > 1 && arg[0] == '-')
-      throw InputError(arg, "unknown option " + arg, "see sphlab COMMAND --help");
-    else
-      a.positional.push_back(arg);
-  }
-  return a;
+const char* kExitCodes =
+    "exit codes: 0 done; 1 internal error (a bug: please report it); 2 bad input (nothing written);\n"
+    "            3 stability breach (the run stopped, or finished having recorded breaches);\n"
+    "            4 interrupted (checkpoint written); 5 a study finished with failed runs\n";
+
+/// A file shipped with sphlab (scripts/, scenes/, ...), found relative to this program: the
+/// installed layout (bin/../share/sphlab) or the source tree of a build in SOURCE/build.
+/// SPHLAB_SHARE_DIR overrides both. Empty if not found.
+fs::path shipped_file(const fs::path& relative) {
+  std::vector<fs::path> roots;
+  if (const char* env = std::getenv("SPHLAB_SHARE_DIR")) roots.emplace_back(env);
+  const fs::path bin = fs::read_symlink("/proc/self/exe").parent_path();
+  roots.push_back(bin.parent_path() / "share" / "sphlab");
+  roots.push_back(bin.parent_path());
+  for (const auto& root : roots)
+    if (fs::exists(root / relative)) return root / relative;
+  return {};
 }
 
 void print_check(const Simulation& simulation) {
@@ -147,9 +78,7 @@ void print_check(const Simulation& simulation) {
 }
 
 int command_check(const Arguments& a) {
-  if (a.help) return std::fputs(kCheckUsage, stdout), kExitOk;
-  if (a.positional.size() != 1) throw InputError("check", "expected one scene file", "sphlab check SCENE");
-  Simulation simulation(load_scene(a.positional[0], a.overrides));
+  Simulation simulation(load_scene(a.scene, a.overrides));
   if (a.json_output)
     fmt::print("{}\n", simulation.composition().dump(2));
   else
@@ -194,17 +123,64 @@ void refuse_physics_changes(const Scene& original, const Scene& changed) {
                      "on --resume only run.t_end and output.* may change; start a new run for the rest");
 }
 
+/// Console at the chosen level, and run.log in the output folder with every message (debug
+/// included) from here on.
+void log_to_file(const fs::path& file) {
+  auto console = spdlog::default_logger()->sinks().front();
+  auto log_file = std::make_shared<spdlog::sinks::basic_file_sink_mt>(file.string(), true);
+  log_file->set_level(spdlog::level::debug);
+  console->set_level(spdlog::default_logger()->level());
+  auto logger = std::make_shared<spdlog::logger>("sphlab", spdlog::sinks_init_list{console, log_file});
+  logger->set_level(spdlog::level::debug);
+  logger->flush_on(spdlog::level::info);
+  spdlog::set_default_logger(logger);
+  spdlog::set_pattern("[%H:%M:%S] %^%l%$ %v");
+}
+
+/// Debug: the composed solver, one line per slot.
+void log_composition(const Simulation& run) {
+  const json c = run.composition();
+  for (const auto& [slot, value] : c["slots"].items()) {
+    for (const auto& s : value.is_array() ? value : json::array({value}))
+      spdlog::debug("composition: {} = {} {}", slot, s["plugin"].get<std::string>(), s["parameters"].dump());
+  }
+  for (const auto& [k, v] : c["derived"].items()) spdlog::debug("derived: {} = {}", k, v.dump());
+}
+
+/// Debug: neighbours per fluid particle (min / mean / max) of the current state.
+void log_neighbour_statistics(const Simulation& run) {
+  const std::size_t n = run.particles().fluid_count();
+  if (n == 0) return;
+  std::size_t low = SIZE_MAX, high = 0, sum = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t k = run.neighbour_count(i);
+    low = std::min(low, k), high = std::max(high, k), sum += k;
+  }
+  spdlog::debug("neighbours per fluid particle: min {}, mean {:.1f}, max {} (support {:.4g} m)", low,
+                static_cast<double>(sum) / static_cast<double>(n), high, run.context().support_radius);
+}
+
+/// Debug: wall time per phase, per step.
+void log_phase_times(const Simulation& run, std::size_t steps) {
+  if (steps == 0) return;
+  const PhaseTimes& t = run.phase_times();
+  const double per = 1e3 / static_cast<double>(steps);
+  spdlog::debug(
+      "ms per step: pair sweep {:.3f}, binning {:.3f}, boundary {:.3f}, EOS {:.3f}, reorder {:.3f}, integration "
+      "{:.3f}, trackers {:.3f}, observers {:.3f}, monitor {:.3f}; {} rate evaluations",
+      t.pair_sweep * per, t.binning * per, t.boundary * per, t.eos * per, t.reorder * per, t.integration() * per,
+      t.trackers * per, t.observers * per, t.monitor * per, t.rate_evaluations);
+}
+
 int command_run(const Arguments& a) {
-  if (a.help) return std::fputs(kRunUsage, stdout), kExitOk;
   const bool resume = !a.resume.empty();
-  if (a.positional.size() != (resume ? 0u : 1u))
+  if (resume == !a.scene.empty())
     throw InputError("run", resume ? "--resume takes the run folder, not a scene" : "expected one scene file",
                      "sphlab run SCENE [--out DIR], or sphlab run --resume DIR");
   if (resume && !fs::exists(fs::path(a.resume) / "scene.resolved.json"))
     throw InputError("--resume " + a.resume, "no scene.resolved.json in this folder",
                      "resume a folder written by sphlab run");
-  Scene scene =
-      load_scene(resume ? fs::path(a.resume) / "scene.resolved.json" : fs::path(a.positional[0]), a.overrides);
+  Scene scene = load_scene(resume ? fs::path(a.resume) / "scene.resolved.json" : fs::path(a.scene), a.overrides);
   if (resume && !a.overrides.empty())
     refuse_physics_changes(load_scene(fs::path(a.resume) / "scene.resolved.json"), scene);
   fs::path out = resume ? fs::path(a.resume) : fs::path(a.out);
@@ -214,19 +190,25 @@ int command_run(const Arguments& a) {
   scene.context.output_dir = out;
   Simulation run(std::move(scene));  // all plugin context checks, before anything is written
   prepare_output_folder(out, a.overwrite || resume);
-  if (a.threads > 0) omp_set_num_threads(a.threads);
+  log_to_file(out / "run.log");
+  const ThreadChoice threads = choose_thread_count(a.threads);
+  omp_set_num_threads(threads.threads);
   const json derived = run.composition()["derived"];
-  spdlog::info("scene {}: {} fluid particles, h = {:.4g} m, c0 = {:.4g} m/s, dt = {:.3g} s, {} threads -> {}",
+  spdlog::info("scene {}: {} fluid particles, h = {:.4g} m, c0 = {:.4g} m/s, dt = {:.3g} s, {} threads ({}) -> {}",
                run.scene().name, derived["fluid_particles"].get<std::size_t>(),
                derived["smoothing_length_h"].get<double>(), derived["c0"].get<double>(), derived["dt"].get<double>(),
-               omp_get_max_threads(), out.string());
+               threads.threads, threads.reason, out.string());
+  log_composition(run);
   std::signal(SIGINT, request_stop);
   std::signal(SIGTERM, request_stop);
   run.initialise();
+  log_neighbour_statistics(run);
   RunOptions options;
-  options.show_progress = a.progress;
+  options.show_progress = !a.no_progress;
   options.resume = resume;
   const RunSummary s = run.run(options);
+  log_neighbour_statistics(run);
+  log_phase_times(run, s.steps);
   spdlog::info(
       "{} steps to t = {:.4f} s in {:.1f} s wall ({:.3g} M particle-steps/s){}", s.steps, s.time, s.wall_seconds,
       s.wall_seconds > 0 ? s.steps * static_cast<double>(run.particles().fluid_count()) / s.wall_seconds * 1e-6 : 0.0,
@@ -241,13 +223,11 @@ int command_run(const Arguments& a) {
 }
 
 int command_study(const Arguments& a) {
-  if (a.help) return std::fputs(kStudyUsage, stdout), kExitOk;
-  if (a.positional.size() != 1) throw InputError("study", "expected one study file", "sphlab study STUDY.json");
-  const json raw = read_json_file(a.positional[0]);
+  const json raw = read_json_file(a.scene);
   const bool named = raw.is_object() && raw.contains("name") && raw["name"].is_string();
-  const std::string name = named ? raw["name"].get<std::string>() : fs::path(a.positional[0]).stem().string();
+  const std::string name = named ? raw["name"].get<std::string>() : fs::path(a.scene).stem().string();
   const fs::path out = a.out.empty() ? fs::path("results") / "studies" / name : fs::path(a.out);
-  const Study study = load_study(a.positional[0], fs::absolute(out));
+  const Study study = load_study(a.scene, fs::absolute(out));
   const std::string self = fs::read_symlink("/proc/self/exe").string();
   std::signal(SIGINT, request_stop);
   std::signal(SIGTERM, request_stop);
@@ -257,18 +237,19 @@ int command_study(const Arguments& a) {
     return kExitInterrupted;
   }
   spdlog::info("results: {}", (out / "results.md").string());
-  if (a.plots) {
-    const fs::path script = fs::path(SPHLAB_SCRIPTS_DIR) / "plot_study.py";
+  if (!a.no_plots) {
+    const fs::path script = shipped_file("scripts/plot_study.py");
     const std::string command = fmt::format("/usr/bin/python3 '{}' '{}'", script.string(), out.string());
-    if (!fs::exists("/usr/bin/python3") || !fs::exists(script) || std::system(command.c_str()) != 0)
-      spdlog::warn("no plots (needs /usr/bin/python3 with matplotlib and {}); the tables are written", script.string());
+    if (!fs::exists("/usr/bin/python3") || script.empty() || std::system(command.c_str()) != 0)
+      spdlog::warn(
+          "no plots (needs /usr/bin/python3 with matplotlib and scripts/plot_study.py); the tables are written");
   }
-  return failures > 0 ? 1 : kExitOk;
+  if (failures > 0) spdlog::warn("{} runs failed (see their run.log)", failures);
+  return failures > 0 ? kExitStudyFailures : kExitOk;
 }
 
 int command_plugins(const Arguments& a) {
-  if (a.help) return std::fputs(kPluginsUsage, stdout), kExitOk;
-  const std::string category = a.positional.empty() ? "" : a.positional[0];
+  const std::string& category = a.category;
   if (!category.empty()) {
     std::vector<std::string> names;
     for (const auto& c : Registry::categories()) names.push_back(c.name);
@@ -277,6 +258,7 @@ int command_plugins(const Arguments& a) {
           category, "unknown category '" + category + "'; categories: " + join(names) + did_you_mean(category, names),
           "sphlab plugins CATEGORY with one of those");
   }
+  if (a.json_output && a.markdown) throw InputError("--json", "--json and --markdown exclude each other", "give one");
   if (a.json_output)
     fmt::print("{}\n", plugins_json(category).dump(2));
   else if (a.markdown)
@@ -284,6 +266,22 @@ int command_plugins(const Arguments& a) {
   else
     fmt::print("{}", plugins_text(category));
   return kExitOk;
+}
+
+/// CLI11 adds -h/--help to every command; global flags are on the top level and fall through.
+CLI::App* add_command(CLI::App& app, const std::string& name, const std::string& description) {
+  CLI::App* command = app.add_subcommand(name, description);
+  command->fallthrough();
+  command->footer(kExitCodes);
+  return command;
+}
+
+void add_set_option(CLI::App* command, Arguments& a) {
+  command
+      ->add_option("--set", a.overrides,
+                   "override a scene value by dotted path (VALUE is JSON, else a string), validated like the "
+                   "scene; e.g. --set models.viscosity.0.alpha=0.01")
+      ->type_name("KEY=VALUE");
 }
 
 }  // namespace
@@ -294,22 +292,91 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "internal error: built-in models refused: {}\n", join(refusals, "; "));
     return kExitInternal;
   }
-  try {
-    if (argc < 2) {
-      std::fputs(kUsage, stderr);
+  Arguments a;
+  bool verbose = false, quiet = false;
+  std::vector<std::string> plugin_libraries;
+  CLI::App app("sphlab: composable SPH solver (docs in share/sphlab/docs or the source tree's docs/)", "sphlab");
+  app.set_version_flag("--version", std::string("sphlab ") + kVersion);
+  app.add_flag("-v,--verbose", verbose, "debug messages: composition, neighbour statistics, per-phase timings");
+  app.add_flag("-q,--quiet", quiet, "warnings and errors only")->excludes("--verbose");
+  app.add_option("--plugin", plugin_libraries, "load a shared library of models first (also the scene key \"plugins\")")
+      ->type_name("LIB");
+  app.require_subcommand(1);
+  app.footer(kExitCodes);
+
+  CLI::App* run = add_command(app, "run", "run a scene and write its results (and run.log) to its output folder");
+  run->add_option("scene", a.scene, "scene file (JSON)");
+  run->add_option("--out", a.out, "output folder (default: output.folder of the scene, else results/NAME)");
+  add_set_option(run, a);
+  run->add_flag("--overwrite", a.overwrite, "allow a non-empty output folder (same-named files are replaced)");
+  run->add_option("--threads", a.threads,
+                  "OpenMP threads (default: OMP_NUM_THREADS, else the cores other processes leave idle)")
+      ->check(CLI::PositiveNumber);
+  run->add_flag("--no-progress", a.no_progress, "no progress lines");
+  run->add_option("--resume", a.resume,
+                  "continue the run in DIR from its checkpoint.bin, bit-identical to an uninterrupted run (only "
+                  "run.t_end and output.* may be --set)")
+      ->type_name("DIR")
+      ->excludes("--out");
+
+  CLI::App* check = add_command(app, "check", "validate a scene and print the composed solver and derived values");
+  check->add_option("scene", a.scene, "scene file (JSON)")->required();
+  add_set_option(check, a);
+  check->add_flag("--json", a.json_output, "the composition as JSON");
+
+  CLI::App* plugins = add_command(app, "plugins", "list the models of every (or one) category with their parameters");
+  plugins->add_option("category", a.category, "one category, e.g. viscosity");
+  plugins->add_flag("--json", a.json_output, "as JSON");
+  plugins->add_flag("--markdown", a.markdown, "as Markdown (docs/plugins.md)");
+
+  CLI::App* study = add_command(app, "study", "run a grid of scene variants and tabulate their cost and error");
+  study->add_option("study", a.scene, "study file (JSON, docs/studies.md)")->required();
+  study->add_option("--out", a.out, "study folder (default results/studies/NAME); rerunning resumes it");
+  study->add_flag("--no-plots", a.no_plots, "tables only");
+
+  std::string help_topic;
+  CLI::App* help = app.add_subcommand("help", "help for a command: sphlab help COMMAND");
+  help->add_option("command", help_topic, "run, check, plugins or study");
+
+  const std::vector<std::string> commands = {"run", "check", "plugins", "study", "help"};
+  if (argc < 2) return std::fputs(app.help().c_str(), stderr), kExitBadInput;
+  for (int k = 1; k < argc; ++k) {  // the first word that is no option must be a command
+    const std::string word = argv[k];
+    if (word.starts_with("-")) {
+      if (word == "--plugin") ++k;
+      continue;
+    }
+    if (std::find(commands.begin(), commands.end(), word) == commands.end()) {
+      fmt::print(stderr, "error at {}: unknown command '{}'{}\n  fix: use run, check, plugins, study or help\n", word,
+                 word, did_you_mean(word, commands));
       return kExitBadInput;
     }
-    const std::string command = argv[1];
-    if (command == "--help" || command == "-h" || command == "help") return std::fputs(kUsage, stdout), kExitOk;
-    if (command == "--version") return fmt::print("sphlab {}\n", kVersion), kExitOk;
-    const Arguments a = parse_arguments(argc, argv, 2);
-    if (command == "run") return command_run(a);
-    if (command == "check") return command_check(a);
-    if (command == "plugins") return command_plugins(a);
-    if (command == "study") return command_study(a);
-    const std::vector<std::string> commands = {"run", "check", "plugins", "study"};
-    throw InputError(command, "unknown command '" + command + "'" + did_you_mean(command, commands),
-                     "use run, check, plugins or study (sphlab --help)");
+    break;
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    const std::string arguments = join(std::vector<std::string>(argv + 1, argv + argc), " ");
+    fmt::print(stderr, "error in the command line '{}': {}\n  fix: see sphlab --help or sphlab help COMMAND\n",
+               arguments, e.what());
+    return kExitBadInput;
+  }
+  spdlog::set_level(verbose ? spdlog::level::debug : quiet ? spdlog::level::warn : spdlog::level::info);
+  try {
+    if (help->parsed()) {
+      if (help_topic.empty()) return std::fputs(app.help().c_str(), stdout), kExitOk;
+      for (CLI::App* command : {run, check, plugins, study})
+        if (command->get_name() == help_topic) return std::fputs(command->help("sphlab").c_str(), stdout), kExitOk;
+      throw InputError("help " + help_topic,
+                       "unknown command '" + help_topic + "'" + did_you_mean(help_topic, commands),
+                       "sphlab help run|check|plugins|study");
+    }
+    for (const auto& library : plugin_libraries) load_plugin_library(library, "--plugin");
+    if (run->parsed()) return command_run(a);
+    if (check->parsed()) return command_check(a);
+    if (plugins->parsed()) return command_plugins(a);
+    return command_study(a);
   } catch (const InputError& e) {
     for (const auto& issue : e.issues()) fmt::print(stderr, "{}\n", issue.str());
     return kExitBadInput;

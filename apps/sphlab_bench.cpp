@@ -22,6 +22,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -38,6 +39,7 @@
 #include "sphlab/output.hpp"
 #include "sphlab/scene.hpp"
 #include "sphlab/simulation.hpp"
+#include "sphlab/version.hpp"
 
 namespace fs = std::filesystem;
 using namespace sphlab;
@@ -474,48 +476,41 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
 }  // namespace
 
 int main(int argc, char** argv) {
+  CLI::App app("sphlab-bench: speed of the paper's scheme, 1 and 2 threads (docs/benchmarks.md)", "sphlab-bench");
+  app.set_version_flag("--version", std::string("sphlab-bench ") + kVersion);
+  bool quick = false;
+  int reps = 3;
+  std::string csv_path, markdown_path;
+  app.add_flag("--quick", quick, "small sizes only (a minute instead of several)");
+  app.add_option("--reps", reps, "repetitions per case (medians are reported)")->check(CLI::Range(1, 1000));
+  app.add_option("--csv", csv_path, "also write the table as CSV")->type_name("FILE");
+  app.add_option("--markdown", markdown_path, "also write the tables as Markdown")->type_name("FILE");
+  app.footer("exit codes: 0 done; 1 internal error; 2 bad command line");
+
+  long particles = 10000;
+  int dimension = 2, threads = 1;
+  std::string variant = "solver";
+  CLI::App* one = app.add_subcommand("case", "run one case and print one JSON line (what the driver collects)");
+  one->add_option("--particles", particles, "fluid particles")->check(CLI::Range(100L, 50'000'000L));
+  one->add_option("--dimension", dimension, "2 or 3")->check(CLI::IsMember({2, 3}));
+  one->add_option("--variant", variant, "solver, solver_verlet, solver_dynamic_particles, ... (see the source)");
+  one->add_option("--threads", threads, "OpenMP threads")->check(CLI::PositiveNumber);
+  one->add_option("--reps", reps, "repetitions")->check(CLI::Range(1, 1000));
   try {
-    std::vector<std::string> args(argv + 1, argv + argc);
-    auto value = [&](const std::string& flag, const std::string& fallback) {
-      for (std::size_t k = 0; k + 1 < args.size(); ++k)
-        if (args[k] == flag) return args[k + 1];
-      return fallback;
-    };
-    auto number = [&](const std::string& flag, long fallback) {
-      const std::string v = value(flag, "");
-      if (v.empty()) return fallback;
-      try {
-        return std::stol(v);
-      } catch (const std::exception&) {
-        throw InputError(flag, "'" + v + "' is not an integer", "write " + flag + " N");
-      }
-    };
-    if (std::find(args.begin(), args.end(), "--help") != args.end()) {
-      std::cout << "usage: sphlab-bench [--quick] [--reps N] [--csv FILE] [--markdown FILE]\n"
-                   "       sphlab-bench case --particles N [--dimension 2|3] [--variant V] [--threads T] [--reps R]\n";
-      return 0;
-    }
-    const int reps = static_cast<int>(number("--reps", 3));
-    if (reps < 1) throw InputError("--reps", "needs at least 1 repetition", "write --reps 3");
-    if (!args.empty() && args[0] == "case") {
-      const long particles = number("--particles", 10000);
-      const long dimension = number("--dimension", 2);
-      const long threads = number("--threads", 1);
-      if (particles < 100 || particles > 50'000'000)
-        throw InputError("--particles", "must be within [100, 5e7]", "write --particles 10000");
-      if (dimension != 2 && dimension != 3) throw InputError("--dimension", "must be 2 or 3", "write --dimension 2");
-      if (threads < 1) throw InputError("--threads", "must be at least 1", "write --threads 1");
-      return run_case(static_cast<std::size_t>(particles), static_cast<int>(dimension), value("--variant", "solver"),
-                      static_cast<int>(threads), reps);
-    }
-    const bool quick = std::find(args.begin(), args.end(), "--quick") != args.end();
-    return run_driver(fs::read_symlink("/proc/self/exe").string(), quick, reps, value("--csv", ""),
-                      value("--markdown", ""));
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::cerr << "sphlab-bench: " << e.what() << " (see sphlab-bench --help)\n";
+    return kExitBadInput;
+  }
+  try {
+    if (one->parsed()) return run_case(static_cast<std::size_t>(particles), dimension, variant, threads, reps);
+    return run_driver(fs::read_symlink("/proc/self/exe").string(), quick, reps, csv_path, markdown_path);
   } catch (const InputError& e) {
     std::cerr << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
     std::cerr << "sphlab-bench: " << e.what() << "\n";
-    return 1;
+    return kExitInternal;
   }
 }

@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-packages=(cmake g++ make nlohmann-json3-dev libspdlog-dev libfmt-dev libeigen3-dev catch2 "$@")
+packages=(cmake g++ make nlohmann-json3-dev libspdlog-dev libfmt-dev libeigen3-dev libcli11-dev catch2 "$@")
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

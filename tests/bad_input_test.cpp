@@ -43,7 +43,7 @@ TEST_CASE("bad input table: exit codes and the path each message names") {
   test::write_text(existing / "results.csv", "keep");
   const std::string run = "run " + valid_scene_path() + " --out " + out.string();
   const std::vector<BadInput> cases = {
-      {"no command", "", 2, "usage"},
+      {"no command", "", 2, "Usage: sphlab"},
       {"unknown command", "simulate x.json", 2, "unknown command 'simulate'"},
       {"unknown option", run + " --fast", 2, "--fast"},
       {"missing option value", run + " --set", 2, "--set"},

@@ -6,6 +6,7 @@
 #include "helpers.hpp"
 #include "sphlab/output.hpp"
 #include "sphlab/plugin_docs.hpp"
+#include "sphlab/version.hpp"
 
 using namespace sphlab;
 namespace fs = std::filesystem;
@@ -25,16 +26,96 @@ json observed_scene() {
 }  // namespace
 
 TEST_CASE("version and help and unknown commands") {
-  CHECK(test::run_sphlab("--version").output == "sphlab 0.2.0\n");
-  for (const char* command : {"--help", "run --help", "check --help", "plugins --help"}) {
+  CHECK(test::run_sphlab("--version").output == std::string("sphlab ") + kVersion + "\n");
+  CHECK(test::run_sphlab("-v --version").exit_code == 0);  // global flags go anywhere
+  for (const char* command :
+       {"--help", "run --help", "check --help", "plugins --help", "study --help", "help run", "help", "run -h"}) {
     const auto r = test::run_sphlab(command);
     INFO(command);
     CHECK(r.exit_code == 0);
-    CHECK_THAT(r.output, Catch::Contains("usage: sphlab"));
+    CHECK_THAT(r.output, Catch::Contains("Usage: sphlab"));
+    CHECK_THAT(r.output, Catch::Contains("exit codes: 0 done; 1 internal error"));
   }
+  CHECK_THAT(test::run_sphlab("help run").output, Catch::Contains("--resume"));
+  CHECK_THAT(test::run_sphlab("help run").output, Catch::Contains("Usage: sphlab run"));
   const auto r = test::run_sphlab("rnu scene.json");
   CHECK(r.exit_code == 2);
-  CHECK_THAT(r.output, Catch::Contains("did you mean 'run'"));
+  CHECK_THAT(r.output, Catch::Contains("rnu"));
+  CHECK(test::run_sphlab("").exit_code == 2);
+  CHECK(test::run_sphlab("help rnu").exit_code == 2);
+}
+
+TEST_CASE("the command line refuses unknown options and bad values, and takes global flags anywhere") {
+  for (const char* line :
+       {"plugins --bogus", "run --bogus x.json", "check", "run --threads 0 x.json", "run --threads two x.json",
+        "plugins viscosity --json --markdown", "-q -v plugins", "run a.json b.json"}) {
+    INFO(line);
+    const auto r = test::run_sphlab(line);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.output, Catch::Contains("error"));
+  }
+  const auto quiet_first = test::run_sphlab("-q plugins kernel");
+  CHECK(quiet_first.exit_code == 0);
+  CHECK_THAT(quiet_first.output, Catch::Contains("cubic_spline"));
+  CHECK(test::run_sphlab("plugins kernel -q").output == quiet_first.output);
+}
+
+TEST_CASE("sphlab-bench refuses unknown options before running anything") {
+  const std::string bench = (fs::path(SPHLAB_BINARY).parent_path() / "sphlab-bench").string();
+  CHECK(test::run_command(bench + " --bogus").exit_code == 2);
+  CHECK(test::run_command(bench + " case --particles 10").exit_code == 2);
+  CHECK(test::run_command(bench + " --version").output == std::string("sphlab-bench ") + kVersion + "\n");
+  CHECK_THAT(test::run_command(bench + " --help").output, Catch::Contains("--quick"));
+}
+
+TEST_CASE("the version has one source: CITATION.cff says the version the program reports") {
+  CHECK_THAT(test::read_text(fs::path(SPHLAB_SOURCE_DIR) / "CITATION.cff"),
+             Catch::Contains(std::string("\nversion: ") + kVersion + "\n"));
+  CHECK(fs::exists(fs::path(SPHLAB_SOURCE_DIR) / "LICENSE"));
+}
+
+TEST_CASE("a run writes run.log with the debug messages, -v shows them and the console stays short without") {
+  json scene = test::small_scene();
+  scene["run"]["t_end"] = 0.01;
+  scene["output"] = {{"interval", 0.005}};
+  const fs::path file = test::write_scene("logged", scene);
+  const fs::path out = test::fresh_folder("logged_out");
+  const auto plain = test::run_sphlab("run " + file.string() + " --out " + out.string());
+  REQUIRE(plain.exit_code == 0);
+  const std::string log = test::read_text(out / "run.log");
+  for (const char* line : {"composition: /models/kernel = cubic_spline", "neighbours per fluid particle: min",
+                           "ms per step: pair sweep", "completed: 0 fluid particles lost, exit code 0"}) {
+    INFO(line);
+    CHECK_THAT(log, Catch::Contains(line));
+  }
+  CHECK_THAT(plain.output, !Catch::Contains("composition:"));
+  const auto verbose = test::run_sphlab("-v run " + file.string() + " --out " + out.string() + " --overwrite");
+  CHECK_THAT(verbose.output, Catch::Contains("composition: /models/kernel = cubic_spline"));
+  CHECK_THAT(verbose.output, Catch::Contains("ms per step"));
+}
+
+TEST_CASE("a scene that names no observers records energy, mean density and snapshots") {
+  json scene = test::small_scene();
+  scene["models"].erase("observers");
+  scene["run"]["t_end"] = 0.02;
+  scene["output"] = {{"interval", 0.01}};
+  const fs::path out = test::fresh_folder("default_observers");
+  REQUIRE(test::run_sphlab("run " + test::write_scene("bare", scene).string() + " --out " + out.string() + " -q")
+              .exit_code == 0);
+  for (const char* file : {"energy.csv", "mean_density.csv", "particles.pvd", "particles/frame_000002.vtu"}) {
+    INFO(file);
+    CHECK(fs::exists(out / file));
+  }
+  const VtuData frame = parse_vtu(test::read_text(out / "particles/frame_000002.vtu"));
+  for (const char* array : {"velocity", "acceleration", "rho", "p", "mass", "id", "kind"})
+    CHECK_NOTHROW(frame.at(array));
+  CHECK_THROWS(frame.at("drho"));  // scratch fields only on request
+  scene["models"]["observers"] = json::array({{{"type", "snapshots"}, {"fields", {"rho", "nonsense"}}}});
+  const auto bad = test::run_sphlab("run " + test::write_scene("bad_fields", scene).string() + " --out " +
+                                    out.string() + " --overwrite -q");
+  CHECK(bad.exit_code == 2);
+  CHECK_THAT(bad.output, Catch::Contains("error at /models/observers/0/fields"));
+  CHECK_THAT(bad.output, Catch::Contains("'nonsense'"));
 }
 
 TEST_CASE("sphlab plugins --json lists every model with its parameter specs") {

@@ -39,7 +39,6 @@ struct CommandResult {
   std::string output;  ///< stdout and stderr
 };
 
-/// Runs the sphlab binary with `arguments` (a shell-quoted string).
 /// One neighbour of a fluid particle as the solver's sweep sees it.
 struct SweptPair {
   std::uint32_t j;
@@ -58,8 +57,9 @@ inline std::vector<std::vector<SweptPair>> swept_neighbours(const Simulation& s)
   return rows;
 }
 
-inline CommandResult run_sphlab(const std::string& arguments) {
-  const std::string command = "(" + std::string(SPHLAB_BINARY) + " " + arguments + ") 2>&1";
+/// Runs a shell command line, stdout and stderr together.
+inline CommandResult run_command(const std::string& line) {
+  const std::string command = "(" + line + ") 2>&1";
   CommandResult result;
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) return result;
@@ -68,6 +68,11 @@ inline CommandResult run_sphlab(const std::string& arguments) {
   const int status = pclose(pipe);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
+}
+
+/// Runs the sphlab binary with `arguments` (a shell-quoted string).
+inline CommandResult run_sphlab(const std::string& arguments) {
+  return run_command(std::string(SPHLAB_BINARY) + " " + arguments);
 }
 
 /// This test process's scratch folder (unique per process, so concurrent test runs never share

@@ -8,27 +8,43 @@
 
 using namespace sphlab;
 
-TEST_CASE("VTU output parses back to the same points and fields") {
-  ParticleSet p(3);
-  for (const char* name : {"x", "y", "z", "rho", "p"}) p.add_field(name);
-  p.resize_persistent(4);
+TEST_CASE("VTU output is binary with vector velocity, integer ids and kinds, and parses back exactly") {
+  ParticleSet p(2);
+  for (const char* name : {"x", "y", "vx", "vy", "rho", "id"}) p.add_field(name);
+  p.resize_persistent(3, 1);
   for (std::size_t i = 0; i < 4; ++i) {
     p.field("x")[i] = 0.1 * i;
-    p.field("y")[i] = -0.25 * i;
-    p.field("z")[i] = 1.0 / 3.0 + i;
+    p.field("y")[i] = 1.0 / 3.0 - 0.25 * i;
+    p.field("vx")[i] = 2.0 * i;
+    p.field("vy")[i] = -1.0 / 7.0;
     p.field("rho")[i] = 1000 + i;
-    p.field("p")[i] = -5.5 * i;
+    p.field("id")[i] = 10 + i;
   }
-  const VtuData data = parse_vtu(vtu_text(p, 4, {"rho", "p"}));
+  const std::vector<VtuArray> arrays = {{"velocity", VtuArray::Type::float64, {"vx", "vy"}},
+                                        {"rho", VtuArray::Type::float64, {"rho"}},
+                                        {"id", VtuArray::Type::int64, {"id"}},
+                                        {"kind", VtuArray::Type::kind, {}}};
+  const std::string text = vtu_text(p, 4, arrays);
+  CHECK_THAT(text, Catch::Contains("<AppendedData encoding=\"raw\">"));
+  CHECK_THAT(text, Catch::Contains("Name=\"velocity\" NumberOfComponents=\"3\""));
+  CHECK(text.size() < 4 * (3 * 8 + 3 * 8 + 8 + 8 + 1 + 8 + 8 + 1) + 2000);  // binary: bytes per value, not digits
+  const VtuData data = parse_vtu(text);
   REQUIRE(data.points.size() == 12);
+  CHECK(data.at("velocity").components == 3);
+  CHECK(data.at("id").type == "Int64");
+  CHECK(data.at("kind").type == "UInt8");
   for (std::size_t i = 0; i < 4; ++i) {
-    CHECK(data.points[3 * i] == Approx(p.field("x")[i]).margin(1e-12));
-    CHECK(data.points[3 * i + 1] == Approx(p.field("y")[i]).margin(1e-12));
-    CHECK(data.points[3 * i + 2] == Approx(p.field("z")[i]).epsilon(1e-9));
-    CHECK(data.array("rho")[i] == Approx(1000 + i));
-    CHECK(data.array("p")[i] == Approx(-5.5 * i).margin(1e-12));
+    CHECK(data.points[3 * i] == p.field("x")[i]);  // bit for bit
+    CHECK(data.points[3 * i + 1] == p.field("y")[i]);
+    CHECK(data.points[3 * i + 2] == 0.0);
+    CHECK(data.array("velocity")[3 * i] == p.field("vx")[i]);
+    CHECK(data.array("velocity")[3 * i + 1] == p.field("vy")[i]);
+    CHECK(data.array("velocity")[3 * i + 2] == 0.0);
+    CHECK(data.array("rho")[i] == p.field("rho")[i]);
+    CHECK(data.array("id")[i] == 10 + i);
+    CHECK(data.array("kind")[i] == (i < 3 ? 0 : 1));  // three fluid, one wall particle
   }
-  CHECK_THROWS(data.array("velocity"));
+  CHECK_THROWS(data.array("acceleration"));
 }
 
 TEST_CASE("atomic writes leave no temporary file and replace old content") {

@@ -3,8 +3,9 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <cstdint>
+#include <cstring>
 #include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 namespace sphlab {
@@ -47,31 +48,70 @@ void CsvSeries::restore(const std::string& content) {
   if (!stream_) throw std::runtime_error("cannot append to " + path_.string());
 }
 
-std::string vtu_text(const ParticleSet& particles, std::size_t count, const std::vector<std::string>& fields) {
+namespace {
+
+/// Appends a raw appended-data block: UInt64 byte count, then the values.
+template <class T>
+void append_block(std::string& data, const std::vector<T>& values) {
+  const std::uint64_t bytes = values.size() * sizeof(T);
+  data.append(reinterpret_cast<const char*>(&bytes), sizeof bytes);
+  data.append(reinterpret_cast<const char*>(values.data()), bytes);
+}
+
+const char* vtk_type(VtuArray::Type type) {
+  return type == VtuArray::Type::float64 ? "Float64" : type == VtuArray::Type::int64 ? "Int64" : "UInt8";
+}
+
+}  // namespace
+
+std::string vtu_text(const ParticleSet& particles, std::size_t count, const std::vector<VtuArray>& arrays) {
+  std::string header, data;
+  auto data_array = [&](const std::string& attributes) {
+    header += fmt::format("<DataArray {} format=\"appended\" offset=\"{}\"/>\n", attributes, data.size());
+  };
   const auto x = particles.vector_field(ParticleSet::position_names());
-  std::string s;
-  s.reserve(count * (60 + 20 * fields.size()) + 1024);
-  s += "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
-       "<UnstructuredGrid>\n";
-  s += fmt::format("<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", count, count);
-  s += "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  std::vector<double> points(3 * count, 0.0);
   for (std::size_t i = 0; i < count; ++i)
-    s += fmt::format("{:.10g} {:.10g} {:.10g}\n", x[0][i], x[1][i], x[2] ? x[2][i] : 0.0);
-  s += "</DataArray>\n</Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < count; ++i) s += fmt::format("{}\n", i);
-  s += "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < count; ++i) s += fmt::format("{}\n", i + 1);
-  s += "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
-  for (std::size_t i = 0; i < count; ++i) s += "1\n";  // VTK_VERTEX
-  s += "</DataArray>\n</Cells>\n<PointData>\n";
-  for (const auto& name : fields) {
-    const double* f = particles.field(name);
-    s += fmt::format("<DataArray type=\"Float64\" Name=\"{}\" format=\"ascii\">\n", name);
-    for (std::size_t i = 0; i < count; ++i) s += fmt::format("{:.10g}\n", f[i]);
-    s += "</DataArray>\n";
+    for (int d = 0; d < particles.dimension(); ++d) points[3 * i + d] = x[d][i];
+  header += fmt::format("<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n<Points>\n", count, count);
+  data_array("type=\"Float64\" NumberOfComponents=\"3\"");
+  append_block(data, points);
+  header += "</Points>\n<Cells>\n";
+  std::vector<std::int64_t> index(count);
+  for (std::size_t i = 0; i < count; ++i) index[i] = static_cast<std::int64_t>(i);
+  data_array("type=\"Int64\" Name=\"connectivity\"");
+  append_block(data, index);
+  for (auto& k : index) ++k;
+  data_array("type=\"Int64\" Name=\"offsets\"");
+  append_block(data, index);
+  data_array("type=\"UInt8\" Name=\"types\"");
+  append_block(data, std::vector<std::uint8_t>(count, 1));  // VTK_VERTEX
+  header += "</Cells>\n<PointData>\n";
+  for (const VtuArray& a : arrays) {
+    if (a.type == VtuArray::Type::kind) {
+      data_array(fmt::format("type=\"UInt8\" Name=\"{}\"", a.name));
+      append_block(data, std::vector<std::uint8_t>(particles.kind(), particles.kind() + count));
+    } else if (a.type == VtuArray::Type::int64) {
+      const double* f = particles.field(a.fields.at(0));
+      std::vector<std::int64_t> values(count);
+      for (std::size_t i = 0; i < count; ++i) values[i] = static_cast<std::int64_t>(f[i]);
+      data_array(fmt::format("type=\"Int64\" Name=\"{}\"", a.name));
+      append_block(data, values);
+    } else {
+      const std::size_t components = a.fields.size() == 1 ? 1 : 3;
+      std::vector<double> values(components * count, 0.0);
+      for (std::size_t c = 0; c < a.fields.size(); ++c) {
+        const double* f = particles.field(a.fields[c]);
+        for (std::size_t i = 0; i < count; ++i) values[components * i + c] = f[i];
+      }
+      data_array(fmt::format("type=\"Float64\" Name=\"{}\" NumberOfComponents=\"{}\"", a.name, components));
+      append_block(data, values);
+    }
   }
-  s += "</PointData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
-  return s;
+  return "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
+         "header_type=\"UInt64\">\n<UnstructuredGrid>\n" +
+         header + "</PointData>\n</Piece>\n</UnstructuredGrid>\n<AppendedData encoding=\"raw\">\n_" + data +
+         "\n</AppendedData>\n</VTKFile>\n";
 }
 
 std::string pvd_text(const std::vector<std::pair<double, std::string>>& frames) {
@@ -82,49 +122,69 @@ std::string pvd_text(const std::vector<std::pair<double, std::string>>& frames) 
   return s;
 }
 
-const std::vector<double>& VtuData::array(const std::string& name) const {
+const VtuData::Array& VtuData::at(const std::string& name) const {
   for (const auto& entry : arrays)
-    if (entry.first == name) return entry.second;
+    if (entry.name == name) return entry;
   throw std::runtime_error("VTU has no array '" + name + "'");
 }
 
 namespace {
 
-std::vector<double> parse_numbers(const std::string& text) {
-  std::vector<double> values;
-  std::istringstream body(text);
-  for (double v; body >> v;) values.push_back(v);
-  return values;
+std::string attribute(const std::string& tag, const std::string& name) {
+  const auto at = tag.find(" " + name + "=\"");
+  if (at == std::string::npos) return "";
+  const auto begin = at + name.size() + 3;
+  return tag.substr(begin, tag.find('"', begin) - begin);
 }
 
-/// Calls f(tag, body) for every DataArray between `open` and `close` tags of `text`.
-template <class F>
-void for_each_data_array(const std::string& text, const std::string& open, const std::string& close, F f) {
-  const std::size_t begin = text.find(open);
-  const std::size_t end = text.find(close);
-  if (begin == std::string::npos || end == std::string::npos) return;
-  for (std::size_t pos = text.find("<DataArray", begin); pos != std::string::npos && pos < end;
-       pos = text.find("<DataArray", pos + 1)) {
-    const std::size_t tag_end = text.find('>', pos);
-    const std::size_t body_end = text.find("</DataArray>", tag_end);
-    if (tag_end == std::string::npos || body_end == std::string::npos)
-      throw std::runtime_error("VTU: unterminated DataArray");
-    f(text.substr(pos, tag_end - pos), text.substr(tag_end + 1, body_end - tag_end - 1));
-  }
+/// Values of the appended block at `offset` (after the '_' of the AppendedData section).
+std::vector<double> read_block(const std::string& text, std::size_t base, std::size_t offset, const std::string& type) {
+  std::uint64_t bytes = 0;
+  if (base + offset + sizeof bytes > text.size()) throw std::runtime_error("VTU: block offset past the end");
+  std::memcpy(&bytes, text.data() + base + offset, sizeof bytes);
+  const char* begin = text.data() + base + offset + sizeof bytes;
+  if (base + offset + sizeof bytes + bytes > text.size()) throw std::runtime_error("VTU: block past the end");
+  std::vector<double> values;
+  auto convert = [&](auto sample) {
+    using T = decltype(sample);
+    values.resize(bytes / sizeof(T));
+    for (std::size_t k = 0; k < values.size(); ++k) {
+      T v;
+      std::memcpy(&v, begin + k * sizeof(T), sizeof(T));
+      values[k] = static_cast<double>(v);
+    }
+  };
+  if (type == "Float64")
+    convert(double{});
+  else if (type == "Int64")
+    convert(std::int64_t{});
+  else if (type == "UInt8")
+    convert(std::uint8_t{});
+  else
+    throw std::runtime_error("VTU: unsupported type " + type);
+  return values;
 }
 
 }  // namespace
 
 VtuData parse_vtu(const std::string& text) {
+  const std::size_t appended = text.find("<AppendedData encoding=\"raw\">");
+  if (appended == std::string::npos) throw std::runtime_error("VTU: no raw appended data");
+  const std::size_t base = text.find('_', appended) + 1;
+  const std::size_t point_data = text.find("<PointData>");
   VtuData data;
-  for_each_data_array(text, "<Points>", "</Points>",
-                      [&](const std::string&, const std::string& body) { data.points = parse_numbers(body); });
-  for_each_data_array(text, "<PointData>", "</PointData>", [&](const std::string& tag, const std::string& body) {
-    const auto name_at = tag.find("Name=\"");
-    if (name_at == std::string::npos) throw std::runtime_error("VTU: point-data array without a name");
-    const auto name_end = tag.find('"', name_at + 6);
-    data.arrays.emplace_back(tag.substr(name_at + 6, name_end - name_at - 6), parse_numbers(body));
-  });
+  for (std::size_t pos = text.find("<DataArray"); pos != std::string::npos && pos < appended;
+       pos = text.find("<DataArray", pos + 1)) {
+    const std::string tag = text.substr(pos, text.find('>', pos) - pos);
+    std::vector<double> values = read_block(text, base, std::stoull(attribute(tag, "offset")), attribute(tag, "type"));
+    if (pos < point_data && attribute(tag, "Name").empty()) {
+      data.points = std::move(values);
+    } else if (pos > point_data) {
+      const std::string components = attribute(tag, "NumberOfComponents");
+      data.arrays.push_back({attribute(tag, "Name"), attribute(tag, "type"),
+                             components.empty() ? 1 : std::stoi(components), std::move(values)});
+    }
+  }
   return data;
 }
 

@@ -40,8 +40,9 @@ const std::vector<CategoryInfo>& Registry::categories() {
        R::tracker},
       {"integrator", "time integration scheme", "/models/integrator", false, "improved_euler", R::integrator},
       {"time_step", "time-step control", "/run/time_step", false, nullptr, R::time_step},
-      {"observer", "diagnostics and output written while the run goes (a list)", "/models/observers", true, none,
-       R::observer},
+      // A scene that names no observers still records the basics, at output.interval.
+      {"observer", "diagnostics and output written while the run goes (a list)", "/models/observers", true,
+       json::array({"energy", "mean_density", "snapshots"}), R::observer},
   };
   return list;
 }

@@ -104,8 +104,8 @@ json resolve_slot(const CategoryInfo& category, const json* given, IssueList& is
                      join(Registry::instance().names(category.name)));
       return json::object();
     }
-    return category.is_list ? json::array()
-                            : resolve_selection(category, category.default_selection, category.slot, issues);
+    if (!category.is_list) return resolve_selection(category, category.default_selection, category.slot, issues);
+    given = &category.default_selection;  // a list slot's default list (often empty)
   }
   if (!category.is_list) return resolve_selection(category, *given, category.slot, issues);
   if (!given->is_array()) {

@@ -42,7 +42,17 @@ RunSummary Simulation::run(const RunOptions& options) {
   write_file_atomic(scene_.context.output_dir / "scene.resolved.json", scene_.resolved.dump(2) + "\n");
   write_file_atomic(scene_.context.output_dir / "composition.json", composition().dump(2) + "\n");
   last_observed_.assign(observers_.size(), -std::numeric_limits<double>::infinity());
-  for (const auto& o : observers_) o->start(*this);
+  {  // observers check what they need of the initialised state (fields, positions)
+    IssueList issues;
+    const auto& selections = scene_.models("observer");
+    for (std::size_t k = 0; k < observers_.size(); ++k) try {
+        observers_[k]->start(*this);
+      } catch (const InputError& e) {
+        for (const auto& issue : e.issues())
+          issues.add(selections[k].pointer + issue.pointer, issue.message, issue.fix);
+      }
+    issues.throw_if_any();
+  }
   if (options.resume) {
     for (std::size_t k = 0; k < observers_.size(); ++k) observers_[k]->restore_state(checkpoint["observers"][k]);
     spdlog::info("resumed at t = {:.6g} s (step {})", time_, steps_);

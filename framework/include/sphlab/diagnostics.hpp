@@ -13,6 +13,7 @@ enum ExitCode : int {
   kExitBadInput = 2,
   kExitUnstable = 3,
   kExitInterrupted = 4,
+  kExitStudyFailures = 5,  ///< a study finished, some of its runs failed
 };
 
 struct InputIssue {

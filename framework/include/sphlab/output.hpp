@@ -33,17 +33,33 @@ class CsvSeries {
   std::ofstream stream_;  ///< the file, opened for appending
 };
 
-/// VTK XML UnstructuredGrid of particles [0, count) as vertices, with the named scalar
-/// fields as point data (ASCII, readable by ParaView and by read_vtu_points below).
-std::string vtu_text(const ParticleSet& particles, std::size_t count, const std::vector<std::string>& fields);
+/// One point-data array of a VTU frame: a scalar field, a vector field (its components as
+/// one 3-component array, unused components 0, so ParaView draws it as a vector), the ids as
+/// integers, or the particles' roles (kinds).
+struct VtuArray {
+  enum class Type { float64, int64, kind };
+  std::string name;
+  Type type = Type::float64;
+  std::vector<std::string> fields;  ///< the scalar field or the D components; empty for kind
+};
+
+/// VTK XML UnstructuredGrid of particles [0, count) as vertices with the given point data,
+/// binary: raw appended data with UInt64 block headers (8 bytes per double; ParaView, VTK).
+std::string vtu_text(const ParticleSet& particles, std::size_t count, const std::vector<VtuArray>& arrays);
 /// A ParaView .pvd collection listing (time, file) pairs.
 std::string pvd_text(const std::vector<std::pair<double, std::string>>& frames);
 
-/// Parsed VTU content (used by tests and tools): points and named point-data arrays.
+/// Parsed VTU content written by vtu_text (used by tests and tools).
 struct VtuData {
+  struct Array {
+    std::string name, type;  ///< VTK type name: Float64, Int64, UInt8
+    int components = 1;
+    std::vector<double> values;  ///< components per point, point by point
+  };
   std::vector<double> points;  ///< 3 per point
-  std::vector<std::pair<std::string, std::vector<double>>> arrays;
-  const std::vector<double>& array(const std::string& name) const;
+  std::vector<Array> arrays;
+  const Array& at(const std::string& name) const;
+  const std::vector<double>& array(const std::string& name) const { return at(name).values; }
 };
 VtuData parse_vtu(const std::string& text);
 

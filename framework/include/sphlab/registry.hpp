@@ -51,7 +51,7 @@ struct CategoryInfo {
   std::string description;
   std::string slot;        ///< JSON pointer of the scene slot: "/models/kernel"
   bool is_list = false;    ///< the slot takes a list of models
-  json default_selection;  ///< when the scene omits the slot; null: the slot is required
+  json default_selection;  ///< when the scene omits the slot (a list for list slots); null: required
   CategoryRole role = CategoryRole::rate_term;
 };
 

@@ -1,0 +1,21 @@
+#pragma once
+// The OpenMP thread count of a run. Results do not depend on it (the sums are ordered), only
+// the speed does: on a shared machine more threads than free cores make every barrier wait
+// for a descheduled thread, and a run slows down several times.
+#include <string>
+
+namespace sphlab {
+
+struct ThreadChoice {
+  int threads = 1;
+  std::string reason;  ///< why this count, for the log
+};
+
+/// `requested` if positive (--threads), else OMP_NUM_THREADS if set, else the cores that
+/// other processes leave idle (sampled from /proc/stat over `sample_seconds`), at least 1.
+ThreadChoice choose_thread_count(int requested, double sample_seconds = 0.2);
+
+/// Cores kept busy by all processes over `sample_seconds` (from /proc/stat); negative if unknown.
+double busy_cores(double sample_seconds);
+
+}  // namespace sphlab
