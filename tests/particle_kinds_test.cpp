@@ -176,6 +176,19 @@ TEST_CASE("a run with escaped particles reports them in run_summary.json and esc
   const std::string csv = test::read_text(out / "escaped_particles.csv");
   CHECK(csv.rfind("t_s,step,removed,removed_total\n", 0) == 0);
   CHECK_THAT(r.output, Catch::Contains("left the domain and were removed"));
+  CHECK_THAT(r.output, Catch::Contains("fluid particle left the domain through the "));  // names the face
+}
+
+TEST_CASE("known defect: inviscid ghost walls let the fluid through the bottom, and the message says which wall") {
+  json scene = test::small_scene();
+  scene["models"]["viscosity"] = json::array();  // the default scheme: no viscosity, ghost walls
+  scene["fluid"][0]["max"] = {0.3, 0.6};
+  scene["run"]["t_end"] = 0.2;
+  const auto out = test::fresh_folder("ghost_leak");
+  const auto r = test::run_sphlab("run " + test::write_scene("ghost_leak", scene).string() + " --out " +
+                                  out.string() + " -q --set models.observers=[]");
+  CHECK(r.exit_code == 3);
+  CHECK_THAT(r.output, Catch::Contains("through the wall 'bottom' (the boundary model let it through)"));
 }
 
 TEST_CASE("kinds declare the integrated state: fluid moves and integrates rho, DBC walls integrate rho") {

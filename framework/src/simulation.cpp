@@ -428,6 +428,21 @@ void Simulation::reorder_particles() {
   phase_times_.reorder += seconds_since(t);
 }
 
+std::string Simulation::crossed_face(std::size_t i) const {
+  static const char* names[3][2] = {{"left", "right"}, {"bottom", "top"}, {"back", "front"}};
+  const SceneContext& c = scene_.context;
+  const auto x = particles_.vector_field(ParticleSet::position_names());
+  for (int d = 0; d < c.dimension; ++d) {
+    const int side = x[d][i] < escape_lo_[d] ? 0 : x[d][i] > escape_hi_[d] ? 1 : -1;
+    if (side < 0) continue;
+    const std::string face = names[d][side];
+    for (const Wall& w : c.walls)
+      if (w.axis == d && w.side == side) return "through the wall '" + face + "' (the boundary model let it through)";
+    return "through the open '" + face + "' face (no wall there: add \"" + face + "\" to /domain/walls to close it)";
+  }
+  return "";
+}
+
 void Simulation::remove_escaped() {
   const SceneContext& c = scene_.context;
   ParticleSet& p = particles_;
@@ -449,7 +464,8 @@ void Simulation::remove_escaped() {
   escape_flags_.assign(p.persistent_count(), 0);
   for (std::size_t i = first_escaped; i < n; ++i) escape_flags_[i] = outside(i);
   if (first_escaped < n)
-    record_breach("left_domain", first_escaped, "fluid particle left the domain (removed from the computation)");
+    record_breach("left_domain", first_escaped,
+                  "fluid particle left the domain " + crossed_face(first_escaped) + " (removed from the computation)");
   const auto removed =
       static_cast<std::size_t>(reductions_->sum(static_cast<double>(p.remove_persistent(escape_flags_))));
   escapes_.push_back({time_, steps_, removed});

@@ -111,6 +111,8 @@ class Simulation : private Stepper {
   void sweep_kind(Kind kind, const std::vector<PairTerm*>& terms, SourceFilter source);
   /// Number of particles within the support radius of fluid particle i (cold path).
   std::size_t neighbour_count(std::size_t i) const;
+  /// Which face of the domain fluid particle i is beyond, in words (wall or open face).
+  std::string crossed_face(std::size_t i) const;
   /// Runs the trackers (diagnostic pair terms) on the refreshed state.
   void update_trackers();
   /// The force the boundary exerts on the fluid, sum_i m_i a_i over the fluid of the part of
