@@ -5,6 +5,7 @@
 #   e.g. scripts/bench_ab.sh /tmp/old/build build 5 --particles 100000 --dimension 2
 # Run on a quiet machine: other jobs make the timings meaningless (docs/benchmarks.md).
 set -euo pipefail
+if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then sed -n '2,/^[^#]/s/^# \{0,1\}//p' "$0"; exit 0; fi
 a="$1"; b="$2"; pairs="${3:-5}"; shift 3 || shift $#
 args=("$@"); [ ${#args[@]} -eq 0 ] && args=(--particles 100000)
 out=$(mktemp); trap 'rm -f "$out"' EXIT

@@ -13,6 +13,9 @@ import math
 import os
 import sys
 
+if __name__ == "__main__" and any(a in ("-h", "--help") for a in sys.argv[1:]):
+    sys.exit(print(__doc__))  # before matplotlib, so help works without it
+
 import matplotlib
 
 matplotlib.use("Agg")

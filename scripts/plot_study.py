@@ -13,6 +13,9 @@ import math
 import os
 import sys
 
+if __name__ == "__main__" and any(a in ("-h", "--help") for a in sys.argv[1:]):
+    sys.exit(print(__doc__))  # before matplotlib, so help works without it
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -33,20 +36,27 @@ def columns(path):
 
 
 def stopped(run):
-    """Whether the run ended early (stability monitor, NaN): its error is not a result."""
-    return run["metrics"].get("stopped_by") is not None
+    """Whether the run stopped early or recorded stability breaches (lost fluid, density or
+    speed out of band): its error is not a result."""
+    verdict = run["metrics"].get("verdict")
+    return run["metrics"].get("stopped_by") is not None or (verdict is not None and verdict != "completed")
+
+
+def cost(run):
+    """CPU seconds of the run, all threads (wall time on older runs that did not record it)."""
+    return run["metrics"].get("cpu_time") or run["metrics"].get("wall_time")
 
 
 def pareto(ax, runs, error_key, error_label):
-    """Error against wall time, one line per value of the first axis; the Pareto front dashed.
-    Runs that stopped early are drawn hollow and never enter the front."""
+    """Error against cost (CPU seconds), one line per value of the first axis; the Pareto front
+    dashed. Runs that stopped early or breached are drawn hollow and never enter the front."""
     groups = {}
     for r in runs:
         groups.setdefault(r["labels"][0], []).append(r)
     points = []
     for label, group in groups.items():
-        rows = sorted((r["metrics"]["wall_time"], r["metrics"][error_key], stopped(r)) for r in group
-                      if r["metrics"].get(error_key) and r["metrics"].get("wall_time"))  # the reference's own 0 left out
+        rows = sorted((cost(r), r["metrics"][error_key], stopped(r)) for r in group
+                      if r["metrics"].get(error_key) and cost(r))  # the reference's own 0 left out
         if not rows:
             continue
         line, = ax.plot([p[0] for p in rows], [p[1] for p in rows], "-", label=label)
@@ -54,7 +64,7 @@ def pareto(ax, runs, error_key, error_label):
             ax.plot(x, y, "o", color=line.get_color(), markerfacecolor="none" if early else line.get_color())
         points += [(x, y) for x, y, early in rows if not early]
     if any(stopped(r) for r in runs):
-        ax.plot([], [], "o", color="gray", markerfacecolor="none", label="stopped early (not a result)")
+        ax.plot([], [], "o", color="gray", markerfacecolor="none", label="stopped or breached (not a result)")
     front, best = [], math.inf
     for x, y in sorted(points):
         if y < best:
@@ -63,7 +73,7 @@ def pareto(ax, runs, error_key, error_label):
     if front:
         ax.plot([p[0] for p in front], [p[1] for p in front], "k--", lw=1, label="Pareto front")
     ax.set_xscale("log")
-    ax.set_xlabel("wall time [s]")
+    ax.set_xlabel("cost: CPU time, all threads [s]")
     ax.set_ylabel(error_label)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7)

@@ -9,6 +9,7 @@
 # minutes on 2 cores.
 # Usage: scripts/run_accuracy_study.sh [BUILD_DIR]   (default build)
 set -euo pipefail
+if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then sed -n '2,/^[^#]/s/^# \{0,1\}//p' "$0"; exit 0; fi
 root=$(cd "$(dirname "$0")/.." && pwd)
 build="${1:-$root/build}"
 out="$root/results/studies/accuracy_treatments"

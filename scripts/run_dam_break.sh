@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The main job: the paper's dam break (5000 particles, XSPH eps 0.03 + alpha 0.06, dt 1e-4 s,
 # to t = 2 s) with its plots. Results and PNGs go to results/dam_break_paper_5000/ (or $1).
+# Usage: bash scripts/run_dam_break.sh [RESULTS_DIR]
 set -euo pipefail
+if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then sed -n '2,/^[^#]/s/^# \{0,1\}//p' "$0"; exit 0; fi
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh python3-matplotlib
 out="${1:-results/dam_break_paper_5000}"

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Builds the scene-loader libFuzzer target with clang (build-fuzz/) and fuzzes for a bounded
-# time: bash scripts/run_fuzz.sh [SECONDS] (default 60). Crashes are saved in build-fuzz/.
+# time. Crashes are saved in build-fuzz/.
+# Usage: bash scripts/run_fuzz.sh [SECONDS]   (default 60)
 set -euo pipefail
+if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then sed -n '2,/^[^#]/s/^# \{0,1\}//p' "$0"; exit 0; fi
 cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 bash scripts/setup.sh clang libomp-dev libclang-rt-14-dev

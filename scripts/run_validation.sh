@@ -8,6 +8,7 @@
 # machine; the wall times are in the tables.
 # Usage: scripts/run_validation.sh [BUILD_DIR]   (default build)
 set -euo pipefail
+if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then sed -n '2,/^[^#]/s/^# \{0,1\}//p' "$0"; exit 0; fi
 root=$(cd "$(dirname "$0")/.." && pwd)
 build="${1:-$root/build}"
 out="$root/results/validation/lobovsky"

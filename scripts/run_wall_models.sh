@@ -7,6 +7,7 @@
 # on 1 thread.
 # usage: bash scripts/run_wall_models.sh [RESULTS_DIR [MODEL...]]   (default results/wall_models, all)
 set -euo pipefail
+if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then sed -n '2,/^[^#]/s/^# \{0,1\}//p' "$0"; exit 0; fi
 cd "$(dirname "$0")/.."
 out="${1:-results/wall_models}"
 mkdir -p "$out"

@@ -2,6 +2,7 @@
 # Installs the Debian packages sphlab needs (if missing) and builds it in build/.
 # Usage: bash scripts/setup.sh [extra Debian packages...]
 set -euo pipefail
+if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then sed -n '2,/^[^#]/s/^# \{0,1\}//p' "$0"; exit 0; fi
 cd "$(dirname "$0")/.."
 
 packages=(cmake g++ make nlohmann-json3-dev libspdlog-dev libfmt-dev libeigen3-dev libcli11-dev catch2 "$@")

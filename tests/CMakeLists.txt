@@ -19,3 +19,6 @@ catch_discover_tests(sphlab_tests TEST_SPEC "[threads]" TEST_PREFIX "threads: "
 add_test(NAME external_plugin_library_builds_loads_and_acts
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/external_plugin_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(external_plugin_library_builds_loads_and_acts PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1" TIMEOUT 300)
+
+# Every script answers --help (exit 0, a usage line) without running anything.
+add_test(NAME every_script_answers_help COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts_help_test.sh ${PROJECT_SOURCE_DIR})

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <limits>
 
 #include "simulation_monitor.hpp"
@@ -14,6 +15,17 @@
 #include "sphlab/version.hpp"
 
 namespace sphlab {
+namespace {
+
+/// CPU time of this process, all threads (what a run costs on a shared machine, where the
+/// wall time also counts the other jobs).
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+}  // namespace
 
 void Simulation::observe_due(bool force) {
   bool trackers_done = false;
@@ -36,6 +48,7 @@ void Simulation::observe_due(bool force) {
 RunSummary Simulation::run(const RunOptions& options) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
+  const double cpu_start = process_cpu_seconds();
   const double t_end = scene_.t_end;
   // A checkpoint is read and checked before any file is touched.
   const json checkpoint = options.resume ? read_checkpoint() : json();
@@ -149,6 +162,8 @@ RunSummary Simulation::run(const RunOptions& options) {
   stability["steps"] = steps_;
   stability["time"] = time_;
   stability["wall_seconds"] = summary.wall_seconds;
+  stability["cpu_seconds"] = process_cpu_seconds() - cpu_start;  // all threads: the cost of the run
+  stability["particle_steps"] = static_cast<double>(summary.steps * n);
   stability["particle_steps_per_second"] =
       summary.wall_seconds > 0 ? static_cast<double>(summary.steps * n) / summary.wall_seconds : 0.0;
   write_file_atomic(scene_.context.output_dir / "run_summary.json", stability.dump(2) + "\n");

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <iterator>
@@ -280,6 +281,8 @@ json run_metrics(const fs::path& folder, const Study& study) {
   m["first_breach"] = summary["breaches"].empty() ? json(nullptr) : summary["breaches"][0]["criterion"];
   m["first_breach_time"] = summary["breaches"].empty() ? json(nullptr) : summary["breaches"][0]["time"];
   m["end_time"] = summary["time"];
+  m["cpu_time"] = summary.value("cpu_seconds", json());  // the cost: CPU seconds, all threads
+  m["particle_steps"] = summary.value("particle_steps", json());
   m["wall_time"] = summary["wall_seconds"];
   m["particle_steps_per_s"] = summary["particle_steps_per_second"];
   m["escaped_particles"] = summary.value("escaped_particles", json());
@@ -371,7 +374,8 @@ int run_study(const Study& study, const fs::path& output, const std::string& sph
                study.runs.size() - pending.size(), study.jobs, threads);
   std::map<pid_t, std::size_t> running;
   std::vector<int> exit_codes(study.runs.size(), 0);
-  std::size_t next = 0;
+  std::size_t next = 0, finished = 0;
+  const auto study_start = std::chrono::steady_clock::now();
   while (next < pending.size() || !running.empty()) {
     // After SIGINT/SIGTERM no new run starts; the running ones checkpoint (they get the signal too).
     while (next < pending.size() && static_cast<int>(running.size()) < study.jobs && !g_stop_requested) {
@@ -419,8 +423,13 @@ int run_study(const Study& study, const fs::path& output, const std::string& sph
     const std::size_t k = running.at(done);
     running.erase(done);
     exit_codes[k] = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
-    spdlog::info("finished {} (exit code {}{})", join(study.runs[k].labels), exit_codes[k],
-                 exit_codes[k] == kExitUnstable ? ": stability breach, see its run_summary.json" : "");
+    ++finished;
+    // ETA: the runs left at the rate the study has finished runs so far.
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - study_start).count();
+    const double left = static_cast<double>(pending.size() - finished);
+    spdlog::info("finished {} (exit code {}{}); {}/{} runs done, ETA {:.0f} s", join(study.runs[k].labels),
+                 exit_codes[k], exit_codes[k] == kExitUnstable ? ": stability breach, see its run_summary.json" : "",
+                 finished, pending.size(), elapsed * left / static_cast<double>(finished));
   }
 
   // Tables.
