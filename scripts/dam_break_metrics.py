@@ -54,6 +54,17 @@ def front_errors(run, reference, z_wall):
     return errors
 
 
+def height_errors(run, reference):
+    """Residual column height eta = h / H against Martin & Moyce at their points within the run:
+    the mean difference (sphlab - experiment), its largest value and the RMS."""
+    d = [interpolate(run["tau"], run["eta"], tau) - eta for tau, eta in zip(reference["tau"], reference["eta"])
+         if run["tau"][0] <= tau <= run["tau"][-1]]
+    d = [v for v in d if not math.isnan(v)]
+    if not d:
+        return {"mean": math.nan, "max": math.nan, "rms": math.nan, "points": 0}
+    return {"mean": sum(d) / len(d), "max": max(d), "rms": math.sqrt(sum(v * v for v in d) / len(d)), "points": len(d)}
+
+
 def metrics(folder):
     scene = json.load(open(os.path.join(folder, "scene.resolved.json")))
     summary = json.load(open(os.path.join(folder, "run_summary.json")))
@@ -76,6 +87,7 @@ def metrics(folder):
         z_wall = (scene["domain"]["max"][0] - scene["domain"]["min"][0]) / a
         out["front_vs_martin_moyce"] = front_errors(run, columns(os.path.join(DATA, "martin_moyce_1952_front.csv")), z_wall)
         out["front_vs_koshizuka_oka"] = front_errors(run, columns(os.path.join(DATA, "koshizuka_oka_1996_front.csv")), z_wall)
+        out["height_vs_martin_moyce"] = height_errors(run, columns(os.path.join(DATA, "martin_moyce_1952_height.csv")))
     return out
 
 

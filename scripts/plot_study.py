@@ -3,7 +3,7 @@
 
 usage: /usr/bin/python3 scripts/plot_study.py STUDY_OUTPUT_DIR
 
-Writes pareto.png (each error metric the runs have against wall time, one line per value of
+Writes pareto.png (each error metric the runs have against their cost in CPU seconds, one line per value of
 the first axis through the other axes, the Pareto front of all runs dashed) and time_series.png (the runs overlaid:
 surge front with the experiment, wall force, energy, mean density; or the analytical cases'
 errors), from results.json and each run's CSV files.
@@ -22,6 +22,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 from dam_break_metrics import columns as read_columns  # same folder
+from plot_dam_break import moving_average
 
 ERRORS = [("front_rms", "surge-front RMS error vs experiment (Z)"),
           ("front_rms_shifted", "same, at the best time shift"),
@@ -92,25 +93,35 @@ def main(out):
         fig.savefig(os.path.join(out, "pareto.png"), dpi=120)
         plt.close(fig)
 
-    panels = [("surge_front.csv", "T", "Z", "surge front Z = x/a against T = t sqrt(2g/a)"),
-              ("wall_force_right.csv", "t", "force", "right-wall force [N/m]"),
-              ("energy.csv", "t", "total", "total energy / E0"),
-              ("mean_density.csv", "t", "relative_deviation", "mean rho / rho0 - 1"),
-              ("taylor_green.csv", "t", "max_speed", "Taylor-Green max |u| (dashed: exact)"),
-              ("poiseuille.csv", "t", "max_ux", "Poiseuille max u_x (dashed: exact centre line)")]
+    panels = [("surge_front.csv", "T", "Z", "surge front", "T = t sqrt(2g/a)", "Z = x / a"),
+              ("wall_force_right.csv", "t", "force", "right-wall force, 20 ms moving average", "t [s]",
+               "force [N/m]"),
+              ("energy.csv", "t", "total", "total energy", "t [s]", "E / E0"),
+              ("mean_density.csv", "t", "relative_deviation", "mean density", "t [s]", "mean rho / rho0 - 1"),
+              ("taylor_green.csv", "t", "max_speed", "Taylor-Green max |u| (dashed: exact)", "t [s]",
+               "max |u| [m/s]"),
+              ("poiseuille.csv", "t", "max_ux", "Poiseuille max u_x (dashed: exact centre line)", "t [s]",
+               "max u_x [m/s]")]
     present = [p for p in panels if any(os.path.exists(os.path.join(out, r["folder"], p[0])) for r in runs)]
     if not present:
         return
-    fig, axes = plt.subplots(len(present), 1, figsize=(8, 3.0 * len(present)), squeeze=False)
-    for ax, (name, x, y, title) in zip(axes[:, 0], present):
-        for r in runs:
+    # Distinct colours for up to 20 runs, then line styles on top; stopped or breached runs dotted.
+    palette = plt.cm.tab10.colors if len(runs) <= 10 else plt.cm.tab20.colors
+    styles = ["-", "--", "-.", ":"]
+    fig, axes = plt.subplots(len(present), 1, figsize=(11, 3.2 * len(present)), squeeze=False)
+    for ax, (name, x, y, title, xlabel, ylabel) in zip(axes[:, 0], present):
+        for k, r in enumerate(runs):
             data = columns(os.path.join(out, r["folder"], name))
             if not data:
                 continue
             values = data[y]
             if name == "energy.csv" and values and values[0] != 0:
                 values = [v / values[0] for v in values]
-            line, = ax.plot(data[x], values, lw=1, label=" / ".join(r["labels"]))
+            if name == "wall_force_right.csv":
+                values = moving_average(data[x], values, 0.02)
+            style = ":" if stopped(r) else styles[(k // len(palette)) % len(styles)]
+            label = " / ".join(r["labels"]) + (" (stopped or breached)" if stopped(r) else "")
+            line, = ax.plot(data[x], values, style, lw=1.2, color=palette[k % len(palette)], label=label)
             if name == "taylor_green.csv":
                 ax.plot(data[x], data["exact_max_speed"], "--", lw=0.8, color=line.get_color())
             if name == "poiseuille.csv":
@@ -119,9 +130,11 @@ def main(out):
             exp = columns(results["experiment"])
             if exp:
                 ax.plot(exp["T"], exp["Z"], "ks", ms=4, label="experiment")
-        ax.set_title(title, fontsize=9)
+        ax.set_title(title, fontsize=10)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
-    axes[0, 0].legend(fontsize=6, ncol=2)
+    axes[0, 0].legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     fig.savefig(os.path.join(out, "time_series.png"), dpi=110)
     plt.close(fig)

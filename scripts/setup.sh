@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs the Debian packages sphlab needs (if missing) and builds it in build/.
-# Usage: bash scripts/setup.sh [extra Debian packages...]
+# Usage: [SPHLAB_TARGETS="sphlab ..."] bash scripts/setup.sh [extra Debian packages...]
 set -euo pipefail
 if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then sed -n '2,/^[^#]/s/^# \{0,1\}//p' "$0"; exit 0; fi
 cd "$(dirname "$0")/.."
@@ -19,5 +19,15 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 
 jobs=$(nproc 2>/dev/null || echo 2)
+# SPHLAB_TARGETS="sphlab" builds only those targets (the main job needs no tests or benchmark).
+targets=()
+for t in ${SPHLAB_TARGETS:-}; do targets+=(--target "$t"); done
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > /dev/null
-cmake --build build -j"$jobs"
+echo "building ${SPHLAB_TARGETS:-all targets} in build/ with $jobs jobs (log: build/build.log)"
+start=$(date +%s)
+if ! cmake --build build -j"$jobs" "${targets[@]}" > build/build.log 2>&1; then
+  tail -n 40 build/build.log
+  echo "build failed: the whole log is build/build.log"
+  exit 1
+fi
+echo "built in $(( $(date +%s) - start )) s"
