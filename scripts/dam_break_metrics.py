@@ -23,7 +23,7 @@ def columns(path):
     with open(path) as f:
         lines = [line for line in f if not line.startswith("#")]
     reader = csv.reader(lines)
-    header = next(reader)
+    header = [h.split(" [")[0] for h in next(reader)]  # "t [s]" is column "t"
     data = {h: [] for h in header}
     for row in reader:
         for h, v in zip(header, row):

@@ -16,7 +16,8 @@ import sys
 
 
 def rows(path):
-    return list(csv.DictReader(open(path)))
+    """Rows by column name without the unit ("t [s]" is "t")."""
+    return [{k.split(" [")[0]: v for k, v in row.items()} for row in csv.DictReader(open(path))]
 
 
 def metrics(folder):

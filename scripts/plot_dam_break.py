@@ -30,7 +30,7 @@ DATA = os.path.join(HERE, "..", "data", "dambreak_2d")
 
 def read_columns(lines):
     reader = csv.reader(lines)
-    header = next(reader)
+    header = [h.split(" [")[0] for h in next(reader)]  # "t [s]" is column "t"
     data = {h: [] for h in header}
     for row in reader:
         for h, v in zip(header, row):

@@ -67,7 +67,7 @@ EVENT = (2.3, 7.1)
 
 def read_csv(path):
     with open(path) as f:
-        header = f.readline().strip().split(",")
+        header = [h.split(" [")[0] for h in f.readline().strip().split(",")]  # "t [s]" is column "t"
     values = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
     return {name: values[:, k] for k, name in enumerate(header)}
 
@@ -375,7 +375,7 @@ MM_DATA = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data",
 def read_commented_csv(path):
     with open(path) as f:
         lines = [line for line in f if not line.startswith("#")]
-    header = lines[0].strip().split(",")
+    header = [h.split(" [")[0] for h in lines[0].strip().split(",")]
     values = np.array([[float(v) for v in line.strip().split(",")] for line in lines[1:] if line.strip()])
     return {name: values[:, k] for k, name in enumerate(header)}
 

@@ -29,7 +29,8 @@ MODELS = ["ghost_mirror", "ghost_hydrostatic", "repulsive_force", "dynamic_parti
 
 
 def rows(path):
-    return list(csv.DictReader(open(path)))
+    """Rows by column name without the unit ("t [s]" is "t")."""
+    return [{k.split(" [")[0]: v for k, v in row.items()} for row in csv.DictReader(open(path))]
 
 
 def frames(folder):

@@ -50,7 +50,7 @@ TEST_CASE("a block on the floor of a column at rest carries the water above it, 
   INFO(result.output);
   REQUIRE(result.exit_code == 0);
   const std::string block = test::read_text(out / "body_force_solid0.csv");
-  CHECK(block.rfind("t,fx_N,fy_N,mz_Nm\n", 0) == 0);
+  CHECK(block.rfind("t [s],fx_N,fy_N,mz_Nm\n", 0) == 0);
   std::istringstream lines(block.substr(block.find('\n') + 1));
   double t, fx, fy, mz;
   char comma;

@@ -85,7 +85,7 @@ TEST_CASE("boundary_force observer writes the force the boundary applies, withou
               .exit_code == 0);
   CHECK(test::read_text(with / "energy.csv") == test::read_text(without / "energy.csv"));
   const std::string csv = test::read_text(with / "boundary_force.csv");
-  CHECK(csv.rfind("t,fx_N,fy_N\n", 0) == 0);
+  CHECK(csv.rfind("t [s],fx_N,fy_N\n", 0) == 0);
   // 500 particles of 0.4 kg.
   const std::string last = csv.substr(csv.rfind('\n', csv.size() - 2) + 1);
   const double fy = std::stod(last.substr(last.rfind(',') + 1));

@@ -176,9 +176,20 @@ TEST_CASE("sphlab run writes results and refuses a non-empty folder unless overw
     INFO(file);
     CHECK(fs::exists(out / file));
   }
-  CHECK(test::read_text(out / "particles/frames.csv").rfind("frame,t,file\n0,0,frame_000000.csv\n", 0) == 0);
+  CHECK(test::read_text(out / "particles/frames.csv").rfind("frame,t [s],file\n0,0,frame_000000.csv\n", 0) == 0);
   const std::string header = test::read_text(out / "particles/frame_000001.csv").substr(0, 40);
-  CHECK(header.rfind("x,y,", 0) == 0);
+  CHECK(header.rfind("x [m],y [m],", 0) == 0);
+  // Every CSV column says its unit: "name [unit]", a unit suffix (fx_N), or it is a count or a name.
+  for (const auto& entry : fs::recursive_directory_iterator(out)) {
+    if (entry.path().extension() != ".csv") continue;
+    std::istringstream header_row(test::read_text(entry.path()).substr(0, test::read_text(entry.path()).find('\n')));
+    for (std::string column; std::getline(header_row, column, ',');) {
+      INFO(entry.path().string() + ": " + column);
+      const bool unit = column.find(" [") != std::string::npos && column.back() == ']';
+      const bool count = column == "frame" || column == "file" || column == "step" || column.starts_with("removed");
+      CHECK((unit || count));
+    }
+  }
   CHECK_THAT(test::read_text(out / "particles.pvd"), Catch::Contains("particles/frame_000002.vtu"));
   const VtuData frame = parse_vtu(test::read_text(out / "particles/frame_000002.vtu"));
   CHECK(frame.points.size() == 3 * 100);
@@ -285,7 +296,7 @@ TEST_CASE("SIGINT finishes the step and writes a checkpoint and the resumed run 
                                             " -q & pid=$!; sleep 0.5; kill -INT $pid; wait $pid");
   REQUIRE(interrupted.exit_code == 4);
   REQUIRE(fs::exists(cut / "checkpoint.bin"));
-  CHECK(test::read_text(cut / "energy.csv").rfind("t,kinetic,potential,total\n", 0) == 0);
+  CHECK(test::read_text(cut / "energy.csv").rfind("t [s],kinetic [J/m],potential [J/m],total [J/m]\n", 0) == 0);
   // Record mode: the small block leaks through the ghost walls' bottom corner (known defect of
   // ghost walls), so both runs complete with breaches recorded: exit code 3.
   REQUIRE(test::run_sphlab("run --resume " + cut.string() + " -q").exit_code == 3);
@@ -307,6 +318,7 @@ TEST_CASE("a stability breach stops the run with exit code 3 and writes the last
   CHECK(summary["breaches"][0]["step"] == 1);
   CHECK(summary["time"] == 0.0);  // rolled back to the last good state
   // The last good state is t = 0, written once (never two rows for one state).
-  CHECK(test::read_text(out / "particles/frames.csv") == "frame,t,file\n0,0,frame_000000.csv\n");
-  CHECK(test::read_text(out / "energy.csv").find("\n0,", 30) == std::string::npos);
+  CHECK(test::read_text(out / "particles/frames.csv") == "frame,t [s],file\n0,0,frame_000000.csv\n");
+  const std::string energy = test::read_text(out / "energy.csv");
+  CHECK(energy.find("\n0,", energy.find('\n') + 1) == std::string::npos);  // one row at t = 0, not two
 }

@@ -110,15 +110,15 @@ inline std::string read_text(const std::filesystem::path& path) {
   return s.str();
 }
 
-/// Writes a scene to a fresh folder and returns the file's path.
-/// The columns of a CSV series written by an observer (header row, then numbers), by name.
+/// The columns of a CSV series written by an observer (header row, then numbers), by name
+/// without the unit ("t [s]" is "t").
 inline std::map<std::string, std::vector<double>> read_csv_columns(const std::filesystem::path& path) {
   std::istringstream lines(read_text(path));
   std::string header;
   std::getline(lines, header);
   std::vector<std::string> names;
   std::stringstream cells(header);
-  for (std::string name; std::getline(cells, name, ',');) names.push_back(name);
+  for (std::string name; std::getline(cells, name, ',');) names.push_back(name.substr(0, name.find(" [")));
   std::map<std::string, std::vector<double>> columns;
   for (std::string line; std::getline(lines, line);) {
     std::stringstream values(line);
@@ -129,6 +129,7 @@ inline std::map<std::string, std::vector<double>> read_csv_columns(const std::fi
   return columns;
 }
 
+/// Writes a scene to a fresh folder and returns the file's path.
 inline std::filesystem::path write_scene(const std::string& name, const json& scene) {
   const std::filesystem::path folder = fresh_folder("scenes_" + name);
   std::filesystem::create_directories(folder);

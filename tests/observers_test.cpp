@@ -17,7 +17,7 @@ TEST_CASE("surge front and column height of the initial column are its width and
   REQUIRE(test::run_sphlab("run " + test::write_scene("front", scene).string() + " --out " + out.string() + " -q")
               .exit_code == 0);
   const std::string text = test::read_text(out / "surge_front.csv");
-  CHECK(text.rfind("t,front,column_height,T,Z,tau,eta\n0,0.2,0.4,0,1,0,1\n", 0) == 0);
+  CHECK(text.rfind("t [s],front [m],column_height [m],T [-],Z [-],tau [-],eta [-]\n0,0.2,0.4,0,1,0,1\n", 0) == 0);
 }
 
 TEST_CASE("energy and mean density and wall force of a column at rest (eq. 37 and the hydrostatic force)") {

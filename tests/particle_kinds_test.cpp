@@ -174,7 +174,7 @@ TEST_CASE("a run with escaped particles reports them in run_summary.json and esc
   for (const auto& b : summary["breaches"]) recorded |= b["criterion"] == "left_domain";
   CHECK(recorded);
   const std::string csv = test::read_text(out / "escaped_particles.csv");
-  CHECK(csv.rfind("t_s,step,removed,removed_total\n", 0) == 0);
+  CHECK(csv.rfind("t [s],step,removed,removed_total\n", 0) == 0);
   CHECK_THAT(r.output, Catch::Contains("left the domain and were removed"));
   CHECK_THAT(r.output, Catch::Contains("fluid particle left the domain through the "));  // names the face
 }

@@ -42,7 +42,7 @@ json Simulation::escapes_json() const {
 }
 
 std::string Simulation::escapes_csv() const {
-  std::string text = "t_s,step,removed,removed_total\n";
+  std::string text = "t [s],step,removed,removed_total\n";
   std::size_t total = 0;
   for (const auto& e : escapes_) {
     total += e.count;

@@ -49,7 +49,8 @@ void add_overrides(const json& set, const std::string& pointer, std::vector<std:
   for (const auto& [key, value] : set.items()) overrides.push_back(key + "=" + value.dump());
 }
 
-/// Columns of a CSV file with a header row ('#' lines skipped); empty if the file is missing.
+/// Columns of a CSV file with a header row ('#' lines skipped), by name without the unit
+/// ("t [s]" is column "t"); empty if the file is missing.
 std::map<std::string, std::vector<double>> read_columns(const fs::path& path) {
   std::map<std::string, std::vector<double>> data;
   std::ifstream in(path);
@@ -63,7 +64,7 @@ std::map<std::string, std::vector<double>> read_columns(const fs::path& path) {
     std::vector<std::string> cells;
     while (std::getline(row, cell, ',')) cells.push_back(cell);
     if (header.empty()) {
-      header = cells;
+      for (const auto& name : cells) header.push_back(name.substr(0, name.find(" [")));  // "t [s]" -> "t"
       continue;
     }
     for (std::size_t k = 0; k < header.size() && k < cells.size(); ++k) data[header[k]].push_back(std::stod(cells[k]));

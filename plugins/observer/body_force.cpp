@@ -13,8 +13,8 @@ namespace sphlab {
 namespace {
 
 std::vector<std::string> load_columns(int dimension) {
-  if (dimension == 2) return {"t", "fx_N", "fy_N", "mz_Nm"};
-  return {"t", "fx_N", "fy_N", "fz_N", "mx_Nm", "my_Nm", "mz_Nm"};
+  if (dimension == 2) return {"t [s]", "fx_N", "fy_N", "mz_Nm"};
+  return {"t [s]", "fx_N", "fy_N", "fz_N", "mx_Nm", "my_Nm", "mz_Nm"};
 }
 
 class BodyForce : public SeriesObserver {

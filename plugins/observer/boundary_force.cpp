@@ -23,7 +23,7 @@ class BoundaryForce : public SeriesObserver {
 
  private:
   static std::vector<std::string> columns(int dimension) {
-    std::vector<std::string> names{"t", "fx_N", "fy_N"};
+    std::vector<std::string> names{"t [s]", "fx_N", "fy_N"};
     if (dimension == 3) names.push_back("fz_N");
     return names;
   }

@@ -8,11 +8,18 @@ namespace {
 class Energy : public SeriesObserver {
  public:
   Energy(const Params& params, const SceneContext& context)
-      : SeriesObserver(params, context, "energy.csv", {"t", "kinetic", "potential", "total"}) {}
+      : SeriesObserver(params, context, "energy.csv", columns(context.dimension)) {}
   void observe(const Simulation& simulation) override {
     const SceneContext& c = simulation.context();
     const FluidEnergy e = fluid_energy(simulation.particles(), c.gravity, c.domain_lo, simulation.reductions());
     append({simulation.time(), e.kinetic, e.potential, e.total()});
+  }
+
+ private:
+  /// Energy per metre of depth in 2D.
+  static std::vector<std::string> columns(int dimension) {
+    const std::string unit = dimension == 2 ? " [J/m]" : " [J]";
+    return {"t [s]", "kinetic" + unit, "potential" + unit, "total" + unit};
   }
 };
 

@@ -45,7 +45,7 @@ inline std::vector<std::string> sensor_columns(const Params& params, const std::
     throw InputError("/names",
                      "gives " + std::to_string(names.size()) + " names for " + std::to_string(count) + " positions",
                      "give one name per position, or none (" + prefix + "1, " + prefix + "2, ...)");
-  std::vector<std::string> columns{"t"};
+  std::vector<std::string> columns{"t [s]"};
   for (const auto& name : names) columns.push_back(name + unit);
   return columns;
 }

@@ -11,7 +11,7 @@ class MeanDensity : public SeriesObserver {
  public:
   MeanDensity(const Params& params, const SceneContext& context)
       : SeriesObserver(params, context, "mean_density.csv",
-                       {"t", "mean_rho", "min_rho", "max_rho", "relative_deviation"}) {}
+                       {"t [s]", "mean_rho [kg/m^3]", "min_rho [kg/m^3]", "max_rho [kg/m^3]", "relative_deviation [-]"}) {}
   void observe(const Simulation& simulation) override {
     const ParticleSet& p = simulation.particles();
     const double* rho = p.field("rho");

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <map>
 
 #include "sphlab/output.hpp"
 #include "sphlab/simulation.hpp"
@@ -47,7 +48,7 @@ class Snapshots : public Observer {
     if (writes("csv")) {
       write_file_atomic(folder_ / (stem + ".csv"), csv_text(p, count));
       frames_csv_ += fmt::format("{},{:.10g},{}.csv\n", frame_, simulation.time(), stem);
-      write_file_atomic(folder_ / "frames.csv", "frame,t,file\n" + frames_csv_);
+      write_file_atomic(folder_ / "frames.csv", "frame,t [s],file\n" + frames_csv_);
     }
     ++frame_;
   }
@@ -63,7 +64,7 @@ class Snapshots : public Observer {
     for (const auto& f : state["vtu_frames"]) series_.emplace_back(f[0].get<double>(), f[1].get<std::string>());
     frames_csv_ = state["frames_csv"];
     if (!series_.empty()) write_file_atomic(output_dir_ / "particles.pvd", pvd_text(series_));
-    if (writes("csv")) write_file_atomic(folder_ / "frames.csv", "frame,t,file\n" + frames_csv_);
+    if (writes("csv")) write_file_atomic(folder_ / "frames.csv", "frame,t [s],file\n" + frames_csv_);
   }
 
  private:
@@ -109,17 +110,30 @@ class Snapshots : public Observer {
     return arrays;
   }
 
+  /// "name [unit]" for the fields the engine defines (per metre of depth in 2D); plugins'
+  /// scratch fields as they are named.
+  static std::string with_unit(const std::string& field, int dimension) {
+    const std::string mass = dimension == 2 ? "kg/m" : "kg", volume = dimension == 2 ? "m^2" : "m^3";
+    const std::map<std::string, std::string> units = {
+        {"x", "m"},      {"y", "m"},          {"z", "m"},       {"vx", "m/s"},        {"vy", "m/s"},
+        {"vz", "m/s"},   {"ax", "m/s^2"},     {"ay", "m/s^2"},  {"az", "m/s^2"},      {"rho", "kg/m^3"},
+        {"p", "Pa"},     {"mass", mass},      {"volume", volume}, {"drho", "kg/m^3/s"}, {"c", "m/s"},
+        {"id", "-"},     {"kind", "-"},       {"body", "-"},    {"free_surface", "-"}};
+    const auto unit = units.find(field);
+    return unit == units.end() ? field : field + " [" + unit->second + "]";
+  }
+
   std::string csv_text(const ParticleSet& p, std::size_t count) const {
     const auto x = p.vector_field(ParticleSet::position_names());
     std::vector<std::string> columns;
-    for (int d = 0; d < p.dimension(); ++d) columns.push_back(ParticleSet::position_names()[d]);
+    for (int d = 0; d < p.dimension(); ++d) columns.push_back(with_unit(ParticleSet::position_names()[d], p.dimension()));
     std::vector<const double*> data;
     bool kind = false;
     for (const VtuArray& a : arrays_) {
       if (a.type == VtuArray::Type::kind) kind = true;
-      for (const auto& f : a.fields) columns.push_back(f), data.push_back(p.field(f));
+      for (const auto& f : a.fields) columns.push_back(with_unit(f, p.dimension())), data.push_back(p.field(f));
     }
-    if (kind) columns.push_back("kind");
+    if (kind) columns.push_back(with_unit("kind", p.dimension()));
     std::string s = join(columns, ",") + "\n";
     for (std::size_t i = 0; i < count; ++i) {
       for (int d = 0; d < p.dimension(); ++d) s += fmt::format("{}{:.10g}", d ? "," : "", x[d][i]);

@@ -17,7 +17,7 @@ namespace {
 class SurgeFront : public SeriesObserver {
  public:
   SurgeFront(const Params& params, const SceneContext& context)
-      : SeriesObserver(params, context, "surge_front.csv", {"t", "front", "column_height", "T", "Z", "tau", "eta"}),
+      : SeriesObserver(params, context, "surge_front.csv", {"t [s]", "front [m]", "column_height [m]", "T [-]", "Z [-]", "tau [-]", "eta [-]"}),
         band_(params.number("band")) {}
   void observe(const Simulation& simulation) override {
     const SceneContext& c = simulation.context();

@@ -15,7 +15,8 @@ class WallPressureForce : public SeriesObserver {
  public:
   WallPressureForce(const Params& params, const SceneContext& context)
       : SeriesObserver(params, context, "wall_force_" + params.string("wall") + ".csv",
-                       {"t", "force", "peak_pressure", "wetted_fraction"}),
+                       {"t [s]", context.dimension == 2 ? "force [N/m]" : "force [N]", "peak_pressure [Pa]",
+                        "wetted_fraction [-]"}),
         wall_name_(params.string("wall")),
         points_(params.integer("points")),
         wet_threshold_(params.number("wet_threshold")) {
