@@ -240,6 +240,7 @@ int command_study(const Arguments& a) {
   if (!a.no_plots) {
     const fs::path script = shipped_file("scripts/plot_study.py");
     const std::string command = fmt::format("/usr/bin/python3 '{}' '{}'", script.string(), out.string());
+    spdlog::debug("plots: {}", command);
     if (!fs::exists("/usr/bin/python3") || script.empty() || std::system(command.c_str()) != 0)
       spdlog::warn(
           "no plots (needs /usr/bin/python3 with matplotlib and scripts/plot_study.py); the tables are written");

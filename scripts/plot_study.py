@@ -4,7 +4,8 @@
 usage: /usr/bin/python3 scripts/plot_study.py STUDY_OUTPUT_DIR
 
 Writes pareto.png (each error metric the runs have against their cost in CPU seconds, one line per value of
-the first axis through the other axes, the Pareto front of all runs dashed) and time_series.png (the runs overlaid:
+the first axis through the other axes, the Pareto front of all runs dashed), convergence.png
+(the errors against the particle count, where it varies) and time_series.png (the runs overlaid:
 surge front with the experiment, wall force, energy, mean density; or the analytical cases'
 errors), from results.json and each run's CSV files.
 """
@@ -80,6 +81,28 @@ def pareto(ax, runs, error_key, error_label):
     ax.legend(fontsize=7)
 
 
+def convergence(ax, runs, error_key, error_label):
+    """Error against fluid particle count (log-log), one line per value of the first axis; runs
+    that stopped or breached hollow."""
+    groups = {}
+    for r in runs:
+        groups.setdefault(r["labels"][0], []).append(r)
+    for label, group in groups.items():
+        rows = sorted((r["metrics"]["fluid_particles"], r["metrics"][error_key], stopped(r)) for r in group
+                      if r["metrics"].get(error_key) and r["metrics"].get("fluid_particles"))
+        if len(rows) < 2:
+            continue
+        line, = ax.plot([p[0] for p in rows], [p[1] for p in rows], "-", label=label)
+        for x, y, early in rows:
+            ax.plot(x, y, "o", color=line.get_color(), markerfacecolor="none" if early else line.get_color())
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("fluid particles")
+    ax.set_ylabel(error_label)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+
+
 def main(out):
     results = json.load(open(os.path.join(out, "results.json")))
     runs = results["runs"]
@@ -91,6 +114,18 @@ def main(out):
         fig.suptitle(results["study"])
         fig.tight_layout()
         fig.savefig(os.path.join(out, "pareto.png"), dpi=120)
+        plt.close(fig)
+    # Convergence: where the particle count varies within a treatment.
+    varying = [(k, l) for k, l in keys
+               if any(len({r["metrics"].get("fluid_particles") for r in runs if r["labels"][0] == g
+                           and r["metrics"].get(k)}) > 1 for g in {r["labels"][0] for r in runs})]
+    if varying:
+        fig, axes = plt.subplots(1, len(varying), figsize=(6.5 * len(varying), 5), squeeze=False)
+        for ax, (error_key, error_label) in zip(axes[0], varying):
+            convergence(ax, runs, error_key, error_label)
+        fig.suptitle(results["study"] + ": convergence with resolution")
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, "convergence.png"), dpi=120)
         plt.close(fig)
 
     panels = [("surge_front.csv", "T", "Z", "surge front", "T = t sqrt(2g/a)", "Z = x / a"),

@@ -58,7 +58,9 @@ study() {  # NAME: a study's tables and plots copied into docs/studies/
   cp "$out/results.md" "docs/studies/$name.md"
   cp "$out/results.csv" "docs/studies/$name.csv"
   cp "$out/pareto.png" "docs/studies/${name}_pareto.png"
-  [ ! -f "$out/time_series.png" ] || cp "$out/time_series.png" "docs/studies/${name}_time_series.png"
+  for plot in time_series convergence; do
+    [ ! -f "$out/$plot.png" ] || cp "$out/$plot.png" "docs/studies/${name}_$plot.png"
+  done
 }
 plugins_md() { "$build/sphlab" plugins --markdown > docs/plugins.md; }
 step docs/plugins.md plugins_md

@@ -38,4 +38,17 @@ status=0; "$sphlab" check "$work/viscous/scene.resolved.json" --set plugins=[] >
 # Something that is not a plugin is refused.
 status=0; "$sphlab" plugins --plugin /usr/lib/x86_64-linux-gnu/libm.so.6 > "$work/err.txt" 2>&1 || status=$?
 [ "$status" -eq 2 ] && grep -q "registers no sphlab model" "$work/err.txt"
+# The installed tree carries what the command needs beside it (share/sphlab), and the command
+# finds its scripts there, not in the source tree it was built from.
+for f in scripts/plot_study.py scripts/plot_dam_break.py scenes/dam_break_paper_5000.json \
+         data/dambreak_2d/martin_moyce_1952_front.csv docs/plugins.md LICENSE CITATION.cff; do
+  [ -f "$work/prefix/share/sphlab/$f" ] || { echo "not installed: share/sphlab/$f"; exit 1; }
+done
+cat > "$work/study.json" <<JSON
+{"name": "installed", "base": "$work/prefix/share/sphlab/scenes/dam_break_paper_800_alpha0.06.json",
+ "set": {"run.t_end": 0.01, "models.observers": ["energy"]},
+ "axes": [{"name": "alpha", "values": [{"label": "0.06", "set": {}}]}]}
+JSON
+"$sphlab" -v study "$work/study.json" --out "$work/study" > "$work/study.log" 2>&1
+grep -q "plots: /usr/bin/python3 '$work/prefix/share/sphlab/scripts/plot_study.py'" "$work/study.log"
 echo "external plugin: ok"
