@@ -110,3 +110,26 @@ TEST_CASE("probe and gauge input errors name the JSON path") {
   CHECK(result.exit_code == 2);
   CHECK(result.output.find("/models/observers/0/normal") != std::string::npos);
 }
+
+TEST_CASE("a probe with a standoff samples that far along its normal, into the fluid") {
+  json probe = {{"type", "pressure_probe"},
+                {"positions", {{0.1, 0.0}, {0.0, 0.2}}},
+                {"names", {"floor", "wall"}},
+                {"normals", {{0, 1}, {1, 0}}},
+                {"standoff", 0.05}};
+  const auto row = first_row("probe_standoff", column_scene(json::array({probe})), "pressure_probes.csv");
+  const double tolerance = 0.01 * kRhoG * kH;
+  CHECK(row.at("floor_Pa") == Approx(kRhoG * (kH - 0.05)).margin(tolerance));  // 0.05 m above the floor
+  CHECK(row.at("wall_Pa") == Approx(kRhoG * (kH - 0.2)).margin(tolerance));    // beside the wall: same depth
+  json bad = probe;
+  bad["normals"] = {{0, 1}};
+  auto result =
+      test::run_sphlab("check " + test::write_scene("probe_normals", column_scene(json::array({bad}))).string());
+  CHECK(result.exit_code == 2);
+  CHECK(result.output.find("/models/observers/0/normals") != std::string::npos);
+  bad.erase("normals");
+  result = test::run_sphlab("check " +
+                            test::write_scene("probe_standoff_normal", column_scene(json::array({bad}))).string());
+  CHECK(result.exit_code == 2);
+  CHECK(result.output.find("/models/observers/0/normal") != std::string::npos);
+}

@@ -9,7 +9,11 @@
 // A point where sum_j V_j W_j < dry_threshold is dry: p = 0 (as a sensor in air reads).
 // With sensor_size > 0 the value is the mean over the sensor face (experiments report the
 // face mean): a segment (2D) or a disc (3D) of that diameter normal to `normal`, sampled at
-// sensor_points points along each tangential direction.
+// sensor_points points along each tangential direction. With standoff > 0 the sensor samples
+// that far from its position along its normal, into the fluid: a wall of particles has its
+// effective surface about dx/2 beyond its outer layer, which need not be the solid's surface
+// (the wall particles sit on the fluid lattice), and wall-particle models keep the fluid a
+// further gap away, so a sensor exactly on the solid's face can read dry.
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -37,13 +41,13 @@ class PressureProbe : public SeriesObserver {
             "/positions/" + std::to_string(k),
             "has " + std::to_string(positions[k].size()) + " components in a " + std::to_string(dimension_) + "D scene",
             "give each position as [x, y" + std::string(dimension_ == 3 ? ", z]" : "]"));
-    const double size = params.number("sensor_size");
-    const auto offsets = sensor_offsets(params, size);
-    for (const auto& centre : positions) {
+    const double size = params.number("sensor_size"), standoff = params.number("standoff");
+    const auto normals = sensor_normals(params, positions.size(), size > 0 || standoff > 0);
+    for (std::size_t k = 0; k < positions.size(); ++k) {
       std::vector<std::array<double, 3>> points;
-      for (const auto& offset : offsets) {
+      for (const auto& offset : sensor_offsets(normals[k], size, params.integer("sensor_points"))) {
         std::array<double, 3> point{0, 0, 0};
-        for (int d = 0; d < dimension_; ++d) point[d] = centre[d] + offset[d];
+        for (int d = 0; d < dimension_; ++d) point[d] = positions[k][d] + standoff * normals[k][d] + offset[d];
         points.push_back(point);
       }
       sensors_.push_back(std::move(points));
@@ -65,25 +69,40 @@ class PressureProbe : public SeriesObserver {
   }
 
  private:
-  /// Offsets of the sample points over a sensor face from its centre (one point: the centre).
-  std::vector<std::array<double, 3>> sensor_offsets(const Params& params, double size) const {
-    if (size == 0) return {{0, 0, 0}};
-    const auto normal = params.vector("normal");
-    Eigen::Vector3d n = Eigen::Vector3d::Zero();
-    for (std::size_t d = 0; d < normal.size() && d < 3; ++d) n[static_cast<int>(d)] = normal[d];
-    if (static_cast<int>(normal.size()) != dimension_ || !(n.norm() > 0))
+  /// Each sensor's unit normal, from `normals` (one per position) or `normal` (all); zero when
+  /// none is needed and none is given.
+  std::vector<Eigen::Vector3d> sensor_normals(const Params& params, std::size_t count, bool needed) const {
+    const auto listed = params.vector_list("normals");
+    if (!listed.empty() && listed.size() != count)
       throw InputError(
-          "/normal",
-          "sensor_size > 0 needs the sensor face's normal, a nonzero " + std::to_string(dimension_) + "-vector",
-          "give normal, e.g. [-1, 0] for a sensor on a right-hand wall");
-    n.normalize();
+          "/normals", "gives " + std::to_string(listed.size()) + " normals for " + std::to_string(count) + " positions",
+          "give one normal per position, or one for all in normal");
+    std::vector<Eigen::Vector3d> normals;
+    for (std::size_t k = 0; k < count; ++k) {
+      const auto given = listed.empty() ? params.vector("normal") : listed[k];
+      const std::string pointer = listed.empty() ? "/normal" : "/normals/" + std::to_string(k);
+      Eigen::Vector3d n = Eigen::Vector3d::Zero();
+      for (std::size_t d = 0; d < given.size() && d < 3; ++d) n[static_cast<int>(d)] = given[d];
+      const bool valid = static_cast<int>(given.size()) == dimension_ && n.norm() > 0;
+      if (needed && !valid)
+        throw InputError(pointer,
+                         "sensor_size > 0 or standoff > 0 needs the sensor face's normal, a nonzero " +
+                             std::to_string(dimension_) + "-vector pointing into the fluid",
+                         "give normal (or normals), e.g. [-1, 0] for a sensor on a right-hand wall");
+      normals.push_back(valid ? n.normalized() : n);
+    }
+    return normals;
+  }
+
+  /// Offsets of the sample points over a sensor face from its centre (one point: the centre).
+  std::vector<std::array<double, 3>> sensor_offsets(const Eigen::Vector3d& n, double size, int m) const {
+    if (size == 0) return {{0, 0, 0}};
     // Tangents: 2D the in-plane perpendicular; 3D two orthonormal vectors perpendicular to n.
     Eigen::Vector3d t1 =
         dimension_ == 2
             ? Eigen::Vector3d(-n.y(), n.x(), 0)
             : n.cross(std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()).normalized();
     const Eigen::Vector3d t2 = n.cross(t1);
-    const int m = params.integer("sensor_points");
     std::vector<std::array<double, 3>> offsets;
     for (int a = 0; a < m; ++a)
       for (int b = 0; b < (dimension_ == 3 ? m : 1); ++b) {
@@ -145,7 +164,11 @@ const Registrar<PressureProbe> registrar{
       ParamSpec::choice("method", "corrected", {"corrected", "shepard"},
                         "corrected: first-order MLS (exact for linear p); shepard: kernel-weighted mean"),
       ParamSpec::number("sensor_size", 0.0, 0.0, 1.0, "m", "sensor face diameter to average over (0: a point)"),
-      ParamSpec::vector("normal", json::array({0, 0}), "-", "normal of the sensor face (with sensor_size > 0)"),
+      ParamSpec::vector("normal", json::array({0, 0}), "-",
+                        "normal of the sensor faces, into the fluid (with sensor_size > 0 or standoff > 0)"),
+      ParamSpec::vector_list("normals", json::array(), "-", "one normal per position instead of normal"),
+      ParamSpec::number("standoff", 0.0, 0.0, 1.0, "m",
+                        "distance along the normal into the fluid where the sensor samples (0: at the position)"),
       ParamSpec::integer("sensor_points", 5, 1, 50, "sample points across the sensor face, per direction"),
       ParamSpec::number("dry_threshold", 0.1, 0.0, 1.0, "-", "kernel sum below which a point is dry (p = 0)"),
       ParamSpec::string("file", "pressure_probes.csv",
