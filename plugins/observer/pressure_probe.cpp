@@ -72,7 +72,7 @@ class PressureProbe : public SeriesObserver {
   /// Each sensor's unit normal, from `normals` (one per position) or `normal` (all); zero when
   /// none is needed and none is given.
   std::vector<Eigen::Vector3d> sensor_normals(const Params& params, std::size_t count, bool needed) const {
-    const auto listed = params.vector_list("normals");
+    const auto listed = params.has("normals") ? params.vector_list("normals") : std::vector<std::vector<double>>{};
     if (!listed.empty() && listed.size() != count)
       throw InputError(
           "/normals", "gives " + std::to_string(listed.size()) + " normals for " + std::to_string(count) + " positions",
@@ -166,7 +166,7 @@ const Registrar<PressureProbe> registrar{
       ParamSpec::number("sensor_size", 0.0, 0.0, 1.0, "m", "sensor face diameter to average over (0: a point)"),
       ParamSpec::vector("normal", json::array({0, 0}), "-",
                         "normal of the sensor faces, into the fluid (with sensor_size > 0 or standoff > 0)"),
-      ParamSpec::vector_list("normals", json::array(), "-", "one normal per position instead of normal"),
+      ParamSpec::vector_list("normals", nullptr, "-", "one normal per position instead of normal"),
       ParamSpec::number("standoff", 0.0, 0.0, 1.0, "m",
                         "distance along the normal into the fluid where the sensor samples (0: at the position)"),
       ParamSpec::integer("sensor_points", 5, 1, 50, "sample points across the sensor face, per direction"),
