@@ -27,7 +27,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -39,6 +38,7 @@
 #include "sphlab/output.hpp"
 #include "sphlab/scene.hpp"
 #include "sphlab/simulation.hpp"
+#include "sphlab/threads.hpp"
 #include "sphlab/version.hpp"
 
 namespace fs = std::filesystem;
@@ -46,11 +46,6 @@ using namespace sphlab;
 
 namespace {
 
-double cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
 double wall_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -221,10 +216,10 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
   std::vector<double> wall, cpu, per_phase[7];
   for (int r = 0; r < reps; ++r) {
     const PhaseTimes before = simulation.phase_times();
-    const double w0 = wall_seconds(), c0 = cpu_seconds();
+    const double w0 = wall_seconds(), c0 = process_cpu_seconds();
     for (std::size_t k = 0; k < steps; ++k) simulation.advance();
     wall.push_back(wall_seconds() - w0);
-    cpu.push_back(cpu_seconds() - c0);
+    cpu.push_back(process_cpu_seconds() - c0);
     const PhaseTimes& after = simulation.phase_times();
     const double phases[7] = {after.binning - before.binning,
                               after.pair_sweep - before.pair_sweep,

@@ -6,26 +6,15 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <ctime>
 #include <limits>
 
 #include "simulation_monitor.hpp"
 #include "sphlab/output.hpp"
 #include "sphlab/simulation.hpp"
+#include "sphlab/threads.hpp"
 #include "sphlab/version.hpp"
 
 namespace sphlab {
-namespace {
-
-/// CPU time of this process, all threads (what a run costs on a shared machine, where the
-/// wall time also counts the other jobs).
-double process_cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
-
-}  // namespace
 
 void Simulation::observe_due(bool force) {
   bool trackers_done = false;

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <ctime>
 #include <fstream>
 #include <string>
 #include <thread>
@@ -38,6 +39,12 @@ double busy_cores(double sample_seconds) {
   if (!read_cpu_times(total1, idle1) || total1 <= total0) return -1;
   const double cores = static_cast<double>(std::thread::hardware_concurrency());
   return cores * (1.0 - (idle1 - idle0) / (total1 - total0));
+}
+
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 ThreadChoice choose_thread_count(int requested, double sample_seconds) {

@@ -1,7 +1,7 @@
 #pragma once
-// The OpenMP thread count of a run. Results do not depend on it (the sums are ordered), only
-// the speed does: on a shared machine more threads than free cores make every barrier wait
-// for a descheduled thread, and a run slows down several times.
+// The OpenMP thread count of a run, and the CPU time its threads use. Results do not depend on it (the sums are
+// ordered), only the speed does: on a shared machine more threads than free cores make every barrier wait for a
+// descheduled thread, and a run slows down several times.
 #include <string>
 
 namespace sphlab {
@@ -17,5 +17,9 @@ ThreadChoice choose_thread_count(int requested, double sample_seconds = 0.2);
 
 /// Cores kept busy by all processes over `sample_seconds` (from /proc/stat); negative if unknown.
 double busy_cores(double sample_seconds);
+
+/// CPU time of this process, all threads: what a run costs on a shared machine, where the wall
+/// time also counts the other jobs.
+double process_cpu_seconds();
 
 }  // namespace sphlab
