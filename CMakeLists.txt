@@ -66,6 +66,15 @@ target_link_libraries(sphlab_core PUBLIC nlohmann_json::nlohmann_json fmt::fmt s
                                          Eigen3::Eigen
                                   PRIVATE ${CMAKE_DL_LIBS})
 set_target_properties(sphlab_core PROPERTIES VERSION ${PROJECT_VERSION} EXPORT_NAME core)
+# One run over several processes (mpirun -np N sphlab run, docs/distributed.md): on when MPI is
+# found (Debian libopenmpi-dev). Only framework/src/communicator.cpp sees MPI.
+find_package(MPI COMPONENTS CXX QUIET)
+option(SPHLAB_MPI "Build with MPI: sphlab run under mpirun runs one simulation over the ranks" ${MPI_CXX_FOUND})
+if(SPHLAB_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  target_link_libraries(sphlab_core PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(sphlab_core PRIVATE SPHLAB_MPI)
+endif()
 
 add_executable(sphlab apps/sphlab.cpp)
 target_link_libraries(sphlab PRIVATE sphlab_core CLI11::CLI11)

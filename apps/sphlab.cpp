@@ -1,5 +1,6 @@
 // The sphlab command: run, check and list plugins. Thin: all work is in the framework.
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <omp.h>
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/spdlog.h>
@@ -8,10 +9,13 @@
 #include <algorithm>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <exception>
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include "sphlab/communicator.hpp"
 #include "sphlab/plugin_docs.hpp"
 #include "sphlab/plugin_loader.hpp"
 #include "sphlab/registry.hpp"
@@ -189,9 +193,28 @@ int command_run(const Arguments& a) {
   }
   scene.context.output_dir = out;
   Simulation run(std::move(scene));  // all plugin context checks, before anything is written
-  prepare_output_folder(out, a.overwrite || resume);
-  log_to_file(out / "run.log");
-  const ThreadChoice threads = choose_thread_count(a.threads);
+  const Communicator& ranks = world();
+  {  // rank 0 checks and creates the folder; the others learn whether it could
+    std::exception_ptr refused;
+    if (ranks.is_root()) try {
+        prepare_output_folder(out, a.overwrite || resume);
+      } catch (const InputError&) {
+        refused = std::current_exception();
+      }
+    if (ranks.max(refused ? 1.0 : 0.0) > 0) {
+      if (refused) std::rethrow_exception(refused);
+      throw InputError("--out " + out.string(), "rank 0 refused the output folder", "see rank 0's message");
+    }
+  }
+  if (ranks.is_root()) log_to_file(out / "run.log");
+  ThreadChoice threads = choose_thread_count(a.threads);
+  if (ranks.distributed() && a.threads <= 0 && std::getenv("OMP_NUM_THREADS") == nullptr) {
+    // The idle cores are shared by the ranks on this machine.
+    const char* local = std::getenv("OMPI_COMM_WORLD_LOCAL_SIZE");
+    const int per_machine = local != nullptr ? std::max(1, std::atoi(local)) : ranks.size();
+    threads = {std::max(1, threads.threads / per_machine),
+               fmt::format("{}, shared by {} ranks on this machine", threads.reason, per_machine)};
+  }
   omp_set_num_threads(threads.threads);
   const json derived = run.composition()["derived"];
   spdlog::info("scene {}: {} fluid particles, h = {:.4g} m, c0 = {:.4g} m/s, dt = {:.3g} s, {} threads ({}) -> {}",
@@ -202,6 +225,10 @@ int command_run(const Arguments& a) {
   std::signal(SIGINT, request_stop);
   std::signal(SIGTERM, request_stop);
   run.initialise();
+  if (const SlabDecomposition* slabs = run.decomposition())
+    spdlog::info("{} MPI ranks, slabs along {} with cuts at cells {} (rank 0 writes the output, every rank its "
+                 "checkpoint.rank-R.bin)",
+                 ranks.size(), "xyz"[slabs->axis()], fmt::join(slabs->cuts(), ", "));
   log_neighbour_statistics(run);
   RunOptions options;
   options.show_progress = !a.no_progress;
@@ -223,6 +250,9 @@ int command_run(const Arguments& a) {
 }
 
 int command_study(const Arguments& a) {
+  if (world().distributed())
+    throw InputError("study", "a study runs its runs side by side on one machine, not under mpirun",
+                     "run sphlab study without mpirun, or mpirun -np N sphlab run SCENE for one large run");
   const json raw = read_json_file(a.scene);
   const bool named = raw.is_object() && raw.contains("name") && raw["name"].is_string();
   const std::string name = named ? raw["name"].get<std::string>() : fs::path(a.scene).stem().string();
@@ -288,6 +318,7 @@ void add_set_option(CLI::App* command, Arguments& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  const Communicator& ranks = open_world(argc, argv);
   spdlog::set_pattern("[%H:%M:%S] %^%l%$ %v");
   if (const auto refusals = Registry::instance().take_refusals(); !refusals.empty()) {
     fmt::print(stderr, "internal error: built-in models refused: {}\n", join(refusals, "; "));
@@ -364,6 +395,7 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   }
   spdlog::set_level(verbose ? spdlog::level::debug : quiet ? spdlog::level::warn : spdlog::level::info);
+  if (!ranks.is_root()) spdlog::set_level(spdlog::level::err);  // rank 0 speaks for the run
   try {
     if (help->parsed()) {
       if (help_topic.empty()) return std::fputs(app.help().c_str(), stdout), kExitOk;
@@ -379,10 +411,16 @@ int main(int argc, char** argv) {
     if (plugins->parsed()) return command_plugins(a);
     return command_study(a);
   } catch (const InputError& e) {
-    for (const auto& issue : e.issues()) fmt::print(stderr, "{}\n", issue.str());
+    // Over several ranks, bad input is found by every rank alike (the scene, the folder).
+    if (ranks.is_root())
+      for (const auto& issue : e.issues()) fmt::print(stderr, "{}\n", issue.str());
     return kExitBadInput;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "internal error: {}\n", e.what());
-    return kExitInternal;
+    if (!ranks.distributed()) {
+      fmt::print(stderr, "internal error: {}\n", e.what());
+      return kExitInternal;
+    }
+    fmt::print(stderr, "internal error on rank {}: {}\n", ranks.rank(), e.what());
+    ranks.abort(kExitInternal);  // the other ranks may wait for this one: end them all
   }
 }

@@ -9,11 +9,18 @@ target_compile_definitions(sphlab_tests PRIVATE
   SPHLAB_BINARY="$<TARGET_FILE:sphlab>")
 add_dependencies(sphlab_tests sphlab)
 # One thread per test: ctest runs tests side by side (-j), and oversubscribed OpenMP spins.
-catch_discover_tests(sphlab_tests TEST_SPEC "~[threads]" PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
+catch_discover_tests(sphlab_tests TEST_SPEC "~[threads]~[mpi]" PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
 # Tests tagged [threads] compare 1 and 2 threads: label "threads" (ctest -L threads), run alone
 # with two threads so that races can show.
 catch_discover_tests(sphlab_tests TEST_SPEC "[threads]" TEST_PREFIX "threads: "
                      PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2" LABELS threads RUN_SERIAL TRUE)
+
+# Tests tagged [mpi] run sphlab under mpirun (1-4 ranks, oversubscribed): label "mpi", one at a
+# time, registered only when the build has MPI. OpenMPI's own allocations are not ours to check.
+if(SPHLAB_MPI)
+  catch_discover_tests(sphlab_tests TEST_SPEC "[mpi]" PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1;ASAN_OPTIONS=detect_leaks=0"
+                       LABELS mpi RUN_SERIAL TRUE)
+endif()
 
 # Out-of-tree plugin: install, build examples/external_plugin against it, load and run it.
 add_test(NAME external_plugin_library_builds_loads_and_acts

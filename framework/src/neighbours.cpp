@@ -46,7 +46,7 @@ void resize_with_slack(std::vector<T>& v, std::size_t n) {
 
 }  // namespace
 
-void CellGrid::build(const ParticleSet& particles, std::size_t count) {
+void CellGrid::build(const ParticleSet& particles, std::size_t count, const double* order_keys) {
   const auto x = particles.vector_field(ParticleSet::position_names());
   resize_with_slack(cell_of_, count);
   resize_with_slack(sorted_, count);
@@ -69,6 +69,20 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count) {
   }
   for (std::size_t c = cell_start_.size() - 1; c > 0; --c) cell_start_[c] = cell_start_[c - 1];
   cell_start_[0] = 0;
+  if (order_keys != nullptr) {  // a few particles per cell: insertion sort, stable
+    const auto cells = static_cast<std::ptrdiff_t>(cell_start_.size() - 1);
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t c = 0; c < cells; ++c) {
+      const std::uint32_t begin = cell_start_[c], end = cell_start_[c + 1];
+      for (std::uint32_t k = begin + 1; k < end; ++k) {
+        const std::uint32_t moving = sorted_[k];
+        std::uint32_t m = k;
+        for (; m > begin && order_keys[sorted_[m - 1]] > order_keys[moving]; --m) sorted_[m] = sorted_[m - 1];
+        sorted_[m] = moving;
+      }
+      for (std::uint32_t k = begin; k < end; ++k) rank_[sorted_[k]] = k;
+    }
+  }
   for (int d = 0; d < dimension_; ++d) {
     resize_with_slack(sorted_x_[d], count);
     double* out = sorted_x_[d].data();

@@ -8,9 +8,15 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "sphlab/communicator.hpp"
+
 namespace sphlab {
 
 void write_file_atomic(const std::filesystem::path& path, const std::string& content) {
+  if (world().is_root()) write_own_file_atomic(path, content);
+}
+
+void write_own_file_atomic(const std::filesystem::path& path, const std::string& content) {
   const std::filesystem::path temporary = path.string() + ".tmp" + std::to_string(::getpid());
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
@@ -35,6 +41,7 @@ void CsvSeries::append(const std::vector<double>& values) {
   for (std::size_t k = 0; k < values.size(); ++k) line += (k ? "," : "") + fmt::format("{:.10g}", values[k]);
   line += '\n';
   content_ += line;
+  if (!world().is_root()) return;
   stream_ << line;
   stream_.flush();
   if (!stream_) throw std::runtime_error("write failed: " + path_.string());
@@ -43,6 +50,7 @@ void CsvSeries::append(const std::vector<double>& values) {
 void CsvSeries::restore(const std::string& content) {
   content_ = content;
   stream_.close();
+  if (!world().is_root()) return;
   write_file_atomic(path_, content_);
   stream_.open(path_, std::ios::binary | std::ios::app);
   if (!stream_) throw std::runtime_error("cannot append to " + path_.string());
@@ -56,10 +64,6 @@ void append_block(std::string& data, const std::vector<T>& values) {
   const std::uint64_t bytes = values.size() * sizeof(T);
   data.append(reinterpret_cast<const char*>(&bytes), sizeof bytes);
   data.append(reinterpret_cast<const char*>(values.data()), bytes);
-}
-
-const char* vtk_type(VtuArray::Type type) {
-  return type == VtuArray::Type::float64 ? "Float64" : type == VtuArray::Type::int64 ? "Int64" : "UInt8";
 }
 
 }  // namespace

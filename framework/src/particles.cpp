@@ -41,6 +41,25 @@ void ParticleSet::resize_halos(std::size_t count) {
   resize_storage(persistent_count() + count);
   std::fill(kind_.begin() + static_cast<std::ptrdiff_t>(kept), kind_.end(), std::uint8_t(Kind::fluid));
   halo_source_.resize(count);
+  remote_keys_.resize(count);
+}
+
+std::size_t ParticleSet::append_remote_halos(std::size_t count) {
+  const std::size_t first = total_count_;
+  resize_halos(halo_count() + count);
+  std::fill(halo_source_.end() - static_cast<std::ptrdiff_t>(count), halo_source_.end(), kRemoteSource);
+  return first;
+}
+
+void ParticleSet::order_keys(std::vector<double>& keys) const {
+  const double* id = field("id");
+  const std::size_t persistent = persistent_count();
+  keys.resize(total_count_);
+  for (std::size_t j = 0; j < persistent; ++j) keys[j] = 2.0 * id[j];
+  for (std::size_t h = 0; h < halo_count(); ++h) {
+    const std::size_t source = halo_source_[h];
+    keys[persistent + h] = source == kRemoteSource ? remote_keys_[h] : 2.0 * id[source] + 1.0;
+  }
 }
 
 void ParticleSet::permute_persistent(const std::uint32_t* order, std::vector<double>& scratch) {
@@ -83,6 +102,7 @@ void ParticleSet::copy_particles(const std::vector<std::uint32_t>& from, std::si
   for (std::size_t m = 0; m < from.size(); ++m) {
     kind_[first + m] = kind_[from[m]];
     halo_source_[first + m - persistent] = from[m] < persistent ? from[m] : halo_source_[from[m] - persistent];
+    if (from[m] >= persistent) remote_keys_[first + m - persistent] = remote_keys_[from[m] - persistent];
   }
 }
 
@@ -196,7 +216,8 @@ std::vector<std::string> ParticleSet::stored_fields(const std::string& name) con
 void ParticleSet::copy_to_halos(const std::string& name) {
   double* values = field(name);
   const std::size_t first = persistent_count();
-  for (std::size_t h = 0; h < halo_count(); ++h) values[first + h] = values[halo_source_[h]];
+  for (std::size_t h = 0; h < halo_count(); ++h)
+    if (halo_source_[h] != kRemoteSource) values[first + h] = values[halo_source_[h]];  // remote: update_halo_fields()
 }
 
 }  // namespace sphlab

@@ -29,7 +29,7 @@ std::unique_ptr<Interface> make_plugin(const ModelSelection& selection, const Sc
 }  // namespace
 
 Simulation::Simulation(Scene scene)
-    : scene_(std::move(scene)), particles_(scene_.context.dimension), reductions_(std::make_unique<Reductions>()) {
+    : scene_(std::move(scene)), particles_(scene_.context.dimension), communicator_(world()) {
   const SceneContext& c = scene_.context;
   IssueList issues;
   // Every category of the table, in its order (the rate terms' order is the table's).
@@ -85,6 +85,15 @@ Simulation::Simulation(Scene scene)
   check_stage_fields(issues);
   for (const auto& term : rate_terms_) rate_stages_[static_cast<int>(term->stage())].push_back(term.get());
   for (const auto& term : trackers_) tracker_sweep_.push_back(term.get());
+  if (communicator_.distributed() && observers_.size() == scene_.models("observer").size()) {
+    const auto& selections = scene_.models("observer");
+    for (std::size_t k = 0; k < observers_.size(); ++k)
+      if (observers_[k] && !observers_[k]->runs_on_ranks())
+        issues.add(selections[k].pointer, "observer '" + selections[k].type + "' does not run over several ranks yet",
+                   "run this scene on one process, or remove the observer (over ranks: energy, mean_density, "
+                   "snapshots, surge_front, pressure_probe, wave_gauge, body_force, boundary_force, "
+                   "wall_pressure_force)");
+  }
   issues.throw_if_any();
 
   const MonitorSettings& m = scene_.monitor;
@@ -198,6 +207,15 @@ void Simulation::initialise() {
     for (const Wall& w : c.walls)
       (w.side == 0 ? escape_lo_ : escape_hi_)[w.axis] += w.outward_normal_sign() * 0.5 * c.spacing;
   if (c.periodic[0] || c.periodic[1] || c.periodic[2]) halo_providers_.push_back(std::make_unique<PeriodicHalo>(c));
+  if (communicator_.distributed()) {  // every rank placed every particle: keep this rank's slab
+    auto slabs = std::make_unique<SlabDecomposition>(grid_, c.gravity, communicator_);
+    if (c.periodic[slabs->axis()])
+      throw InputError("/domain/periodic", "the domain is periodic along the axis the ranks' slabs cut",
+                       "run it on one process, or make another axis the domain's longest");
+    slabs->keep_own(p);
+    decomposition_ = slabs.get();
+    halo_providers_.push_back(std::move(slabs));
+  }
   time_ = 0;
   steps_ = 0;
   dt_ = time_step_->nominal_dt();
@@ -232,7 +250,8 @@ void Simulation::refresh() {
   }
   phase_times_.eos += seconds_since(t);
   t = Clock::now();
-  grid_.build(p, p.total_count());
+  p.order_keys(order_keys_);  // the neighbour order of one process on any rank count
+  grid_.build(p, p.total_count(), order_keys_.data());
   phase_times_.binning += seconds_since(t);
   state_changed_ = false;
 }
@@ -318,7 +337,9 @@ void Simulation::sweep_kind(Kind kind, const std::vector<PairTerm*>& terms, Sour
 void Simulation::run_stage(SweepStage stage) {
   sweep(rate_stages_[static_cast<int>(stage)]);
   // What the stage wrote on the persistent particles, later stages read of halo neighbours.
-  for (const auto& field : provided_fields_[static_cast<int>(stage)]) particles_.copy_to_halos(field);
+  const auto& provided = provided_fields_[static_cast<int>(stage)];
+  for (const auto& field : provided) particles_.copy_to_halos(field);
+  for (const auto& provider : halo_providers_) provider->update_halo_fields(particles_, provided);
 }
 
 void Simulation::compute_rates() {
@@ -364,9 +385,11 @@ std::array<double, 3> Simulation::compute_boundary_force() {
   const std::uint8_t* role = p.kind();
   const double* body = p.field("body");
   body_labels_.assign(total, 0);
-  for (std::size_t j = 0; j < total; ++j)
-    if (role[j] == static_cast<std::uint8_t>(Kind::wall))
-      body_labels_[j] = static_cast<std::uint8_t>(1 + body[j < persistent ? j : p.halo_source()[j - persistent]]);
+  for (std::size_t j = 0; j < total; ++j) {
+    if (role[j] != static_cast<std::uint8_t>(Kind::wall)) continue;
+    const std::size_t source = j < persistent ? j : p.halo_source()[j - persistent];
+    body_labels_[j] = static_cast<std::uint8_t>(1 + body[source == ParticleSet::kRemoteSource ? j : source]);
+  }
   const auto a = p.vector_field(ParticleSet::acceleration_names());
   const auto x = p.vector_field(ParticleSet::position_names());
   const double* mass = p.field("mass");
@@ -385,8 +408,8 @@ std::array<double, 3> Simulation::compute_boundary_force() {
       load.moment[1] += r[2] * f[0] - r[0] * f[2];
       load.moment[2] += r[0] * f[1] - r[1] * f[0];
     }
-    load.force = reductions_->sum(load.force);
-    load.moment = reductions_->sum(load.moment);
+    load.force = communicator_.sum(load.force);
+    load.moment = communicator_.sum(load.moment);
     for (int d = 0; d < 3; ++d) force[d] += load.force[d];
   }
   for (std::size_t k = 0; k < kept.size(); ++k)
@@ -459,7 +482,7 @@ void Simulation::remove_escaped() {
   std::size_t first_escaped = n;
   for (std::size_t i = 0; i < n && first_escaped == n; ++i)
     if (outside(i)) first_escaped = i;
-  const double escaped_anywhere = reductions_->sum(first_escaped == n ? 0.0 : 1.0);
+  const double escaped_anywhere = communicator_.sum(first_escaped == n ? 0.0 : 1.0);
   if (escaped_anywhere == 0) return;
   escape_flags_.assign(p.persistent_count(), 0);
   for (std::size_t i = first_escaped; i < n; ++i) escape_flags_[i] = outside(i);
@@ -467,7 +490,7 @@ void Simulation::remove_escaped() {
     record_breach("left_domain", first_escaped,
                   "fluid particle left the domain " + crossed_face(first_escaped) + " (removed from the computation)");
   const auto removed =
-      static_cast<std::size_t>(reductions_->sum(static_cast<double>(p.remove_persistent(escape_flags_))));
+      static_cast<std::size_t>(communicator_.sum(static_cast<double>(p.remove_persistent(escape_flags_))));
   escapes_.push_back({time_, steps_, removed});
   escaped_total_ += removed;
 }
@@ -479,6 +502,7 @@ void Simulation::advance() {
   time_ += dt_;
   ++steps_;
   if (steps_ % kReorderEvery == 0) reorder_particles();
+  for (const auto& provider : halo_providers_) provider->redistribute(particles_);
   remove_escaped();
   refresh();
   phase_times_.steps += seconds_since(t);
@@ -509,7 +533,7 @@ FluidEnergy fluid_energy(const ParticleSet& particles, const std::array<double, 
 }
 
 FluidEnergy Simulation::monitored_energy() const {
-  return fluid_energy(particles_, scene_.context.gravity, {0.0, scene_.context.fluid_base, 0.0}, *reductions_);
+  return fluid_energy(particles_, scene_.context.gravity, {0.0, scene_.context.fluid_base, 0.0}, communicator_);
 }
 
 }  // namespace sphlab

@@ -10,7 +10,14 @@
 namespace sphlab {
 
 // Checkpoint file: one line of JSON (state and field list), then each fluid field's values as
-// raw doubles in that order. Restoring it and refreshing reproduces the run bit for bit.
+// raw doubles in that order. Restoring it and refreshing reproduces the run bit for bit. Over
+// several ranks each rank writes its own particles (checkpoint.rank-R.bin), with the slabs.
+std::filesystem::path Simulation::checkpoint_path() const {
+  const std::string name =
+      communicator_.distributed() ? fmt::format("checkpoint.rank-{}.bin", communicator_.rank()) : "checkpoint.bin";
+  return scene_.context.output_dir / name;
+}
+
 void Simulation::write_checkpoint() const {
   const ParticleSet& p = particles_;
   json observers = json::array();
@@ -28,11 +35,13 @@ void Simulation::write_checkpoint() const {
                        {"next_observation", next_observation_},
                        {"observers", observers},
                        {"monitor", monitor_->to_json()},
-                       {"wall_corrections", wall_corrections_}};
+                       {"wall_corrections", wall_corrections_},
+                       {"ranks", communicator_.size()},
+                       {"cuts", decomposition_ ? json(decomposition_->cuts()) : json(nullptr)}};
   std::string content = header.dump() + "\n";
   for (const auto& name : p.field_names())
     content.append(reinterpret_cast<const char*>(p.field(name)), p.persistent_count() * sizeof(double));
-  write_file_atomic(scene_.context.output_dir / "checkpoint.bin", content);
+  write_own_file_atomic(checkpoint_path(), content);
 }
 
 json Simulation::escapes_json() const {
@@ -52,11 +61,14 @@ std::string Simulation::escapes_csv() const {
 }
 
 json Simulation::read_checkpoint() {
-  const auto path = scene_.context.output_dir / "checkpoint.bin";
+  const auto path = checkpoint_path();
   std::ifstream in(path, std::ios::binary);
   if (!in)
-    throw InputError("--resume " + scene_.context.output_dir.string(), "no checkpoint.bin in this folder",
-                     "resume a folder written by sphlab run (checkpoints: output.checkpoint_every)");
+    throw InputError("--resume " + scene_.context.output_dir.string(),
+                     "no " + path.filename().string() + " in this folder",
+                     communicator_.distributed()
+                         ? "resume on the rank count the run was written with (its checkpoint.rank-R.bin files)"
+                         : "resume a folder written by sphlab run (checkpoints: output.checkpoint_every)");
   std::string line;
   std::getline(in, line);
   json header;
@@ -66,9 +78,17 @@ json Simulation::read_checkpoint() {
     throw InputError(path.string(), "not a sphlab checkpoint", "resume a folder written by sphlab run");
   }
   ParticleSet& p = particles_;
+  if (header.value("ranks", 1) != communicator_.size())
+    throw InputError(path.string(),
+                     fmt::format("checkpoint of a run on {} ranks, resumed on {}", header.value("ranks", 1),
+                                 communicator_.size()),
+                     fmt::format("resume with mpirun -np {}", header.value("ranks", 1)));
+  // Over several ranks, the slabs moved: each rank's counts are its own.
+  const bool distributed = communicator_.distributed();
   if (header.value("format", "") != "sphlab-checkpoint" || header["version"] != kVersion ||
       header["dimension"] != p.dimension() || !header["fluid_count"].is_number_unsigned() ||
-      header["fluid_count"].get<std::size_t>() > p.fluid_count() || header["wall_count"] != p.wall_count() ||
+      (!distributed && header["fluid_count"].get<std::size_t>() > p.fluid_count()) ||
+      (!distributed && header["wall_count"] != p.wall_count()) || !header["wall_count"].is_number_unsigned() ||
       header["fields"] != json(p.field_names()) || header["observers"].size() != observers_.size() ||
       header["next_observation"].size() != observers_.size())
     throw InputError(path.string(), "checkpoint does not match this scene or sphlab version " + std::string(kVersion),
@@ -86,6 +106,7 @@ json Simulation::read_checkpoint() {
   next_observation_ = header["next_observation"].get<std::vector<double>>();
   monitor_->restore(header["monitor"]);
   wall_corrections_ = header["wall_corrections"];
+  if (decomposition_) decomposition_->set_cuts(header["cuts"].get<std::vector<int>>());
   escapes_.clear();
   escaped_total_ = 0;
   for (const auto& e : header["escapes"]) {

@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <iterator>
 
 namespace sphlab {
 
@@ -76,8 +77,22 @@ void Simulation::check_stability() {
   }
   const double energy = monitored_energy().total();
   if (energy > m.initial_energy + m.energy_rise * std::abs(m.initial_potential))
-    record_breach("energy_rise", 0,
+    record_breach("energy_rise", p.persistent_count(),
                   fmt::format("total energy {:.6g} J above its start {:.6g} J", energy, m.initial_energy));
+  share_breaches();
+}
+
+void Simulation::share_breaches() {
+  if (!communicator_.distributed()) return;
+  static const char* const criteria[] = {"not_finite", "density", "speed", "left_domain", "energy_rise"};
+  constexpr std::size_t n = std::size(criteria);
+  double recorded[n];
+  for (std::size_t k = 0; k < n; ++k) recorded[k] = monitor_->recorded(criteria[k]) ? 1.0 : 0.0;
+  communicator_.max(recorded, n);
+  for (std::size_t k = 0; k < n; ++k)
+    if (recorded[k] > 0 && !monitor_->recorded(criteria[k]))
+      record_breach(criteria[k], particles_.persistent_count(),
+                    "recorded on another rank (run that rank's log with -v for the particle)");
 }
 
 }  // namespace sphlab

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <limits>
 
 #include "simulation_monitor.hpp"
@@ -34,13 +35,64 @@ void Simulation::observe_due(bool force) {
   }
 }
 
+const ParticleSet& Simulation::gathered_particles() const {
+  if (!communicator_.distributed()) return particles_;
+  const ParticleSet& p = particles_;
+  const std::vector<std::string> names = p.field_names();
+  std::vector<double> local;  // per particle: kind, then every field
+  local.reserve(p.persistent_count() * (1 + names.size()));
+  std::vector<const double*> data;
+  for (const auto& name : names) data.push_back(p.field(name));
+  for (std::size_t i = 0; i < p.persistent_count(); ++i) {
+    local.push_back(p.kind()[i]);
+    for (const double* values : data) local.push_back(values[i]);
+  }
+  const auto by_rank = communicator_.gather(local);
+  if (!communicator_.is_root()) return particles_;
+  const std::size_t stride = 1 + names.size();
+  std::size_t counts[kPersistentKinds] = {0, 0};
+  for (const auto& records : by_rank)
+    for (std::size_t k = 0; k < records.size(); k += stride) ++counts[static_cast<int>(records[k])];
+  gathered_ = std::make_unique<ParticleSet>(p.dimension());
+  for (const auto& name : names) gathered_->add_field(name);
+  gathered_->resize_persistent(counts[0], counts[1]);
+  std::vector<double*> target;
+  for (const auto& name : names) target.push_back(gathered_->field(name));
+  std::size_t next[kPersistentKinds] = {0, counts[0]};
+  for (const auto& records : by_rank)
+    for (std::size_t k = 0; k < records.size(); k += stride) {
+      const std::size_t i = next[static_cast<int>(records[k])]++;
+      for (std::size_t f = 0; f < names.size(); ++f) target[f][i] = records[k + 1 + f];
+    }
+  return *gathered_;
+}
+
 RunSummary Simulation::run(const RunOptions& options) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   const double cpu_start = process_cpu_seconds();
   const double t_end = scene_.t_end;
   // A checkpoint is read and checked before any file is touched.
-  const json checkpoint = options.resume ? read_checkpoint() : json();
+  json checkpoint;
+  if (options.resume) {  // every rank reads its own; one that cannot stops them all
+    std::exception_ptr failure;
+    try {
+      checkpoint = read_checkpoint();
+    } catch (const InputError&) {
+      if (!communicator_.distributed()) throw;
+      failure = std::current_exception();
+    }
+    const double steps = failure ? -1.0 : static_cast<double>(steps_);
+    if (communicator_.max(failure ? 1.0 : 0.0) > 0) {
+      if (failure) std::rethrow_exception(failure);
+      throw InputError("--resume " + scene_.context.output_dir.string(), "another rank's checkpoint cannot be read",
+                       "see rank 0's message; resume on the rank count the run was written with");
+    }
+    if (communicator_.max(steps) != -communicator_.max(-steps))
+      throw InputError("--resume " + scene_.context.output_dir.string(),
+                       "the ranks' checkpoints are of different steps (a run stopped while writing them)",
+                       "start the run again; its output so far is kept");
+  }
   write_file_atomic(scene_.context.output_dir / "scene.resolved.json", scene_.resolved.dump(2) + "\n");
   write_file_atomic(scene_.context.output_dir / "composition.json", composition().dump(2) + "\n");
   last_observed_.assign(observers_.size(), -std::numeric_limits<double>::infinity());
@@ -71,7 +123,7 @@ RunSummary Simulation::run(const RunOptions& options) {
   auto last_progress = start;
   std::size_t last_steps = steps_;
   const double first_time = time_;
-  const std::size_t n = particles_.fluid_count();  // at the start, for the rate
+  const std::size_t n = global_fluid_count();  // at the start, for the rate
   while (time_ < t_end - 0.5 * dt_) {
     save_last_good();
     advance();
@@ -99,7 +151,10 @@ RunSummary Simulation::run(const RunOptions& options) {
       write_checkpoint();
       while (next_checkpoint <= time_ + 0.5 * dt_) next_checkpoint += checkpoint_every;
     }
-    if (g_stop_requested) {
+    // Over several ranks the signal reaches them at different steps: they stop at the same one.
+    const bool stop_requested = communicator_.distributed() ? communicator_.max(g_stop_requested ? 1.0 : 0.0) > 0
+                                                            : g_stop_requested.load();
+    if (stop_requested) {
       write_checkpoint();
       spdlog::warn(
           "interrupted at t = {:.5f} s (step {}); output so far and checkpoint.bin are kept (sphlab run --resume DIR)",
@@ -115,7 +170,11 @@ RunSummary Simulation::run(const RunOptions& options) {
       const double eta = time_ > first_time ? elapsed * (t_end - time_) / (time_ - first_time) : 0;
       spdlog::info(
           "t = {:.4f} / {:.4f} s  step {}  {:.0f} steps/s  {:.3g} M particle-steps/s  escaped {}  ETA {:.0f} s", time_,
-          t_end, steps_, rate, rate * static_cast<double>(particles_.fluid_count()) * 1e-6, escaped_total_, eta);
+          t_end, steps_, rate, rate * static_cast<double>(n) * 1e-6, escaped_total_, eta);
+      if (decomposition_)
+        spdlog::info("  {} ranks: imbalance {:.3f}, {} halo particles on rank 0, {} rebalances", communicator_.size(),
+                     decomposition_->statistics().imbalance, decomposition_->statistics().halo_particles,
+                     decomposition_->statistics().rebalances);
       last_progress = now;
       last_steps = steps_;
     }
@@ -142,8 +201,23 @@ RunSummary Simulation::run(const RunOptions& options) {
   stability["stopped_by"] = summary.breach.empty() ? json(nullptr) : json(summary.breach);
   stability["wall_corrections"] = wall_corrections_;
   stability["escaped_particles"] = escaped_total_;  // fluid particles lost (left the domain)
-  stability["fluid_particles"] = particles_.fluid_count();
-  stability["wall_particles"] = particles_.wall_count();
+  stability["fluid_particles"] = global_fluid_count();
+  stability["wall_particles"] = static_cast<std::size_t>(communicator_.sum(static_cast<double>(particles_.wall_count())));
+  if (decomposition_) {
+    const auto& d = decomposition_->statistics();
+    const double steps = static_cast<double>(std::max<std::size_t>(1, summary.steps));
+    const double halos = communicator_.sum(static_cast<double>(d.halo_particles));
+    stability["ranks"] = {{"ranks", communicator_.size()},
+                          {"slab_axis", "xyz"[decomposition_->axis()]},
+                          {"cuts_in_cells", decomposition_->cuts()},
+                          {"imbalance", d.imbalance},
+                          {"largest_imbalance", communicator_.max(d.largest_imbalance)},
+                          {"rebalances", d.rebalances},
+                          {"halo_particles_per_rank_mean", halos / communicator_.size()},
+                          {"halo_bytes_per_step_all_ranks", communicator_.sum(d.halo_bytes) / steps},
+                          {"migrated_particles", communicator_.sum(static_cast<double>(d.migrated))},
+                          {"communication_seconds_max", communicator_.max(communicator_.communication_seconds())}};
+  }
   summary.escaped = escaped_total_;
   write_file_atomic(scene_.context.output_dir / "escaped_particles.csv", escapes_csv());
   if (escaped_total_ > 0)
@@ -151,7 +225,7 @@ RunSummary Simulation::run(const RunOptions& options) {
   stability["steps"] = steps_;
   stability["time"] = time_;
   stability["wall_seconds"] = summary.wall_seconds;
-  stability["cpu_seconds"] = process_cpu_seconds() - cpu_start;  // all threads: the cost of the run
+  stability["cpu_seconds"] = communicator_.sum(process_cpu_seconds() - cpu_start);  // all threads, all ranks
   stability["particle_steps"] = static_cast<double>(summary.steps * n);
   stability["particle_steps_per_second"] =
       summary.wall_seconds > 0 ? static_cast<double>(summary.steps * n) / summary.wall_seconds : 0.0;

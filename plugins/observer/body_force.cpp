@@ -37,6 +37,7 @@ class BodyForce : public SeriesObserver {
     for (int d = 0; d < dimension_; ++d) centre_[d] = centre[d];  // in 2D a third component is ignored
   }
   bool needs_boundary_force() const override { return true; }
+  bool runs_on_ranks() const override { return true; }
   void observe(const Simulation& simulation) override {
     const Simulation::BodyLoad& load = simulation.body_loads().at(static_cast<std::size_t>(solid_ + 1));
     // On the body: minus the load on the fluid; about c: M_c = M_0 - c x F (on the fluid).

@@ -14,6 +14,7 @@ class BoundaryForce : public SeriesObserver {
       : SeriesObserver(params, context, "boundary_force.csv", columns(context.dimension)),
         dimension_(context.dimension) {}
   bool needs_boundary_force() const override { return true; }
+  bool runs_on_ranks() const override { return true; }
   void observe(const Simulation& simulation) override {
     const auto& f = simulation.boundary_force();
     std::vector<double> row{simulation.time()};

@@ -9,6 +9,7 @@ class Energy : public SeriesObserver {
  public:
   Energy(const Params& params, const SceneContext& context)
       : SeriesObserver(params, context, "energy.csv", columns(context.dimension)) {}
+  bool runs_on_ranks() const override { return true; }
   void observe(const Simulation& simulation) override {
     const SceneContext& c = simulation.context();
     const FluidEnergy e = fluid_energy(simulation.particles(), c.gravity, c.domain_lo, simulation.reductions());

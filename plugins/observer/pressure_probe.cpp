@@ -53,6 +53,7 @@ class PressureProbe : public SeriesObserver {
       sensors_.push_back(std::move(points));
     }
   }
+  bool runs_on_ranks() const override { return true; }
   void observe(const Simulation& simulation) override {
     const double reference = simulation.equation_of_state().pressure(simulation.context().rho0);
     const double* pressure = simulation.particles().field("p");
@@ -60,11 +61,13 @@ class PressureProbe : public SeriesObserver {
     for (const auto& points : sensors_) {
       double sum = 0;
       for (const auto& point : points)
-        sum += with_dimension(dimension_, [&](auto dim) {
-          return interpolate<decltype(dim)::value>(simulation, pressure, reference, point.data());
-        });
+        if (simulation.owns_point(point.data()))
+          sum += with_dimension(dimension_, [&](auto dim) {
+            return interpolate<decltype(dim)::value>(simulation, pressure, reference, point.data());
+          });
       row.push_back(sum / static_cast<double>(points.size()));
     }
+    simulation.reductions().sum(row.data() + 1, row.size() - 1);  // each point on one rank
     append(row);
   }
 

@@ -30,14 +30,18 @@ class Snapshots : public Observer {
   }
 
   void start(const Simulation& simulation) override {
+    if (include_ghosts_ && simulation.communicator().distributed())
+      throw InputError("/include_ghosts", "ghosts are rebuilt on each rank and not gathered",
+                       "set include_ghosts to false, or run on one process");
     output_dir_ = simulation.context().output_dir;
     folder_ = output_dir_ / "particles";
     arrays_ = choose_arrays(simulation.particles(), requested_);
     std::filesystem::create_directories(folder_);
   }
 
+  bool runs_on_ranks() const override { return true; }
   void observe(const Simulation& simulation) override {
-    const ParticleSet& p = simulation.particles();
+    const ParticleSet& p = simulation.gathered_particles();  // every rank's, on rank 0
     const std::size_t count = include_ghosts_ ? p.total_count() : p.fluid_count();
     const std::string stem = fmt::format("frame_{:06d}", frame_);
     if (writes("vtu")) {

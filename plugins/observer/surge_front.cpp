@@ -19,6 +19,7 @@ class SurgeFront : public SeriesObserver {
   SurgeFront(const Params& params, const SceneContext& context)
       : SeriesObserver(params, context, "surge_front.csv", {"t [s]", "front [m]", "column_height [m]", "T [-]", "Z [-]", "tau [-]", "eta [-]"}),
         band_(params.number("band")) {}
+  bool runs_on_ranks() const override { return true; }
   void observe(const Simulation& simulation) override {
     const SceneContext& c = simulation.context();
     const ParticleSet& p = simulation.particles();
@@ -34,6 +35,12 @@ class SurgeFront : public SeriesObserver {
       if (w < band) along_floor_[static_cast<std::size_t>(u / dx)] = 1;
       if (u < band) up_wall_[static_cast<std::size_t>(w / dx)] = 1;
     }
+    // Over several ranks: cells occupied on any rank.
+    occupancy_.assign(along_floor_.begin(), along_floor_.end());
+    occupancy_.insert(occupancy_.end(), up_wall_.begin(), up_wall_.end());
+    simulation.reductions().max(occupancy_.data(), occupancy_.size());
+    for (std::size_t k = 0; k < along_floor_.size(); ++k) along_floor_[k] = occupancy_[k] > 0;
+    for (std::size_t k = 0; k < up_wall_.size(); ++k) up_wall_[k] = occupancy_[along_floor_.size() + k] > 0;
     const auto gap = static_cast<std::size_t>(std::ceil(2 * c.support_radius / dx));
     const double front = connected_extent(along_floor_, gap) * dx, height = connected_extent(up_wall_, gap) * dx;
     const double a = c.fluid_width, g = c.gravity_magnitude(), t = simulation.time();
@@ -51,6 +58,7 @@ class SurgeFront : public SeriesObserver {
 
   double band_;
   std::vector<char> along_floor_, up_wall_;  // occupancy per cell, reused
+  std::vector<double> occupancy_;            // both, for the reduction over ranks
 };
 
 const Registrar<SurgeFront> registrar{

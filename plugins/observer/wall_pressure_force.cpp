@@ -29,6 +29,7 @@ class WallPressureForce : public SeriesObserver {
     }
     wall_ = *wall;
   }
+  bool runs_on_ranks() const override { return true; }
   void observe(const Simulation& simulation) override {
     const SceneContext& c = simulation.context();
     const ParticleSet& p = simulation.particles();
@@ -57,6 +58,7 @@ class WallPressureForce : public SeriesObserver {
         rest /= points_;
         point[a] = c.domain_lo[a] + (static_cast<double>(k) + 0.5) * (c.domain_hi[a] - c.domain_lo[a]) / points_;
       }
+      if (!simulation.owns_point(point)) continue;
       double weight = 0, weighted_pressure = 0;
       simulation.grid().for_each_candidate(point, [&](std::uint32_t j) {
         double r2 = 0;
@@ -72,7 +74,8 @@ class WallPressureForce : public SeriesObserver {
       force += value * patch;
       peak = std::max(peak, value);
     }
-    append({simulation.time(), force, peak, static_cast<double>(wet) / samples});
+    const auto totals = simulation.reductions().sum(std::array<double, 2>{force, static_cast<double>(wet)});
+    append({simulation.time(), totals[0], simulation.reductions().max(peak), totals[1] / samples});
   }
 
  private:

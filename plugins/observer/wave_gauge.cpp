@@ -27,12 +27,23 @@ class WaveGauge : public SeriesObserver {
                              std::to_string(context.dimension) + "D scene",
                          context.dimension == 2 ? "give each gauge as [x]" : "give each gauge as [x, z]");
   }
+  bool runs_on_ranks() const override { return true; }
+  void start(const Simulation& simulation) override {
+    if (simulation.decomposition() != nullptr && simulation.decomposition()->axis() == 1)
+      throw InputError("/positions", "the ranks' slabs cut the gauges' vertical lines (no gravity across y)",
+                       "run this scene on one process");
+    SeriesObserver::start(simulation);
+  }
   void observe(const Simulation& simulation) override {
     const SceneContext& c = simulation.context();
     const double floor = c.domain_lo[1], step = c.spacing / 8;
     std::vector<double> row{simulation.time()};
     for (const auto& position : positions_) {
       double point[3] = {position[0], c.domain_hi[1], position.size() > 1 ? position[1] : 0.0};
+      if (!simulation.owns_point(point)) {  // the vertical line lies in one rank's slab
+        row.push_back(0.0);
+        continue;
+      }
       double above = fluid_kernel_sum(simulation, point), elevation = floor;
       for (double y = c.domain_hi[1] - step; y >= floor - 0.5 * step; y -= step) {
         point[1] = y;
@@ -45,6 +56,7 @@ class WaveGauge : public SeriesObserver {
       }
       row.push_back(elevation - floor);
     }
+    simulation.reductions().sum(row.data() + 1, row.size() - 1);
     append(row);
   }
 

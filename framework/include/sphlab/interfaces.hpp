@@ -216,6 +216,9 @@ class Observer : public Plugin {
   virtual double interval() const = 0;
   /// Whether observe() reads Simulation::boundary_force() (computed for it before the call).
   virtual bool needs_boundary_force() const { return false; }
+  /// Whether observe() records the same over several ranks as in one process: it combines
+  /// its particles through Simulation::reductions() or reads gathered_particles().
+  virtual bool runs_on_ranks() const { return false; }
   /// What the observer must remember to continue after a checkpoint (written files' content).
   virtual json save_state() const { return nullptr; }
   /// Restores save_state() on resume (called after start()), rewriting its files to match.

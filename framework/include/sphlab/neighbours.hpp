@@ -8,7 +8,8 @@
 // blocks: for a block it gathers the in-support neighbours of each particle (compacted,
 // with x_ij, r^2, W and dW/dr / r) into per-thread scratch arrays and hands the block to
 // the caller, which runs every selected pair term on it while the block is still in cache.
-// Neighbour order depends only on the particle order, never on the thread count.
+// Neighbour order depends only on the particle order (or the order keys: ParticleSet::
+// order_keys()), never on the thread count.
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -25,8 +26,9 @@ class CellGrid {
   /// outside are clamped into the border cells (clamping never increases a cell distance).
   void configure(int dimension, const std::array<double, 3>& lo, const std::array<double, 3>& hi, double radius,
                  int subdivisions = 2);
-  /// Bins particles [0, count) of `particles` by cell.
-  void build(const ParticleSet& particles, std::size_t count);
+  /// Bins particles [0, count) of `particles` by cell; within a cell in particle order, or
+  /// by increasing order_keys[i] (ties in particle order) when given.
+  void build(const ParticleSet& particles, std::size_t count, const double* order_keys = nullptr);
 
   int dimension() const { return dimension_; }
   /// Cell coordinate of a position along one axis (clamped).

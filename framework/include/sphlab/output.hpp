@@ -1,6 +1,8 @@
 #pragma once
 // Output files are written under a temporary name and renamed, so a crash never leaves a
-// torn file: each file is complete or absent.
+// torn file: each file is complete or absent. In a run over several ranks the run's files are
+// written by rank 0 alone (the others compute the same content and write nothing); files of
+// one rank (its checkpoint) go through write_own_file_atomic().
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -10,8 +12,11 @@
 
 namespace sphlab {
 
-/// Writes `content` to `path` atomically (temporary file in the same folder, then rename).
+/// Writes `content` to `path` atomically (temporary file in the same folder, then rename), on
+/// rank 0 only.
 void write_file_atomic(const std::filesystem::path& path, const std::string& content);
+/// The same on every rank (a file per rank).
+void write_own_file_atomic(const std::filesystem::path& path, const std::string& content);
 
 /// A CSV time series: a header row, then one row per observation. The header (and a restore)
 /// is written atomically; each row is appended and flushed, so a killed run leaves every row

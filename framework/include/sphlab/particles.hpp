@@ -92,9 +92,22 @@ class ParticleSet {
   /// the persistent particles after the halos were built. Copies, never mirrors.
   void copy_to_halos(const std::string& field);
 
-  /// For each halo (index - persistent_count()), the persistent particle it copies.
+  /// For each halo (index - persistent_count()), the persistent particle it copies, or
+  /// kRemoteSource for a copy of another rank's particle.
   std::vector<std::size_t>& halo_source() { return halo_source_; }
   const std::vector<std::size_t>& halo_source() const { return halo_source_; }
+  static constexpr std::size_t kRemoteSource = static_cast<std::size_t>(-1);
+
+  /// Appends `count` halos that copy other ranks' particles (their fields and roles set by
+  /// the caller, their order keys in remote_order_keys()); returns the index of the first.
+  std::size_t append_remote_halos(std::size_t count);
+  /// Order keys of the halos (index - persistent_count()), set for remote halos only.
+  std::vector<double>& remote_order_keys() { return remote_keys_; }
+  /// The keys that order particles within a cell of the neighbour search (total_count()
+  /// entries), so that the neighbour order depends neither on where a particle is stored nor
+  /// on which rank: 2 id for a persistent particle, 2 id + 1 for a halo (id of the particle it
+  /// copies); a remote halo carries its key. Needs the "id" field.
+  void order_keys(std::vector<double>& keys) const;
 
  private:
   /// Resizes every field and the roles to `count` entries (growing with slack).
@@ -108,6 +121,7 @@ class ParticleSet {
   std::map<std::string, std::vector<double>> fields_;
   std::vector<std::uint8_t> kind_;
   std::vector<std::size_t> halo_source_;
+  std::vector<double> remote_keys_;
 };
 
 }  // namespace sphlab

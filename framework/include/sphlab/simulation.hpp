@@ -14,10 +14,11 @@
 #include <string>
 #include <vector>
 
+#include "sphlab/communicator.hpp"
 #include "sphlab/interfaces.hpp"
 #include "sphlab/periodic_halo.hpp"
-#include "sphlab/reductions.hpp"
 #include "sphlab/scene.hpp"
+#include "sphlab/slab_decomposition.hpp"
 
 namespace sphlab {
 
@@ -140,7 +141,22 @@ class Simulation : private Stepper {
   const Kernel& kernel() const { return *kernel_; }
   const EquationOfState& equation_of_state() const { return *eos_; }
   /// Global sums and maxima (plugins reduce their particles, then combine through this).
-  const Reductions& reductions() const { return *reductions_; }
+  const Reductions& reductions() const { return communicator_; }
+  /// The processes of this run (one, or MPI ranks).
+  const Communicator& communicator() const { return communicator_; }
+  /// The slabs of a run over several ranks; null in one process.
+  const SlabDecomposition* decomposition() const { return decomposition_; }
+  /// Whether this rank evaluates a point observer at `point`: always in one process; over
+  /// several ranks, the rank whose slab holds it (sum the values over the ranks: the others
+  /// contribute 0).
+  bool owns_point(const double* point) const { return decomposition_ == nullptr || decomposition_->owns(point); }
+  /// Fluid particles of every rank.
+  std::size_t global_fluid_count() const {
+    return static_cast<std::size_t>(communicator_.sum(static_cast<double>(particles_.fluid_count())));
+  }
+  /// Every rank's persistent particles on rank 0 (every field, in rank order; elsewhere and in
+  /// one process the particles themselves). Collective: every rank calls it at the same point.
+  const ParticleSet& gathered_particles() const;
   /// What each particle kind integrates.
   const StateLayout& state_layout() const { return layout_; }
   /// Fluid particles removed after leaving the domain, per step with removals, and in all.
@@ -174,6 +190,11 @@ class Simulation : private Stepper {
   /// records the monitor's left_domain breach at the first.
   void remove_escaped();
   void record_breach(const std::string& criterion, std::size_t i, const std::string& detail);
+  /// Over several ranks: records here every breach criterion another rank recorded, so that
+  /// every rank takes the same decision.
+  void share_breaches();
+  /// This rank's checkpoint file.
+  std::filesystem::path checkpoint_path() const;
   void check_stability();
   /// Puts each persistent kind's particles in the grid's cell order (fields permuted, the
   /// "id" field keeps each particle's original index).
@@ -197,8 +218,11 @@ class Simulation : private Stepper {
   CellGrid grid_;
   SweepScratch sweep_scratch_;
   std::vector<std::uint32_t> reorder_order_;
-  std::unique_ptr<Reductions> reductions_;
+  const Communicator& communicator_;
   std::vector<std::unique_ptr<HaloProvider>> halo_providers_;  ///< after the boundary's ghosts
+  SlabDecomposition* decomposition_ = nullptr;                 ///< in halo_providers_ (last)
+  std::vector<double> order_keys_;                             ///< scratch of refresh()
+  mutable std::unique_ptr<ParticleSet> gathered_;              ///< gathered_particles() on rank 0
   std::vector<double> reorder_scratch_;
   PhaseTimes phase_times_;
   std::unique_ptr<Kernel> kernel_;
