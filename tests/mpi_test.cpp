@@ -43,14 +43,15 @@ void check_ranks_match_one_process(const std::string& scene, const std::string& 
   const auto single = test::fresh_folder("single_" + scene);
   const auto serial = test::run_sphlab("run " + arguments + single.string());
   INFO(serial.output);
-  REQUIRE(serial.exit_code == 0);
+  REQUIRE((serial.exit_code == 0 || serial.exit_code == kExitUnstable));  // breaches are compared too
+  const json serial_summary = json::parse(test::read_text(single / "run_summary.json"));
   const auto expected = last_frame(single);
   REQUIRE(expected.size() > 100);
   for (int ranks = 1; ranks <= 4; ++ranks) {
     const auto folder = test::fresh_folder("ranks" + std::to_string(ranks) + "_" + scene);
     const auto run = test::run_command(mpirun(ranks) + SPHLAB_BINARY + " run " + arguments + folder.string());
     INFO(ranks << " ranks: " << run.output);
-    REQUIRE(run.exit_code == 0);
+    REQUIRE(run.exit_code == serial.exit_code);
     const auto actual = last_frame(folder);
     REQUIRE(actual.size() == expected.size());
     std::size_t differing = 0;
@@ -68,20 +69,22 @@ void check_ranks_match_one_process(const std::string& scene, const std::string& 
           CHECK(std::abs(b.at(column)[k] - values[k]) <= 1e-12 * std::max(1.0, std::abs(values[k])));
       }
     }
+    const json summary = json::parse(test::read_text(folder / "run_summary.json"));
+    for (const char* key : {"fluid_particles", "escaped_particles", "steps", "verdict"}) CHECK(summary[key] == serial_summary[key]);
+    CHECK(summary["breaches"].size() == serial_summary["breaches"].size());
     if (ranks > 1) {
-      const json summary = json::parse(test::read_text(folder / "run_summary.json"));
       CHECK(summary["ranks"]["ranks"] == ranks);
       CHECK(summary["ranks"]["halo_particles_per_rank_mean"].get<double>() > 0);
-      CHECK(summary["fluid_particles"] == json::parse(test::read_text(single / "run_summary.json"))["fluid_particles"]);
     }
   }
 }
 
 }  // namespace
 
+// To t = 0.3 s (3000 steps): the collapse moves the cuts and particles migrate between ranks.
 TEST_CASE("mpi: the paper's 2D dam break on 1-4 ranks gives the particles of one process, bit for bit", "[mpi]") {
   check_ranks_match_one_process("dam_break_paper_800_alpha0.06.json",
-                                "--set run.t_end=0.02 --set output.interval=0.01",
+                                "--set run.t_end=0.3 --set output.interval=0.1 --set run.monitor.action=record",
                                 {"energy.csv", "mean_density.csv", "surge_front.csv", "wall_force_right.csv"});
 }
 

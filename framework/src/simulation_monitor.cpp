@@ -86,13 +86,45 @@ void Simulation::share_breaches() {
   if (!communicator_.distributed()) return;
   static const char* const criteria[] = {"not_finite", "density", "speed", "left_domain", "energy_rise"};
   constexpr std::size_t n = std::size(criteria);
+  const int ranks = communicator_.size(), me = communicator_.rank();
   double recorded[n];
   for (std::size_t k = 0; k < n; ++k) recorded[k] = monitor_->recorded(criteria[k]) ? 1.0 : 0.0;
-  communicator_.max(recorded, n);
-  for (std::size_t k = 0; k < n; ++k)
-    if (recorded[k] > 0 && !monitor_->recorded(criteria[k]))
-      record_breach(criteria[k], particles_.persistent_count(),
-                    "recorded on another rank (run that rank's log with -v for the particle)");
+  communicator_.sum(recorded, n);
+  bool missing = false;
+  for (std::size_t k = 0; k < n; ++k) missing |= recorded[k] > 0 && recorded[k] < ranks;
+  if (!missing) return;
+  // The lowest rank that recorded a criterion sends its record (numbers, then the detail's
+  // characters) to the ranks that did not.
+  constexpr std::size_t kDetail = 200, kRecord = 7 + kDetail;
+  double owner[n];
+  for (std::size_t k = 0; k < n; ++k) owner[k] = monitor_->recorded(criteria[k]) ? ranks - me : 0.0;
+  communicator_.max(owner, n);
+  std::vector<double> records(n * kRecord, 0.0);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (ranks - static_cast<int>(owner[k]) != me) continue;
+    for (const auto& b : monitor_->breaches)
+      if (b.criterion == criteria[k]) {
+        double* r = &records[k * kRecord];
+        r[0] = b.time, r[1] = static_cast<double>(b.step), r[2] = static_cast<double>(b.particle);
+        r[3] = b.position[0], r[4] = b.position[1], r[5] = b.position[2], r[6] = static_cast<double>(b.neighbours);
+        for (std::size_t c = 0; c < std::min(kDetail, b.detail.size()); ++c)
+          r[7 + c] = static_cast<unsigned char>(b.detail[c]);
+      }
+  }
+  communicator_.sum(records.data(), records.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    if (recorded[k] == 0 || monitor_->recorded(criteria[k])) continue;
+    const double* r = &records[k * kRecord];
+    std::string detail;
+    for (std::size_t c = 0; c < kDetail && r[7 + c] != 0; ++c) detail += static_cast<char>(r[7 + c]);
+    Monitor::Breach b{criteria[k], detail, r[0], static_cast<std::size_t>(r[1]), static_cast<std::size_t>(r[2]),
+                      {r[3], r[4], r[5]}, static_cast<std::size_t>(r[6])};
+    monitor_->breaches.push_back(b);
+    spdlog::warn("stability: {} at t = {:.5f} s (step {}), particle {} at ({:.4g}, {:.4g}, {:.4g}) on rank {}, {} "
+                 "neighbours: {}",
+                 b.criterion, b.time, b.step, b.particle, b.position[0], b.position[1], b.position[2],
+                 ranks - static_cast<int>(owner[k]), b.neighbours, b.detail);
+  }
 }
 
 }  // namespace sphlab

@@ -208,7 +208,7 @@ RunSummary Simulation::run(const RunOptions& options) {
     const double steps = static_cast<double>(std::max<std::size_t>(1, summary.steps));
     const double halos = communicator_.sum(static_cast<double>(d.halo_particles));
     stability["ranks"] = {{"ranks", communicator_.size()},
-                          {"slab_axis", "xyz"[decomposition_->axis()]},
+                          {"slab_axis", std::string(1, "xyz"[decomposition_->axis()])},
                           {"cuts_in_cells", decomposition_->cuts()},
                           {"imbalance", d.imbalance},
                           {"largest_imbalance", communicator_.max(d.largest_imbalance)},
