@@ -41,14 +41,17 @@ class MpiCommunicator final : public Communicator {
   int size() const override { return size_; }
   void sum(double* values, std::size_t n) const override {
     const Timer timer(*this);
+    ++reduction_calls_;
     MPI_Allreduce(MPI_IN_PLACE, values, static_cast<int>(n), MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
   }
   void max(double* values, std::size_t n) const override {
     const Timer timer(*this);
+    ++reduction_calls_;
     MPI_Allreduce(MPI_IN_PLACE, values, static_cast<int>(n), MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
   }
   std::vector<std::vector<double>> exchange(const std::vector<std::vector<double>>& outgoing) const override {
     const Timer timer(*this);
+    ++exchange_calls_;
     std::vector<int> send_counts(size_), receive_counts(size_), send_offsets(size_), receive_offsets(size_);
     std::vector<double> send;
     for (int r = 0; r < size_; ++r) {

@@ -216,6 +216,8 @@ RunSummary Simulation::run(const RunOptions& options) {
                           {"halo_particles_per_rank_mean", halos / communicator_.size()},
                           {"halo_bytes_per_step_all_ranks", communicator_.sum(d.halo_bytes) / steps},
                           {"migrated_particles", communicator_.sum(static_cast<double>(d.migrated))},
+                          {"exchanges_per_step", static_cast<double>(communicator_.exchange_calls()) / steps},
+                          {"reductions_per_step", static_cast<double>(communicator_.reduction_calls()) / steps},
                           {"communication_seconds_max", communicator_.max(communicator_.communication_seconds())}};
   }
   summary.escaped = escaped_total_;

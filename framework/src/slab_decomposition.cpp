@@ -41,7 +41,9 @@ int SlabDecomposition::owner_of(int column) const {
 std::vector<double> SlabDecomposition::column_histogram(const ParticleSet& p) const {
   std::vector<double> histogram(static_cast<std::size_t>(columns_), 0.0);
   const double* x = p.field(ParticleSet::position_names()[axis_]);
-  for (std::size_t i = 0; i < p.persistent_count(); ++i) histogram[column_of(x[i])] += 1.0;
+  const std::uint8_t* kind = p.kind();
+  for (std::size_t i = 0; i < p.persistent_count(); ++i)
+    histogram[column_of(x[i])] += kind[i] == static_cast<std::uint8_t>(Kind::fluid) ? 1.0 : wall_weight_;
   return histogram;
 }
 

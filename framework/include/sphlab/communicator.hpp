@@ -26,11 +26,14 @@ class Communicator : public Reductions {
   virtual std::vector<std::vector<double>> gather(const std::vector<double>& local) const { return {local}; }
   /// Ends every process of the run with `exit_code` (a rank that cannot go on).
   [[noreturn]] virtual void abort(int exit_code) const;
-  /// Seconds spent communicating so far (for the run summary).
+  /// Seconds spent communicating so far, and the collective calls made (for the run summary).
   double communication_seconds() const { return communication_seconds_; }
+  std::size_t exchange_calls() const { return exchange_calls_; }
+  std::size_t reduction_calls() const { return reduction_calls_; }
 
  protected:
   mutable double communication_seconds_ = 0;
+  mutable std::size_t exchange_calls_ = 0, reduction_calls_ = 0;
 };
 
 /// The run's processes: MPI's world when this build has MPI and mpirun started the process

@@ -5,7 +5,8 @@
 //
 // - Ownership: a rank owns the persistent particles (fluid and wall) whose cell column lies in
 //   its slab [cuts[r], cuts[r+1]). Between steps redistribute() hands particles that left the
-//   slab to their owner, and moves the cuts when the load (particles per rank) is out of
+//   slab to their owner, and moves the cuts when the load (fluid particles plus half the wall
+//   particles per rank) is out of
 //   balance by more than the threshold: the cuts are then the quantiles of the global
 //   per-column histogram, every slab at least min_columns() wide.
 // - Halos: append_halos() sends each neighbouring rank every particle this rank holds
@@ -53,7 +54,7 @@ class SlabDecomposition : public HaloProvider {
   void set_cuts(const std::vector<int>& cuts) { cuts_ = cuts; }
 
   struct Statistics {
-    double imbalance = 1;              ///< largest rank's persistent particles over the mean, now
+    double imbalance = 1;              ///< largest rank's load over the mean, now
     double largest_imbalance = 1;      ///< the largest seen at a redistribution
     std::size_t rebalances = 0;        ///< times the cuts moved
     std::size_t halo_particles = 0;    ///< received by this rank at the last append_halos()
@@ -77,6 +78,10 @@ class SlabDecomposition : public HaloProvider {
   const CellGrid& grid_;
   const Communicator& communicator_;
   double rebalance_threshold_;
+  /// The load of a wall particle relative to a fluid particle's (it sweeps for its density
+  /// only). Measured on the 3D dam break with a box, 2 ranks (s per step): weight 1: 0.313,
+  /// 0.5: 0.239, 0.25: 0.257, 0: 0.312.
+  double wall_weight_ = 0.5;
   int axis_ = 0;
   int columns_ = 1;
   int band_ = 1;
