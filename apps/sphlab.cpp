@@ -226,9 +226,10 @@ int command_run(const Arguments& a) {
   std::signal(SIGTERM, request_stop);
   run.initialise();
   if (const SlabDecomposition* slabs = run.decomposition())
-    spdlog::info("{} MPI ranks, slabs along {} with cuts at cells {} (rank 0 writes the output, every rank its "
-                 "checkpoint.rank-R.bin)",
-                 ranks.size(), "xyz"[slabs->axis()], fmt::join(slabs->cuts(), ", "));
+    spdlog::info(
+        "{} MPI ranks, slabs along {} with cuts at cells {} (rank 0 writes the output, every rank its "
+        "checkpoint.rank-R.bin)",
+        ranks.size(), "xyz"[slabs->axis()], fmt::join(slabs->cuts(), ", "));
   log_neighbour_statistics(run);
   RunOptions options;
   options.show_progress = !a.no_progress;

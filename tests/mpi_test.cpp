@@ -3,7 +3,6 @@
 // observers' series equal to 1e-12. Registered when the build has MPI (label "mpi"); the ranks
 // are oversubscribed on small machines, which costs time, not correctness.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <map>
 
@@ -38,8 +37,8 @@ std::map<long, std::vector<double>> last_frame(const std::filesystem::path& run)
 /// Runs `scene` for 200 steps in one process and on 1..4 ranks and compares them.
 void check_ranks_match_one_process(const std::string& scene, const std::string& settings,
                                    const std::vector<std::string>& series) {
-  const std::string arguments = std::string(SPHLAB_SOURCE_DIR) + "/scenes/" + scene + " " + settings +
-                                " --threads 1 --no-progress -q --out ";
+  const std::string arguments =
+      std::string(SPHLAB_SOURCE_DIR) + "/scenes/" + scene + " " + settings + " --threads 1 --no-progress -q --out ";
   const auto single = test::fresh_folder("single_" + scene);
   const auto serial = test::run_sphlab("run " + arguments + single.string());
   INFO(serial.output);
@@ -70,7 +69,8 @@ void check_ranks_match_one_process(const std::string& scene, const std::string& 
       }
     }
     const json summary = json::parse(test::read_text(folder / "run_summary.json"));
-    for (const char* key : {"fluid_particles", "escaped_particles", "steps", "verdict"}) CHECK(summary[key] == serial_summary[key]);
+    for (const char* key : {"fluid_particles", "escaped_particles", "steps", "verdict"})
+      CHECK(summary[key] == serial_summary[key]);
     CHECK(summary["breaches"].size() == serial_summary["breaches"].size());
     if (ranks > 1) {
       CHECK(summary["ranks"]["ranks"] == ranks);
@@ -91,7 +91,8 @@ TEST_CASE("mpi: the paper's 2D dam break on 1-4 ranks gives the particles of one
 TEST_CASE("mpi: the hydrostatic tank on 1-4 ranks gives the particles of one process, bit for bit", "[mpi]") {
   check_ranks_match_one_process(
       "hydrostatic_tank.json",
-      "--set run.t_end=0.04 --set output.interval=0.02 --set 'output.formats=[\"vtu\"]' --set 'models.observers=[\"energy\",\"mean_density\",{\"type\":\"snapshots\",\"every\":0.02}]'",
+      "--set run.t_end=0.04 --set output.interval=0.02 --set 'output.formats=[\"vtu\"]' --set "
+      "'models.observers=[\"energy\",\"mean_density\",{\"type\":\"snapshots\",\"every\":0.02}]'",
       {"energy.csv", "mean_density.csv"});
 }
 

@@ -102,8 +102,7 @@ class MpiCommunicator final : public Communicator {
   struct Timer {
     explicit Timer(const MpiCommunicator& owner) : owner_(owner), start_(std::chrono::steady_clock::now()) {}
     ~Timer() {
-      owner_.communication_seconds_ +=
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+      owner_.communication_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     }
     const MpiCommunicator& owner_;
     std::chrono::steady_clock::time_point start_;

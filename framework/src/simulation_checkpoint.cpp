@@ -79,10 +79,10 @@ json Simulation::read_checkpoint() {
   }
   ParticleSet& p = particles_;
   if (header.value("ranks", 1) != communicator_.size())
-    throw InputError(path.string(),
-                     fmt::format("checkpoint of a run on {} ranks, resumed on {}", header.value("ranks", 1),
-                                 communicator_.size()),
-                     fmt::format("resume with mpirun -np {}", header.value("ranks", 1)));
+    throw InputError(
+        path.string(),
+        fmt::format("checkpoint of a run on {} ranks, resumed on {}", header.value("ranks", 1), communicator_.size()),
+        fmt::format("resume with mpirun -np {}", header.value("ranks", 1)));
   // Over several ranks, the slabs moved: each rank's counts are its own.
   const bool distributed = communicator_.distributed();
   if (header.value("format", "") != "sphlab-checkpoint" || header["version"] != kVersion ||

@@ -117,13 +117,19 @@ void Simulation::share_breaches() {
     const double* r = &records[k * kRecord];
     std::string detail;
     for (std::size_t c = 0; c < kDetail && r[7 + c] != 0; ++c) detail += static_cast<char>(r[7 + c]);
-    Monitor::Breach b{criteria[k], detail, r[0], static_cast<std::size_t>(r[1]), static_cast<std::size_t>(r[2]),
-                      {r[3], r[4], r[5]}, static_cast<std::size_t>(r[6])};
+    Monitor::Breach b{criteria[k],
+                      detail,
+                      r[0],
+                      static_cast<std::size_t>(r[1]),
+                      static_cast<std::size_t>(r[2]),
+                      {r[3], r[4], r[5]},
+                      static_cast<std::size_t>(r[6])};
     monitor_->breaches.push_back(b);
-    spdlog::warn("stability: {} at t = {:.5f} s (step {}), particle {} at ({:.4g}, {:.4g}, {:.4g}) on rank {}, {} "
-                 "neighbours: {}",
-                 b.criterion, b.time, b.step, b.particle, b.position[0], b.position[1], b.position[2],
-                 ranks - static_cast<int>(owner[k]), b.neighbours, b.detail);
+    spdlog::warn(
+        "stability: {} at t = {:.5f} s (step {}), particle {} at ({:.4g}, {:.4g}, {:.4g}) on rank {}, {} "
+        "neighbours: {}",
+        b.criterion, b.time, b.step, b.particle, b.position[0], b.position[1], b.position[2],
+        ranks - static_cast<int>(owner[k]), b.neighbours, b.detail);
   }
 }
 

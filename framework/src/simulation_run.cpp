@@ -152,8 +152,8 @@ RunSummary Simulation::run(const RunOptions& options) {
       while (next_checkpoint <= time_ + 0.5 * dt_) next_checkpoint += checkpoint_every;
     }
     // Over several ranks the signal reaches them at different steps: they stop at the same one.
-    const bool stop_requested = communicator_.distributed() ? communicator_.max(g_stop_requested ? 1.0 : 0.0) > 0
-                                                            : g_stop_requested.load();
+    const bool stop_requested =
+        communicator_.distributed() ? communicator_.max(g_stop_requested ? 1.0 : 0.0) > 0 : g_stop_requested.load();
     if (stop_requested) {
       write_checkpoint();
       spdlog::warn(
@@ -202,7 +202,8 @@ RunSummary Simulation::run(const RunOptions& options) {
   stability["wall_corrections"] = wall_corrections_;
   stability["escaped_particles"] = escaped_total_;  // fluid particles lost (left the domain)
   stability["fluid_particles"] = global_fluid_count();
-  stability["wall_particles"] = static_cast<std::size_t>(communicator_.sum(static_cast<double>(particles_.wall_count())));
+  stability["wall_particles"] =
+      static_cast<std::size_t>(communicator_.sum(static_cast<double>(particles_.wall_count())));
   if (decomposition_) {
     const auto& d = decomposition_->statistics();
     const double steps = static_cast<double>(std::max<std::size_t>(1, summary.steps));

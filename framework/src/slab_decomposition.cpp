@@ -21,11 +21,11 @@ SlabDecomposition::SlabDecomposition(const CellGrid& grid, const std::array<doub
   band_ = grid.reach() + 1;
   const int ranks = communicator.size();
   if (columns_ < ranks * min_columns())
-    throw InputError("mpirun -np " + std::to_string(ranks),
-                     "the domain is " + std::to_string(columns_) + " search cells long, too short for " +
-                         std::to_string(ranks) + " slabs of at least " + std::to_string(min_columns()) + " cells",
-                     "run on at most " + std::to_string(std::max(1, columns_ / min_columns())) +
-                         " ranks, or refine the resolution");
+    throw InputError(
+        "mpirun -np " + std::to_string(ranks),
+        "the domain is " + std::to_string(columns_) + " search cells long, too short for " + std::to_string(ranks) +
+            " slabs of at least " + std::to_string(min_columns()) + " cells",
+        "run on at most " + std::to_string(std::max(1, columns_ / min_columns())) + " ranks, or refine the resolution");
   cuts_.assign(static_cast<std::size_t>(ranks) + 1, 0);
   for (int r = 0; r <= ranks; ++r) cuts_[r] = static_cast<int>(static_cast<long>(columns_) * r / ranks);
   sent_.resize(ranks);
@@ -134,7 +134,8 @@ void SlabDecomposition::redistribute(ParticleSet& p) {
   unpack_persistent(p, records);
 }
 
-void SlabDecomposition::unpack_persistent(ParticleSet& p, const std::vector<const std::vector<double>*>& records) const {
+void SlabDecomposition::unpack_persistent(ParticleSet& p,
+                                          const std::vector<const std::vector<double>*>& records) const {
   const std::size_t stride = 1 + fields_.size();
   std::size_t counts[kPersistentKinds] = {0, 0};
   for (const auto* list : records)

@@ -10,8 +10,9 @@ namespace {
 class MeanDensity : public SeriesObserver {
  public:
   MeanDensity(const Params& params, const SceneContext& context)
-      : SeriesObserver(params, context, "mean_density.csv",
-                       {"t [s]", "mean_rho [kg/m^3]", "min_rho [kg/m^3]", "max_rho [kg/m^3]", "relative_deviation [-]"}) {}
+      : SeriesObserver(
+            params, context, "mean_density.csv",
+            {"t [s]", "mean_rho [kg/m^3]", "min_rho [kg/m^3]", "max_rho [kg/m^3]", "relative_deviation [-]"}) {}
   bool runs_on_ranks() const override { return true; }
   void observe(const Simulation& simulation) override {
     const ParticleSet& p = simulation.particles();

@@ -119,10 +119,10 @@ class Snapshots : public Observer {
   static std::string with_unit(const std::string& field, int dimension) {
     const std::string mass = dimension == 2 ? "kg/m" : "kg", volume = dimension == 2 ? "m^2" : "m^3";
     const std::map<std::string, std::string> units = {
-        {"x", "m"},      {"y", "m"},          {"z", "m"},       {"vx", "m/s"},        {"vy", "m/s"},
-        {"vz", "m/s"},   {"ax", "m/s^2"},     {"ay", "m/s^2"},  {"az", "m/s^2"},      {"rho", "kg/m^3"},
-        {"p", "Pa"},     {"mass", mass},      {"volume", volume}, {"drho", "kg/m^3/s"}, {"c", "m/s"},
-        {"id", "-"},     {"kind", "-"},       {"body", "-"},    {"free_surface", "-"}};
+        {"x", "m"},    {"y", "m"},      {"z", "m"},         {"vx", "m/s"},        {"vy", "m/s"},
+        {"vz", "m/s"}, {"ax", "m/s^2"}, {"ay", "m/s^2"},    {"az", "m/s^2"},      {"rho", "kg/m^3"},
+        {"p", "Pa"},   {"mass", mass},  {"volume", volume}, {"drho", "kg/m^3/s"}, {"c", "m/s"},
+        {"id", "-"},   {"kind", "-"},   {"body", "-"},      {"free_surface", "-"}};
     const auto unit = units.find(field);
     return unit == units.end() ? field : field + " [" + unit->second + "]";
   }
@@ -130,7 +130,8 @@ class Snapshots : public Observer {
   std::string csv_text(const ParticleSet& p, std::size_t count) const {
     const auto x = p.vector_field(ParticleSet::position_names());
     std::vector<std::string> columns;
-    for (int d = 0; d < p.dimension(); ++d) columns.push_back(with_unit(ParticleSet::position_names()[d], p.dimension()));
+    for (int d = 0; d < p.dimension(); ++d)
+      columns.push_back(with_unit(ParticleSet::position_names()[d], p.dimension()));
     std::vector<const double*> data;
     bool kind = false;
     for (const VtuArray& a : arrays_) {

@@ -17,7 +17,8 @@ namespace {
 class SurgeFront : public SeriesObserver {
  public:
   SurgeFront(const Params& params, const SceneContext& context)
-      : SeriesObserver(params, context, "surge_front.csv", {"t [s]", "front [m]", "column_height [m]", "T [-]", "Z [-]", "tau [-]", "eta [-]"}),
+      : SeriesObserver(params, context, "surge_front.csv",
+                       {"t [s]", "front [m]", "column_height [m]", "T [-]", "Z [-]", "tau [-]", "eta [-]"}),
         band_(params.number("band")) {}
   bool runs_on_ranks() const override { return true; }
   void observe(const Simulation& simulation) override {

@@ -54,13 +54,13 @@ class SlabDecomposition : public HaloProvider {
   void set_cuts(const std::vector<int>& cuts) { cuts_ = cuts; }
 
   struct Statistics {
-    double imbalance = 1;              ///< largest rank's load over the mean, now
-    double largest_imbalance = 1;      ///< the largest seen at a redistribution
-    std::size_t rebalances = 0;        ///< times the cuts moved
-    std::size_t halo_particles = 0;    ///< received by this rank at the last append_halos()
-    std::size_t migrated = 0;          ///< persistent particles sent away, in all
-    double halo_bytes = 0;             ///< bytes this rank sent for halos (and their updates), in all
-    std::size_t halo_builds = 0;       ///< append_halos() calls
+    double imbalance = 1;            ///< largest rank's load over the mean, now
+    double largest_imbalance = 1;    ///< the largest seen at a redistribution
+    std::size_t rebalances = 0;      ///< times the cuts moved
+    std::size_t halo_particles = 0;  ///< received by this rank at the last append_halos()
+    std::size_t migrated = 0;        ///< persistent particles sent away, in all
+    double halo_bytes = 0;           ///< bytes this rank sent for halos (and their updates), in all
+    std::size_t halo_builds = 0;     ///< append_halos() calls
   };
   const Statistics& statistics() const { return statistics_; }
 
@@ -86,7 +86,7 @@ class SlabDecomposition : public HaloProvider {
   int columns_ = 1;
   int band_ = 1;
   std::vector<int> cuts_;
-  std::vector<std::string> fields_;  ///< the fields packed, in order (every field, sorted by name)
+  std::vector<std::string> fields_;               ///< the fields packed, in order (every field, sorted by name)
   std::vector<std::vector<std::uint32_t>> sent_;  ///< per rank, the local particles sent as halos
   std::vector<std::size_t> received_first_, received_count_;  ///< per rank, its halos here
   std::vector<double> keys_;
