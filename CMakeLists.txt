@@ -39,9 +39,13 @@ if(SPHLAB_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
-# The fuzzer instruments the libraries too.
+# The fuzzer's coverage feedback comes from the code that reads and checks a scene; the solver's
+# hot loops stay without it (coverage of every comparison there slowed the sanitized suite,
+# which shares this build, about 10x).
 if(SPHLAB_FUZZ)
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined)
+  add_compile_options(-fsanitize=address,undefined)
+  set(SPHLAB_FUZZED_SOURCES framework/src/scene.cpp framework/src/scene_checks.cpp framework/src/scene_text.cpp
+                            framework/src/params.cpp framework/src/registry.cpp framework/src/diagnostics.cpp)
 endif()
 # GCC 12 reports false -Wrestrict positives inside std::string (GCC bug 105329).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
@@ -66,6 +70,9 @@ target_link_libraries(sphlab_core PUBLIC nlohmann_json::nlohmann_json fmt::fmt s
                                          Eigen3::Eigen
                                   PRIVATE ${CMAKE_DL_LIBS})
 set_target_properties(sphlab_core PROPERTIES VERSION ${PROJECT_VERSION} EXPORT_NAME core)
+if(SPHLAB_FUZZ)
+  set_source_files_properties(${SPHLAB_FUZZED_SOURCES} PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+endif()
 # One run over several processes (mpirun -np N sphlab run, docs/distributed.md): on when MPI is
 # found (Debian libopenmpi-dev). Only framework/src/communicator.cpp sees MPI.
 find_package(MPI COMPONENTS CXX QUIET)

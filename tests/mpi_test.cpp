@@ -13,8 +13,9 @@ using namespace sphlab;
 
 namespace {
 
+/// A run that hangs (ranks waiting on each other) fails the test after 5 minutes instead.
 std::string mpirun(int ranks) {
-  return "mpirun --allow-run-as-root --oversubscribe -np " + std::to_string(ranks) + " ";
+  return "timeout 300 mpirun --allow-run-as-root --oversubscribe -np " + std::to_string(ranks) + " ";
 }
 
 /// The last VTU frame a run wrote, by particle id: position and every array.
@@ -117,6 +118,21 @@ TEST_CASE("mpi: resume continues on the same rank count and refuses another", "[
                                        " --threads 1 -q --set run.t_end=0.02");
   CHECK(other.exit_code == kExitBadInput);
   CHECK_THAT(other.output, Catch::Contains("no checkpoint.rank-2.bin") || Catch::Contains("2 ranks, resumed on 3"));
+  {  // a rank's checkpoint of another step (a run killed between the ranks' writes) is refused
+    const auto mixed = test::fresh_folder("mpi_mixed");
+    std::filesystem::copy(split, mixed);
+    std::filesystem::copy_file(whole / "checkpoint.rank-1.bin", mixed / "checkpoint.rank-1.bin",
+                               std::filesystem::copy_options::overwrite_existing);
+    const auto r = test::run_command(mpirun(2) + SPHLAB_BINARY + " run --resume " + mixed.string() +
+                                     " --threads 1 -q --set run.t_end=0.02");
+    CHECK(r.exit_code == kExitBadInput);
+    CHECK_THAT(r.output, Catch::Contains("checkpoints are of different steps"));
+    std::filesystem::remove(mixed / "checkpoint.rank-1.bin");  // one rank without its file
+    const auto missing = test::run_command(mpirun(2) + SPHLAB_BINARY + " run --resume " + mixed.string() +
+                                           " --threads 1 -q --set run.t_end=0.02");
+    CHECK(missing.exit_code == kExitBadInput);
+    CHECK_THAT(missing.output, Catch::Contains("another rank's checkpoint cannot be read"));
+  }
   const auto resumed = test::run_command(mpirun(2) + SPHLAB_BINARY + " run --resume " + split.string() +
                                          " --threads 1 -q --set run.t_end=0.02");
   INFO(resumed.output);

@@ -113,7 +113,6 @@ json Simulation::read_checkpoint() {
     escapes_.push_back({e[0].get<double>(), e[1].get<std::size_t>(), e[2].get<std::size_t>()});
     escaped_total_ += escapes_.back().count;
   }
-  refresh();
   return header;
 }
 

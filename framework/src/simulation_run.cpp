@@ -92,6 +92,7 @@ RunSummary Simulation::run(const RunOptions& options) {
       throw InputError("--resume " + scene_.context.output_dir.string(),
                        "the ranks' checkpoints are of different steps (a run stopped while writing them)",
                        "start the run again; its output so far is kept");
+    refresh();  // collective: only once every rank holds its checkpoint
   }
   write_file_atomic(scene_.context.output_dir / "scene.resolved.json", scene_.resolved.dump(2) + "\n");
   write_file_atomic(scene_.context.output_dir / "composition.json", composition().dump(2) + "\n");

@@ -204,7 +204,8 @@ class Simulation : private Stepper {
   void save_last_good();
   void restore_last_good();
   /// Reads and checks write_checkpoint()'s file and restores the particle, time and monitor
-  /// state (after initialise()); returns its header, which holds the observers' states.
+  /// state (after initialise(); refresh() before use); returns its header, which holds the
+  /// observers' states.
   json read_checkpoint();
   json escapes_json() const;
   /// escaped_particles.csv: one row per step that removed particles.
