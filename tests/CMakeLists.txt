@@ -16,10 +16,9 @@ catch_discover_tests(sphlab_tests TEST_SPEC "[threads]" TEST_PREFIX "threads: "
                      PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2" LABELS threads RUN_SERIAL TRUE)
 
 # Tests tagged [mpi] run sphlab under mpirun (1-4 ranks, oversubscribed): label "mpi", one at a
-# time, registered only when the build has MPI. OpenMPI's own allocations are not ours to check.
+# time, registered only when the build has MPI.
 if(SPHLAB_MPI)
-  catch_discover_tests(sphlab_tests TEST_SPEC "[mpi]" PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1;ASAN_OPTIONS=detect_leaks=0"
-                       LABELS mpi RUN_SERIAL TRUE)
+  catch_discover_tests(sphlab_tests TEST_SPEC "[mpi]" PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1" LABELS mpi RUN_SERIAL TRUE)
 endif()
 
 # Out-of-tree plugin: install, build examples/external_plugin against it, load and run it.

@@ -13,9 +13,11 @@ using namespace sphlab;
 
 namespace {
 
-/// A run that hangs (ranks waiting on each other) fails the test after 5 minutes instead.
+/// A run that hangs (ranks waiting on each other) fails the test after 5 minutes instead. Under
+/// AddressSanitizer, OpenMPI's own allocations at MPI_Init are not ours to report as leaks.
 std::string mpirun(int ranks) {
-  return "timeout 300 mpirun --allow-run-as-root --oversubscribe -np " + std::to_string(ranks) + " ";
+  return "timeout 300 env ASAN_OPTIONS=detect_leaks=0 mpirun --allow-run-as-root --oversubscribe -np " +
+         std::to_string(ranks) + " ";
 }
 
 /// The last VTU frame a run wrote, by particle id: position and every array.
