@@ -113,21 +113,27 @@ void SlabDecomposition::redistribute(ParticleSet& p) {
   const double* x = p.field(ParticleSet::position_names()[axis_]);
   const std::uint8_t* kind = p.kind();
   std::vector<std::vector<double>> outgoing(ranks);
-  std::vector<double> kept;
-  kept.reserve(p.persistent_count() * (1 + fields_.size()));
-  std::size_t sent = 0;
-  for (std::size_t i = 0; i < p.persistent_count(); ++i) {
-    const int owner = owner_of(column_of(x[i]));
-    std::vector<double>& record = owner == me ? kept : outgoing[owner];
+  auto pack = [&](std::size_t i, std::vector<double>& record) {
     record.push_back(kind[i]);
     for (const double* values : data) record.push_back(values[i]);
-    sent += owner != me;
+  };
+  owners_.resize(p.persistent_count());
+  std::size_t sent = 0;
+  for (std::size_t i = 0; i < p.persistent_count(); ++i) {
+    owners_[i] = owner_of(column_of(x[i]));
+    if (owners_[i] == me) continue;
+    pack(i, outgoing[owners_[i]]);
+    ++sent;
   }
   const std::vector<std::vector<double>> incoming = communicator_.exchange(outgoing);
   statistics_.migrated += sent;
   bool received = false;
   for (int r = 0; r < ranks; ++r) received |= r != me && !incoming[r].empty();
-  if (sent == 0 && !received) return;
+  if (sent == 0 && !received) return;  // most steps: nothing crossed a cut
+  std::vector<double> kept;
+  kept.reserve((p.persistent_count() - sent) * (1 + fields_.size()));
+  for (std::size_t i = 0; i < p.persistent_count(); ++i)
+    if (owners_[i] == me) pack(i, kept);
   std::vector<const std::vector<double>*> records{&kept};
   for (int r = 0; r < ranks; ++r)
     if (r != me) records.push_back(&incoming[r]);

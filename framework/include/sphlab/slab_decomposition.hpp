@@ -90,6 +90,7 @@ class SlabDecomposition : public HaloProvider {
   std::vector<std::vector<std::uint32_t>> sent_;  ///< per rank, the local particles sent as halos
   std::vector<std::size_t> received_first_, received_count_;  ///< per rank, its halos here
   std::vector<double> keys_;
+  std::vector<int> owners_;  ///< scratch of redistribute(): the owner of each persistent particle
   Statistics statistics_;
 };
 
