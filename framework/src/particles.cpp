@@ -106,6 +106,29 @@ void ParticleSet::copy_particles(const std::vector<std::uint32_t>& from, std::si
   }
 }
 
+void ParticleSet::append_records(const std::vector<std::uint32_t>& indices, std::vector<double>& out) const {
+  out.reserve(out.size() + indices.size() * record_size());
+  for (const std::uint32_t i : indices) {
+    out.push_back(kind_[i]);
+    for (const auto& entry : fields_) out.push_back(entry.second[i]);
+  }
+}
+
+void ParticleSet::assign_persistent_records(const std::vector<const std::vector<double>*>& lists) {
+  const std::size_t stride = record_size();
+  std::size_t counts[kPersistentKinds] = {0, 0};
+  for (const auto* list : lists)
+    for (std::size_t k = 0; k < list->size(); k += stride) ++counts[static_cast<int>((*list)[k])];
+  resize_persistent(counts[0], counts[1]);
+  std::size_t next[kPersistentKinds] = {0, counts[0]};
+  for (const auto* list : lists)
+    for (std::size_t k = 0; k < list->size(); k += stride) {
+      const std::size_t i = next[static_cast<int>((*list)[k])]++;
+      std::size_t f = k + 1;
+      for (auto& entry : fields_) entry.second[i] = (*list)[f++];
+    }
+}
+
 std::size_t ParticleSet::memory_bytes() const {
   std::size_t bytes = halo_source_.capacity() * sizeof(std::size_t) + kind_.capacity();
   for (const auto& entry : fields_) bytes += entry.second.capacity() * sizeof(double);

@@ -38,32 +38,17 @@ void Simulation::observe_due(bool force) {
 const ParticleSet& Simulation::gathered_particles() const {
   if (!communicator_.distributed()) return particles_;
   const ParticleSet& p = particles_;
-  const std::vector<std::string> names = p.field_names();
-  std::vector<double> local;  // per particle: kind, then every field
-  local.reserve(p.persistent_count() * (1 + names.size()));
-  std::vector<const double*> data;
-  for (const auto& name : names) data.push_back(p.field(name));
-  for (std::size_t i = 0; i < p.persistent_count(); ++i) {
-    local.push_back(p.kind()[i]);
-    for (const double* values : data) local.push_back(values[i]);
-  }
+  std::vector<std::uint32_t> all(p.persistent_count());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<std::uint32_t>(i);
+  std::vector<double> local;
+  p.append_records(all, local);
   const auto by_rank = communicator_.gather(local);
   if (!communicator_.is_root()) return particles_;
-  const std::size_t stride = 1 + names.size();
-  std::size_t counts[kPersistentKinds] = {0, 0};
-  for (const auto& records : by_rank)
-    for (std::size_t k = 0; k < records.size(); k += stride) ++counts[static_cast<int>(records[k])];
   gathered_ = std::make_unique<ParticleSet>(p.dimension());
-  for (const auto& name : names) gathered_->add_field(name);
-  gathered_->resize_persistent(counts[0], counts[1]);
-  std::vector<double*> target;
-  for (const auto& name : names) target.push_back(gathered_->field(name));
-  std::size_t next[kPersistentKinds] = {0, counts[0]};
-  for (const auto& records : by_rank)
-    for (std::size_t k = 0; k < records.size(); k += stride) {
-      const std::size_t i = next[static_cast<int>(records[k])]++;
-      for (std::size_t f = 0; f < names.size(); ++f) target[f][i] = records[k + 1 + f];
-    }
+  for (const auto& name : p.field_names()) gathered_->add_field(name);
+  std::vector<const std::vector<double>*> lists;
+  for (const auto& records : by_rank) lists.push_back(&records);
+  gathered_->assign_persistent_records(lists);
   return *gathered_;
 }
 

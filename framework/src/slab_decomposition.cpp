@@ -106,55 +106,29 @@ void SlabDecomposition::redistribute(ParticleSet& p) {
   }
   statistics_.largest_imbalance = std::max(statistics_.largest_imbalance, statistics_.imbalance);
 
-  // Records: kind, then every field (sorted by name, the same on every rank).
-  fields_ = p.field_names();
-  std::vector<const double*> data;
-  for (const auto& name : fields_) data.push_back(p.field(name));
   const double* x = p.field(ParticleSet::position_names()[axis_]);
-  const std::uint8_t* kind = p.kind();
+  by_owner_.resize(ranks);
+  for (auto& list : by_owner_) list.clear();
+  for (std::size_t i = 0; i < p.persistent_count(); ++i)
+    by_owner_[owner_of(column_of(x[i]))].push_back(static_cast<std::uint32_t>(i));
   std::vector<std::vector<double>> outgoing(ranks);
-  auto pack = [&](std::size_t i, std::vector<double>& record) {
-    record.push_back(kind[i]);
-    for (const double* values : data) record.push_back(values[i]);
-  };
-  owners_.resize(p.persistent_count());
   std::size_t sent = 0;
-  for (std::size_t i = 0; i < p.persistent_count(); ++i) {
-    owners_[i] = owner_of(column_of(x[i]));
-    if (owners_[i] == me) continue;
-    pack(i, outgoing[owners_[i]]);
-    ++sent;
-  }
+  for (int r = 0; r < ranks; ++r)
+    if (r != me) {
+      p.append_records(by_owner_[r], outgoing[r]);
+      sent += by_owner_[r].size();
+    }
   const std::vector<std::vector<double>> incoming = communicator_.exchange(outgoing);
   statistics_.migrated += sent;
   bool received = false;
   for (int r = 0; r < ranks; ++r) received |= r != me && !incoming[r].empty();
   if (sent == 0 && !received) return;  // most steps: nothing crossed a cut
   std::vector<double> kept;
-  kept.reserve((p.persistent_count() - sent) * (1 + fields_.size()));
-  for (std::size_t i = 0; i < p.persistent_count(); ++i)
-    if (owners_[i] == me) pack(i, kept);
+  p.append_records(by_owner_[me], kept);  // this rank's own, in their order
   std::vector<const std::vector<double>*> records{&kept};
   for (int r = 0; r < ranks; ++r)
     if (r != me) records.push_back(&incoming[r]);
-  unpack_persistent(p, records);
-}
-
-void SlabDecomposition::unpack_persistent(ParticleSet& p,
-                                          const std::vector<const std::vector<double>*>& records) const {
-  const std::size_t stride = 1 + fields_.size();
-  std::size_t counts[kPersistentKinds] = {0, 0};
-  for (const auto* list : records)
-    for (std::size_t k = 0; k < list->size(); k += stride) ++counts[static_cast<int>((*list)[k])];
-  p.resize_persistent(counts[0], counts[1]);
-  std::vector<double*> data;
-  for (const auto& name : fields_) data.push_back(p.field(name));
-  std::size_t next[kPersistentKinds] = {0, counts[0]};
-  for (const auto* list : records)
-    for (std::size_t k = 0; k < list->size(); k += stride) {
-      const std::size_t i = next[static_cast<int>((*list)[k])]++;
-      for (std::size_t f = 0; f < fields_.size(); ++f) data[f][i] = (*list)[k + 1 + f];
-    }
+  p.assign_persistent_records(records);
 }
 
 void SlabDecomposition::append_halos(ParticleSet& p) {

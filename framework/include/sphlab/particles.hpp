@@ -50,6 +50,13 @@ class ParticleSet {
   /// Copies particles from[m] (any index) into [first, first + from.size()), every field and
   /// the role; the targets must be halos, and their halo_source is that of the copied particle.
   void copy_particles(const std::vector<std::uint32_t>& from, std::size_t first);
+  /// Records of particles for another process: per particle its role, then every field in
+  /// field_names() order (record_size() values), appended to `out`.
+  void append_records(const std::vector<std::uint32_t>& indices, std::vector<double>& out) const;
+  std::size_t record_size() const { return 1 + fields_.size(); }
+  /// Replaces the persistent particles with those of `lists` (append_records() output of a set
+  /// with the same fields), fluid then wall, each in list order; drops the halos.
+  void assign_persistent_records(const std::vector<const std::vector<double>*>& lists);
   /// Bytes the fields hold.
   std::size_t memory_bytes() const;
 

@@ -72,8 +72,6 @@ class SlabDecomposition : public HaloProvider {
   /// Cuts at the quantiles of `histogram`, every slab at least min_columns() wide.
   std::vector<int> balanced_cuts(const std::vector<double>& histogram) const;
   double imbalance(const std::vector<double>& histogram, const std::vector<int>& cuts) const;
-  /// Rebuilds the persistent particles from packed records (kind, then every field).
-  void unpack_persistent(ParticleSet& particles, const std::vector<const std::vector<double>*>& records) const;
 
   const CellGrid& grid_;
   const Communicator& communicator_;
@@ -90,7 +88,7 @@ class SlabDecomposition : public HaloProvider {
   std::vector<std::vector<std::uint32_t>> sent_;  ///< per rank, the local particles sent as halos
   std::vector<std::size_t> received_first_, received_count_;  ///< per rank, its halos here
   std::vector<double> keys_;
-  std::vector<int> owners_;  ///< scratch of redistribute(): the owner of each persistent particle
+  std::vector<std::vector<std::uint32_t>> by_owner_;  ///< scratch of redistribute(): per owner rank, its particles
   Statistics statistics_;
 };
 
