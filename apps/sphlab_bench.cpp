@@ -78,7 +78,7 @@ json bench_scene(std::size_t particles, int dimension, const std::string& varian
         {"trackers", json::array({"free_surface"})},
         {"integrator", "improved_euler"},
         {"observers",
-         {"mean_density", "energy", {{"type", "wall_pressure_force"}, {"wall", "right"}}, "surge_front"}}}},
+         {"mean_density", "energy", {{"type", "wall_pressure_integral"}, {"wall", "right"}}, "surge_front"}}}},
       {"run",
        {{"t_end", 1.0},
         {"time_step", {{"type", "fixed"}, {"dt", 0.24 * h / c0}}},

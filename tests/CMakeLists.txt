@@ -9,16 +9,18 @@ target_compile_definitions(sphlab_tests PRIVATE
   SPHLAB_BINARY="$<TARGET_FILE:sphlab>")
 add_dependencies(sphlab_tests sphlab)
 # One thread per test: ctest runs tests side by side (-j), and oversubscribed OpenMP spins.
-catch_discover_tests(sphlab_tests TEST_SPEC "~[threads]~[mpi]" PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
+# --warn NoTests: a test whose name ctest cannot pass back to Catch (a ';' splits it) fails
+# instead of passing with no test run.
+catch_discover_tests(sphlab_tests TEST_SPEC "~[threads]~[mpi]" EXTRA_ARGS --warn NoTests PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
 # Tests tagged [threads] compare 1 and 2 threads: label "threads" (ctest -L threads), run alone
 # with two threads so that races can show.
-catch_discover_tests(sphlab_tests TEST_SPEC "[threads]" TEST_PREFIX "threads: "
+catch_discover_tests(sphlab_tests TEST_SPEC "[threads]" TEST_PREFIX "threads: " EXTRA_ARGS --warn NoTests
                      PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2" LABELS threads RUN_SERIAL TRUE)
 
 # Tests tagged [mpi] run sphlab under mpirun (1-4 ranks, oversubscribed): label "mpi", one at a
 # time, registered only when the build has MPI.
 if(SPHLAB_MPI)
-  catch_discover_tests(sphlab_tests TEST_SPEC "[mpi]" PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1" LABELS mpi RUN_SERIAL TRUE)
+  catch_discover_tests(sphlab_tests TEST_SPEC "[mpi]" EXTRA_ARGS --warn NoTests PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1" LABELS mpi RUN_SERIAL TRUE)
 endif()
 
 # Out-of-tree plugin: install, build examples/external_plugin against it, load and run it.

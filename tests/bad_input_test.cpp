@@ -84,11 +84,23 @@ TEST_CASE("bad input table: exit codes and the path each message names") {
        "run " +
            scene_with("wall",
                       [](json& s) {
-                        s["models"]["observers"] = {{{"type", "wall_pressure_force"}, {"wall", "right"}}};
+                        s["models"]["observers"] = {{{"type", "wall_pressure_integral"}, {"wall", "right"}}};
                         s["domain"]["walls"] = {"left"};
                       }) +
            " --out " + out.string(),
        2, "/models/observers/0/wall"},
+      {"renamed observer",
+       "check " + scene_with("renamed",
+                             [](json& s) {
+                               s["models"]["observers"] = {{{"type", "wall_pressure_force"}}};
+                             }),
+       2, "/models/observers/0/type: unknown observer 'wall_pressure_force'"},
+      {"renamed observer: the new name",
+       "check " + scene_with("renamed_to",
+                             [](json& s) {
+                               s["models"]["observers"] = {{{"type", "wall_pressure_force"}}};
+                             }),
+       2, "'wall_pressure_force' was renamed 'wall_pressure_integral'"},
       {"bad thread count", run + " --threads 0", 2, "--threads"},
       {"resume without checkpoint", "run --resume " + existing.string(), 2, "no scene.resolved.json"},
       {"unknown plugin category", "plugins viscosities", 2, "did you mean 'viscosity'"},

@@ -19,7 +19,7 @@ json observed_scene() {
   scene["output"] = {{"interval", 0.01}, {"formats", {"vtu", "csv"}}};
   scene["models"]["trackers"] = {{{"type", "free_surface"}}};
   scene["models"]["observers"] = {
-      "energy", "mean_density", "surge_front", "snapshots", {{"type", "wall_pressure_force"}, {"wall", "left"}}};
+      "energy", "mean_density", "surge_front", "snapshots", {{"type", "wall_pressure_integral"}, {"wall", "left"}}};
   return scene;
 }
 

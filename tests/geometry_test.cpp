@@ -117,6 +117,52 @@ TEST_CASE("a solid is filled with a skin of wall particles facing the fluid, and
   for (std::size_t i = 0; i < p.fluid_count(); ++i) CHECK(p.field("id")[i] == static_cast<double>(i));
 }
 
+TEST_CASE("a solid's wall layers lie (m + 1/2) dx below its own faces off the lattice, edges and corners included") {
+  // Faces at x = 0.405 and 0.597 and y = 0.313, none on the fluid's lattice (0.01 + 0.02 k); the
+  // bottom face rests on the tank floor and is buried, so it does not place any layer.
+  json scene = test::small_scene();
+  const double dx = 0.02, left = 0.405, right = 0.597, top = 0.313;
+  scene["fluid"][0] = {{"min", {0, 0}}, {"max", {1, 0.4}}, {"spacing", dx}};
+  scene["solids"] = {{{"type", "box"}, {"min", {left, 0.0}}, {"max", {right, top}}}};
+  scene["models"]["boundary"] = "modified_dynamic";
+  auto s = test::make_simulation(scene);
+  const ParticleSet& p = s->particles();
+  const double *x = p.field("x"), *y = p.field("y"), *body = p.field("body");
+  const double *gx = p.field(ghost_node_names()[0]), *gy = p.field(ghost_node_names()[1]);
+  auto layer_of = [&](double depth) {  // m when depth = (m + 1/2) dx, else -1
+    const double m = depth / dx - 0.5;
+    return std::abs(m - std::round(m)) < 1e-9 && m > -0.5 && m < 2.5 ? static_cast<int>(std::round(m)) : -1;
+  };
+  std::size_t on_box = 0;
+  std::set<std::pair<long, long>> outer;  // the outermost layer, in units of 1e-6 m
+  for (std::size_t w = p.first(Kind::wall); w < p.persistent_count(); ++w) {
+    if (body[w] != 1) continue;
+    ++on_box;
+    INFO("box wall particle at " << x[w] << ", " << y[w]);
+    const double depth_x = std::min(x[w] - left, right - x[w]), depth_y = top - y[w];
+    const int mx = layer_of(depth_x), my = layer_of(depth_y);
+    CHECK((mx >= 0 || my >= 0));
+    // Mirrored through each face it lies in the layers of, never through the buried floor.
+    const double face_x = x[w] - left < right - x[w] ? left : right;
+    CHECK(gx[w] == Approx(mx >= 0 ? 2 * face_x - x[w] : x[w]).margin(1e-12));
+    CHECK(gy[w] == Approx(my >= 0 ? 2 * top - y[w] : y[w]).margin(1e-12));
+    if (mx == 0 || my == 0) outer.insert({std::lround(x[w] * 1e6), std::lround(y[w] * 1e6)});
+  }
+  // The skin of the lattice: 10 x 16 lattice points in the box, less the 4 x 13 core ones.
+  CHECK(on_box == 10 * 16 - 4 * 13);
+  // The outer layer covers both sides down to the floor and the top, corners included. Its rows
+  // are the lattice's, except within the top's layers, where they are the top's.
+  for (int k = 0; k < 16; ++k) {
+    double row = (k + 0.5) * dx;
+    if (top - row < 3 * dx) row = top - (std::floor((top - row) / dx) + 0.5) * dx;
+    INFO("row " << row);
+    CHECK(outer.count({std::lround((left + dx / 2) * 1e6), std::lround(row * 1e6)}) == 1);
+    CHECK(outer.count({std::lround((right - dx / 2) * 1e6), std::lround(row * 1e6)}) == 1);
+  }
+  CHECK(outer.count({std::lround((left + dx / 2) * 1e6), std::lround((top - dx / 2) * 1e6)}) == 1);
+  CHECK(outer.count({std::lround((right - dx / 2) * 1e6), std::lround((top - dx / 2) * 1e6)}) == 1);
+}
+
 TEST_CASE("solids with a boundary that has no wall particles are refused with the JSON pointer") {
   json scene = test::small_scene();
   scene["solids"] = {{{"type", "box"}, {"min", {0.4, 0.0}}, {"max", {0.6, 0.3}}}};
@@ -143,7 +189,8 @@ TEST_CASE("2D dam break against a block on the floor runs end to end and keeps i
   CHECK(summary["breaches"].empty());
 }
 
-TEST_CASE("3D dam break with the SPHERIC box: from the scene and from an STL file, the same walls; runs end to end") {
+TEST_CASE(
+    "3D dam break with the SPHERIC box: from the scene and from an STL file, the same walls, and it runs end to end") {
   const std::vector<std::string> coarse = {"fluid.0.spacing=0.1", "fluid.0.max=[3.22,0.5,1.0]", "run.t_end=0.25",
                                            "run.time_step.dt=0.0005", "models.observers=[\"energy\"]"};
   auto box = std::make_unique<Simulation>(
@@ -155,8 +202,10 @@ TEST_CASE("3D dam break with the SPHERIC box: from the scene and from an STL fil
   REQUIRE(box->particles().wall_count() == stl->particles().wall_count());
   CHECK(box->particles().fluid_count() == stl->particles().fluid_count());
   const double *xb = box->particles().field("x"), *xs = stl->particles().field("x");
+  // The mesh's vertices are floats: its faces, and the layers placed below them, lie within
+  // float precision of the box's.
   for (std::size_t i = box->particles().first(Kind::wall); i < box->particles().persistent_count(); ++i)
-    CHECK(xb[i] == xs[i]);
+    CHECK(xb[i] == Approx(xs[i]).margin(1e-7));
   std::string arguments = "run " + std::string(SPHLAB_SOURCE_DIR) + "/scenes/dam_break_3d_stl_obstacle.json --out " +
                           test::fresh_folder("stl_3d").string() + " -q";
   for (const auto& o : coarse) arguments += " --set '" + o + "'";

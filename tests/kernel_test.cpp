@@ -73,7 +73,7 @@ TEST_CASE("every kernel: the vectorised evaluate() agrees with value() and gradi
   }
 }
 
-TEST_CASE("Wendland C2 and quintic spline: central values (Dehnen & Aly 2012; Morris 1996)") {
+TEST_CASE("Wendland C2 and quintic spline: central values (Dehnen & Aly 2012, Morris 1996)") {
   const double h = 0.5;
   CHECK(make_kernel("wendland_c2", 2, h)->value(0) == Approx(7.0 / (4.0 * M_PI * h * h)));
   CHECK(make_kernel("wendland_c2", 3, h)->value(0) == Approx(21.0 / (16.0 * M_PI * h * h * h)));

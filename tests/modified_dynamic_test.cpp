@@ -35,6 +35,10 @@ TEST_CASE("mDBC ghost nodes mirror wall particles through faces, corners and cur
       const double r = std::hypot(x[w] - 0.7, y[w] - 0.2), rg = std::hypot(gx[w] - 0.7, gy[w] - 0.2);
       CHECK(rg - 0.1 == Approx(0.1 - r).margin(1e-12));
       CHECK((x[w] - 0.7) * (gy[w] - 0.2) - (y[w] - 0.2) * (gx[w] - 0.7) == Approx(0.0).margin(1e-12));
+      // ... in its layers: (m + 1/2) dx below the circle (dx = 0.02, 3 layers).
+      const double m = (0.1 - r) / 0.02 - 0.5;
+      CHECK(m == Approx(std::round(m)).margin(1e-9));
+      CHECK((m > -0.5 && m < 2.5));
     }
   }
 }

@@ -25,7 +25,7 @@ TEST_CASE("energy and mean density and wall force of a column at rest (eq. 37 an
   scene["fluid"][0]["initial_density"] = "hydrostatic";
   scene["models"]["boundary"] = {{"pressure", "hydrostatic"}};
   scene["models"]["observers"] = {
-      "energy", "mean_density", {{"type", "wall_pressure_force"}, {"wall", "left"}, {"points", 400}}};
+      "energy", "mean_density", {{"type", "wall_pressure_integral"}, {"wall", "left"}, {"points", 400}}};
   scene["output"] = {{"interval", 0.005}};
   scene["run"]["t_end"] = 0.005;
   const fs::path out = test::fresh_folder("observers_rest");
@@ -63,7 +63,7 @@ TEST_CASE("3D column at rest: energy and the force on a side wall") {
   scene["fluid"][0] = {
       {"min", {0, 0, 0}}, {"max", {0.16, 0.16, 0.16}}, {"spacing", 0.02}, {"initial_density", "hydrostatic"}};
   scene["models"]["boundary"] = {{"pressure", "hydrostatic"}};
-  scene["models"]["observers"] = {"energy", {{"type", "wall_pressure_force"}, {"wall", "left"}, {"points", 64}}};
+  scene["models"]["observers"] = {"energy", {{"type", "wall_pressure_integral"}, {"wall", "left"}, {"points", 64}}};
   scene["output"] = {{"interval", 0.005}};
   scene["run"]["t_end"] = 0.005;
   const fs::path out = test::fresh_folder("observers_3d");

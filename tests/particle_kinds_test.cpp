@@ -20,7 +20,7 @@ ParticleSet numbered_set(std::size_t fluid, std::size_t wall) {
 
 }  // namespace
 
-TEST_CASE("persistent kinds are contiguous ranges with their roles; halos follow") {
+TEST_CASE("persistent kinds are contiguous ranges with their roles, and halos follow") {
   ParticleSet p = numbered_set(3, 2);
   CHECK(p.first(Kind::fluid) == 0);
   CHECK(p.first(Kind::wall) == 3);

@@ -48,7 +48,7 @@ TEST_CASE("every shipped plugin is registered (none dropped by the linker)") {
       {"time_step", "fixed"},
       {"observer", "mean_density"},
       {"observer", "energy"},
-      {"observer", "wall_pressure_force"},
+      {"observer", "wall_pressure_integral"},
       {"observer", "boundary_force"},
       {"observer", "surge_front"},
       {"observer", "snapshots"},

@@ -134,7 +134,7 @@ TEST_CASE("bad scenes: each error names its JSON pointer and the gist of the pro
        "/output/interval", "exceeds run.t_end"},
       {"wall force on a missing wall",
        [](json& s) {
-         s["models"]["observers"] = {{{"type", "wall_pressure_force"}, {"wall", "top"}}};
+         s["models"]["observers"] = {{{"type", "wall_pressure_integral"}, {"wall", "top"}}};
        },
        "/models/observers/0/wall", "not a wall of this scene"},
       {"zero gravity without c0",

@@ -44,6 +44,7 @@ std::string plugins_markdown(const std::string& category) {
     s += fmt::format("\n## {}\n\n{}\n", c.name, c.description);
     for (const PluginInfo* info : Registry::instance().all(c.name)) {
       s += fmt::format("\n### `{}`\n\n{}\n\nReference: {}\n", info->name, info->description, info->reference);
+      if (!info->former_names.empty()) s += fmt::format("\nFormerly: `{}`\n", fmt::join(info->former_names, "`, `"));
       if (info->params.empty()) {
         s += "\nNo parameters.\n";
         continue;

@@ -9,8 +9,8 @@ namespace sphlab {
 json PluginInfo::to_json() const {
   json p = json::array();
   for (const auto& spec : params) p.push_back(spec.to_json());
-  return {
-      {"category", category}, {"name", name}, {"description", description}, {"reference", reference}, {"params", p}};
+  return {{"category", category},   {"name", name}, {"description", description},
+          {"reference", reference}, {"params", p},  {"former_names", former_names}};
 }
 
 Registry& Registry::instance() {
@@ -91,13 +91,22 @@ std::vector<std::string> Registry::names(const std::string& category) const {
   return list;
 }
 
+std::string Registry::unknown_name_hint(const std::string& category, const std::string& name) const {
+  if (auto it = tables_.find(category); it != tables_.end())
+    for (const auto& [current, info] : it->second)
+      for (const auto& former : info.former_names)
+        if (former == name) return " ('" + name + "' was renamed '" + current + "': select \"" + current + "\")";
+  return did_you_mean(name, names(category));
+}
+
 const PluginInfo& Registry::find(const std::string& category, const std::string& name,
                                  const std::string& pointer) const {
   if (auto it = tables_.find(category); it != tables_.end())
     if (auto model = it->second.find(name); model != it->second.end()) return model->second;
   const auto available = names(category);
   throw InputError(
-      pointer, "unknown " + category + " '" + name + "'; available: " + join(available) + did_you_mean(name, available),
+      pointer,
+      "unknown " + category + " '" + name + "'; available: " + join(available) + unknown_name_hint(category, name),
       "use one of the names listed (sphlab plugins " + category + ")");
 }
 

@@ -82,10 +82,10 @@ json resolve_selection(const CategoryInfo& category, const json& given, const st
   }
   const std::string name = object["type"];
   if (!Registry::instance().contains(category.name, name)) {
-    issues.add(
-        pointer + "/type",
-        "unknown " + category.name + " '" + name + "'; available: " + join(available) + did_you_mean(name, available),
-        "use one of " + join(available) + " (sphlab plugins " + category.name + ")");
+    issues.add(pointer + "/type",
+               "unknown " + category.name + " '" + name + "'; available: " + join(available) +
+                   Registry::instance().unknown_name_hint(category.name, name),
+               "use one of " + join(available) + " (sphlab plugins " + category.name + ")");
     return object;
   }
   const PluginInfo& info = Registry::instance().find(category.name, name);

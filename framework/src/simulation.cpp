@@ -92,7 +92,7 @@ Simulation::Simulation(Scene scene)
         issues.add(selections[k].pointer, "observer '" + selections[k].type + "' does not run over several ranks yet",
                    "run this scene on one process, or remove the observer (over ranks: energy, mean_density, "
                    "snapshots, surge_front, pressure_probe, wave_gauge, body_force, boundary_force, "
-                   "wall_pressure_force)");
+                   "wall_pressure_integral)");
   }
   issues.throw_if_any();
 
@@ -169,8 +169,8 @@ void Simulation::initialise() {
   const WallParticleSpec wall_spec = boundary_->wall_particles();
   auto wall_positions = tank_wall_particles(c, wall_spec.layers);
   const std::size_t tank_count = wall_positions.size();
-  const auto solid_positions = solid_wall_particles(c, solids, wall_spec.layers);
-  wall_positions.insert(wall_positions.end(), solid_positions.begin(), solid_positions.end());
+  const SolidWalls solid_walls = solid_wall_particles(c, solids, wall_spec.layers);
+  wall_positions.insert(wall_positions.end(), solid_walls.positions.begin(), solid_walls.positions.end());
   p.resize_persistent(p.fluid_count(), wall_positions.size());
   place_wall_particles(p, wall_positions, wall_spec.hydrostatic_start, scene_.fluid, c, *eos_);
   // The body of each wall particle (0: the tank, k + 1: solid k), for body_loads().
@@ -183,7 +183,9 @@ void Simulation::initialise() {
         break;
       }
   if (wall_spec.ghost_nodes) {
-    const auto nodes = ghost_nodes(c, solids, wall_positions);
+    auto nodes =
+        tank_ghost_nodes(c, {wall_positions.begin(), wall_positions.begin() + static_cast<std::ptrdiff_t>(tank_count)});
+    nodes.insert(nodes.end(), solid_walls.ghost_nodes.begin(), solid_walls.ghost_nodes.end());
     for (int d = 0; d < D; ++d) {
       double* node = p.add_field(ghost_node_names()[d]);
       for (std::size_t k = 0; k < nodes.size(); ++k) node[p.first(Kind::wall) + k] = nodes[k][d];

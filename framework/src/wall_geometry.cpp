@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 namespace sphlab {
 
@@ -57,10 +58,122 @@ bool inside_any(const std::vector<const Shape*>& solids, const std::array<double
   return false;
 }
 
-std::vector<std::array<double, 3>> solid_wall_particles(const SceneContext& c, const std::vector<const Shape*>& solids,
-                                                        int layers) {
-  std::vector<std::array<double, 3>> points;
-  if (solids.empty() || layers <= 0) return points;
+namespace {
+
+using Point = std::array<double, 3>;
+
+/// Whether a point of a solid's surface faces the fluid: strictly inside the domain and in no
+/// other solid (a face resting on the tank floor, or on another solid, is buried).
+bool wetted(const SceneContext& c, const std::vector<const Shape*>& solids, const Shape* owner, const Point& q) {
+  const double tolerance = 1e-9 * c.spacing;
+  for (int a = 0; a < c.dimension; ++a)
+    if (q[a] <= c.domain_lo[a] + tolerance || q[a] >= c.domain_hi[a] - tolerance) return false;
+  for (const Shape* solid : solids)
+    if (solid != owner && solid->contains(q)) return false;
+  return true;
+}
+
+/// Distance from `x` (inside `solid`) to where the ray x + t sign e_axis leaves it, if it does
+/// within `reach`: marched in dx/8 steps, then bisected.
+std::optional<double> exit_distance(const Shape& solid, const Point& x, int axis, double sign, double reach,
+                                    double dx) {
+  const double step = dx / 8;
+  auto inside_at = [&](double t) {
+    Point q = x;
+    q[axis] += sign * t;
+    return solid.contains(q);
+  };
+  for (double t = step; t <= reach + step; t += step) {
+    if (inside_at(t)) continue;
+    double in = t - step, out = t;
+    for (int k = 0; k < 50; ++k) (inside_at(0.5 * (in + out)) ? in : out) = 0.5 * (in + out);
+    return 0.5 * (in + out);
+  }
+  return std::nullopt;
+}
+
+/// Whether the surface near `crossing` (reached along `axis`) is a face normal to that axis:
+/// a point just inside has its nearest surface point straight along the axis.
+bool face_normal_to(const Shape& solid, Point crossing, int axis, double sign, double dx) {
+  crossing[axis] -= sign * 1e-6 * dx;
+  const Point s = solid.closest_surface_point(crossing);
+  double norm2 = 0;
+  for (int d = 0; d < 3; ++d) norm2 += (s[d] - crossing[d]) * (s[d] - crossing[d]);
+  return norm2 > 0 && std::abs(s[axis] - crossing[axis]) > (1 - 1e-6) * std::sqrt(norm2);
+}
+
+/// Moves a skin lattice point `x` onto its solid's own wall layers, at depths (m + 1/2) dx
+/// below the wetted surface (m < layers; a point deeper than that is dropped), and records its
+/// mirror image through that surface (mDBC's ghost node). Faces normal to an axis (boxes, mesh
+/// boxes, flat caps) are found along the axes, so that an edge or corner particle lies in the
+/// layers of both faces and mirrors through both, as in the tank's corners. Other surfaces
+/// (circles, slopes) place it along the normal from its nearest surface point. A point with
+/// neither (its nearest surface buried, no wetted face along an axis) keeps its lattice place.
+void place_on_surface_layers(const SceneContext& c, const std::vector<const Shape*>& solids, int layers, const Point& x,
+                             SolidWalls& walls) {
+  const int D = c.dimension;
+  const double dx = c.spacing;
+  const Shape* owner = nullptr;
+  for (const Shape* solid : solids)
+    if (solid->contains(x)) {
+      owner = solid;
+      break;
+    }
+  const Point s = owner->closest_surface_point(x);
+  double depth = 0, largest_component = 0;
+  for (int d = 0; d < D; ++d) depth += (x[d] - s[d]) * (x[d] - s[d]);
+  depth = std::sqrt(depth);
+  for (int d = 0; d < D && depth > 0; ++d)
+    largest_component = std::max(largest_component, std::abs(x[d] - s[d]) / depth);
+  Point placed = x, mirror = x;
+  if (depth > 0 && largest_component < 1 - 1e-9 && wetted(c, solids, owner, s)) {
+    const double m = std::floor(depth / dx);
+    if (m >= layers) return;
+    for (int d = 0; d < D; ++d) {
+      const double normal = (x[d] - s[d]) / depth;  // into the solid
+      placed[d] = s[d] + normal * (m + 0.5) * dx;
+      mirror[d] = s[d] - normal * (m + 0.5) * dx;
+    }
+    walls.positions.push_back(placed);
+    walls.ghost_nodes.push_back(mirror);
+    return;
+  }
+  bool snapped = false, face_found = false;
+  for (int a = 0; a < D; ++a) {
+    std::optional<double> nearest;
+    double toward = 0;  // the sign of the direction of the nearest wetted face along axis a
+    for (double sign : {-1.0, 1.0}) {
+      const auto t = exit_distance(*owner, x, a, sign, layers * dx, dx);
+      if (!t) continue;
+      Point crossing = x;
+      crossing[a] += sign * *t;
+      if (!wetted(c, solids, owner, crossing) || !face_normal_to(*owner, crossing, a, sign, dx)) continue;
+      if (!nearest || *t < *nearest) {
+        nearest = t;
+        toward = sign;
+      }
+    }
+    if (!nearest) continue;
+    face_found = true;
+    const double m = std::floor(*nearest / dx);
+    if (m >= layers) continue;
+    const double surface = x[a] + toward * *nearest;
+    placed[a] = surface - toward * (m + 0.5) * dx;
+    mirror[a] = surface + toward * (m + 0.5) * dx;
+    snapped = true;
+  }
+  if (!snapped && face_found) return;  // deeper than the layers below every face it has
+  if (!snapped)
+    for (int d = 0; d < D; ++d) mirror[d] = 2 * s[d] - x[d];
+  walls.positions.push_back(placed);
+  walls.ghost_nodes.push_back(mirror);
+}
+
+}  // namespace
+
+SolidWalls solid_wall_particles(const SceneContext& c, const std::vector<const Shape*>& solids, int layers) {
+  SolidWalls walls;
+  if (solids.empty() || layers <= 0) return walls;
   const int D = c.dimension;
   const double dx = c.spacing;
   // Lattice index box: the solids' bounds grown by `layers`, clipped to the domain's lattice.
@@ -80,7 +193,7 @@ std::vector<std::array<double, 3>> solid_wall_particles(const SceneContext& c, c
   }
   auto position = [&](long i, long j, long k) {
     const long index[3] = {i, j, k};
-    std::array<double, 3> x{0, 0, 0};
+    Point x{0, 0, 0};
     for (int a = 0; a < D; ++a) x[a] = c.domain_lo[a] + (static_cast<double>(first[a] + index[a]) + 0.5) * dx;
     return x;
   };
@@ -113,9 +226,9 @@ std::vector<std::array<double, 3>> solid_wall_particles(const SceneContext& c, c
               n[a] += sign * step;
               skin |= fluid_side(n[0], n[1], n[2]);
             }
-        if (skin) points.push_back(position(i, j, k));
+        if (skin) place_on_surface_layers(c, solids, layers, position(i, j, k), walls);
       }
-  return points;
+  return walls;
 }
 
 const std::array<std::string, 3>& ghost_node_names() {
@@ -123,27 +236,14 @@ const std::array<std::string, 3>& ghost_node_names() {
   return names;
 }
 
-std::vector<std::array<double, 3>> ghost_nodes(const SceneContext& c, const std::vector<const Shape*>& solids,
-                                               const std::vector<std::array<double, 3>>& wall_positions) {
+std::vector<std::array<double, 3>> tank_ghost_nodes(const SceneContext& c,
+                                                    const std::vector<std::array<double, 3>>& tank_positions) {
   std::vector<std::array<double, 3>> nodes;
-  nodes.reserve(wall_positions.size());
-  for (const auto& x : wall_positions) {
+  nodes.reserve(tank_positions.size());
+  for (const auto& x : tank_positions) {
     std::array<double, 3> node = x;
-    bool behind_face = false;
-    for (const Wall& w : c.walls) {
-      const double depth = (x[w.axis] - w.position) * w.outward_normal_sign();
-      if (depth > 0) {
-        node[w.axis] = 2 * w.position - x[w.axis];
-        behind_face = true;
-      }
-    }
-    if (!behind_face)
-      for (const Shape* solid : solids)
-        if (solid->contains(x)) {
-          const auto s = solid->closest_surface_point(x);
-          for (int d = 0; d < c.dimension; ++d) node[d] = 2 * s[d] - x[d];
-          break;
-        }
+    for (const Wall& w : c.walls)
+      if ((x[w.axis] - w.position) * w.outward_normal_sign() > 0) node[w.axis] = 2 * w.position - x[w.axis];
     nodes.push_back(node);
   }
   return nodes;

@@ -1,7 +1,7 @@
 // The force the boundary model applies to the fluid, as the model applies it: the rate terms'
 // contributions from wall-role neighbours (wall particles, mirror ghosts) plus the boundary's
 // own forces (repulsive walls), summed over the fluid (Simulation::compute_boundary_force).
-// Unlike wall_pressure_force, which integrates the fluid pressure next to one wall, this is
+// Unlike wall_pressure_integral, which integrates the fluid pressure next to one wall, this is
 // the force in the fluid's momentum balance: d/dt sum m v = M g + F_boundary.
 #include "sphlab/series_observer.hpp"
 

@@ -27,6 +27,9 @@ struct PluginInfo {
   std::string description;  ///< one line
   std::string reference;    ///< literature reference (equation numbers where they apply)
   std::vector<ParamSpec> params;
+  /// Names the model was selected by before a rename: a scene that gives one is refused with
+  /// the current name.
+  std::vector<std::string> former_names = {};
   std::function<std::unique_ptr<Plugin>(const Params&, const SceneContext&)> factory = nullptr;
   json to_json() const;  ///< everything but the factory
 };
@@ -78,6 +81,9 @@ class Registry {
   const PluginInfo& find(const std::string& category, const std::string& name, const std::string& pointer = {}) const;
   bool contains(const std::string& category, const std::string& name) const;
   std::vector<std::string> names(const std::string& category) const;
+  /// Why `name` is not a model of `category`: the model's new name if it was renamed, else a
+  /// "did you mean" for the nearest names (empty when none is near).
+  std::string unknown_name_hint(const std::string& category, const std::string& name) const;
   std::vector<const PluginInfo*> all(const std::string& category = {}) const;
 
   /// Creates a model; `params` must already be resolved against its spec.

@@ -17,19 +17,25 @@ std::vector<std::array<double, 3>> tank_wall_particles(const SceneContext& conte
 /// Whether `point` lies inside any of the solids.
 bool inside_any(const std::vector<const Shape*>& solids, const std::array<double, 3>& point);
 
-/// Wall particles for the scene's solids: the points of the fluid's lattice inside the domain
-/// and inside a solid that lie within `layers` lattice steps, along some axis, of a lattice
-/// point inside the domain and in no solid (the solid's skin facing the fluid; the core,
-/// which no fluid particle can reach, stays empty).
-std::vector<std::array<double, 3>> solid_wall_particles(const SceneContext& context,
-                                                        const std::vector<const Shape*>& solids, int layers);
+/// A solid's wall particles and, for each, its mirror image through the solid's surface into
+/// the fluid (mDBC's ghost node).
+struct SolidWalls {
+  std::vector<std::array<double, 3>> positions, ghost_nodes;
+};
 
-/// Each wall particle's mirror image through the wall surface into the fluid (mDBC's ghost
-/// node): behind the domain's faces, reflected through each face it lies behind (a corner
-/// particle through both, to the diagonal); inside a solid, 2 s - x with s the solid's
-/// nearest surface point.
-std::vector<std::array<double, 3>> ghost_nodes(const SceneContext& context, const std::vector<const Shape*>& solids,
-                                               const std::vector<std::array<double, 3>>& wall_positions);
+/// Wall particles for the scene's solids, in `layers` layers at depths (m + 1/2) dx below each
+/// solid's own wetted surface (the faces inside the domain and in no other solid), as the
+/// tank's layers are below its faces. They start from the skin of the fluid's lattice: the
+/// lattice points inside a solid within `layers` lattice steps, along some axis, of a lattice
+/// point inside the domain and in no solid (the core, which no fluid can reach, stays empty);
+/// each is then moved onto the layers of the faces it lies below (so a surface off the
+/// lattice keeps the fluid at the same distance as the tank's faces do).
+SolidWalls solid_wall_particles(const SceneContext& context, const std::vector<const Shape*>& solids, int layers);
+
+/// Each tank wall particle's mirror image through the faces of the domain it lies behind (a
+/// corner particle through both, to the diagonal): mDBC's ghost nodes.
+std::vector<std::array<double, 3>> tank_ghost_nodes(const SceneContext& context,
+                                                    const std::vector<std::array<double, 3>>& tank_positions);
 
 /// Names of the ghost-node position fields ("ghost_node_x", ...).
 const std::array<std::string, 3>& ghost_node_names();

@@ -1,7 +1,9 @@
-// Pressure force on a wall (paper Fig. 9): F(t) = integral of P dl over the wall (2D, N/m;
-// 3D: over the face, N). P is interpolated at evenly spaced points on the wall by a Shepard
-// sum over fluid and ghost particles, P(x) = sum_j V_j P_j W / sum_j V_j W; a point whose
-// kernel sum sum_j V_j W is below wet_threshold is dry (P = 0).
+// The paper's wall pressure force (Fig. 9): F(t) = integral of P dl over the wall (2D, N/m;
+// 3D: over the face, N), P interpolated from the fluid next to the wall. It is not the force
+// the boundary model applies (body_force, boundary_force): with repulsive walls it reads
+// 0.3-0.5x that force in the first impact, so compare experiments with body_force. P is interpolated at evenly spaced
+// points on the wall by a Shepard sum over fluid and ghost particles, P(x) = sum_j V_j P_j W / sum_j V_j W; a point
+// whose kernel sum sum_j V_j W is below wet_threshold is dry (P = 0).
 
 #include <algorithm>
 #include <cmath>
@@ -11,9 +13,9 @@
 namespace sphlab {
 namespace {
 
-class WallPressureForce : public SeriesObserver {
+class WallPressureIntegral : public SeriesObserver {
  public:
-  WallPressureForce(const Params& params, const SceneContext& context)
+  WallPressureIntegral(const Params& params, const SceneContext& context)
       : SeriesObserver(params, context, "wall_force_" + params.string("wall") + ".csv",
                        {"t [s]", context.dimension == 2 ? "force [N/m]" : "force [N]", "peak_pressure [Pa]",
                         "wetted_fraction [-]"}),
@@ -85,15 +87,17 @@ class WallPressureForce : public SeriesObserver {
   Wall wall_;
 };
 
-const Registrar<WallPressureForce> registrar{
+const Registrar<WallPressureIntegral> registrar{
     {"observer",
-     "wall_pressure_force",
-     "writes wall_force_WALL.csv: integral of interpolated P over a wall, peak P, wetted fraction",
+     "wall_pressure_integral",
+     "writes wall_force_WALL.csv: the integral of the fluid pressure interpolated on a wall (the paper's wall "
+     "force; not the boundary's force on the fluid, for which see body_force), peak P, wetted fraction",
      "Zheng & Duan (2010) Fig. 9",
      {observer_interval_param(),
       ParamSpec::string("wall", "right", "wall to integrate over (a name from /domain/walls)"),
       ParamSpec::integer("points", 200, 2, 100000, "sample points along each tangential axis of the wall"),
-      ParamSpec::number("wet_threshold", 0.5, 0.0, 1.0, "-", "kernel sum below which a sample point counts as dry")}}};
+      ParamSpec::number("wet_threshold", 0.5, 0.0, 1.0, "-", "kernel sum below which a sample point counts as dry")},
+     {"wall_pressure_force"}}};
 
 }  // namespace
 }  // namespace sphlab
