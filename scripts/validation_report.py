@@ -319,9 +319,9 @@ def spheric_report(study, out):
     exp = spheric_experiment()
     runs = load_runs(study)
     lines = ["| run | P1 impact t [s] | error | P1 peak [Pa] | error | P3 peak [Pa] | error | P1 energy > 50 Hz | "
-             "H2 RMS / 0.55 m | H4 RMS / 0.55 m | wall time [s] | verdict |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    lines.append("| **experiment** | %.3f | | %.0f | | %.0f | | %.3f | | | | |"
+             "H2 RMS / 0.55 m | H4 RMS / 0.55 m | lost particles | wall time [s] | verdict |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines.append("| **experiment** | %.3f | | %.0f | | %.0f | | %.3f | | | | | |"
                  % (spheric_impact(exp["t"], exp["P1"]), spheric_peak(exp["t"], exp["P1"]),
                     spheric_peak(exp["t"], exp["P3"]), spheric_hf(exp["t"], exp["P1"])))
     for run in runs:
@@ -330,12 +330,12 @@ def spheric_report(study, out):
         for name in ("H2", "H4"):
             rms[name] = rms_against(exp["t"], exp[name], gauges["t"], gauges[name + "_m"], (0.0, 6.0))
         impact = spheric_impact(t, probes["P1_Pa"])
-        lines.append("| %s | %.3f | %s | %.0f | %s | %.0f | %s | %.3f | %.3f | %.3f | %.0f | %s |" % (
+        lines.append("| %s | %.3f | %s | %.0f | %s | %.0f | %s | %.3f | %.3f | %.3f | %s | %.0f | %s |" % (
             run["label"], impact, percent(impact, spheric_impact(exp["t"], exp["P1"])),
             spheric_peak(t, probes["P1_Pa"]), percent(spheric_peak(t, probes["P1_Pa"]), spheric_peak(exp["t"], exp["P1"])),
             spheric_peak(t, probes["P3_Pa"]), percent(spheric_peak(t, probes["P3_Pa"]), spheric_peak(exp["t"], exp["P3"])),
             spheric_hf(t, probes["P1_Pa"]), rms["H2"] / SPHERIC_COLUMN_HEIGHT, rms["H4"] / SPHERIC_COLUMN_HEIGHT,
-            run["metrics"]["wall_time"], run["metrics"]["verdict"]))
+            run["metrics"]["escaped_particles"], run["metrics"]["wall_time"], run["metrics"]["verdict"]))
     text = "\n".join(lines) + "\n"
     with open(os.path.join(out, "spheric2.md"), "w") as f:
         f.write(text)
@@ -367,6 +367,19 @@ def spheric_report(study, out):
         ax.set_ylabel("h [m]")
         ax.set_xlim(0, 6)
     save_gauge_figure(fig, axes, "t [s]", os.path.join(out, "spheric2_gauges.png"))
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    for run in runs:
+        error = rms_against(exp["t"], exp["H2"], run["gauges"]["t"], run["gauges"]["H2_m"], (0.0, 6.0))
+        ax.plot(run["metrics"]["wall_time"], error / SPHERIC_COLUMN_HEIGHT, "o")
+        ax.annotate(run["label"], (run["metrics"]["wall_time"], error / SPHERIC_COLUMN_HEIGHT), fontsize=7)
+    ax.set_xscale("log")
+    ax.set_xlabel("wall time [s] (2 threads)")
+    ax.set_ylabel("H2: RMS height error / 0.55 m over 0-6 s")
+    ax.set_title("SPHERIC benchmark 2: error against cost")
+    ax.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "spheric2_pareto.png"), dpi=120)
+    plt.close(fig)
 
 
 MM_DATA = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "dambreak_2d")

@@ -22,8 +22,9 @@ struct TankFigures {
   std::size_t outside;  ///< particles beyond the walls
 };
 
-TankFigures hydrostatic_tank(const std::string& pressure, double t_end) {
-  auto s = scene_file("hydrostatic_tank.json", {"models.boundary.pressure=" + pressure, "models.observers=[]"});
+TankFigures hydrostatic_tank(std::vector<std::string> overrides, double t_end) {
+  overrides.push_back("models.observers=[]");
+  auto s = scene_file("hydrostatic_tank.json", overrides);
   const ParticleSet& p = s->particles();
   const std::vector<double> x0(p.field("x"), p.field("x") + p.fluid_count());
   const std::vector<double> y0(p.field("y"), p.field("y") + p.fluid_count());
@@ -48,7 +49,7 @@ TankFigures hydrostatic_tank(const std::string& pressure, double t_end) {
 }  // namespace
 
 TEST_CASE("hydrostatic tank for 1 s: hydrostatic ghost pressure holds the water at rest") {
-  const TankFigures f = hydrostatic_tank("hydrostatic", 1.0);
+  const TankFigures f = hydrostatic_tank({"models.boundary.pressure=hydrostatic"}, 1.0);
   CHECK(std::abs(f.bottom_error) < 0.005);  // measured -0.0003 (1 s), +0.045 over 10 s
   CHECK(f.max_drift < 0.05);                // measured 0.000 (1 s), 1.17 over 10 s
   CHECK(f.outside == 0);
@@ -57,10 +58,30 @@ TEST_CASE("hydrostatic tank for 1 s: hydrostatic ghost pressure holds the water 
 // Pins a known defect of the paper's ghost walls (re-baseline from this test's figures when the
 // ghost walls change): with P_g = P_i the wall carries no hydrostatic pressure difference.
 TEST_CASE("known defect: hydrostatic tank for 1 s, the paper's P_g = P_i ghost walls let the bottom row sink") {
-  const TankFigures f = hydrostatic_tank("mirror", 1.0);
+  const TankFigures f = hydrostatic_tank({"models.boundary.pressure=mirror"}, 1.0);
   CHECK(f.bottom_error == Approx(0.030).margin(0.012));  // measured +0.030 (1 s), +0.40 over 10 s
   CHECK(f.max_drift > 0.05);                             // measured 0.119 dx (1 s), 7.4 over 10 s
   CHECK(f.outside == 0);                                 // the first leaves at 2.36 s
+}
+
+// The Riemann-solver continuity diffuses pressure differences; less their hydrostatic part, a
+// column at rest keeps its hydrostatic pressure. Measured (1 s, DBC walls): bottom error
+// +0.0010 and largest drift 0.57 dx with the correction, -0.066 and 0.81 dx without it; for
+// comparison, delta-SPH (Fourtakas) with alpha 0.01 on the same walls: -0.0020 and 0.19 dx.
+// Wall particles settle by a fraction of a spacing at the start (the DBC gap), so the drift
+// bound is one spacing, not the ghost walls' 0.05.
+TEST_CASE("hydrostatic tank for 1 s: the Riemann-solver terms on DBC walls hold the water at rest") {
+  std::vector<std::string> riemann = {"models.boundary=\"dynamic_particles\"", "models.viscosity=[]",
+                                      "models.pressure_gradient=\"riemann\"", "models.density_rate=\"riemann\""};
+  const TankFigures corrected = hydrostatic_tank(riemann, 1.0);
+  INFO("bottom error " << corrected.bottom_error << ", drift " << corrected.max_drift << " dx");
+  CHECK(std::abs(corrected.bottom_error) < 0.01);
+  CHECK(corrected.max_drift < 1.0);
+  CHECK(corrected.outside == 0);
+  riemann.back() = "models.density_rate={\"type\": \"riemann\", \"hydrostatic_correction\": false}";
+  const TankFigures uncorrected = hydrostatic_tank(riemann, 1.0);
+  INFO("without the correction: bottom error " << uncorrected.bottom_error);
+  CHECK(uncorrected.bottom_error < -0.03);  // the diffusion against gravity lowers the bottom pressure
 }
 
 namespace {
