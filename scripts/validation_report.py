@@ -270,22 +270,28 @@ def plot_gauges(runs, out):
     save_gauge_figure(fig, axes, "t* = t sqrt(g/H)", os.path.join(out, "lobovsky_gauges.png"))
 
 
-def plot_pareto(runs, out):
-    t_exp, p_exp, _ = experiment_sensor(2)
+def plot_error_against_cost(runs, errors, ylabel, title, path):
+    """Each run's error against its wall time, labelled: the speed-against-error plot."""
     fig, ax = plt.subplots(figsize=(6.4, 4.8))
-    for run in runs:
-        t = run["probes"]["t"] * T_SCALE
-        rms = rms_against(t_exp, p_exp, t, run["probes"]["sensor2_Pa"] / P_SCALE, EVENT)
-        ax.plot(run["metrics"]["wall_time"], rms, "o")
-        ax.annotate(run["label"], (run["metrics"]["wall_time"], rms), fontsize=7)
+    for run, error in zip(runs, errors):
+        ax.plot(run["metrics"]["wall_time"], error, "o")
+        ax.annotate(run["label"], (run["metrics"]["wall_time"], error), fontsize=7)
     ax.set_xscale("log")
     ax.set_xlabel("wall time [s] (2 threads)")
-    ax.set_ylabel("sensor 2: RMS of p* - median over t* 2.3-7.1")
-    ax.set_title("Lobovsky 2014: error against cost")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
     ax.grid(alpha=0.3, which="both")
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "lobovsky_pareto.png"), dpi=120)
+    fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+def plot_pareto(runs, out):
+    t_exp, p_exp, _ = experiment_sensor(2)
+    errors = [rms_against(t_exp, p_exp, run["probes"]["t"] * T_SCALE, run["probes"]["sensor2_Pa"] / P_SCALE, EVENT)
+              for run in runs]
+    plot_error_against_cost(runs, errors, "sensor 2: RMS of p* - median over t* 2.3-7.1",
+                            "Lobovsky 2014: error against cost", os.path.join(out, "lobovsky_pareto.png"))
 
 
 SPHERIC = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "spheric_test2_kleefsman2005",
@@ -367,19 +373,10 @@ def spheric_report(study, out):
         ax.set_ylabel("h [m]")
         ax.set_xlim(0, 6)
     save_gauge_figure(fig, axes, "t [s]", os.path.join(out, "spheric2_gauges.png"))
-    fig, ax = plt.subplots(figsize=(6.4, 4.8))
-    for run in runs:
-        error = rms_against(exp["t"], exp["H2"], run["gauges"]["t"], run["gauges"]["H2_m"], (0.0, 6.0))
-        ax.plot(run["metrics"]["wall_time"], error / SPHERIC_COLUMN_HEIGHT, "o")
-        ax.annotate(run["label"], (run["metrics"]["wall_time"], error / SPHERIC_COLUMN_HEIGHT), fontsize=7)
-    ax.set_xscale("log")
-    ax.set_xlabel("wall time [s] (2 threads)")
-    ax.set_ylabel("H2: RMS height error / 0.55 m over 0-6 s")
-    ax.set_title("SPHERIC benchmark 2: error against cost")
-    ax.grid(alpha=0.3, which="both")
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "spheric2_pareto.png"), dpi=120)
-    plt.close(fig)
+    errors = [rms_against(exp["t"], exp["H2"], run["gauges"]["t"], run["gauges"]["H2_m"], (0.0, 6.0))
+              / SPHERIC_COLUMN_HEIGHT for run in runs]
+    plot_error_against_cost(runs, errors, "H2: RMS height error / 0.55 m over 0-6 s",
+                            "SPHERIC benchmark 2: error against cost", os.path.join(out, "spheric2_pareto.png"))
 
 
 MM_DATA = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "dambreak_2d")
