@@ -277,6 +277,7 @@ def plot_error_against_cost(runs, errors, ylabel, title, path):
         ax.plot(run["metrics"]["wall_time"], error, "o")
         ax.annotate(run["label"], (run["metrics"]["wall_time"], error), fontsize=7)
     ax.set_xscale("log")
+    ax.set_yscale("log")
     ax.set_xlabel("wall time [s] (2 threads)")
     ax.set_ylabel(ylabel)
     ax.set_title(title)
