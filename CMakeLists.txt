@@ -25,8 +25,13 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CLI11 CONFIG REQUIRED)
 
 add_compile_options(-Wall -Wextra)
-# sqrt without errno, so that loops calling it vectorise (nothing reads errno).
-add_compile_options(-fno-math-errno)
+# sqrt without errno, and comparisons that may be if-converted (no code reads errno or the
+# floating-point exception flags), so that loops with sqrt, min/max and selects vectorise;
+# neither flag changes a computed value. No contraction of a * b + c into one FMA: the
+# compiler contracts a vectorised loop's body and its scalar remainder differently, so a
+# pair's value would depend on its position in a block, and a block's bounds differ between
+# rank counts (the MPI runs are bit-identical to one process).
+add_compile_options(-fno-math-errno -fno-trapping-math -ffp-contract=off)
 # The hot loops are written to vectorise; -march=native lets them use this CPU's widest SIMD
 # (docs/benchmarks.md). Turn off for binaries that must run on other CPUs.
 option(SPHLAB_NATIVE "Compile for the building machine's CPU (-march=native)" ON)

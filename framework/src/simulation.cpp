@@ -327,13 +327,24 @@ void Simulation::sweep_kind(Kind kind, const std::vector<PairTerm*>& terms, Sour
     if (read == 0) return;
     if (read == 1) source = {particles_.kind(), static_cast<std::uint8_t>(only)};
   }
+  std::vector<const double*>& gathered = gathered_fields_;  // each field once, whichever terms read it
+  gathered.clear();
+  for (const PairTerm* term : acting) {
+    auto names = neighbour_field_names_.find(term);  // asked once per term: no allocation per step
+    if (names == neighbour_field_names_.end())
+      names = neighbour_field_names_.emplace(term, term->neighbour_fields()).first;
+    for (const auto& name : names->second) {
+      const double* field = particles_.field(name);
+      if (std::find(gathered.begin(), gathered.end(), field) == gathered.end()) gathered.push_back(field);
+    }
+  }
   sweep_pairs(
       grid_, particles_, first, first + count, scene_.context.support_radius, *kernel_, relative_velocity,
       sweep_scratch_,
       [&](const PairBlock& block) {
         for (const PairTerm* term : acting) term->accumulate(block);
       },
-      source);
+      source, gathered);
 }
 
 void Simulation::run_stage(SweepStage stage) {

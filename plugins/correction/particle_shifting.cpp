@@ -51,7 +51,7 @@ class ParticleShifting : public PositionCorrectionTerm {
     const std::uint32_t* jj = block.j;
     for_each_particle(block, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
       constexpr int D = decltype(dim)::value;
-      const Vector<D> grad_C = weighted_sum<D>(block.dx, begin, end, [&](std::uint32_t k) {
+      const Vector<D> grad_C = weighted_sum<D>(block, block.dx, begin, end, [&](std::uint32_t k) {
         const double ratio = W[k] * inverse_W_dx_;
         double power = 1.0;  // (W_ij / W(dx))^n
         for (int q = 0; q < tensile_power_; ++q) power *= ratio;
@@ -83,10 +83,11 @@ class ParticleShifting : public PositionCorrectionTerm {
     if (lambda_i > 0.75) return shift;
     if (lambda_i < 0.4) return Vector<D>::Zero();
     const double *volume = fields_.volume, *F = block.F;
-    const Vector<D> grad_lambda = matrix_row<D>(L_, i) * weighted_sum<D>(block.dx, begin, end, [&](std::uint32_t k) {
-                                    const std::uint32_t j = block.j[k];
-                                    return (lambda_[j] - lambda_i) * volume[j] * F[k];
-                                  });
+    const Vector<D> grad_lambda =
+        matrix_row<D>(L_, i) * weighted_sum<D>(block, block.dx, begin, end, [&](std::uint32_t k) {
+          const std::uint32_t j = block.j[k];
+          return (lambda_[j] - lambda_i) * volume[j] * F[k];
+        });
     const double norm = grad_lambda.norm();
     if (!(norm > 0)) return shift;
     const Vector<D> n = grad_lambda / norm;

@@ -30,7 +30,7 @@ class RenormalisedDensityGradient : public PairTerm {
     for_each_particle(block, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
       constexpr int D = decltype(dim)::value;
       const double rho_i = rho[i];
-      const Vector<D> sum = weighted_sum<D>(block.dx, begin, end, [&](std::uint32_t k) {
+      const Vector<D> sum = weighted_sum<D>(block, block.dx, begin, end, [&](std::uint32_t k) {
         const std::uint32_t j = jj[k];
         return (rho[j] - rho_i) * volume[j] * F[k];
       });

@@ -36,7 +36,7 @@ class TransportVelocity : public PositionCorrectionTerm {
     for_each_particle(block, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
       constexpr int D = decltype(dim)::value;
       const double V_i2 = volume[i] * volume[i];
-      const Vector<D> dv = (scale_ / mass_[i]) * weighted_sum<D>(block.dx, begin, end, [&](std::uint32_t k) {
+      const Vector<D> dv = (scale_ / mass_[i]) * weighted_sum<D>(block, block.dx, begin, end, [&](std::uint32_t k) {
                              const double V_j = volume[jj[k]];
                              return (V_i2 + V_j * V_j) * F[k];
                            });

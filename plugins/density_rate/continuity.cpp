@@ -11,6 +11,7 @@ class Continuity : public PairTerm {
   explicit Continuity(const Params& params, const SceneContext&) : correction_(params) {}
   std::vector<std::string> reads() const override { return correction_.reads(); }
   bool needs_relative_velocity() const override { return true; }
+  std::vector<std::string> neighbour_fields() const override { return {"volume"}; }
   /// Every kind that integrates its density: the fluid, and dynamic wall particles (DBC).
   bool acts_on(Kind kind, const StateLayout& layout) const override { return layout.integrates(kind, "rho"); }
   void prepare(const SweepView& view) override {
@@ -22,17 +23,16 @@ class Continuity : public PairTerm {
     const PairFields& f = fields_;
     for_each_particle(block, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
       constexpr int D = decltype(dim)::value;
-      const double *volume = f.volume, *F = block.F;
-      const std::uint32_t* jj = block.j;
+      const double *volume_j = block.at_neighbours(f.volume), *F = block.F;
       const auto dx = block.dx, dv = block.dv;
-      double sum = 0;             // grad_i W_ij = F x_ij
-      if (correction_.enabled) {  // v_ij . L_i grad W_ij
+      double* __restrict w = block.work;  // grad_i W_ij = F x_ij
+      if (correction_.enabled) {          // v_ij . L_i grad W_ij
         const Matrix<D> L = matrix_row<D>(correction_.L, i);
-        for (std::uint32_t k = begin; k < end; ++k) sum += volume[jj[k]] * row<D>(dv, k).dot(L * row<D>(dx, k)) * F[k];
+        for (std::uint32_t k = begin; k < end; ++k) w[k] = volume_j[k] * row<D>(dv, k).dot(L * row<D>(dx, k)) * F[k];
       } else {
-        for (std::uint32_t k = begin; k < end; ++k) sum += volume[jj[k]] * pair_dot<D>(dv, dx, k) * F[k];
+        for (std::uint32_t k = begin; k < end; ++k) w[k] = volume_j[k] * pair_dot<D>(dv, dx, k) * F[k];
       }
-      drho_[i] += f.rho[i] * sum;
+      drho_[i] += f.rho[i] * lane_total(begin, end, w);
     });
   }
 

@@ -14,7 +14,8 @@ namespace {
 class PoiseuilleError : public SeriesObserver {
  public:
   PoiseuilleError(const Params& params, const SceneContext& context)
-      : SeriesObserver(params, context, "poiseuille.csv", {"t [s]", "max_ux [m/s]", "exact_centre_ux [m/s]", "l1_error [-]"}),
+      : SeriesObserver(params, context, "poiseuille.csv",
+                       {"t [s]", "max_ux [m/s]", "exact_centre_ux [m/s]", "l1_error [-]"}),
         nu_(params.number("nu")),
         force_(context.gravity[0]),
         bottom_(context.domain_lo[1]),

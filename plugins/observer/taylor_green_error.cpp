@@ -14,7 +14,8 @@ namespace {
 class TaylorGreenError : public SeriesObserver {
  public:
   TaylorGreenError(const Params& params, const SceneContext& context)
-      : SeriesObserver(params, context, "taylor_green.csv", {"t [s]", "max_speed [m/s]", "exact_max_speed [m/s]", "l1_error [-]", "l1_speed_error [-]"}),
+      : SeriesObserver(params, context, "taylor_green.csv",
+                       {"t [s]", "max_speed [m/s]", "exact_max_speed [m/s]", "l1_error [-]", "l1_speed_error [-]"}),
         amplitude_(params.number("amplitude")),
         nu_(params.number("nu")),
         lo_{context.domain_lo[0], context.domain_lo[1]},

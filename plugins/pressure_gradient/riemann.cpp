@@ -32,7 +32,7 @@ class RiemannPressureGradient : public PairTerm {
     for_each_particle(block, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
       constexpr int D = decltype(dim)::value;
       const double rhoi = rho[i], pi = pressure[i];
-      const Vector<D> sum = weighted_sum<D>(block.dx, begin, end, [&](std::uint32_t k) {
+      const Vector<D> sum = weighted_sum<D>(block, block.dx, begin, end, [&](std::uint32_t k) {
         const std::uint32_t j = jj[k];
         // u_L - u_R = v_ij . e = -v_ij . x_ij / r
         const double approach = -pair_dot<D>(block.dv, block.dx, k) / std::sqrt(r2[k]);

@@ -10,6 +10,7 @@ class SymmetricPressureGradient : public PairTerm {
   SymmetricPressureGradient(const Params& params, const SceneContext&) : correction_(params) {}
   std::vector<std::string> reads() const override { return correction_.reads(); }
   void add_fields(ParticleSet& particles) const override { particles.add_field("p_over_rho2"); }
+  std::vector<std::string> neighbour_fields() const override { return {"mass", "p_over_rho2"}; }
   void prepare(const SweepView& view) override {
     ParticleSet& particles = view.particles;
     const double* p = particles.field("p");
@@ -23,14 +24,13 @@ class SymmetricPressureGradient : public PairTerm {
     correction_.prepare(particles);
   }
   void accumulate(const PairBlock& block) const override {
-    const double *mass = mass_, *p_over_rho2 = p_over_rho2_, *F = block.F;
-    const std::uint32_t* jj = block.j;
+    const double *p_over_rho2 = p_over_rho2_, *F = block.F;
+    const double *mass_j = block.at_neighbours(mass_), *p_over_rho2_j = block.at_neighbours(p_over_rho2_);
     for_each_particle(block, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
       constexpr int D = decltype(dim)::value;
       const double pi_term = p_over_rho2[i];
-      const Vector<D> sum = weighted_sum<D>(block.dx, begin, end, [&](std::uint32_t k) {
-        const std::uint32_t j = jj[k];
-        return mass[j] * (pi_term + p_over_rho2[j]) * F[k];
+      const Vector<D> sum = weighted_sum<D>(block, block.dx, begin, end, [&](std::uint32_t k) {
+        return mass_j[k] * (pi_term + p_over_rho2_j[k]) * F[k];
       });
       add_to_row<D>(a_, i, -correction_.apply<D>(i, sum));
     });

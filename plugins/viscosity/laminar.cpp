@@ -24,7 +24,7 @@ class Laminar : public PairTerm {
     for_each_particle(block, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
       constexpr int D = decltype(dim)::value;
       const double rhoi = rho[i];
-      const Vector<D> sum = weighted_sum<D>(block.dv, begin, end, [&](std::uint32_t k) {
+      const Vector<D> sum = weighted_sum<D>(block, block.dv, begin, end, [&](std::uint32_t k) {
         const std::uint32_t j = jj[k];
         const double density = morris_ ? (rhoi * rho[j]) / (rhoi + rho[j]) : 0.25 * (rhoi + rho[j]);
         return mass[j] * nu_ * F[k] * r2[k] / ((r2[k] + eta2_) * density);

@@ -14,6 +14,7 @@ class MonaghanArtificial : public PairTerm {
   std::vector<std::string> reads() const override { return correction_.reads(); }
   bool needs_sound_speed() const override { return true; }
   bool needs_relative_velocity() const override { return true; }
+  std::vector<std::string> neighbour_fields() const override { return {"mass", "rho", "c"}; }
   void prepare(const SweepView& view) override {
     fields_ = PairFields(view.particles);
     c_ = view.particles.field("c");
@@ -23,18 +24,18 @@ class MonaghanArtificial : public PairTerm {
   void accumulate(const PairBlock& block) const override {
     const PairFields& f = fields_;
     const double eta2 = 0.01 * h_ * h_, h = h_, alpha = alpha_, beta = beta_;
-    const double *c = c_, *rho = f.rho, *mass = f.mass, *r2 = block.r2, *F = block.F;
-    const std::uint32_t* jj = block.j;
+    const double *c = c_, *rho = f.rho, *r2 = block.r2, *F = block.F;
+    const double *mass_j = block.at_neighbours(f.mass), *rho_j = block.at_neighbours(f.rho),
+                 *c_j = block.at_neighbours(c_);
     for_each_particle(block, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
       constexpr int D = decltype(dim)::value;
       const double ci = c[i], rhoi = rho[i];
-      const Vector<D> sum = weighted_sum<D>(block.dx, begin, end, [&](std::uint32_t k) {
-        const std::uint32_t j = jj[k];
+      const Vector<D> sum = weighted_sum<D>(block, block.dx, begin, end, [&](std::uint32_t k) {
         const double v_dot_x = pair_dot<D>(block.dv, block.dx, k);
         // Pi_ij with one division: phi = h v.x / q2, Pi = h v.x (-alpha cbar q2 + beta h v.x) / (q2^2 rhobar).
         const double q2 = r2[k] + eta2, hv = h * v_dot_x;
-        const double pi_ij = hv * (-alpha * 0.5 * (ci + c[j]) * q2 + beta * hv) / (q2 * q2 * 0.5 * (rhoi + rho[j]));
-        return v_dot_x < 0 ? mass[j] * pi_ij * F[k] : 0.0;  // approaching pairs only
+        const double pi_ij = hv * (-alpha * 0.5 * (ci + c_j[k]) * q2 + beta * hv) / (q2 * q2 * 0.5 * (rhoi + rho_j[k]));
+        return v_dot_x < 0 ? mass_j[k] * pi_ij * F[k] : 0.0;  // approaching pairs only
       });
       add_to_row<D>(a_, i, -correction_.apply<D>(i, sum));
     });

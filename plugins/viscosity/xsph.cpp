@@ -12,6 +12,9 @@ class Xsph : public PositionCorrectionTerm {
   Xsph(const Params& params, const SceneContext&)
       : epsilon_(params.number("epsilon")), pair_mean_(params.string("density") == "pair_mean") {}
   bool needs_relative_velocity() const override { return true; }
+  std::vector<std::string> neighbour_fields() const override {
+    return pair_mean_ ? std::vector<std::string>{"mass", "rho"} : std::vector<std::string>{"volume"};
+  }
   void prepare(const SweepView& view) override {
     fields_ = PairFields(view.particles);
     correction_ = view.particles.vector_field(ParticleSet::position_correction_names());
@@ -19,15 +22,17 @@ class Xsph : public PositionCorrectionTerm {
   void accumulate(const PairBlock& block) const override {
     const PairFields& f = fields_;
     const bool pair_mean = pair_mean_;
-    const double *mass = f.mass, *rho = f.rho, *volume = f.volume, *W = block.W;
-    const std::uint32_t* jj = block.j;
+    const double *rho = f.rho, *W = block.W;
+    const double *mass_j = pair_mean ? block.at_neighbours(f.mass) : nullptr,
+                 *rho_j = pair_mean ? block.at_neighbours(f.rho) : nullptr,
+                 *volume_j = pair_mean ? nullptr : block.at_neighbours(f.volume);
     for_each_particle(block, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
       constexpr int D = decltype(dim)::value;
       const double rhoi = rho[i];
-      const Vector<D> sum = weighted_sum<D>(block.dv, begin, end, [&](std::uint32_t k) {
-        const std::uint32_t j = jj[k];
-        return (pair_mean ? mass[j] / (0.5 * (rhoi + rho[j])) : volume[j]) * W[k];
-      });
+      const Vector<D> sum =
+          pair_mean ? weighted_sum<D>(block, block.dv, begin, end,
+                                      [&](std::uint32_t k) { return mass_j[k] / (0.5 * (rhoi + rho_j[k])) * W[k]; })
+                    : weighted_sum<D>(block, block.dv, begin, end, [&](std::uint32_t k) { return volume_j[k] * W[k]; });
       add_to_row<D>(correction_, i, -epsilon_ * sum);
     });
   }

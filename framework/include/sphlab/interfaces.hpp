@@ -134,6 +134,10 @@ class PairTerm : public Plugin {
   virtual bool needs_sound_speed() const { return false; }
   /// Whether the term reads v_ij from the block (PairBlock::dv, gathered once per sweep).
   virtual bool needs_relative_velocity() const { return false; }
+  /// Per-particle fields the term reads at its neighbours j: the sweep gathers each once per
+  /// block for all its terms, in pair order (PairBlock::at_neighbours), so that the terms'
+  /// loops over pairs read unit-stride arrays.
+  virtual std::vector<std::string> neighbour_fields() const { return {}; }
   /// Called before each sweep on the refreshed state: fetch field pointers, precompute
   /// per-particle quantities (for fluid and ghost particles alike).
   virtual void prepare(const SweepView& view) = 0;

@@ -13,6 +13,8 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <span>
+#include <stdexcept>
 #include <vector>
 
 #include "sphlab/particles.hpp"
@@ -81,8 +83,9 @@ class CellGrid {
 /// The in-support neighbours of the particles [first, last), in compressed rows:
 /// pairs [begin(i), end(i)) belong to particle i. Per pair k: j[k] (never i), x_ij = x_i -
 /// x_j in dx[d][k], r2[k] = |x_ij|^2, W[k] = W(r_ij, h), F[k] = (dW/dr)/r, so that
-/// grad_i W_ij = F[k] x_ij; when asked for, v_ij = v_i - v_j in dv[d][k]. Valid only during
-/// the call it is passed to.
+/// grad_i W_ij = F[k] x_ij; when asked for, v_ij = v_i - v_j in dv[d][k], and the values
+/// field[j[k]] of the fields the sweep gathered (at_neighbours). Valid only during the call
+/// it is passed to.
 struct PairBlock {
   int dimension = 2;
   std::size_t first = 0, last = 0;
@@ -93,8 +96,22 @@ struct PairBlock {
   const double* r2 = nullptr;
   const double* W = nullptr;
   const double* F = nullptr;
+  /// One value per pair, free for a term to use during its accumulate() (per-pair weights).
+  double* work = nullptr;
+  /// The gathered fields: gathered[s][k] = sources[s][j[k]].
+  const double* const* sources = nullptr;
+  const double* const* gathered = nullptr;
+  std::size_t gathered_count = 0;
   std::uint32_t begin(std::size_t i) const { return offsets[i - first]; }
   std::uint32_t end(std::size_t i) const { return offsets[i - first + 1]; }
+  /// field[j[k]] for every pair k, unit stride (so that a term's loop over pairs vectorises
+  /// without gathers); `field` must be one the sweep was asked to gather
+  /// (PairTerm::neighbour_fields()).
+  const double* at_neighbours(const double* field) const {
+    for (std::size_t s = 0; s < gathered_count; ++s)
+      if (sources[s] == field) return gathered[s];
+    throw std::logic_error("PairBlock::at_neighbours: a field the sweep did not gather (see neighbour_fields())");
+  }
 };
 
 class Kernel;
@@ -103,14 +120,18 @@ class Kernel;
 /// once the arrays have grown to the largest block.
 struct SweepScratch {
   struct Arrays {
-    std::vector<std::uint32_t> offsets, j, kept;
-    std::vector<double> candidate_r2;
+    std::vector<std::uint32_t> offsets, j;
     std::array<std::vector<double>, 3> dx, dv;
-    std::vector<double> r2, W, F;
+    std::vector<double> r2, W, F, work;
+    std::vector<std::vector<double>> gathered;
+    std::vector<double*> gathered_pointers;
   };
   std::vector<Arrays> per_thread;
   std::size_t memory_bytes() const;
 };
+
+/// Most per-particle fields one sweep gathers at the neighbours (PairTerm::neighbour_fields()).
+inline constexpr std::size_t kMaxGatheredFields = 8;
 
 /// Particles per block of sweep_pairs() (its pair arrays stay within the L2 cache).
 inline constexpr std::size_t kPairBlockSize = 32;
@@ -126,10 +147,12 @@ struct SourceFilter {
 /// Calls on_block(block) for consecutive blocks of particles [first, last) (one kind's
 /// range), in parallel over blocks; the neighbours are the binned particles of `grid` within
 /// `radius` that pass `source` (all of them, whatever their kind, by default).
-/// `kernel` fills W and F; with `relative_velocity`, dv is filled too. on_block must only
-/// write to the rows of its block's particles.
+/// `kernel` fills W and F; with `relative_velocity`, dv is filled too; each field of
+/// `gathered_fields` (one value per particle) is gathered per pair. on_block must only write
+/// to the rows of its block's particles.
 void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t first, std::size_t last, double radius,
                  const Kernel& kernel, bool relative_velocity, SweepScratch& scratch,
-                 const std::function<void(const PairBlock&)>& on_block, SourceFilter source = {});
+                 const std::function<void(const PairBlock&)>& on_block, SourceFilter source = {},
+                 std::span<const double* const> gathered_fields = {});
 
 }  // namespace sphlab

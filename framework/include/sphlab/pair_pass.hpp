@@ -71,20 +71,48 @@ double pair_dot(const std::array<const double*, 3>& a, const std::array<const do
   return dot;
 }
 
-/// sum over the pairs [begin, end) of weight(k) times the pair's vector in `components`: the
-/// shape of most pair terms (grad_i W_ij = F x_ij, so a gradient sum is weighted_sum(block.dx,
-/// ..., coefficient_k F[k])). Accumulated component by component, which vectorises over pairs.
-template <int D, class Weight>
-Vector<D> weighted_sum(const std::array<const double*, 3>& components, std::uint32_t begin, std::uint32_t end,
-                       Weight&& weight) {
-  double sum[3] = {0, 0, 0};
-  for (std::uint32_t k = begin; k < end; ++k) {
-    const double w = weight(k);
-    for (int d = 0; d < D; ++d) sum[d] += w * components[d][k];
-  }
+/// sum over the pairs [begin, end) of w[k] times the pair's vector in `components`, in four
+/// interleaved partial sums added in a fixed order (independent FMA chains, one SIMD
+/// register per component; the result depends on the neighbour order only, never on the
+/// thread count).
+template <int D>
+Vector<D> lane_sum(const std::array<const double*, 3>& components, std::uint32_t begin, std::uint32_t end,
+                   const double* w) {
+  constexpr std::uint32_t kLanes = 4;
+  double sum[D][kLanes] = {};
+  std::uint32_t k = begin;
+  for (; k + kLanes <= end; k += kLanes)
+    for (int d = 0; d < D; ++d)
+      for (std::uint32_t l = 0; l < kLanes; ++l) sum[d][l] += w[k + l] * components[d][k + l];
+  for (std::uint32_t l = 0; k < end; ++k, ++l)
+    for (int d = 0; d < D; ++d) sum[d][l] += w[k] * components[d][k];
   Vector<D> value;
-  for (int d = 0; d < D; ++d) value[d] = sum[d];
+  for (int d = 0; d < D; ++d) value[d] = (sum[d][0] + sum[d][1]) + (sum[d][2] + sum[d][3]);
   return value;
+}
+
+/// sum over the pairs [begin, end) of w[k], in four partial sums as lane_sum.
+inline double lane_total(std::uint32_t begin, std::uint32_t end, const double* w) {
+  constexpr std::uint32_t kLanes = 4;
+  double sum[kLanes] = {};
+  std::uint32_t k = begin;
+  for (; k + kLanes <= end; k += kLanes)
+    for (std::uint32_t l = 0; l < kLanes; ++l) sum[l] += w[k + l];
+  for (std::uint32_t l = 0; k < end; ++k, ++l) sum[l] += w[k];
+  return (sum[0] + sum[1]) + (sum[2] + sum[3]);
+}
+
+/// sum over the pairs [begin, end) of weight(k) times the pair's vector in `components`: the
+/// shape of most pair terms (grad_i W_ij = F x_ij, so a gradient sum is weighted_sum(block,
+/// block.dx, ..., coefficient_k F[k])). The weights are computed first into block.work, a
+/// loop without a reduction that vectorises when weight reads unit-stride arrays (the block's
+/// pair arrays and PairBlock::at_neighbours), then summed by lane_sum.
+template <int D, class Weight>
+Vector<D> weighted_sum(const PairBlock& block, const std::array<const double*, 3>& components, std::uint32_t begin,
+                       std::uint32_t end, Weight&& weight) {
+  double* __restrict w = block.work;
+  for (std::uint32_t k = begin; k < end; ++k) w[k] = weight(k);
+  return lane_sum<D>(components, begin, end, w);
 }
 
 /// Option of the terms that can use the kernel gradient correction (plugin

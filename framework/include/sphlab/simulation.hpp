@@ -10,6 +10,7 @@
 // and, when due, observed.
 #include <atomic>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -235,7 +236,9 @@ class Simulation : private Stepper {
   /// Stored fields the terms of each stage provide (copied to the halos after the stage).
   std::array<std::vector<std::string>, kSweepStages> provided_fields_;
   std::vector<PairTerm*> tracker_sweep_;
-  std::vector<const PairTerm*> acting_terms_;  ///< scratch of sweep(): the terms acting on one kind
+  std::vector<const PairTerm*> acting_terms_;   ///< scratch of sweep(): the terms acting on one kind
+  std::vector<const double*> gathered_fields_;  ///< scratch of sweep(): the fields its terms read at j
+  std::map<const PairTerm*, std::vector<std::string>> neighbour_field_names_;  ///< PairTerm::neighbour_fields()
   std::unique_ptr<Boundary> boundary_;
   std::vector<std::unique_ptr<Shape>> solids_;
   std::vector<std::unique_ptr<Shape>> fluid_regions_;  ///< per fluid block, null where it has none
