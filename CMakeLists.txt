@@ -91,7 +91,7 @@ endif()
 add_executable(sphlab apps/sphlab.cpp)
 target_link_libraries(sphlab PRIVATE sphlab_core CLI11::CLI11)
 # Benchmarks of the paper's scheme (docs/benchmarks.md); holds the hand-fused reference loop.
-add_executable(sphlab-bench apps/sphlab_bench.cpp)
+add_executable(sphlab-bench apps/sphlab_bench.cpp apps/bench_machine.cpp)
 target_link_libraries(sphlab-bench PRIVATE sphlab_core CLI11::CLI11)
 set_target_properties(sphlab PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 

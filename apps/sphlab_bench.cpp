@@ -20,12 +20,14 @@
 #include <omp.h>
 #include <spdlog/spdlog.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -34,6 +36,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench_machine.hpp"
 #include "sphlab/diagnostics.hpp"
 #include "sphlab/output.hpp"
 #include "sphlab/scene.hpp"
@@ -193,7 +196,9 @@ std::vector<std::vector<double>> rate_fields(const ParticleSet& p) {
   return out;
 }
 
-int run_case(std::size_t particles, int dimension, const std::string& variant, int threads, int reps) {
+int run_case(std::size_t particles, int dimension, const std::string& variant, int requested_threads, int reps) {
+  // 0: the thread count sphlab run would choose (the cores other processes leave idle).
+  const int threads = choose_thread_count(requested_threads, 0.5).threads;
   omp_set_num_threads(threads);
   spdlog::set_level(spdlog::level::warn);
   const json raw = bench_scene(particles, dimension, variant);
@@ -295,6 +300,7 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
   const double pairs_per_step = evaluations_per_step * neighbours * static_cast<double>(n);
   const json result = {
       {"particles", n},
+      {"threads_chosen", threads},
       {"dimension", dimension},
       {"variant", variant},
       {"threads", threads},
@@ -326,6 +332,14 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
   std::cout << result.dump() << std::endl;
   return 0;
 }
+
+/// The 2D paper scheme's arithmetic per pair, counted in the sweep as written (sqrt and
+/// divisions as one flop): distance 5, kernel W and F 17, v_ij 2, continuity 6, pressure 7,
+/// artificial viscosity 23, XSPH 5.
+constexpr double kPaperFlopsPerPair = 65;
+/// Its compulsory memory traffic per particle and evaluation: x, v, rho, p, m, c, V read (9
+/// doubles) and a, drho, the XSPH velocity read and written (10).
+constexpr double kPaperBytesPerParticle = 19 * 8;
 
 struct CaseSpec {
   std::size_t particles;
@@ -380,6 +394,10 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
   for (const char* v : {"paper", "paper_no_xsph", "paper_no_tracker", "paper_no_observers"})
     cases.push_back({variant_size, 2, v});
 
+  const bench::MachineLimits limits = bench::measure_machine_limits();
+  std::cerr << fmt::format("peak {:.1f} / {:.1f} GFLOP/s, triad {:.1f} / {:.1f} GB/s (1 / all threads)\n",
+                           limits.peak_flops_1_thread * 1e-9, limits.peak_flops_all_threads * 1e-9,
+                           limits.bandwidth_1_thread * 1e-9, limits.bandwidth_all_threads * 1e-9);
   std::vector<json> rows;
   for (const auto& c : cases) {
     json one = run_child(self, c, 1, reps);
@@ -391,6 +409,24 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
                       : json(two["particle_steps_per_s"].get<double>() / one["particle_steps_per_s"].get<double>());
     std::cerr << one.dump() << "\n";
     rows.push_back(one);
+  }
+
+  // Another process keeps one core busy: 1 thread, 2 threads, and the default thread count.
+  std::vector<json> busy_rows;
+  for (std::size_t size : quick ? std::vector<std::size_t>{10000} : std::vector<std::size_t>{10000, 100000}) {
+    json row = {{"particles", size}};
+    for (const auto& [threads, key] : {std::pair{1, "busy_1_thread"}, {2, "busy_2_threads"}, {0, "busy_default"}}) {
+      const pid_t spinner = fork();
+      if (spinner == 0)
+        for (;;) __asm__ volatile("" ::: "memory");  // spins until killed
+      const json result = run_child(self, {size, 2, "solver"}, threads, reps);
+      kill(spinner, SIGKILL);
+      waitpid(spinner, nullptr, 0);
+      row[key] = result["particle_steps_per_s"];
+      if (threads == 0) row["busy_default_threads"] = result["threads_chosen"];
+    }
+    std::cerr << row.dump() << "\n";
+    busy_rows.push_back(row);
   }
 
   const std::vector<std::string> columns = {"dimension",
@@ -462,6 +498,35 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
         fused ? fmt::format("{:.2f}", r["fused_eval_s"].get<double>() / r["composed_eval_s"].get<double>()) : "-",
         fused ? fmt::format("{:.1e}", r["fused_relative_difference"].get<double>()) : "-");
   }
+  md += fmt::format(
+      "\nRoofline, 1 thread: this CPU's measured peak is {:.1f} GFLOP/s (FMA on 4-wide vectors; {:.1f} on "
+      "all threads) and its triad bandwidth {:.1f} GB/s ({:.1f} on all threads). The 2D paper scheme does "
+      "about {} flops per pair (sqrt and divisions counted as one) and must move about {} bytes per particle "
+      "and evaluation (fields read and rates written), {:.1f} per pair at 20 neighbours: its bound is "
+      "{:.2f} ns per pair (arithmetic; memory {:.2f}).\n\n| case | particles | ns per pair | bound | "
+      "fraction of the bound |\n|---|---|---|---|---|\n",
+      limits.peak_flops_1_thread * 1e-9, limits.peak_flops_all_threads * 1e-9, limits.bandwidth_1_thread * 1e-9,
+      limits.bandwidth_all_threads * 1e-9, kPaperFlopsPerPair, kPaperBytesPerParticle, kPaperBytesPerParticle / 20.0,
+      1e9 * kPaperFlopsPerPair / limits.peak_flops_1_thread,
+      1e9 * kPaperBytesPerParticle / 20.0 / limits.bandwidth_1_thread);
+  for (const auto& r : rows) {
+    if (r["dimension"].get<int>() != 2) continue;
+    const double bytes_per_pair = kPaperBytesPerParticle / r["neighbours_per_particle"].get<double>();
+    const double bound =
+        1e9 * std::max(kPaperFlopsPerPair / limits.peak_flops_1_thread, bytes_per_pair / limits.bandwidth_1_thread);
+    md += fmt::format("| 2D {} | {} | {:.2f} | {:.2f} | {:.2f} |\n", r["variant"].get<std::string>(),
+                      r["particles"].get<std::size_t>(), r["ns_per_pair"].get<double>(), bound,
+                      bound / r["ns_per_pair"].get<double>());
+  }
+  md +=
+      "\nWith another process keeping one core busy (a spinning child of the benchmark), 2D solver, M "
+      "particle-steps/s:\n\n| particles | 1 thread | 2 threads | 2 / 1 | default threads (chosen) |\n"
+      "|---|---|---|---|---|\n";
+  for (const auto& r : busy_rows)
+    md += fmt::format("| {} | {} | {} | {:.2f} | {} ({}) |\n", r["particles"].get<std::size_t>(),
+                      mega(r["busy_1_thread"]), mega(r["busy_2_threads"]),
+                      r["busy_2_threads"].get<double>() / r["busy_1_thread"].get<double>(), mega(r["busy_default"]),
+                      r["busy_default_threads"].get<int>());
   std::cout << md;
   if (!csv_path.empty()) write_file_atomic(csv_path, csv);
   if (!markdown_path.empty()) write_file_atomic(markdown_path, md);
@@ -489,7 +554,8 @@ int main(int argc, char** argv) {
   one->add_option("--particles", particles, "fluid particles")->check(CLI::Range(100L, 50'000'000L));
   one->add_option("--dimension", dimension, "2 or 3")->check(CLI::IsMember({2, 3}));
   one->add_option("--variant", variant, "solver, solver_verlet, solver_dynamic_particles, ... (see the source)");
-  one->add_option("--threads", threads, "OpenMP threads")->check(CLI::PositiveNumber);
+  one->add_option("--threads", threads, "OpenMP threads (0: the cores other processes leave idle)")
+      ->check(CLI::NonNegativeNumber);
   one->add_option("--reps", reps, "repetitions")->check(CLI::Range(1, 1000));
   try {
     app.parse(argc, argv);
