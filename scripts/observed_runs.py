@@ -2,7 +2,7 @@
 """Shipped scenes run as shipped (observers, trackers, monitor, output), one thread, against
 the benchmark's solver rate at the same fluid particle count (docs/benchmarks.md).
 
-    /usr/bin/python3 scripts/observed_runs.py [--t-end 0.05] [--build build] [--markdown FILE]
+usage: /usr/bin/python3 scripts/observed_runs.py [--t-end 0.05] [--build build] [--markdown FILE]
 
 Each scene runs to --t-end (its own dt); its rate is particle_steps_per_second of
 run_summary.json (setup and output included). The bench column is `sphlab-bench case

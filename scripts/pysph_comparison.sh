@@ -2,7 +2,7 @@
 # sphlab against PySPH (Debian python3-pysph) on the 2D dam break at the same fluid particle
 # count, one thread each, in one run of this script (docs/benchmarks.md).
 #
-#   bash scripts/pysph_comparison.sh [TF]      # PySPH simulated time, default 0.1 s
+# usage: bash scripts/pysph_comparison.sh [TF]      # TF: PySPH simulated time, default 0.1 s
 #
 # PySPH: its example dam_break_2d.py (WCSPH, Wendland quintic, h = 1.3 dx, Tait, Monaghan
 # alpha 0.1, PEC integrator: one rate evaluation per step) at dx = 0.02 (5151 fluid, 2452
@@ -11,6 +11,7 @@
 # same fluid count, the paper's scheme with improved Euler (two evaluations per step) and with
 # Verlet (one). Particle-steps count fluid particles only.
 set -euo pipefail
+if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then sed -n '2,/^[^#]/s/^# \{0,1\}//p' "$0"; exit 0; fi
 root=$(cd "$(dirname "$0")/.." && pwd)
 tf=${1:-0.1}
 bench="$root/build/sphlab-bench"

@@ -102,8 +102,8 @@ std::size_t CellGrid::memory_bytes() const {
 std::size_t SweepScratch::memory_bytes() const {
   std::size_t bytes = 0;
   for (const auto& a : per_thread) {
-    bytes += (a.offsets.capacity() + a.j.capacity()) * 4 +
-             (a.r2.capacity() + a.W.capacity() + a.F.capacity() + a.work.capacity()) * 8;
+    bytes += (a.offsets.capacity() + a.j.capacity() + a.kept.capacity()) * 4 +
+             (a.candidate_r2.capacity() + a.r2.capacity() + a.W.capacity() + a.F.capacity() + a.work.capacity()) * 8;
     for (const auto& d : a.dx) bytes += d.capacity() * 8;
     for (const auto& d : a.dv) bytes += d.capacity() * 8;
     for (const auto& g : a.gathered) bytes += g.capacity() * 8;
@@ -116,6 +116,7 @@ namespace {
 void grow(SweepScratch::Arrays& a, int dimension, std::size_t needed) {
   const std::size_t size = std::max(needed, 2 * a.j.size());
   a.j.resize(size);
+  a.kept.resize(size);
   for (int d = 0; d < dimension; ++d) a.dx[d].resize(size);  // dv and the gathered fields: sized by the sweep
   a.r2.resize(size);
   a.W.resize(size);
@@ -143,32 +144,40 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
     double xi[3];
     for (int d = 0; d < D; ++d) xi[d] = x[d][i];
     const std::uint32_t self = grid.rank_of(i);
+    const std::size_t row_first = n;
     for (int z = (D == 3 ? std::max(cz - reach, 0) : 0); z <= (D == 3 ? std::min(cz + reach, nz - 1) : 0); ++z)
       for (int y = std::max(cy - reach, 0); y <= std::min(cy + reach, ny - 1); ++y) {
         const std::size_t row = (static_cast<std::size_t>(z) * ny + y) * nx;
         const std::uint32_t k_begin = start[row + x_lo], k_end = start[row + x_hi + 1];
-        if (n + (k_end - k_begin) > a.j.size()) grow(a, D, n + (k_end - k_begin));
-        std::uint32_t* out_j = a.j.data();
-        double* out_r2 = a.r2.data();
-        double* out_dx[3] = {a.dx[0].data(), a.dx[1].data(), D == 3 ? a.dx[2].data() : nullptr};
-        // One pass over the row's candidates (contiguous in cell order): every candidate is
-        // written at the next free slot, and the slot advances only for an in-support one
-        // (branch-free compaction).
-        for (std::uint32_t m = k_begin; m < k_end; ++m) {
+        const std::uint32_t length = k_end - k_begin;
+        if (n + length > a.j.size()) grow(a, D, n + length);
+        if (length > a.candidate_r2.size()) a.candidate_r2.resize(2 * length);
+        // Distances of the row's candidates (contiguous: vectorises), then branch-free
+        // compaction of the in-support ones (every candidate is written, only those kept).
+        double* r2_row = a.candidate_r2.data();
+        for (std::uint32_t m = 0; m < length; ++m) {
           double r2 = 0;
           for (int d = 0; d < D; ++d) {
-            const double dx = xi[d] - xs[d][m];
-            out_dx[d][n] = dx;
+            const double dx = xi[d] - xs[d][k_begin + m];
             r2 += dx * dx;
           }
-          const std::uint32_t j = sorted[m];
-          out_j[n] = j;
-          out_r2[n] = r2;
-          bool keep = (r2 < radius_sq) & (m != self);
-          if constexpr (Filtered) keep &= labels[j] == wanted;
+          r2_row[m] = r2;
+        }
+        std::uint32_t* kept = a.kept.data();
+        double* out_r2 = a.r2.data();
+        for (std::uint32_t m = 0; m < length; ++m) {
+          kept[n] = k_begin + m;
+          out_r2[n] = r2_row[m];
+          bool keep = (r2_row[m] < radius_sq) & (k_begin + m != self);
+          if constexpr (Filtered) keep &= labels[sorted[k_begin + m]] == wanted;
           n += keep;
         }
       }
+    for (std::size_t p = row_first; p < n; ++p) {
+      const std::uint32_t k = a.kept[p];
+      a.j[p] = sorted[k];
+      for (int d = 0; d < D; ++d) a.dx[d][p] = xi[d] - xs[d][k];
+    }
     a.offsets[i - first + 1] = static_cast<std::uint32_t>(n);
   }
   return n;

@@ -120,7 +120,8 @@ class Kernel;
 /// once the arrays have grown to the largest block.
 struct SweepScratch {
   struct Arrays {
-    std::vector<std::uint32_t> offsets, j;
+    std::vector<std::uint32_t> offsets, j, kept;
+    std::vector<double> candidate_r2;
     std::array<std::vector<double>, 3> dx, dv;
     std::vector<double> r2, W, F, work;
     std::vector<std::vector<double>> gathered;
