@@ -39,6 +39,7 @@
 #include "bench_machine.hpp"
 #include "sphlab/diagnostics.hpp"
 #include "sphlab/output.hpp"
+#include "sphlab/pair_pass.hpp"
 #include "sphlab/scene.hpp"
 #include "sphlab/simulation.hpp"
 #include "sphlab/threads.hpp"
@@ -119,63 +120,61 @@ json bench_scene(std::size_t particles, int dimension, const std::string& varian
   return scene;
 }
 
-/// The paper's rates in one hand-written loop (cubic spline, continuity, symmetric pressure,
-/// Monaghan AV with beta = 0, XSPH with rho_j), on the simulation's grid and fields: what the
-/// composed sweep is compared with. 2D only.
+/// The paper's rates (cubic spline, continuity, symmetric pressure, Monaghan AV with beta = 0,
+/// XSPH with rho_j) hand-fused: what the composed sweep is compared with. It uses the same
+/// technique as the composed sweep (the framework's sweep_pairs gathers the neighbours, the
+/// kernel and the j values once per block; per-pair weights in unit-stride loops; 4-lane
+/// sums), but computes all four terms in one loop over each particle's pairs, with no virtual
+/// call and no term boundary. 2D only.
 void fused_paper_rates(Simulation& s, double alpha, double epsilon) {
   ParticleSet& p = s.particles();
-  const CellGrid& grid = s.grid();
   const SceneContext& c = s.context();
-  const double *x = p.field("x"), *y = p.field("y"), *vx = p.field("vx"), *vy = p.field("vy");
+  const std::size_t total = p.total_count();
   const double *rho = p.field("rho"), *pr = p.field("p"), *mass = p.field("mass"), *snd = p.field("c");
   double *ax = p.field("ax"), *ay = p.field("ay"), *drho = p.field("drho");
   double *cx_out = p.field("vcorr_x"), *cy_out = p.field("vcorr_y");
-  const double h = c.h, radius_sq = c.support_radius * c.support_radius, inv_h = 1 / h;
-  const double sigma = 10.0 / (7.0 * M_PI) / (h * h), eta2 = 0.01 * h * h;
-  const double *xs = grid.sorted_position(0), *ys = grid.sorted_position(1);
-  const auto& start = grid.cell_start();
-  const auto& sorted = grid.sorted();
-  const int nx = grid.cells(0), ny = grid.cells(1), reach = grid.reach();
-  const auto n = static_cast<std::ptrdiff_t>(p.fluid_count());
-#pragma omp parallel for schedule(dynamic, 64)
-  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
-    const auto i = static_cast<std::size_t>(ii);
-    const std::uint32_t cell = grid.cell_of(i), self = grid.rank_of(i);
-    const int cx = static_cast<int>(cell % nx), cy = static_cast<int>(cell / nx);
-    const double xi = x[i], yi = y[i], vxi = vx[i], vyi = vy[i], rhoi = rho[i], ci = snd[i];
-    const double pi_term = pr[i] / (rhoi * rhoi);
-    double sum_rho = 0, sum_ax = 0, sum_ay = 0, sum_cx = 0, sum_cy = 0;
-    for (int yy = std::max(cy - reach, 0); yy <= std::min(cy + reach, ny - 1); ++yy) {
-      const std::size_t row = static_cast<std::size_t>(yy) * nx;
-      const std::uint32_t k_end = start[row + std::min(cx + reach, nx - 1) + 1];
-      for (std::uint32_t k = start[row + std::max(cx - reach, 0)]; k < k_end; ++k) {
-        const double dx = xi - xs[k], dy = yi - ys[k], r2 = dx * dx + dy * dy;
-        if (r2 >= radius_sq || k == self) continue;
-        const std::uint32_t j = sorted[k];
-        const double r = std::sqrt(r2), q = r * inv_h;
-        const double a = std::max(2.0 - q, 0.0), b = std::max(1.0 - q, 0.0);
-        const double W = sigma * (0.25 * a * a * a - b * b * b);
-        const double F = r > 0 ? sigma * (-0.75 * a * a + 3.0 * b * b) * inv_h / r : 0.0;
-        const double dvx = vxi - vx[j], dvy = vyi - vy[j], v_dot_x = dvx * dx + dvy * dy;
-        const double vol_j = mass[j] / rho[j];
-        sum_rho += vol_j * v_dot_x * F;
-        double s = mass[j] * (pi_term + pr[j] / (rho[j] * rho[j])) * F;
-        if (v_dot_x < 0) {
-          const double phi = h * v_dot_x / (r2 + eta2);
-          s += mass[j] * (-alpha * 0.5 * (ci + snd[j]) * phi) / (0.5 * (rhoi + rho[j])) * F;
-        }
-        sum_ax += s * dx;
-        sum_ay += s * dy;
-        sum_cx += vol_j * W * dvx;
-        sum_cy += vol_j * W * dvy;
-      }
-    }
-    drho[i] = rhoi * sum_rho;
-    ax[i] = c.gravity[0] - sum_ax;
-    ay[i] = c.gravity[1] - sum_ay;
-    cx_out[i] = -epsilon * sum_cx;
-    cy_out[i] = -epsilon * sum_cy;
+  static std::vector<double> p_over_rho2, volume;
+  p_over_rho2.resize(total);
+  volume.resize(total);
+  const auto count = static_cast<std::ptrdiff_t>(total);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t i = 0; i < count; ++i) {
+    p_over_rho2[i] = pr[i] / (rho[i] * rho[i]);
+    volume[i] = mass[i] / rho[i];
   }
+  const double* gathered[] = {mass, rho, snd, p_over_rho2.data(), volume.data()};
+  const double h = c.h, eta2 = 0.01 * h * h;
+  static SweepScratch scratch;
+  sweep_pairs(
+      s.grid(), p, 0, p.fluid_count(), c.support_radius, s.kernel(), true, scratch,
+      [&](const PairBlock& b) {
+        thread_local std::vector<double> w_rho, w_a;
+        const std::size_t pairs = b.end(b.last - 1);
+        if (w_rho.size() < pairs) w_rho.resize(2 * pairs), w_a.resize(2 * pairs);
+        const double *m_j = b.gathered[0], *rho_j = b.gathered[1], *c_j = b.gathered[2], *pr_j = b.gathered[3],
+                     *vol_j = b.gathered[4];
+        const double *dx = b.dx[0], *dy = b.dx[1], *dvx = b.dv[0], *dvy = b.dv[1], *F = b.F, *W = b.W, *r2 = b.r2;
+        double* __restrict wr = w_rho.data(), * __restrict wa = w_a.data(), * __restrict wx = b.work;
+        for (std::size_t i = b.first; i < b.last; ++i) {
+          const std::uint32_t begin = b.begin(i), end = b.end(i);
+          const double rhoi = rho[i], ci = snd[i], pi_term = p_over_rho2[i];
+          for (std::uint32_t k = begin; k < end; ++k) {
+            const double v_dot_x = dvx[k] * dx[k] + dvy[k] * dy[k];
+            wr[k] = vol_j[k] * v_dot_x * F[k];
+            const double phi = h * v_dot_x / (r2[k] + eta2);
+            const double viscous = v_dot_x < 0 ? -alpha * 0.5 * (ci + c_j[k]) * phi / (0.5 * (rhoi + rho_j[k])) : 0.0;
+            wa[k] = m_j[k] * (pi_term + pr_j[k] + viscous) * F[k];
+            wx[k] = vol_j[k] * W[k];
+          }
+          const Vector<2> a = lane_sum<2>(b.dx, begin, end, wa), xsph = lane_sum<2>(b.dv, begin, end, wx);
+          drho[i] = rhoi * lane_total(begin, end, wr);
+          ax[i] = c.gravity[0] - a[0];
+          ay[i] = c.gravity[1] - a[1];
+          cx_out[i] = -epsilon * xsph[0];
+          cy_out[i] = -epsilon * xsph[1];
+        }
+      },
+      {}, gathered);
 }
 
 /// Largest difference between two sets of rate fields, relative to the largest magnitude.
