@@ -212,9 +212,9 @@ template <int D, bool RelativeVelocity, std::size_t... Counts>
 void dispatch_gather_pass(std::size_t count, std::index_sequence<Counts...>, const PairBlock& block,
                           const std::array<const double*, 3>& v, double* const* dv, const double* const* fields,
                           double* const* out) {
-  const bool done =
-      ((count == Counts ? (gather_pass<D, RelativeVelocity, Counts>(block, v, dv, fields, out), true) : false) || ...);
-  if (!done) throw std::logic_error("sweep_pairs: more gathered fields than kMaxGatheredFields");
+  // sweep_pairs checked count <= kMaxGatheredFields before its parallel region.
+  (void)((count == Counts ? (gather_pass<D, RelativeVelocity, Counts>(block, v, dv, fields, out), true) : false) ||
+         ...);
 }
 
 /// Per pair k of the block: out[s][k] = fields[s][j[k]], and with `relative_velocity` dv[d][k] =
@@ -248,6 +248,8 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
                  std::size_t last_particle, double radius, const Kernel& kernel, bool relative_velocity,
                  SweepScratch& scratch, const std::function<void(const PairBlock&)>& on_block, SourceFilter source,
                  std::span<const double* const> gathered_fields) {
+  if (gathered_fields.size() > kMaxGatheredFields)
+    throw std::logic_error("sweep_pairs: more gathered fields than kMaxGatheredFields");
   const auto x = particles.vector_field(ParticleSet::position_names());
   std::array<const double*, 3> v{};
   if (relative_velocity) v = particles.vector_field(ParticleSet::velocity_names());
