@@ -133,16 +133,13 @@ void fused_paper_rates(Simulation& s, double alpha, double epsilon) {
   const double *rho = p.field("rho"), *pr = p.field("p"), *mass = p.field("mass"), *snd = p.field("c");
   double *ax = p.field("ax"), *ay = p.field("ay"), *drho = p.field("drho");
   double *cx_out = p.field("vcorr_x"), *cy_out = p.field("vcorr_y");
-  static std::vector<double> p_over_rho2, volume;
+  const double* volume = p.field("volume");  // m / rho, refreshed by the solver as the composed terms read it
+  static std::vector<double> p_over_rho2;
   p_over_rho2.resize(total);
-  volume.resize(total);
   const auto count = static_cast<std::ptrdiff_t>(total);
 #pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t i = 0; i < count; ++i) {
-    p_over_rho2[i] = pr[i] / (rho[i] * rho[i]);
-    volume[i] = mass[i] / rho[i];
-  }
-  const double* gathered[] = {mass, rho, snd, p_over_rho2.data(), volume.data()};
+  for (std::ptrdiff_t i = 0; i < count; ++i) p_over_rho2[i] = pr[i] / (rho[i] * rho[i]);
+  const double* gathered[] = {mass, rho, snd, p_over_rho2.data(), volume};
   const double h = c.h, eta2 = 0.01 * h * h;
   static SweepScratch scratch;
   sweep_pairs(
@@ -150,7 +147,10 @@ void fused_paper_rates(Simulation& s, double alpha, double epsilon) {
       [&](const PairBlock& b) {
         thread_local std::vector<double> w_rho, w_a;
         const std::size_t pairs = b.end(b.last - 1);
-        if (w_rho.size() < pairs) w_rho.resize(2 * pairs), w_a.resize(2 * pairs);
+        if (w_rho.size() < pairs) {
+          w_rho.resize(2 * pairs);
+          w_a.resize(2 * pairs);
+        }
         const double *m_j = b.gathered[0], *rho_j = b.gathered[1], *c_j = b.gathered[2], *pr_j = b.gathered[3],
                      *vol_j = b.gathered[4];
         const double *dx = b.dx[0], *dy = b.dx[1], *dvx = b.dv[0], *dvy = b.dv[1], *F = b.F, *W = b.W, *r2 = b.r2;
