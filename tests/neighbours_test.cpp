@@ -200,3 +200,29 @@ TEST_CASE("the grid's counting sort is stable and its ranks invert it") {
     CHECK(k < start[c + 1]);
   }
 }
+
+TEST_CASE("the grid's parallel counting sort gives the serial order on any thread count", "[threads]") {
+  // 2000 particles in 40 x 40 cells: up to 10 chunks, so 2 and 3 threads split the sort.
+  const auto p = make_particles(2, random_points(2000, 2, 0, 1, 17));
+  std::vector<double> keys(p.total_count());
+  std::mt19937 random(5);
+  for (auto& key : keys) key = std::uniform_real_distribution<double>(0, 1)(random);
+  const int threads = omp_get_max_threads();
+  for (const double* order_keys : {static_cast<const double*>(nullptr), static_cast<const double*>(keys.data())}) {
+    std::vector<std::vector<std::uint32_t>> sorted, starts;
+    for (int t : {1, 2, 3}) {
+      omp_set_num_threads(t);
+      CellGrid grid;
+      grid.configure(2, {0, 0, 0}, {1, 1, 1}, 0.05);
+      grid.build(p, p.total_count(), order_keys);
+      sorted.push_back(grid.sorted());
+      starts.push_back(grid.cell_start());
+      for (std::size_t k = 0; k < grid.sorted().size(); ++k) CHECK(grid.rank_of(grid.sorted()[k]) == k);
+    }
+    omp_set_num_threads(threads);
+    CHECK(sorted[0] == sorted[1]);
+    CHECK(sorted[0] == sorted[2]);
+    CHECK(starts[0] == starts[1]);
+    CHECK(starts[0] == starts[2]);
+  }
+}

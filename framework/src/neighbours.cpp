@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-#include <utility>
 
 #include "sphlab/dimension.hpp"
 #include "sphlab/interfaces.hpp"
@@ -29,12 +28,6 @@ void CellGrid::configure(int dimension, const std::array<double, 3>& lo, const s
   cell_start_.assign(total + 1, 0);
 }
 
-int CellGrid::cell_coordinate(int axis, double position) const {
-  const double c = std::floor((position - lo_[axis]) / cell_size_);
-  if (!(c >= 0)) return 0;  // also catches NaN
-  return c >= cells_[axis] ? cells_[axis] - 1 : static_cast<int>(c);
-}
-
 namespace {
 
 /// Resizes with a sixteenth of slack when it must grow (the binned count varies with the
@@ -51,50 +44,99 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
   const auto x = particles.vector_field(ParticleSet::position_names());
   resize_with_slack(cell_of_, count);
   resize_with_slack(sorted_, count);
-  std::fill(cell_start_.begin(), cell_start_.end(), 0u);
-  const auto n = static_cast<std::ptrdiff_t>(count);
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t i = 0; i < n; ++i) {
-    std::size_t cell = 0;
-    for (int d = dimension_ - 1; d >= 0; --d) cell = cell * cells_[d] + cell_coordinate(d, x[d][i]);
-    cell_of_[i] = static_cast<std::uint32_t>(cell);
-  }
-  for (std::size_t i = 0; i < count; ++i) ++cell_start_[cell_of_[i] + 1];
-  for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
-  // Stable counting sort: the fill position of each cell (kept in cell_start_[c], which then
-  // ends at the cell's end) advances in particle order; a shift by one restores the starts.
   resize_with_slack(rank_, count);
-  for (std::size_t i = 0; i < count; ++i) {
-    rank_[i] = cell_start_[cell_of_[i]]++;
-    sorted_[rank_[i]] = static_cast<std::uint32_t>(i);
-  }
-  for (std::size_t c = cell_start_.size() - 1; c > 0; --c) cell_start_[c] = cell_start_[c - 1];
-  cell_start_[0] = 0;
-  if (order_keys != nullptr) {  // a few particles per cell: insertion sort, stable
-    const auto cells = static_cast<std::ptrdiff_t>(cell_start_.size() - 1);
-#pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t c = 0; c < cells; ++c) {
-      const std::uint32_t begin = cell_start_[c], end = cell_start_[c + 1];
-      for (std::uint32_t k = begin + 1; k < end; ++k) {
-        const std::uint32_t moving = sorted_[k];
-        std::uint32_t m = k;
-        for (; m > begin && order_keys[sorted_[m - 1]] > order_keys[moving]; --m) sorted_[m] = sorted_[m - 1];
-        sorted_[m] = moving;
-      }
-      for (std::uint32_t k = begin; k < end; ++k) rank_[sorted_[k]] = k;
+  const std::size_t cells = cell_start_.size() - 1;
+  for (int d = 0; d < dimension_; ++d) resize_with_slack(sorted_x_[d], count);
+  const auto n = static_cast<std::ptrdiff_t>(count);
+  // A stable counting sort in parallel: chunk t of the particles counts its cells into
+  // chunk_counts_[t], which then becomes the fill position of chunk t in each cell (cell by
+  // cell, chunks in order), so the order is the serial sort's on any thread count. Fewer
+  // chunks than threads where the grid has many more cells than particles (memory).
+  std::size_t chunks = 1;
+#pragma omp parallel
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const auto T = static_cast<std::size_t>(omp_get_num_threads());
+#pragma omp single
+    {
+      chunks = std::clamp<std::size_t>(8 * count / std::max<std::size_t>(cells, 1), 1, T);  // <= 32 B per particle
+      resize_with_slack(chunk_counts_, chunks * cells);
+      range_totals_.assign(T, 0);
     }
-  }
-  for (int d = 0; d < dimension_; ++d) {
-    resize_with_slack(sorted_x_[d], count);
-    double* out = sorted_x_[d].data();
-    const double* in = x[d];
-#pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t k = 0; k < n; ++k) out[k] = in[sorted_[k]];
+    const bool sorts = t < chunks;
+    const std::size_t chunk_first = count * t / chunks, chunk_last = sorts ? count * (t + 1) / chunks : chunk_first;
+    // Local pointers: the uint32 stores below could otherwise alias every member.
+    std::uint32_t* __restrict counts = sorts ? chunk_counts_.data() + t * cells : nullptr;
+    std::uint32_t* __restrict cell_of = cell_of_.data();
+    std::uint32_t* __restrict rank = rank_.data();
+    std::uint32_t* __restrict sorted = sorted_.data();
+    std::uint32_t* __restrict start = cell_start_.data();
+    std::uint32_t* __restrict chunk_counts = chunk_counts_.data();
+    const CellGrid& grid = *this;
+    if (sorts) {
+      std::fill(counts, counts + cells, 0u);
+      const int D = dimension_;
+      const std::array<int, 3> extent = cells_;
+      for (std::size_t i = chunk_first; i < chunk_last; ++i) {
+        std::size_t cell = 0;
+        for (int d = D - 1; d >= 0; --d) cell = cell * extent[d] + grid.cell_coordinate(d, x[d][i]);
+        cell_of[i] = static_cast<std::uint32_t>(cell);
+        ++counts[cell];
+      }
+    }
+#pragma omp barrier
+    // Exclusive scan over (cell, chunk), the cells split in T ranges: range totals first.
+    const std::size_t cell_first = cells * t / T, cell_last = cells * (t + 1) / T;
+    std::uint32_t total = 0;
+    for (std::size_t k = 0; k < chunks; ++k)
+      for (std::size_t c = cell_first; c < cell_last; ++c) total += chunk_counts[k * cells + c];
+    range_totals_[t] = total;
+#pragma omp barrier
+    std::uint32_t position = 0;
+    for (std::size_t r = 0; r < t; ++r) position += range_totals_[r];
+    for (std::size_t c = cell_first; c < cell_last; ++c) {
+      start[c] = position;
+      for (std::size_t k = 0; k < chunks; ++k) {
+        const std::uint32_t in_chunk = chunk_counts[k * cells + c];
+        chunk_counts[k * cells + c] = position;
+        position += in_chunk;
+      }
+    }
+    if (t + 1 == T) start[cells] = static_cast<std::uint32_t>(count);
+#pragma omp barrier
+    for (std::size_t i = chunk_first; i < chunk_last; ++i) {
+      const std::uint32_t k = counts[cell_of[i]]++;
+      rank[i] = k;
+      sorted[k] = static_cast<std::uint32_t>(i);
+    }
+#pragma omp barrier
+    if (order_keys != nullptr) {  // a few particles per cell: insertion sort, stable
+      const auto all_cells = static_cast<std::ptrdiff_t>(cells);
+#pragma omp for schedule(static)
+      for (std::ptrdiff_t c = 0; c < all_cells; ++c) {
+        const std::uint32_t begin = cell_start_[c], end = cell_start_[c + 1];
+        for (std::uint32_t k = begin + 1; k < end; ++k) {
+          const std::uint32_t moving = sorted_[k];
+          std::uint32_t m = k;
+          for (; m > begin && order_keys[sorted_[m - 1]] > order_keys[moving]; --m) sorted_[m] = sorted_[m - 1];
+          sorted_[m] = moving;
+        }
+        for (std::uint32_t k = begin; k < end; ++k) rank_[sorted_[k]] = k;
+      }
+    }
+    for (int d = 0; d < dimension_; ++d) {
+      double* out = sorted_x_[d].data();
+      const double* in = x[d];
+#pragma omp for schedule(static) nowait
+      for (std::ptrdiff_t k = 0; k < n; ++k) out[k] = in[sorted_[k]];
+    }
   }
 }
 
 std::size_t CellGrid::memory_bytes() const {
-  std::size_t bytes = (cell_of_.capacity() + cell_start_.capacity() + sorted_.capacity() + rank_.capacity()) * 4;
+  std::size_t bytes = (cell_of_.capacity() + cell_start_.capacity() + sorted_.capacity() + rank_.capacity() +
+                       chunk_counts_.capacity() + range_totals_.capacity()) *
+                      4;
   for (const auto& s : sorted_x_) bytes += s.capacity() * sizeof(double);
   return bytes;
 }
@@ -183,63 +225,33 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
   return n;
 }
 
-/// The pass of gather_values over the block's pairs, with the number of fields (and whether
-/// v_ij is wanted) fixed at compile time, so that every pointer stays in a register.
-template <int D, bool RelativeVelocity, std::size_t Count>
-void gather_pass(const PairBlock& block, const std::array<const double*, 3>& v, double* const* dv,
-                 const double* const* fields, double* const* out) {
-  const double* source[Count + 1];
-  double* target[Count + 1];
-  for (std::size_t s = 0; s < Count; ++s) {
-    source[s] = fields[s];
-    target[s] = out[s];
-  }
-  const std::uint32_t* j = block.j;
-  for (std::size_t i = block.first; i < block.last; ++i) {
-    double vi[3] = {};
-    if constexpr (RelativeVelocity)
-      for (int d = 0; d < D; ++d) vi[d] = v[d][i];
-    for (std::uint32_t k = block.begin(i); k < block.end(i); ++k) {
-      const std::uint32_t jk = j[k];
-      if constexpr (RelativeVelocity)
-        for (int d = 0; d < D; ++d) dv[d][k] = vi[d] - v[d][jk];
-      for (std::size_t s = 0; s < Count; ++s) target[s][k] = source[s][jk];
-    }
-  }
-}
-
-template <int D, bool RelativeVelocity, std::size_t... Counts>
-void dispatch_gather_pass(std::size_t count, std::index_sequence<Counts...>, const PairBlock& block,
-                          const std::array<const double*, 3>& v, double* const* dv, const double* const* fields,
-                          double* const* out) {
-  // sweep_pairs checked count <= kMaxGatheredFields before its parallel region.
-  (void)((count == Counts ? (gather_pass<D, RelativeVelocity, Counts>(block, v, dv, fields, out), true) : false) ||
-         ...);
-}
-
 /// Per pair k of the block: out[s][k] = fields[s][j[k]], and with `relative_velocity` dv[d][k] =
-/// v_i - v_j; one pass over j for all of them (their loads independent of each other).
+/// v_i - v_j. One loop per field (a load of j, a load at j, a unit-stride store: every pointer
+/// in a register, whatever the number of fields).
 template <int D>
 void gather_values(const std::array<const double*, 3>& v, bool relative_velocity, std::span<const double* const> fields,
                    const PairBlock& block, std::vector<std::vector<double>>& out, std::vector<double*>& values,
                    std::array<std::vector<double>, 3>& dv_out) {
-  const std::size_t pairs = block.end(block.last - 1);
+  const std::uint32_t pairs = block.end(block.last - 1);
+  const std::uint32_t* __restrict j = block.j;
   values.resize(fields.size());
   for (std::size_t s = 0; s < fields.size(); ++s) {
-    if (out[s].size() < pairs) out[s].resize(std::max(pairs, 2 * out[s].size()));
+    if (out[s].size() < pairs) out[s].resize(std::max<std::size_t>(pairs, 2 * out[s].size()));
     values[s] = out[s].data();
+    const double* __restrict source = fields[s];
+    double* __restrict target = values[s];
+    for (std::uint32_t k = 0; k < pairs; ++k) target[k] = source[j[k]];
   }
-  double* dv[3] = {};
-  if (relative_velocity)
-    for (int d = 0; d < D; ++d) {
-      if (dv_out[d].size() < pairs) dv_out[d].resize(std::max(pairs, 2 * dv_out[d].size()));
-      dv[d] = dv_out[d].data();
+  if (!relative_velocity) return;
+  for (int d = 0; d < D; ++d) {
+    if (dv_out[d].size() < pairs) dv_out[d].resize(std::max<std::size_t>(pairs, 2 * dv_out[d].size()));
+    const double* __restrict source = v[d];
+    double* __restrict target = dv_out[d].data();
+    for (std::size_t i = block.first; i < block.last; ++i) {
+      const double vi = source[i];
+      for (std::uint32_t k = block.begin(i); k < block.end(i); ++k) target[k] = vi - source[j[k]];
     }
-  constexpr auto counts = std::make_index_sequence<kMaxGatheredFields + 1>{};
-  if (relative_velocity)
-    dispatch_gather_pass<D, true>(fields.size(), counts, block, v, dv, fields.data(), values.data());
-  else
-    dispatch_gather_pass<D, false>(fields.size(), counts, block, v, dv, fields.data(), values.data());
+  }
 }
 
 }  // namespace
@@ -248,8 +260,6 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
                  std::size_t last_particle, double radius, const Kernel& kernel, bool relative_velocity,
                  SweepScratch& scratch, const std::function<void(const PairBlock&)>& on_block, SourceFilter source,
                  std::span<const double* const> gathered_fields) {
-  if (gathered_fields.size() > kMaxGatheredFields)
-    throw std::logic_error("sweep_pairs: more gathered fields than kMaxGatheredFields");
   const auto x = particles.vector_field(ParticleSet::position_names());
   std::array<const double*, 3> v{};
   if (relative_velocity) v = particles.vector_field(ParticleSet::velocity_names());

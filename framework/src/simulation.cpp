@@ -157,8 +157,15 @@ void Simulation::initialise() {
   declare_state();
   integrator_->add_fields(p, layout_);
   accumulated_fields_ = {"drho"};
+  const auto& acceleration = ParticleSet::acceleration_names();
   for (const auto& term : rate_terms_)
-    for (const auto& f : term->accumulated_fields(D)) accumulated_fields_.push_back(f);
+    for (const auto& f : term->accumulated_fields(D)) {
+      // The acceleration starts at gravity (compute_rates), in the same parallel region.
+      if (std::find(acceleration.begin(), acceleration.end(), f) != acceleration.end())
+        throw std::logic_error("a pair term lists the acceleration (" + f + ") among its zeroed fields");
+      if (std::find(accumulated_fields_.begin(), accumulated_fields_.end(), f) == accumulated_fields_.end())
+        accumulated_fields_.push_back(f);
+    }
 
   p.resize_persistent(c.fluid_count, 0);
   const auto block_ends = place_fluid_blocks(p, scene_.fluid, c, *eos_);
@@ -360,16 +367,21 @@ void Simulation::compute_rates() {
   const auto t = Clock::now();
   const auto count = static_cast<std::ptrdiff_t>(p.fluid_count());
   const auto persistent = static_cast<std::ptrdiff_t>(p.persistent_count());
-  for (const auto& name : accumulated_fields_) {
-    double* field = p.field(name);
-#pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t i = 0; i < persistent; ++i) field[i] = 0.0;
-  }
-  for (int d = 0; d < p.dimension(); ++d) {
-    double* a = p.field(ParticleSet::acceleration_names()[d]);
-    const double g = scene_.context.gravity[d];
-#pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t i = 0; i < count; ++i) a[i] = g;
+  zeroed_.clear();
+  for (const auto& name : accumulated_fields_) zeroed_.push_back(p.field(name));
+  const auto acceleration = p.vector_field(ParticleSet::acceleration_names());
+  const auto& gravity = scene_.context.gravity;
+  const int D = p.dimension();
+#pragma omp parallel  // one region, one barrier: every loop writes its own field
+  {
+    for (double* field : zeroed_) {
+#pragma omp for schedule(static) nowait
+      for (std::ptrdiff_t i = 0; i < persistent; ++i) field[i] = 0.0;
+    }
+    for (int d = 0; d < D; ++d) {
+#pragma omp for schedule(static) nowait
+      for (std::ptrdiff_t i = 0; i < count; ++i) acceleration[d][i] = gravity[d];
+    }
   }
   for (int stage = 0; stage < kSweepStages; ++stage) run_stage(static_cast<SweepStage>(stage));
   boundary_->add_forces(particles_);

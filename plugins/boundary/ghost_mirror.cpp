@@ -13,6 +13,8 @@
 // particle driven at a wall can cross it. crossing = "reflect" puts such a particle back at
 // its mirror image with the normal velocity reversed (a safety net, counted in
 // run_summary.json as wall_corrections); "none" (paper) leaves it, and it is lost.
+#include <omp.h>
+
 #include "sphlab/interfaces.hpp"
 
 namespace sphlab {
@@ -54,36 +56,48 @@ class GhostMirror : public Boundary {
     const std::size_t n = particles.fluid_count();
     // Pass 1: for each particle, the near walls per axis (at most one per axis is mirrored
     // at a time; a channel narrower than 2 kappa h can have two on one axis).
-    pending_.clear();
+    // In parallel over contiguous chunks (schedule(static): one per thread, in thread order),
+    // joined in thread order: the ghost order is the serial one on any thread count.
+    found_.resize(static_cast<std::size_t>(omp_get_max_threads()));
     {
       const auto x = particles.vector_field(ParticleSet::position_names());
-      for (std::size_t i = 0; i < n; ++i) {
-        int near[3][2];
-        int count[3] = {0, 0, 0};
-        bool any = false;
-        for (int w = 0; w < static_cast<int>(walls_.size()); ++w) {
-          const Wall& wall = walls_[w];
-          const double distance = (x[wall.axis][i] - wall.position) * -wall.outward_normal_sign();
-          if (distance >= 0 && distance < reach_) {
-            near[wall.axis][count[wall.axis]++] = w;
-            any = true;
-          }
-        }
-        if (!any) continue;
-        // Every combination choosing, per axis, no wall or one near wall (not all "none").
-        int choices[3];
-        for (int a = 0; a < 3; ++a) choices[a] = a < D ? count[a] + 1 : 1;
-        for (int cz = 0; cz < choices[2]; ++cz)
-          for (int cy = 0; cy < choices[1]; ++cy)
-            for (int cx = 0; cx < choices[0]; ++cx) {
-              if (cx == 0 && cy == 0 && cz == 0) continue;
-              const int pick[3] = {cx, cy, cz};
-              Ghost g{i, {-1, -1, -1}};
-              for (int a = 0; a < D; ++a) g.wall[a] = pick[a] == 0 ? -1 : near[a][pick[a] - 1];
-              pending_.push_back(g);
+      const auto particle_count = static_cast<std::ptrdiff_t>(n);
+#pragma omp parallel
+      {
+        std::vector<Ghost>& found = found_[static_cast<std::size_t>(omp_get_thread_num())];
+        found.clear();
+#pragma omp for schedule(static)
+        for (std::ptrdiff_t particle = 0; particle < particle_count; ++particle) {
+          const auto i = static_cast<std::size_t>(particle);
+          int near[3][2];
+          int count[3] = {0, 0, 0};
+          bool any = false;
+          for (int w = 0; w < static_cast<int>(walls_.size()); ++w) {
+            const Wall& wall = walls_[w];
+            const double distance = (x[wall.axis][i] - wall.position) * -wall.outward_normal_sign();
+            if (distance >= 0 && distance < reach_) {
+              near[wall.axis][count[wall.axis]++] = w;
+              any = true;
             }
+          }
+          if (!any) continue;
+          // Every combination choosing, per axis, no wall or one near wall (not all "none").
+          int choices[3];
+          for (int a = 0; a < 3; ++a) choices[a] = a < D ? count[a] + 1 : 1;
+          for (int cz = 0; cz < choices[2]; ++cz)
+            for (int cy = 0; cy < choices[1]; ++cy)
+              for (int cx = 0; cx < choices[0]; ++cx) {
+                if (cx == 0 && cy == 0 && cz == 0) continue;
+                const int pick[3] = {cx, cy, cz};
+                Ghost g{i, {-1, -1, -1}};
+                for (int a = 0; a < D; ++a) g.wall[a] = pick[a] == 0 ? -1 : near[a][pick[a] - 1];
+                found.push_back(g);
+              }
+        }
       }
     }
+    pending_.clear();
+    for (const auto& found : found_) pending_.insert(pending_.end(), found.begin(), found.end());
     particles.resize_halos(pending_.size());
     auto x = particles.vector_field(ParticleSet::position_names());
     auto v = particles.vector_field(ParticleSet::velocity_names());
@@ -128,7 +142,8 @@ class GhostMirror : public Boundary {
   bool hydrostatic_;
   bool reflect_;
   double rho0_gravity_[3];
-  mutable std::vector<Ghost> pending_;  // reused between refreshes (no allocation per step)
+  mutable std::vector<Ghost> pending_;             // reused between refreshes (no allocation per step)
+  mutable std::vector<std::vector<Ghost>> found_;  // pass 1's ghosts, per thread
 };
 
 const Registrar<GhostMirror> registrar{

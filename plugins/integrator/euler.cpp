@@ -15,14 +15,17 @@ class Euler : public Integrator {
   Euler(const Params&, const SceneContext&) {}
   void step(Stepper& stepper, double dt) override {
     const IntegratedState state = stepper.rates();
-    for (const MotionState& m : state.motions)
-      for (int d = 0; d < state.dimension; ++d)
-        for (std::size_t i = m.first; i < m.first + m.count; ++i) {
+    update_in_parallel(
+        state,
+        [&](std::size_t g, int d, std::size_t i, std::size_t) {
+          const MotionState& m = state.motions[g];
           m.v[d][i] += m.a[d][i] * dt;
           m.x[d][i] += m.w(d, i) * dt + 0.5 * m.a[d][i] * dt * dt;
-        }
-    for (const ScalarState& s : state.scalars)
-      for (std::size_t i = s.first; i < s.first + s.count; ++i) s.value[i] += s.rate[i] * dt;
+        },
+        [&](std::size_t n, std::size_t i, std::size_t) {
+          const ScalarState& s = state.scalars[n];
+          s.value[i] += s.rate[i] * dt;
+        });
   }
 };
 

@@ -9,8 +9,6 @@
 // Every scalar the kinds integrate (rho here) is updated as rho is. Second order in dt; two
 // rate evaluations per step. Between the stages only the partial sums x_n + dt/2 w_n,
 // v_n + dt/2 a_n and s_n + dt/2 ds_n are kept (D + D + 1 arrays per group).
-#include <omp.h>
-
 #include "sphlab/simulation.hpp"
 
 namespace sphlab {
@@ -27,60 +25,41 @@ class ImprovedEuler : public Integrator {
   void step(Stepper& stepper, double dt) override {
     const IntegratedState start = stepper.rates();
     const int D = start.dimension;
-    half_.resize(2 * D * start.motions.size() + start.scalars.size());
-    std::size_t slot = 0;
-    for (const MotionState& m : start.motions)
-      for (int d = 0; d < D; ++d) {
-        std::vector<double>& x_half = half_[slot++];
-        std::vector<double>& v_half = half_[slot++];
-        x_half.resize(m.count);
-        v_half.resize(m.count);
-        const auto count = static_cast<std::ptrdiff_t>(m.count);
-#pragma omp parallel for schedule(static)
-        for (std::ptrdiff_t k = 0; k < count; ++k) {
-          const std::size_t i = m.first + static_cast<std::size_t>(k);
+    // half_: x and v of motion group g, component d, in slots 2 (g D + d) and 2 (g D + d) + 1;
+    // the scalars after them.
+    const std::size_t scalar_slots = 2 * D * start.motions.size();
+    half_.resize(scalar_slots + start.scalars.size());
+    for (std::size_t g = 0; g < start.motions.size(); ++g)
+      for (std::size_t slot = 2 * g * D; slot < 2 * (g + 1) * D; ++slot) half_[slot].resize(start.motions[g].count);
+    for (std::size_t n = 0; n < start.scalars.size(); ++n) half_[scalar_slots + n].resize(start.scalars[n].count);
+    update_in_parallel(
+        start,
+        [&](std::size_t g, int d, std::size_t i, std::size_t k) {
+          const MotionState& m = start.motions[g];
           const double w = m.w(d, i);
-          x_half[k] = m.x[d][i] + 0.5 * dt * w;
-          v_half[k] = m.v[d][i] + 0.5 * dt * m.a[d][i];
+          half_[2 * (g * D + d)][k] = m.x[d][i] + 0.5 * dt * w;
+          half_[2 * (g * D + d) + 1][k] = m.v[d][i] + 0.5 * dt * m.a[d][i];
           m.x[d][i] += dt * w + 0.5 * dt * dt * m.a[d][i];
           m.v[d][i] += dt * m.a[d][i];
-        }
-      }
-    for (const ScalarState& s : start.scalars) {
-      std::vector<double>& s_half = half_[slot++];
-      s_half.resize(s.count);
-      const auto count = static_cast<std::ptrdiff_t>(s.count);
-#pragma omp parallel for schedule(static)
-      for (std::ptrdiff_t k = 0; k < count; ++k) {
-        const std::size_t i = s.first + static_cast<std::size_t>(k);
-        s_half[k] = s.value[i] + 0.5 * dt * s.rate[i];
-        s.value[i] += dt * s.rate[i];
-      }
-    }
+        },
+        [&](std::size_t n, std::size_t i, std::size_t k) {
+          const ScalarState& s = start.scalars[n];
+          half_[scalar_slots + n][k] = s.value[i] + 0.5 * dt * s.rate[i];
+          s.value[i] += dt * s.rate[i];
+        });
 
     const IntegratedState star = stepper.rates();  // at the predicted state, refreshed first
-    slot = 0;
-    for (const MotionState& m : star.motions)
-      for (int d = 0; d < D; ++d) {
-        const std::vector<double>& x_half = half_[slot++];
-        const std::vector<double>& v_half = half_[slot++];
-        const auto count = static_cast<std::ptrdiff_t>(m.count);
-#pragma omp parallel for schedule(static)
-        for (std::ptrdiff_t k = 0; k < count; ++k) {
-          const std::size_t i = m.first + static_cast<std::size_t>(k);
-          m.x[d][i] = x_half[k] + 0.5 * dt * m.w(d, i);
-          m.v[d][i] = v_half[k] + 0.5 * dt * m.a[d][i];
-        }
-      }
-    for (const ScalarState& s : star.scalars) {
-      const std::vector<double>& s_half = half_[slot++];
-      const auto count = static_cast<std::ptrdiff_t>(s.count);
-#pragma omp parallel for schedule(static)
-      for (std::ptrdiff_t k = 0; k < count; ++k) {
-        const std::size_t i = s.first + static_cast<std::size_t>(k);
-        s.value[i] = s_half[k] + 0.5 * dt * s.rate[i];
-      }
-    }
+    update_in_parallel(
+        star,
+        [&](std::size_t g, int d, std::size_t i, std::size_t k) {
+          const MotionState& m = star.motions[g];
+          m.x[d][i] = half_[2 * (g * D + d)][k] + 0.5 * dt * m.w(d, i);
+          m.v[d][i] = half_[2 * (g * D + d) + 1][k] + 0.5 * dt * m.a[d][i];
+        },
+        [&](std::size_t n, std::size_t i, std::size_t k) {
+          const ScalarState& s = star.scalars[n];
+          s.value[i] = half_[scalar_slots + n][k] + 0.5 * dt * s.rate[i];
+        });
   }
 
  private:

@@ -23,42 +23,44 @@ class Symplectic : public Integrator {
   void step(Stepper& stepper, double dt) override {
     const IntegratedState start = stepper.rates();
     const int D = start.dimension;
-    start_.resize(D * start.motions.size() + start.scalars.size());
-    std::size_t slot = 0;
-    for (const MotionState& m : start.motions)
-      for (int d = 0; d < D; ++d) {
-        start_[slot++].assign(m.v[d] + m.first, m.v[d] + m.first + m.count);
-        for (std::size_t i = m.first; i < m.first + m.count; ++i) {
+    // start_: v_n of motion group g, component d, in slot g * D + d; s_n of scalar n after them.
+    const std::size_t scalar_slots = D * start.motions.size();
+    start_.resize(scalar_slots + start.scalars.size());
+    for (std::size_t g = 0; g < start.motions.size(); ++g)
+      for (int d = 0; d < D; ++d) start_[g * D + d].resize(start.motions[g].count);
+    for (std::size_t n = 0; n < start.scalars.size(); ++n) start_[scalar_slots + n].resize(start.scalars[n].count);
+    update_in_parallel(
+        start,
+        [&](std::size_t g, int d, std::size_t i, std::size_t k) {
+          const MotionState& m = start.motions[g];
+          start_[g * D + d][k] = m.v[d][i];
           m.x[d][i] += 0.5 * dt * m.w(d, i);
           m.v[d][i] += 0.5 * dt * m.a[d][i];
-        }
-      }
-    for (const ScalarState& s : start.scalars) {
-      start_[slot++].assign(s.value + s.first, s.value + s.first + s.count);
-      for (std::size_t i = s.first; i < s.first + s.count; ++i) s.value[i] += 0.5 * dt * s.rate[i];
-    }
+        },
+        [&](std::size_t n, std::size_t i, std::size_t k) {
+          const ScalarState& s = start.scalars[n];
+          start_[scalar_slots + n][k] = s.value[i];
+          s.value[i] += 0.5 * dt * s.rate[i];
+        });
 
     const IntegratedState half = stepper.rates();
-    slot = 0;
-    for (const MotionState& m : half.motions)
-      for (int d = 0; d < D; ++d) {
-        const std::vector<double>& v_start = start_[slot++];
-        for (std::size_t i = m.first; i < m.first + m.count; ++i) {
-          m.v[d][i] = v_start[i - m.first] + dt * m.a[d][i];
+    update_in_parallel(
+        half,
+        [&](std::size_t g, int d, std::size_t i, std::size_t k) {
+          const MotionState& m = half.motions[g];
+          m.v[d][i] = start_[g * D + d][k] + dt * m.a[d][i];
           m.x[d][i] += 0.5 * dt * m.w(d, i);  // w with v_{n+1}
-        }
-      }
-    for (const ScalarState& s : half.scalars) {
-      const std::vector<double>& s_start = start_[slot++];
-      for (std::size_t i = s.first; i < s.first + s.count; ++i) {
-        if (s.proportional) {
-          const double eps = -s.rate[i] / s.value[i] * dt;
-          s.value[i] = s_start[i - s.first] * (2.0 - eps) / (2.0 + eps);
-        } else {
-          s.value[i] = s_start[i - s.first] + dt * s.rate[i];
-        }
-      }
-    }
+        },
+        [&](std::size_t n, std::size_t i, std::size_t k) {
+          const ScalarState& s = half.scalars[n];
+          const double s_start = start_[scalar_slots + n][k];
+          if (s.proportional) {
+            const double eps = -s.rate[i] / s.value[i] * dt;
+            s.value[i] = s_start * (2.0 - eps) / (2.0 + eps);
+          } else {
+            s.value[i] = s_start + dt * s.rate[i];
+          }
+        });
   }
 
  private:

@@ -25,28 +25,33 @@ class Verlet : public Integrator {
     const std::size_t step = stepper.steps();
     const bool euler = step == 0 || step % static_cast<std::size_t>(euler_every_) == 0;
     const IntegratedState state = stepper.rates();
-    for (const MotionState& m : state.motions)
-      for (int d = 0; d < state.dimension; ++d) {
-        double* v_previous = stepper.field(previous_name(ParticleSet::velocity_names()[d]));
-        for (std::size_t i = m.first; i < m.first + m.count; ++i) {
+    std::array<double*, 3> v_previous{};
+    if (!state.motions.empty())
+      for (int d = 0; d < state.dimension; ++d)
+        v_previous[d] = stepper.field(previous_name(ParticleSet::velocity_names()[d]));
+    previous_.clear();
+    for (const ScalarState& s : state.scalars) previous_.push_back(stepper.field(previous_name(s.name)));
+    update_in_parallel(
+        state,
+        [&](std::size_t g, int d, std::size_t i, std::size_t) {
+          const MotionState& m = state.motions[g];
           m.x[d][i] += dt * m.w(d, i) + 0.5 * dt * dt * m.a[d][i];
-          const double next = euler ? m.v[d][i] + dt * m.a[d][i] : v_previous[i] + 2.0 * dt * m.a[d][i];
-          v_previous[i] = m.v[d][i];
+          const double next = euler ? m.v[d][i] + dt * m.a[d][i] : v_previous[d][i] + 2.0 * dt * m.a[d][i];
+          v_previous[d][i] = m.v[d][i];
           m.v[d][i] = next;
-        }
-      }
-    for (const ScalarState& s : state.scalars) {
-      double* previous = stepper.field(previous_name(s.name));
-      for (std::size_t i = s.first; i < s.first + s.count; ++i) {
-        const double next = euler ? s.value[i] + dt * s.rate[i] : previous[i] + 2.0 * dt * s.rate[i];
-        previous[i] = s.value[i];
-        s.value[i] = next;
-      }
-    }
+        },
+        [&](std::size_t n, std::size_t i, std::size_t) {
+          const ScalarState& s = state.scalars[n];
+          double* previous = previous_[n];
+          const double next = euler ? s.value[i] + dt * s.rate[i] : previous[i] + 2.0 * dt * s.rate[i];
+          previous[i] = s.value[i];
+          s.value[i] = next;
+        });
   }
 
  private:
   int euler_every_;
+  std::vector<double*> previous_;  ///< each scalar's value at the previous step
 };
 
 const Registrar<Verlet> registrar{

@@ -78,6 +78,32 @@ struct IntegratedState {
   std::vector<ScalarState> scalars;
 };
 
+/// The update of one step stage in one parallel region (one barrier, at its end, whatever the
+/// number of variables): motion(g, d, i, k) for component d of every particle i = first + k of
+/// motion group g, then scalar(n, i, k) for every particle of scalar variable n. Each call must
+/// read and write row i (and row k of the caller's own per-variable arrays) only.
+template <class Motion, class Scalar>
+void update_in_parallel(const IntegratedState& state, Motion&& motion, Scalar&& scalar) {
+#pragma omp parallel
+  {
+    for (std::size_t g = 0; g < state.motions.size(); ++g)
+      for (int d = 0; d < state.dimension; ++d) {
+        const auto first = state.motions[g].first;
+        const auto count = static_cast<std::ptrdiff_t>(state.motions[g].count);
+#pragma omp for schedule(static) nowait
+        for (std::ptrdiff_t k = 0; k < count; ++k)
+          motion(g, d, first + static_cast<std::size_t>(k), static_cast<std::size_t>(k));
+      }
+    for (std::size_t n = 0; n < state.scalars.size(); ++n) {
+      const auto first = state.scalars[n].first;
+      const auto count = static_cast<std::ptrdiff_t>(state.scalars[n].count);
+#pragma omp for schedule(static) nowait
+      for (std::ptrdiff_t k = 0; k < count; ++k)
+        scalar(n, first + static_cast<std::size_t>(k), static_cast<std::size_t>(k));
+    }
+  }
+}
+
 /// The engine as an integrator sees it.
 class Stepper {
  public:

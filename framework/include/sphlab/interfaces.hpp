@@ -1,6 +1,6 @@
 #pragma once
 // The plugin interfaces. Cold interfaces (boundary, integrator, time step, observer, EOS) are
-// called once per pass; the hot ones (kernel, pair terms) once per block of 32 particles of
+// called once per pass; the hot ones (kernel, pair terms) once per block of 16 particles of
 // the neighbour sweep, with the dimension fixed at compile time inside: no virtual call per pair.
 #include <array>
 #include <cstddef>

@@ -11,6 +11,7 @@
 // Neighbour order depends only on the particle order (or the order keys: ParticleSet::
 // order_keys()), never on the thread count.
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <span>
@@ -34,7 +35,11 @@ class CellGrid {
 
   int dimension() const { return dimension_; }
   /// Cell coordinate of a position along one axis (clamped).
-  int cell_coordinate(int axis, double position) const;
+  int cell_coordinate(int axis, double position) const {
+    const double c = std::floor((position - lo_[axis]) / cell_size_);
+    if (!(c >= 0)) return 0;  // also catches NaN
+    return c >= cells_[axis] ? cells_[axis] - 1 : static_cast<int>(c);
+  }
   int cells(int axis) const { return cells_[axis]; }
   /// Cells searched on each side of a particle's cell.
   int reach() const { return reach_; }
@@ -77,6 +82,8 @@ class CellGrid {
   std::vector<std::uint32_t> cell_start_;
   std::vector<std::uint32_t> sorted_;
   std::vector<std::uint32_t> rank_;
+  std::vector<std::uint32_t> chunk_counts_;  ///< build(): per chunk of particles, per cell
+  std::vector<std::uint32_t> range_totals_;  ///< build(): particles per thread's range of cells
   std::array<std::vector<double>, 3> sorted_x_;
 };
 
@@ -131,11 +138,8 @@ struct SweepScratch {
   std::size_t memory_bytes() const;
 };
 
-/// Most per-particle fields one sweep gathers at the neighbours (PairTerm::neighbour_fields()).
-inline constexpr std::size_t kMaxGatheredFields = 8;
-
 /// Particles per block of sweep_pairs() (its pair arrays stay within the L2 cache).
-inline constexpr std::size_t kPairBlockSize = 32;
+inline constexpr std::size_t kPairBlockSize = 16;
 
 /// Which neighbours a sweep gathers: all, or those j with labels[j] == wanted (labels: one
 /// byte per particle, such as the roles ParticleSet::kind(), or the body of each wall particle).

@@ -248,6 +248,7 @@ class Simulation : private Stepper {
   std::vector<double> next_observation_;
   std::vector<double> last_observed_;  ///< time of each observer's last row
   std::vector<std::string> accumulated_fields_;
+  std::vector<double*> zeroed_;  ///< accumulated_fields_' data, refetched each evaluation
   bool needs_sound_speed_ = false;
   StateLayout layout_;
   std::array<double, 3> boundary_force_{0, 0, 0};
