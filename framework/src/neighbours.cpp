@@ -2,7 +2,12 @@
 
 #include <omp.h>
 
+#if defined(__AVX2__)
+#include <immintrin.h>
+#endif
+
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <stdexcept>
 
@@ -158,12 +163,133 @@ namespace {
 void grow(SweepScratch::Arrays& a, int dimension, std::size_t needed) {
   const std::size_t size = std::max(needed, 2 * a.j.size());
   a.j.resize(size);
-  a.kept.resize(size);
   for (int d = 0; d < dimension; ++d) a.dx[d].resize(size);  // dv and the gathered fields: sized by the sweep
   a.r2.resize(size);
   a.W.resize(size);
   a.F.resize(size);
 }
+
+/// The candidates of one row of stencil cells: a contiguous range of the cell-sorted
+/// positions.
+template <int D>
+struct CandidateRow {
+  std::array<const double*, D> x;  ///< positions of the candidates, cell order
+  const std::uint32_t* index;      ///< their particle indices
+  std::uint32_t length;
+  std::uint32_t self;  ///< position of particle i in the row (outside [0, length) if not in it)
+};
+
+#if defined(__AVX2__)
+/// Left-packing permutations, one per 4-bit mask of kept lanes: for 4 doubles
+/// (_mm256_permutevar8x32_ps, two 32-bit lanes each) and for 4 indices (_mm_permutevar_ps).
+struct LeftPack {
+  std::array<std::array<std::int32_t, 8>, 16> doubles{};
+  std::array<std::array<std::int32_t, 4>, 16> indices{};
+};
+
+constexpr LeftPack make_left_pack() {
+  LeftPack t;
+  for (int mask = 0; mask < 16; ++mask)
+    for (int lane = 0, out = 0; lane < 4; ++lane)
+      if (mask & (1 << lane)) {
+        t.doubles[mask][2 * out] = 2 * lane;
+        t.doubles[mask][2 * out + 1] = 2 * lane + 1;
+        t.indices[mask][out++] = lane;
+      }
+  return t;
+}
+
+alignas(32) constexpr LeftPack kLeftPack = make_left_pack();
+
+inline __m256d left_pack(__m256d values, __m256i permutation) {
+  return _mm256_castps_pd(_mm256_permutevar8x32_ps(_mm256_castpd_ps(values), permutation));
+}
+
+/// Appends the in-support candidates of `row` at pair n of `a` (j, x_ij, r^2), four
+/// candidates at a time: their distances in SIMD registers, a mask of the kept ones,
+/// left-packed by a permutation and stored whole (the arrays hold 3 spare entries past the
+/// pairs). Returns the new pair count. The values and their order are the scalar loop's.
+template <int D, bool Filtered>
+std::size_t keep_in_support(const CandidateRow<D>& row, const double* xi, double radius_sq, SweepScratch::Arrays& a,
+                            std::size_t n, const std::uint8_t* labels, std::uint8_t wanted) {
+  __m256d centre[D];
+  double* out_dx[D];
+  for (int d = 0; d < D; ++d) {
+    centre[d] = _mm256_set1_pd(xi[d]);
+    out_dx[d] = a.dx[d].data();
+  }
+  const __m256d limit = _mm256_set1_pd(radius_sq);
+  double* out_r2 = a.r2.data();
+  std::uint32_t* out_j = a.j.data();
+  const auto* index = reinterpret_cast<const int*>(row.index);
+  for (std::uint32_t m = 0; m < row.length; m += 4) {
+    const std::uint32_t left = row.length - m;
+    __m256d dx[D];
+    __m128i j;
+    if (left >= 4) {
+      for (int d = 0; d < D; ++d) dx[d] = _mm256_sub_pd(centre[d], _mm256_loadu_pd(row.x[d] + m));
+      j = _mm_loadu_si128(reinterpret_cast<const __m128i*>(index + m));
+    } else {  // the row's last 1-3 candidates: masked loads read nothing past them
+      const __m256i lanes = _mm256_cmpgt_epi64(_mm256_set1_epi64x(left), _mm256_setr_epi64x(0, 1, 2, 3));
+      for (int d = 0; d < D; ++d) dx[d] = _mm256_sub_pd(centre[d], _mm256_maskload_pd(row.x[d] + m, lanes));
+      j = _mm_maskload_epi32(index + m, _mm_cmpgt_epi32(_mm_set1_epi32(static_cast<int>(left)), _mm_setr_epi32(0, 1, 2, 3)));
+    }
+    __m256d r2 = _mm256_mul_pd(dx[0], dx[0]);
+    for (int d = 1; d < D; ++d) r2 = _mm256_add_pd(r2, _mm256_mul_pd(dx[d], dx[d]));
+    auto kept = static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(r2, limit, _CMP_LT_OQ)));
+    if (left < 4) kept &= (1u << left) - 1;
+    if (row.self - m < 4) kept &= ~(1u << (row.self - m));
+    if constexpr (Filtered)
+      for (unsigned lanes = kept; lanes != 0; lanes &= lanes - 1) {
+        const int lane = std::countr_zero(lanes);
+        if (labels[row.index[m + lane]] != wanted) kept &= ~(1u << lane);
+      }
+    const __m256i permutation = _mm256_load_si256(reinterpret_cast<const __m256i*>(kLeftPack.doubles[kept].data()));
+    for (int d = 0; d < D; ++d) _mm256_storeu_pd(out_dx[d] + n, left_pack(dx[d], permutation));
+    _mm256_storeu_pd(out_r2 + n, left_pack(r2, permutation));
+    const __m128i lanes = _mm_load_si128(reinterpret_cast<const __m128i*>(kLeftPack.indices[kept].data()));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out_j + n),
+                     _mm_castps_si128(_mm_permutevar_ps(_mm_castsi128_ps(j), lanes)));
+    n += static_cast<std::size_t>(std::popcount(kept));
+  }
+  return n;
+}
+#else
+/// Appends the in-support candidates of `row` at pair n of `a` (j, x_ij, r^2): their
+/// distances in a loop that vectorises, a branch-free compaction, then x_ij of the kept ones.
+/// Returns the new pair count.
+template <int D, bool Filtered>
+std::size_t keep_in_support(const CandidateRow<D>& row, const double* xi, double radius_sq, SweepScratch::Arrays& a,
+                            std::size_t n, const std::uint8_t* labels, std::uint8_t wanted) {
+  if (row.length > a.candidate_r2.size()) a.candidate_r2.resize(2 * row.length);
+  if (a.kept.size() < a.j.size()) a.kept.resize(a.j.size());
+  double* r2_row = a.candidate_r2.data();
+  for (std::uint32_t m = 0; m < row.length; ++m) {
+    double r2 = 0;
+    for (int d = 0; d < D; ++d) {
+      const double dx = xi[d] - row.x[d][m];
+      r2 += dx * dx;
+    }
+    r2_row[m] = r2;
+  }
+  const std::size_t row_first = n;
+  std::uint32_t* kept = a.kept.data();
+  double* out_r2 = a.r2.data();
+  for (std::uint32_t m = 0; m < row.length; ++m) {  // every candidate is written, only those kept advance n
+    kept[n] = m;
+    out_r2[n] = r2_row[m];
+    bool keep = (r2_row[m] < radius_sq) & (m != row.self);
+    if constexpr (Filtered) keep &= labels[row.index[m]] == wanted;
+    n += keep;
+  }
+  for (std::size_t p = row_first; p < n; ++p) {
+    const std::uint32_t m = kept[p];
+    a.j[p] = row.index[m];
+    for (int d = 0; d < D; ++d) a.dx[d][p] = xi[d] - row.x[d][m];
+  }
+  return n;
+}
+#endif
 
 /// Gathers the neighbours of particles [first, last) into `a`; returns the pair count. When
 /// Filtered, only neighbours j with labels[j] == wanted are kept.
@@ -173,7 +299,6 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
                          std::uint8_t wanted) {
   const auto& start = grid.cell_start();
   const std::uint32_t* sorted = grid.sorted().data();
-  const double* xs[3] = {grid.sorted_position(0), grid.sorted_position(1), D == 3 ? grid.sorted_position(2) : nullptr};
   const int nx = grid.cells(0), ny = grid.cells(1), nz = grid.cells(2), reach = grid.reach();
   a.offsets.resize(last - first + 1);
   a.offsets[0] = 0;
@@ -186,40 +311,18 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
     double xi[3];
     for (int d = 0; d < D; ++d) xi[d] = x[d][i];
     const std::uint32_t self = grid.rank_of(i);
-    const std::size_t row_first = n;
     for (int z = (D == 3 ? std::max(cz - reach, 0) : 0); z <= (D == 3 ? std::min(cz + reach, nz - 1) : 0); ++z)
       for (int y = std::max(cy - reach, 0); y <= std::min(cy + reach, ny - 1); ++y) {
-        const std::size_t row = (static_cast<std::size_t>(z) * ny + y) * nx;
-        const std::uint32_t k_begin = start[row + x_lo], k_end = start[row + x_hi + 1];
-        const std::uint32_t length = k_end - k_begin;
-        if (n + length > a.j.size()) grow(a, D, n + length);
-        if (length > a.candidate_r2.size()) a.candidate_r2.resize(2 * length);
-        // Distances of the row's candidates (contiguous: vectorises), then branch-free
-        // compaction of the in-support ones (every candidate is written, only those kept).
-        double* r2_row = a.candidate_r2.data();
-        for (std::uint32_t m = 0; m < length; ++m) {
-          double r2 = 0;
-          for (int d = 0; d < D; ++d) {
-            const double dx = xi[d] - xs[d][k_begin + m];
-            r2 += dx * dx;
-          }
-          r2_row[m] = r2;
-        }
-        std::uint32_t* kept = a.kept.data();
-        double* out_r2 = a.r2.data();
-        for (std::uint32_t m = 0; m < length; ++m) {
-          kept[n] = k_begin + m;
-          out_r2[n] = r2_row[m];
-          bool keep = (r2_row[m] < radius_sq) & (k_begin + m != self);
-          if constexpr (Filtered) keep &= labels[sorted[k_begin + m]] == wanted;
-          n += keep;
-        }
+        const std::size_t cells_before = (static_cast<std::size_t>(z) * ny + y) * nx;
+        const std::uint32_t k_begin = start[cells_before + x_lo], k_end = start[cells_before + x_hi + 1];
+        CandidateRow<D> row;
+        for (int d = 0; d < D; ++d) row.x[d] = grid.sorted_position(d) + k_begin;
+        row.index = sorted + k_begin;
+        row.length = k_end - k_begin;
+        row.self = self - k_begin;  // wraps past the row when i is not in it
+        if (n + row.length + 4 > a.j.size()) grow(a, D, n + row.length + 4);
+        n = keep_in_support<D, Filtered>(row, xi, radius_sq, a, n, labels, wanted);
       }
-    for (std::size_t p = row_first; p < n; ++p) {
-      const std::uint32_t k = a.kept[p];
-      a.j[p] = sorted[k];
-      for (int d = 0; d < D; ++d) a.dx[d][p] = xi[d] - xs[d][k];
-    }
     a.offsets[i - first + 1] = static_cast<std::uint32_t>(n);
   }
   return n;
@@ -240,6 +343,7 @@ void gather_values(const std::array<const double*, 3>& v, bool relative_velocity
     values[s] = out[s].data();
     const double* __restrict source = fields[s];
     double* __restrict target = values[s];
+#pragma GCC unroll 4
     for (std::uint32_t k = 0; k < pairs; ++k) target[k] = source[j[k]];
   }
   if (!relative_velocity) return;

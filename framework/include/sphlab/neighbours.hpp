@@ -127,8 +127,9 @@ class Kernel;
 /// once the arrays have grown to the largest block.
 struct SweepScratch {
   struct Arrays {
-    std::vector<std::uint32_t> offsets, j, kept;
-    std::vector<double> candidate_r2;
+    std::vector<std::uint32_t> offsets, j;
+    std::vector<std::uint32_t> kept;      ///< the scalar compaction's (builds without AVX2)
+    std::vector<double> candidate_r2;     ///< the same
     std::array<std::vector<double>, 3> dx, dv;
     std::vector<double> r2, W, F, work;
     std::vector<std::vector<double>> gathered;

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 #include "sphlab/dimension.hpp"
 #include "sphlab/interfaces.hpp"
@@ -71,21 +72,37 @@ double pair_dot(const std::array<const double*, 3>& a, const std::array<const do
   return dot;
 }
 
+/// Four doubles in one SIMD register (GCC and Clang vector extension; element-wise IEEE
+/// operations, the same results as four scalar lanes).
+using Lanes = double __attribute__((vector_size(4 * sizeof(double))));
+
+inline Lanes load_lanes(const double* p) {
+  Lanes v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
 /// sum over the pairs [begin, end) of w[k] times the pair's vector in `components`, in four
-/// interleaved partial sums added in a fixed order (independent FMA chains, one SIMD
-/// register per component; the result depends on the neighbour order only, never on the
-/// thread count).
+/// interleaved partial sums added in a fixed order (independent chains, one SIMD register
+/// per component; the last n % 4 pairs go to lanes 0, 1, 2; the result depends on the
+/// neighbour order only, never on the thread count).
 template <int D>
 Vector<D> lane_sum(const std::array<const double*, 3>& components, std::uint32_t begin, std::uint32_t end,
                    const double* w) {
-  constexpr std::uint32_t kLanes = 4;
-  double sum[D][kLanes] = {};
-  std::uint32_t k = begin;
-  for (; k + kLanes <= end; k += kLanes)
-    for (int d = 0; d < D; ++d)
-      for (std::uint32_t l = 0; l < kLanes; ++l) sum[d][l] += w[k + l] * components[d][k + l];
-  for (std::uint32_t l = 0; k < end; ++k, ++l)
-    for (int d = 0; d < D; ++d) sum[d][l] += w[k] * components[d][k];
+  const std::size_t n = end - begin, full = n - n % 4;
+  const double* weights = w + begin;
+  std::array<const double*, D> c;
+  std::array<Lanes, D> sum;
+  for (int d = 0; d < D; ++d) {
+    c[d] = components[d] + begin;
+    sum[d] = Lanes{0, 0, 0, 0};
+  }
+  for (std::size_t k = 0; k < full; k += 4) {
+    const Lanes wk = load_lanes(weights + k);
+    for (int d = 0; d < D; ++d) sum[d] += wk * load_lanes(c[d] + k);
+  }
+  for (std::size_t k = full; k < n; ++k)
+    for (int d = 0; d < D; ++d) sum[d][k - full] += weights[k] * c[d][k];
   Vector<D> value;
   for (int d = 0; d < D; ++d) value[d] = (sum[d][0] + sum[d][1]) + (sum[d][2] + sum[d][3]);
   return value;
@@ -93,12 +110,11 @@ Vector<D> lane_sum(const std::array<const double*, 3>& components, std::uint32_t
 
 /// sum over the pairs [begin, end) of w[k], in four partial sums as lane_sum.
 inline double lane_total(std::uint32_t begin, std::uint32_t end, const double* w) {
-  constexpr std::uint32_t kLanes = 4;
-  double sum[kLanes] = {};
-  std::uint32_t k = begin;
-  for (; k + kLanes <= end; k += kLanes)
-    for (std::uint32_t l = 0; l < kLanes; ++l) sum[l] += w[k + l];
-  for (std::uint32_t l = 0; k < end; ++k, ++l) sum[l] += w[k];
+  const std::size_t n = end - begin, full = n - n % 4;
+  const double* weights = w + begin;
+  Lanes sum{0, 0, 0, 0};
+  for (std::size_t k = 0; k < full; k += 4) sum += load_lanes(weights + k);
+  for (std::size_t k = full; k < n; ++k) sum[k - full] += weights[k];
   return (sum[0] + sum[1]) + (sum[2] + sum[3]);
 }
 
