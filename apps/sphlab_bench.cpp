@@ -147,9 +147,9 @@ void fused_paper_rates(Simulation& s, double alpha, double epsilon) {
       [&](const PairBlock& b) {
         thread_local std::vector<double> w_rho, w_a;
         const std::size_t pairs = b.end(b.last - 1);
-        if (w_rho.size() < pairs) {
-          w_rho.resize(2 * pairs);
-          w_a.resize(2 * pairs);
+        if (w_rho.size() < pairs + kPairPadding) {  // padded like the block's arrays (lane_sum)
+          w_rho.resize(2 * pairs + kPairPadding);
+          w_a.resize(2 * pairs + kPairPadding);
         }
         const double *m_j = b.gathered[0], *rho_j = b.gathered[1], *c_j = b.gathered[2], *pr_j = b.gathered[3],
                      *vol_j = b.gathered[4];

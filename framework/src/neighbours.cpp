@@ -207,8 +207,7 @@ inline __m256d left_pack(__m256d values, __m256i permutation) {
 
 /// Appends the in-support candidates of `row` at pair n of `a` (j, x_ij, r^2), four
 /// candidates at a time: their distances in SIMD registers, a mask of the kept ones,
-/// left-packed by a permutation and stored whole (the arrays hold 3 spare entries past the
-/// pairs). Returns the new pair count. The values and their order are the scalar loop's.
+/// left-packed by a permutation and stored whole (into the arrays' padding past the pairs). Returns the new pair count. The values and their order are the scalar loop's.
 template <int D, bool Filtered>
 std::size_t keep_in_support(const CandidateRow<D>& row, const double* xi, double radius_sq, SweepScratch::Arrays& a,
                             std::size_t n, const std::uint8_t* labels, std::uint8_t wanted) {
@@ -320,7 +319,7 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
         row.index = sorted + k_begin;
         row.length = k_end - k_begin;
         row.self = self - k_begin;  // wraps past the row when i is not in it
-        if (n + row.length + 4 > a.j.size()) grow(a, D, n + row.length + 4);
+        if (n + row.length + kPairPadding > a.j.size()) grow(a, D, n + row.length + kPairPadding);
         n = keep_in_support<D, Filtered>(row, xi, radius_sq, a, n, labels, wanted);
       }
     a.offsets[i - first + 1] = static_cast<std::uint32_t>(n);
@@ -336,10 +335,11 @@ void gather_values(const std::array<const double*, 3>& v, bool relative_velocity
                    const PairBlock& block, std::vector<std::vector<double>>& out, std::vector<double*>& values,
                    std::array<std::vector<double>, 3>& dv_out) {
   const std::uint32_t pairs = block.end(block.last - 1);
+  const std::size_t padded = pairs + kPairPadding;
   const std::uint32_t* __restrict j = block.j;
   values.resize(fields.size());
   for (std::size_t s = 0; s < fields.size(); ++s) {
-    if (out[s].size() < pairs) out[s].resize(std::max<std::size_t>(pairs, 2 * out[s].size()));
+    if (out[s].size() < padded) out[s].resize(std::max<std::size_t>(padded, 2 * out[s].size()));
     values[s] = out[s].data();
     const double* __restrict source = fields[s];
     double* __restrict target = values[s];
@@ -348,12 +348,14 @@ void gather_values(const std::array<const double*, 3>& v, bool relative_velocity
   }
   if (!relative_velocity) return;
   for (int d = 0; d < D; ++d) {
-    if (dv_out[d].size() < pairs) dv_out[d].resize(std::max<std::size_t>(pairs, 2 * dv_out[d].size()));
+    if (dv_out[d].size() < padded) dv_out[d].resize(std::max<std::size_t>(padded, 2 * dv_out[d].size()));
     const double* __restrict source = v[d];
     double* __restrict target = dv_out[d].data();
     for (std::size_t i = block.first; i < block.last; ++i) {
       const double vi = source[i];
-      for (std::uint32_t k = block.begin(i); k < block.end(i); ++k) target[k] = vi - source[j[k]];
+      const std::uint32_t k_end = block.end(i);
+#pragma GCC unroll 4
+      for (std::uint32_t k = block.begin(i); k < k_end; ++k) target[k] = vi - source[j[k]];
     }
   }
 }
@@ -388,7 +390,7 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
                            : (D == 2 ? gather_block<2, true>(grid, x, first, last, radius_sq, a, labels, wanted)
                                      : gather_block<3, true>(grid, x, first, last, radius_sq, a, labels, wanted));
       kernel.evaluate(a.r2.data(), a.W.data(), a.F.data(), pairs);
-      if (a.work.size() < pairs) a.work.resize(std::max(pairs, 2 * a.work.size()));
+      if (a.work.size() < pairs + kPairPadding) a.work.resize(std::max(pairs + kPairPadding, 2 * a.work.size()));
       PairBlock block;
       block.dimension = D;
       block.first = first;

@@ -91,8 +91,10 @@ class CellGrid {
 /// pairs [begin(i), end(i)) belong to particle i. Per pair k: j[k] (never i), x_ij = x_i -
 /// x_j in dx[d][k], r2[k] = |x_ij|^2, W[k] = W(r_ij, h), F[k] = (dW/dr)/r, so that
 /// grad_i W_ij = F[k] x_ij; when asked for, v_ij = v_i - v_j in dv[d][k], and the values
-/// field[j[k]] of the fields the sweep gathered (at_neighbours). Valid only during the call
-/// it is passed to.
+/// field[j[k]] of the fields the sweep gathered (at_neighbours). Every per-pair array has
+/// kPairPadding readable entries past the block's last pair (whole SIMD loads of a last,
+/// partial group of pairs; their values are unspecified). Valid only during the call it is
+/// passed to.
 struct PairBlock {
   int dimension = 2;
   std::size_t first = 0, last = 0;
@@ -141,6 +143,9 @@ struct SweepScratch {
 
 /// Particles per block of sweep_pairs() (its pair arrays stay within the L2 cache).
 inline constexpr std::size_t kPairBlockSize = 16;
+/// Readable entries past the last pair of every per-pair array of a PairBlock (a SIMD
+/// register of 4 doubles loaded or stored whole at any pair).
+inline constexpr std::size_t kPairPadding = 4;
 
 /// Which neighbours a sweep gathers: all, or those j with labels[j] == wanted (labels: one
 /// byte per particle, such as the roles ParticleSet::kind(), or the body of each wall particle).

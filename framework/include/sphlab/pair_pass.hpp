@@ -75,6 +75,7 @@ double pair_dot(const std::array<const double*, 3>& a, const std::array<const do
 /// Four doubles in one SIMD register (GCC and Clang vector extension; element-wise IEEE
 /// operations, the same results as four scalar lanes).
 using Lanes = double __attribute__((vector_size(4 * sizeof(double))));
+using LaneMask = std::int64_t __attribute__((vector_size(4 * sizeof(std::int64_t))));
 
 inline Lanes load_lanes(const double* p) {
   Lanes v;
@@ -82,39 +83,45 @@ inline Lanes load_lanes(const double* p) {
   return v;
 }
 
-/// sum over the pairs [begin, end) of w[k] times the pair's vector in `components`, in four
-/// interleaved partial sums added in a fixed order (independent chains, one SIMD register
-/// per component; the last n % 4 pairs go to lanes 0, 1, 2; the result depends on the
-/// neighbour order only, never on the thread count).
+/// Lanes [0, count) set: the last, partial group of pairs (PairBlock arrays are padded, so
+/// it is loaded whole and blended).
+inline LaneMask first_lanes(std::size_t count) {
+  return LaneMask{0, 1, 2, 3} < static_cast<std::int64_t>(count);
+}
+
+/// sum over the pairs [begin, end) of w[k] times the pair's vector in `components` (arrays
+/// of a PairBlock), in four interleaved partial sums added in a fixed order (independent
+/// chains, one SIMD register per component; the last n % 4 pairs go to lanes 0, 1, 2; the
+/// result depends on the neighbour order only, never on the thread count).
 template <int D>
-Vector<D> lane_sum(const std::array<const double*, 3>& components, std::uint32_t begin, std::uint32_t end,
-                   const double* w) {
+[[gnu::always_inline]] inline Vector<D> lane_sum(const std::array<const double*, 3>& components, std::uint32_t begin,
+                                                 std::uint32_t end, const double* w) {
   const std::size_t n = end - begin, full = n - n % 4;
   const double* weights = w + begin;
-  std::array<const double*, D> c;
   std::array<Lanes, D> sum;
-  for (int d = 0; d < D; ++d) {
-    c[d] = components[d] + begin;
-    sum[d] = Lanes{0, 0, 0, 0};
-  }
+  for (int d = 0; d < D; ++d) sum[d] = Lanes{0, 0, 0, 0};
   for (std::size_t k = 0; k < full; k += 4) {
     const Lanes wk = load_lanes(weights + k);
-    for (int d = 0; d < D; ++d) sum[d] += wk * load_lanes(c[d] + k);
+    for (int d = 0; d < D; ++d) sum[d] += wk * load_lanes(components[d] + begin + k);
   }
-  for (std::size_t k = full; k < n; ++k)
-    for (int d = 0; d < D; ++d) sum[d][k - full] += weights[k] * c[d][k];
+  if (full < n) {
+    const LaneMask tail = first_lanes(n - full);
+    const Lanes wk = load_lanes(weights + full);
+    for (int d = 0; d < D; ++d) sum[d] = tail ? sum[d] + wk * load_lanes(components[d] + begin + full) : sum[d];
+  }
   Vector<D> value;
   for (int d = 0; d < D; ++d) value[d] = (sum[d][0] + sum[d][1]) + (sum[d][2] + sum[d][3]);
   return value;
 }
 
-/// sum over the pairs [begin, end) of w[k], in four partial sums as lane_sum.
-inline double lane_total(std::uint32_t begin, std::uint32_t end, const double* w) {
+/// sum over the pairs [begin, end) of w[k] (a PairBlock array), in four partial sums as
+/// lane_sum.
+[[gnu::always_inline]] inline double lane_total(std::uint32_t begin, std::uint32_t end, const double* w) {
   const std::size_t n = end - begin, full = n - n % 4;
   const double* weights = w + begin;
   Lanes sum{0, 0, 0, 0};
   for (std::size_t k = 0; k < full; k += 4) sum += load_lanes(weights + k);
-  for (std::size_t k = full; k < n; ++k) sum[k - full] += weights[k];
+  if (full < n) sum = first_lanes(n - full) ? sum + load_lanes(weights + full) : sum;
   return (sum[0] + sum[1]) + (sum[2] + sum[3]);
 }
 
