@@ -207,7 +207,8 @@ inline __m256d left_pack(__m256d values, __m256i permutation) {
 
 /// Appends the in-support candidates of `row` at pair n of `a` (j, x_ij, r^2), four
 /// candidates at a time: their distances in SIMD registers, a mask of the kept ones,
-/// left-packed by a permutation and stored whole (into the arrays' padding past the pairs). Returns the new pair count. The values and their order are the scalar loop's.
+/// left-packed by a permutation and stored whole (the last store reaches into the arrays'
+/// padding). Returns the new pair count. The values and their order are the scalar loop's.
 template <int D, bool Filtered>
 std::size_t keep_in_support(const CandidateRow<D>& row, const double* xi, double radius_sq, SweepScratch::Arrays& a,
                             std::size_t n, const std::uint8_t* labels, std::uint8_t wanted) {
@@ -231,7 +232,8 @@ std::size_t keep_in_support(const CandidateRow<D>& row, const double* xi, double
     } else {  // the row's last 1-3 candidates: masked loads read nothing past them
       const __m256i lanes = _mm256_cmpgt_epi64(_mm256_set1_epi64x(left), _mm256_setr_epi64x(0, 1, 2, 3));
       for (int d = 0; d < D; ++d) dx[d] = _mm256_sub_pd(centre[d], _mm256_maskload_pd(row.x[d] + m, lanes));
-      j = _mm_maskload_epi32(index + m, _mm_cmpgt_epi32(_mm_set1_epi32(static_cast<int>(left)), _mm_setr_epi32(0, 1, 2, 3)));
+      j = _mm_maskload_epi32(index + m,
+                             _mm_cmpgt_epi32(_mm_set1_epi32(static_cast<int>(left)), _mm_setr_epi32(0, 1, 2, 3)));
     }
     __m256d r2 = _mm256_mul_pd(dx[0], dx[0]);
     for (int d = 1; d < D; ++d) r2 = _mm256_add_pd(r2, _mm256_mul_pd(dx[d], dx[d]));

@@ -130,8 +130,8 @@ class Kernel;
 struct SweepScratch {
   struct Arrays {
     std::vector<std::uint32_t> offsets, j;
-    std::vector<std::uint32_t> kept;      ///< the scalar compaction's (builds without AVX2)
-    std::vector<double> candidate_r2;     ///< the same
+    std::vector<std::uint32_t> kept;   ///< the scalar compaction's (builds without AVX2)
+    std::vector<double> candidate_r2;  ///< the same
     std::array<std::vector<double>, 3> dx, dv;
     std::vector<double> r2, W, F, work;
     std::vector<std::vector<double>> gathered;

@@ -85,9 +85,7 @@ inline Lanes load_lanes(const double* p) {
 
 /// Lanes [0, count) set: the last, partial group of pairs (PairBlock arrays are padded, so
 /// it is loaded whole and blended).
-inline LaneMask first_lanes(std::size_t count) {
-  return LaneMask{0, 1, 2, 3} < static_cast<std::int64_t>(count);
-}
+inline LaneMask first_lanes(std::size_t count) { return LaneMask{0, 1, 2, 3} < static_cast<std::int64_t>(count); }
 
 /// sum over the pairs [begin, end) of w[k] times the pair's vector in `components` (arrays
 /// of a PairBlock), in four interleaved partial sums added in a fixed order (independent
