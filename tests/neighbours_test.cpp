@@ -118,6 +118,40 @@ TEST_CASE("cell search matches brute force on random particles in 2D and 3D") {
   }
 }
 
+TEST_CASE("a filtered sweep keeps exactly the in-support neighbours with the wanted label") {
+  for (int dimension : {2, 3}) {
+    INFO("dimension " << dimension);
+    const auto p = make_particles(dimension, random_points(dimension == 2 ? 800 : 600, dimension, 0.0, 1.0, 13));
+    const double radius = 0.09;
+    std::vector<std::uint8_t> labels(p.total_count());
+    std::mt19937 rng(5);
+    for (auto& label : labels) label = static_cast<std::uint8_t>(rng() % 3);
+    const std::uint8_t wanted = 2;
+    PairSet expected;
+    for (const auto& pair : brute_force(p, radius))
+      if (labels[pair.second] == wanted) expected.insert(pair);
+    REQUIRE(expected.size() > 100);  // enough pairs for the check to mean something
+
+    CellGrid grid;
+    grid.configure(dimension, {0, 0, 0}, {1, 1, 1}, radius);
+    grid.build(p, p.total_count());
+    std::vector<std::vector<std::uint32_t>> rows(p.fluid_count());
+    SweepScratch scratch;
+    const DistanceKernel kernel;
+    sweep_pairs(
+        grid, p, 0, p.fluid_count(), radius, kernel, false, scratch,
+        [&](const PairBlock& block) {
+          for (std::size_t i = block.first; i < block.last; ++i)
+            for (std::uint32_t k = block.begin(i); k < block.end(i); ++k) rows[i].push_back(block.j[k]);
+        },
+        SourceFilter{labels.data(), wanted});
+    PairSet found;
+    for (std::size_t i = 0; i < rows.size(); ++i)
+      for (const std::uint32_t j : rows[i]) found.insert({static_cast<std::uint32_t>(i), j});
+    CHECK(found == expected);
+  }
+}
+
 TEST_CASE("particles outside the grid bounds are clamped and still found") {
   for (int dimension : {2, 3}) {
     const auto p = make_particles(dimension, random_points(400, dimension, -0.5, 1.5, 11));

@@ -77,20 +77,14 @@ double pair_dot(const std::array<const double*, 3>& a, const std::array<const do
 using Lanes = double __attribute__((vector_size(4 * sizeof(double))));
 using LaneMask = std::int64_t __attribute__((vector_size(4 * sizeof(std::int64_t))));
 
-inline Lanes load_lanes(const double* p) {
-  Lanes v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-
-/// Lanes [0, count) set: the last, partial group of pairs (PairBlock arrays are padded, so
-/// it is loaded whole and blended).
-inline LaneMask first_lanes(std::size_t count) { return LaneMask{0, 1, 2, 3} < static_cast<std::int64_t>(count); }
+/// v = p[0, 4), unaligned. (An output argument: a function returning a 32-byte vector has
+/// another ABI with AVX than without, which GCC warns of in portable builds, -Wpsabi.)
+inline void load_lanes(Lanes& v, const double* p) { std::memcpy(&v, p, sizeof v); }
 
 /// sum over the pairs [begin, end) of w[k] times the pair's vector in `components` (arrays
 /// of a PairBlock), in four interleaved partial sums added in a fixed order (independent
-/// chains, one SIMD register per component; the last n % 4 pairs go to lanes 0, 1, 2; the
-/// result depends on the neighbour order only, never on the thread count).
+/// chains, one SIMD register per component; the last n % 4 pairs go to the first n % 4
+/// lanes; the result depends on the neighbour order only, never on the thread count).
 template <int D>
 [[gnu::always_inline]] inline Vector<D> lane_sum(const std::array<const double*, 3>& components, std::uint32_t begin,
                                                  std::uint32_t end, const double* w) {
@@ -98,14 +92,21 @@ template <int D>
   const double* weights = w + begin;
   std::array<Lanes, D> sum;
   for (int d = 0; d < D; ++d) sum[d] = Lanes{0, 0, 0, 0};
+  Lanes wk, ck;
   for (std::size_t k = 0; k < full; k += 4) {
-    const Lanes wk = load_lanes(weights + k);
-    for (int d = 0; d < D; ++d) sum[d] += wk * load_lanes(components[d] + begin + k);
+    load_lanes(wk, weights + k);
+    for (int d = 0; d < D; ++d) {
+      load_lanes(ck, components[d] + begin + k);
+      sum[d] += wk * ck;
+    }
   }
-  if (full < n) {
-    const LaneMask tail = first_lanes(n - full);
-    const Lanes wk = load_lanes(weights + full);
-    for (int d = 0; d < D; ++d) sum[d] = tail ? sum[d] + wk * load_lanes(components[d] + begin + full) : sum[d];
+  if (full < n) {  // the last, partial group: loaded whole (PairBlock arrays are padded), blended
+    const LaneMask tail = LaneMask{0, 1, 2, 3} < static_cast<std::int64_t>(n - full);
+    load_lanes(wk, weights + full);
+    for (int d = 0; d < D; ++d) {
+      load_lanes(ck, components[d] + begin + full);
+      sum[d] = tail ? sum[d] + wk * ck : sum[d];
+    }
   }
   Vector<D> value;
   for (int d = 0; d < D; ++d) value[d] = (sum[d][0] + sum[d][1]) + (sum[d][2] + sum[d][3]);
@@ -117,9 +118,15 @@ template <int D>
 [[gnu::always_inline]] inline double lane_total(std::uint32_t begin, std::uint32_t end, const double* w) {
   const std::size_t n = end - begin, full = n - n % 4;
   const double* weights = w + begin;
-  Lanes sum{0, 0, 0, 0};
-  for (std::size_t k = 0; k < full; k += 4) sum += load_lanes(weights + k);
-  if (full < n) sum = first_lanes(n - full) ? sum + load_lanes(weights + full) : sum;
+  Lanes sum{0, 0, 0, 0}, wk;
+  for (std::size_t k = 0; k < full; k += 4) {
+    load_lanes(wk, weights + k);
+    sum += wk;
+  }
+  if (full < n) {
+    load_lanes(wk, weights + full);
+    sum = LaneMask{0, 1, 2, 3} < static_cast<std::int64_t>(n - full) ? sum + wk : sum;
+  }
   return (sum[0] + sum[1]) + (sum[2] + sum[3]);
 }
 
