@@ -123,9 +123,9 @@ json bench_scene(std::size_t particles, int dimension, const std::string& varian
 /// The paper's rates (cubic spline, continuity, symmetric pressure, Monaghan AV with beta = 0,
 /// XSPH with rho_j) hand-fused: what the composed sweep is compared with. It uses the same
 /// technique as the composed sweep (the framework's sweep_pairs gathers the neighbours, the
-/// kernel and the j values once per block; per-pair weights in unit-stride loops; 4-lane
-/// sums), but computes all four terms in one loop over each particle's pairs, with no virtual
-/// call and no term boundary. 2D only.
+/// kernel and the j values once per block; per-pair weights in unit-stride loops over whole
+/// groups of four, as pair_weights; 4-lane sums), but computes all four terms in one loop over each particle's pairs,
+/// with no virtual call and no term boundary. 2D only.
 void fused_paper_rates(Simulation& s, double alpha, double epsilon) {
   ParticleSet& p = s.particles();
   const SceneContext& c = s.context();
@@ -158,7 +158,9 @@ void fused_paper_rates(Simulation& s, double alpha, double epsilon) {
         for (std::size_t i = b.first; i < b.last; ++i) {
           const std::uint32_t begin = b.begin(i), end = b.end(i);
           const double rhoi = rho[i], ci = snd[i], pi_term = p_over_rho2[i];
-          for (std::uint32_t k = begin; k < end; ++k) {
+          const std::uint32_t groups_end = begin + ((end - begin + 3) & ~std::uint32_t{3});  // as pair_weights
+#pragma omp simd
+          for (std::uint32_t k = begin; k < groups_end; ++k) {
             const double v_dot_x = dvx[k] * dx[k] + dvy[k] * dy[k];
             wr[k] = vol_j[k] * v_dot_x * F[k];
             const double phi = h * v_dot_x / (r2[k] + eta2);

@@ -374,16 +374,21 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
   const double radius_sq = radius * radius;
   const int D = particles.dimension();
   scratch.per_thread.resize(static_cast<std::size_t>(omp_get_max_threads()));
-  const std::size_t count = last_particle - first_particle;
-  const auto blocks = static_cast<std::ptrdiff_t>((count + kPairBlockSize - 1) / kPairBlockSize);
+  // Blocks start at multiples of kPairBlockSize (the first one may be shorter): with fields on
+  // cache-line boundaries (ParticleSet), two threads never write rows in one cache line.
+  const std::size_t base = first_particle - first_particle % kPairBlockSize;
+  const auto blocks = last_particle <= first_particle
+                          ? std::ptrdiff_t{0}
+                          : static_cast<std::ptrdiff_t>((last_particle - base + kPairBlockSize - 1) / kPairBlockSize);
 #pragma omp parallel
   {
     SweepScratch::Arrays& a = scratch.per_thread[static_cast<std::size_t>(omp_get_thread_num())];
     a.gathered.resize(std::max(a.gathered.size(), gathered_fields.size()));
 #pragma omp for schedule(dynamic, 2)
     for (std::ptrdiff_t b = 0; b < blocks; ++b) {
-      const std::size_t first = first_particle + static_cast<std::size_t>(b) * kPairBlockSize;
-      const std::size_t last = std::min(last_particle, first + kPairBlockSize);
+      const std::size_t block_start = base + static_cast<std::size_t>(b) * kPairBlockSize;
+      const std::size_t first = std::max(first_particle, block_start);
+      const std::size_t last = std::min(last_particle, block_start + kPairBlockSize);
       const std::uint8_t* labels = source.labels;
       const std::uint8_t wanted = source.wanted;
       const std::size_t pairs =
@@ -391,6 +396,9 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
                                      : gather_block<3, false>(grid, x, first, last, radius_sq, a, labels, wanted))
                            : (D == 2 ? gather_block<2, true>(grid, x, first, last, radius_sq, a, labels, wanted)
                                      : gather_block<3, true>(grid, x, first, last, radius_sq, a, labels, wanted));
+      // The padding of j holds a valid index (a term's last, partial group of four reads fields there).
+      if (a.j.size() < pairs + kPairPadding) grow(a, D, pairs + kPairPadding);
+      std::fill_n(a.j.data() + pairs, kPairPadding, static_cast<std::uint32_t>(first));
       kernel.evaluate(a.r2.data(), a.W.data(), a.F.data(), pairs);
       if (a.work.size() < pairs + kPairPadding) a.work.resize(std::max(pairs + kPairPadding, 2 * a.work.size()));
       PairBlock block;

@@ -21,18 +21,21 @@ class Continuity : public PairTerm {
   }
   void accumulate(const PairBlock& block) const override {
     const PairFields& f = fields_;
+    const double *volume_j = block.at_neighbours(f.volume), *F = block.F;
+    const auto dx = block.dx, dv = block.dv;
     for_each_particle(block, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
       constexpr int D = decltype(dim)::value;
-      const double *volume_j = block.at_neighbours(f.volume), *F = block.F;
-      const auto dx = block.dx, dv = block.dv;
-      double* __restrict w = block.work;  // grad_i W_ij = F x_ij
-      if (correction_.enabled) {          // v_ij . L_i grad W_ij
+      double sum;                 // grad_i W_ij = F x_ij
+      if (correction_.enabled) {  // v_ij . L_i grad W_ij
         const Matrix<D> L = matrix_row<D>(correction_.L, i);
-        for (std::uint32_t k = begin; k < end; ++k) w[k] = volume_j[k] * row<D>(dv, k).dot(L * row<D>(dx, k)) * F[k];
+        sum = weighted_total(block, begin, end, [&](std::uint32_t k) {
+          return volume_j[k] * row<D>(dv, k).dot(L * row<D>(dx, k)) * F[k];
+        });
       } else {
-        for (std::uint32_t k = begin; k < end; ++k) w[k] = volume_j[k] * pair_dot<D>(dv, dx, k) * F[k];
+        sum = weighted_total(block, begin, end,
+                             [&](std::uint32_t k) { return volume_j[k] * pair_dot<D>(dv, dx, k) * F[k]; });
       }
-      drho_[i] += f.rho[i] * lane_total(begin, end, w);
+      drho_[i] += f.rho[i] * sum;
     });
   }
 

@@ -93,8 +93,9 @@ class CellGrid {
 /// grad_i W_ij = F[k] x_ij; when asked for, v_ij = v_i - v_j in dv[d][k], and the values
 /// field[j[k]] of the fields the sweep gathered (at_neighbours). Every per-pair array has
 /// kPairPadding readable entries past the block's last pair (whole SIMD loads of a last,
-/// partial group of pairs; their values are unspecified, possibly Inf or NaN, and a result
-/// never depends on them). Valid only during the call it is passed to.
+/// partial group of pairs; j holds a valid particle index there, the other values are
+/// unspecified, possibly Inf or NaN, and a result never depends on them). Valid only during
+/// the call it is passed to.
 struct PairBlock {
   int dimension = 2;
   std::size_t first = 0, last = 0;

@@ -130,17 +130,35 @@ template <int D>
   return (sum[0] + sum[1]) + (sum[2] + sum[3]);
 }
 
+/// Computes w[k] = weight(k) into block.work for the pairs [begin, end) rounded up to whole
+/// groups of four (what lane_sum and lane_total load): one vector loop without a remainder
+/// and without alias checks (omp simd). Past `end`, weight runs on the next particle's pairs
+/// or on the block's padding (PairBlock: valid j, other values unspecified); lane_sum and
+/// lane_total blend those lanes away. So weight must only read the block's pair arrays,
+/// fields at j[k] and values of i.
+template <class Weight>
+const double* pair_weights(const PairBlock& block, std::uint32_t begin, std::uint32_t end, Weight& weight) {
+  double* __restrict w = block.work;
+  const std::uint32_t groups_end = begin + ((end - begin + 3) & ~std::uint32_t{3});
+#pragma omp simd
+  for (std::uint32_t k = begin; k < groups_end; ++k) w[k] = weight(k);
+  return w;
+}
+
 /// sum over the pairs [begin, end) of weight(k) times the pair's vector in `components`: the
 /// shape of most pair terms (grad_i W_ij = F x_ij, so a gradient sum is weighted_sum(block,
-/// block.dx, ..., coefficient_k F[k])). The weights are computed first into block.work, a
-/// loop without a reduction that vectorises when weight reads unit-stride arrays (the block's
-/// pair arrays and PairBlock::at_neighbours), then summed by lane_sum.
+/// block.dx, ..., coefficient_k F[k])). The weights are computed first (pair_weights), then
+/// summed by lane_sum.
 template <int D, class Weight>
 Vector<D> weighted_sum(const PairBlock& block, const std::array<const double*, 3>& components, std::uint32_t begin,
                        std::uint32_t end, Weight&& weight) {
-  double* __restrict w = block.work;
-  for (std::uint32_t k = begin; k < end; ++k) w[k] = weight(k);
-  return lane_sum<D>(components, begin, end, w);
+  return lane_sum<D>(components, begin, end, pair_weights(block, begin, end, weight));
+}
+
+/// sum over the pairs [begin, end) of weight(k) (pair_weights, then lane_total).
+template <class Weight>
+double weighted_total(const PairBlock& block, std::uint32_t begin, std::uint32_t end, Weight&& weight) {
+  return lane_total(begin, end, pair_weights(block, begin, end, weight));
 }
 
 /// Option of the terms that can use the kernel gradient correction (plugin

@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <map>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,23 @@ namespace sphlab {
 enum class Kind : std::uint8_t { fluid = 0, wall = 1 };
 inline constexpr int kPersistentKinds = 2;
 const char* kind_name(Kind kind);
+
+/// Allocates on cache-line boundaries: a field's rows split into blocks of whole cache lines
+/// (8 doubles), so threads that write neighbouring blocks of rows never share a line.
+template <class T>
+struct CacheLineAllocator {
+  using value_type = T;
+  static constexpr std::align_val_t kAlignment{64};
+  CacheLineAllocator() = default;
+  template <class U>
+  CacheLineAllocator(const CacheLineAllocator<U>&) {}
+  T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), kAlignment)); }
+  void deallocate(T* p, std::size_t n) { ::operator delete(p, n * sizeof(T), kAlignment); }
+  template <class U>
+  bool operator==(const CacheLineAllocator<U>&) const {
+    return true;
+  }
+};
 
 class ParticleSet {
  public:
@@ -125,7 +143,7 @@ class ParticleSet {
   int dimension_;
   std::array<std::size_t, kPersistentKinds> counts_{0, 0};
   std::size_t total_count_ = 0;
-  std::map<std::string, std::vector<double>> fields_;
+  std::map<std::string, std::vector<double, CacheLineAllocator<double>>> fields_;
   std::vector<std::uint8_t> kind_;
   std::vector<std::size_t> halo_source_;
   std::vector<double> remote_keys_;
