@@ -260,3 +260,33 @@ TEST_CASE("the grid's parallel counting sort gives the serial order on any threa
     CHECK(starts[0] == starts[2]);
   }
 }
+
+TEST_CASE("sweep blocks start at multiples of the block size, on fields that start on cache lines") {
+  // So that two threads never write one cache line of a field (false sharing).
+  ParticleSet p = make_particles(2, {});
+  p.add_field("rho");
+  p.resize_persistent(100);
+  for (const char* name : {"x", "y", "rho"}) CHECK(reinterpret_cast<std::uintptr_t>(p.field(name)) % 64 == 0);
+  auto x = p.vector_field(ParticleSet::position_names());
+  for (std::size_t i = 0; i < 100; ++i) {
+    x[0][i] = 0.1 * static_cast<double>(i % 10);
+    x[1][i] = 0.1 * static_cast<double>(i / 10);
+  }
+  CellGrid grid;
+  grid.configure(2, {0, 0, 0}, {1, 1, 0}, 0.25);
+  grid.build(p, p.total_count());
+  const DistanceKernel kernel;
+  SweepScratch scratch;
+  std::vector<std::pair<std::size_t, std::size_t>> blocks;
+  bool padding_valid = true;
+  sweep_pairs(grid, p, 5, 40, 0.25, kernel, false, scratch, [&](const PairBlock& block) {
+    blocks.emplace_back(block.first, block.last);
+    const std::uint32_t pairs = block.end(block.last - 1);
+    for (std::size_t k = pairs; k < pairs + kPairPadding; ++k) padding_valid &= block.j[k] < p.total_count();
+  });
+  std::sort(blocks.begin(), blocks.end());
+  static_assert(kPairBlockSize == 16, "the expected blocks below assume 16 particles per block");
+  const std::vector<std::pair<std::size_t, std::size_t>> expected{{5, 16}, {16, 32}, {32, 40}};
+  CHECK(blocks == expected);
+  CHECK(padding_valid);  // a term's last partial group of four reads fields at j there
+}

@@ -1,0 +1,84 @@
+// The pair-term plumbing of pair_pass.hpp: weighted sums over rows of a block, whose last
+// partial group of four runs past the row.
+#include "sphlab/pair_pass.hpp"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "sphlab/neighbours.hpp"  // PairBlock, kPairPadding
+
+using namespace sphlab;
+
+namespace {
+
+/// A block of rows of 0-9 pairs with random per-pair values; the padding past the last pair
+/// holds NaN (j: a valid index), as a PairBlock may.
+struct SyntheticBlock {
+  std::vector<std::uint32_t> offsets, j;
+  std::vector<double> dx, dy, F, work, field;
+  PairBlock block;
+  explicit SyntheticBlock(unsigned seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> value(-1.0, 1.0);
+    const std::size_t rows = 12, particles = 50;
+    offsets.push_back(0);
+    for (std::size_t r = 0; r < rows; ++r) offsets.push_back(offsets.back() + static_cast<std::uint32_t>(r % 10));
+    const std::size_t pairs = offsets.back(), padded = pairs + kPairPadding;
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    for (auto* a : {&dx, &dy, &F}) {
+      a->assign(padded, nan);
+      for (std::size_t k = 0; k < pairs; ++k) (*a)[k] = value(rng);
+    }
+    work.assign(padded, nan);
+    j.assign(padded, 0);
+    for (std::size_t k = 0; k < pairs; ++k) j[k] = static_cast<std::uint32_t>(rng() % particles);
+    field.resize(particles);
+    for (double& f : field) f = value(rng);
+    block.dimension = 2;
+    block.first = 0;
+    block.last = rows;
+    block.offsets = offsets.data();
+    block.j = j.data();
+    block.dx = {dx.data(), dy.data(), nullptr};
+    block.F = F.data();
+    block.work = work.data();
+  }
+};
+
+}  // namespace
+
+TEST_CASE("weighted_sum and weighted_total equal the sums over each row, whatever its length") {
+  for (unsigned seed : {1u, 2u, 3u}) {
+    SyntheticBlock s(seed);
+    const PairBlock& block = s.block;
+    for (std::size_t i = block.first; i < block.last; ++i) {
+      const std::uint32_t begin = block.begin(i), end = block.end(i);
+      const auto weight = [&](std::uint32_t k) { return s.field[block.j[k]] * block.F[k]; };
+      double expected_x = 0, expected_y = 0, expected_total = 0;
+      std::vector<double> w(end - begin + kPairPadding);
+      for (std::uint32_t k = begin; k < end; ++k) {
+        expected_x += weight(k) * s.dx[k];
+        expected_y += weight(k) * s.dy[k];
+        expected_total += weight(k);
+        w[k - begin] = weight(k);
+      }
+      const Vector<2> sum = weighted_sum<2>(block, block.dx, begin, end, weight);
+      const double total = weighted_total(block, begin, end, weight);
+      INFO("row " << i << " of " << end - begin << " pairs");
+      // Past the row the weights see the next row or the NaN padding: blended away.
+      CHECK(sum[0] == Approx(expected_x).margin(1e-14));
+      CHECK(sum[1] == Approx(expected_y).margin(1e-14));
+      CHECK(total == Approx(expected_total).margin(1e-14));
+      // Bit for bit lane_sum and lane_total of the same weights (the order of the partial sums).
+      const std::array<const double*, 3> shifted{s.dx.data() + begin, s.dy.data() + begin, nullptr};
+      const Vector<2> lanes = lane_sum<2>(shifted, 0, end - begin, w.data());
+      CHECK(sum[0] == lanes[0]);
+      CHECK(sum[1] == lanes[1]);
+      CHECK(total == lane_total(0, end - begin, w.data()));
+    }
+  }
+}
