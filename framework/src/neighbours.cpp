@@ -329,9 +329,26 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
   return n;
 }
 
-/// Per pair k of the block: out[s][k] = fields[s][j[k]], and with `relative_velocity` dv[d][k] =
-/// v_i - v_j. One loop per field (a load of j, a load at j, a unit-stride store: every pointer
-/// in a register, whatever the number of fields).
+/// targets[s][k] = sources[s][j[k]] for the pairs [0, pairs) of S fields, in one loop: j[k]
+/// loaded once for all of them, every pointer in a register.
+template <std::size_t S>
+void gather_fields(const std::uint32_t* __restrict j, std::uint32_t pairs, const double* const* sources,
+                   double* const* targets) {
+  std::array<const double*, S> in;
+  std::array<double*, S> out;
+  for (std::size_t s = 0; s < S; ++s) {
+    in[s] = sources[s];
+    out[s] = targets[s];
+  }
+#pragma GCC unroll 2
+  for (std::uint32_t k = 0; k < pairs; ++k) {
+    const std::uint32_t jk = j[k];
+    for (std::size_t s = 0; s < S; ++s) out[s][k] = in[s][jk];
+  }
+}
+
+/// Per pair k of the block: out[s][k] = fields[s][j[k]] (up to 6 fields per loop), and with
+/// `relative_velocity` dv[d][k] = v_i - v_j.
 template <int D>
 void gather_values(const std::array<const double*, 3>& v, bool relative_velocity, std::span<const double* const> fields,
                    const PairBlock& block, std::vector<std::vector<double>>& out, std::vector<double*>& values,
@@ -343,21 +360,45 @@ void gather_values(const std::array<const double*, 3>& v, bool relative_velocity
   for (std::size_t s = 0; s < fields.size(); ++s) {
     if (out[s].size() < padded) out[s].resize(std::max<std::size_t>(padded, 2 * out[s].size()));
     values[s] = out[s].data();
-    const double* __restrict source = fields[s];
-    double* __restrict target = values[s];
-#pragma GCC unroll 4
-    for (std::uint32_t k = 0; k < pairs; ++k) target[k] = source[j[k]];
+  }
+  for (std::size_t s = 0; s < fields.size(); s += 6) {
+    const double* const* sources = fields.data() + s;
+    double* const* targets = values.data() + s;
+    switch (std::min<std::size_t>(fields.size() - s, 6)) {
+      case 1:
+        gather_fields<1>(j, pairs, sources, targets);
+        break;
+      case 2:
+        gather_fields<2>(j, pairs, sources, targets);
+        break;
+      case 3:
+        gather_fields<3>(j, pairs, sources, targets);
+        break;
+      case 4:
+        gather_fields<4>(j, pairs, sources, targets);
+        break;
+      case 5:
+        gather_fields<5>(j, pairs, sources, targets);
+        break;
+      default:
+        gather_fields<6>(j, pairs, sources, targets);
+        break;
+    }
   }
   if (!relative_velocity) return;
+  std::array<double*, D> target;
   for (int d = 0; d < D; ++d) {
     if (dv_out[d].size() < padded) dv_out[d].resize(std::max<std::size_t>(padded, 2 * dv_out[d].size()));
-    const double* __restrict source = v[d];
-    double* __restrict target = dv_out[d].data();
-    for (std::size_t i = block.first; i < block.last; ++i) {
-      const double vi = source[i];
-      const std::uint32_t k_end = block.end(i);
-#pragma GCC unroll 4
-      for (std::uint32_t k = block.begin(i); k < k_end; ++k) target[k] = vi - source[j[k]];
+    target[d] = dv_out[d].data();
+  }
+  for (std::size_t i = block.first; i < block.last; ++i) {
+    std::array<double, D> vi;
+    for (int d = 0; d < D; ++d) vi[d] = v[d][i];
+    const std::uint32_t k_end = block.end(i);
+#pragma GCC unroll 2
+    for (std::uint32_t k = block.begin(i); k < k_end; ++k) {
+      const std::uint32_t jk = j[k];
+      for (int d = 0; d < D; ++d) target[d][k] = vi[d] - v[d][jk];
     }
   }
 }
