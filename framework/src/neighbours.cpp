@@ -347,6 +347,10 @@ void gather_fields(const std::uint32_t* __restrict j, std::uint32_t pairs, const
   }
 }
 
+/// gather_fields for 1 to 6 fields.
+constexpr std::array kGatherFields{gather_fields<1>, gather_fields<2>, gather_fields<3>,
+                                   gather_fields<4>, gather_fields<5>, gather_fields<6>};
+
 /// Per pair k of the block: out[s][k] = fields[s][j[k]] (up to 6 fields per loop), and with
 /// `relative_velocity` dv[d][k] = v_i - v_j.
 template <int D>
@@ -361,29 +365,10 @@ void gather_values(const std::array<const double*, 3>& v, bool relative_velocity
     if (out[s].size() < padded) out[s].resize(std::max<std::size_t>(padded, 2 * out[s].size()));
     values[s] = out[s].data();
   }
-  for (std::size_t s = 0; s < fields.size(); s += 6) {
+  for (std::size_t s = 0; s < fields.size(); s += kGatherFields.size()) {
     const double* const* sources = fields.data() + s;
     double* const* targets = values.data() + s;
-    switch (std::min<std::size_t>(fields.size() - s, 6)) {
-      case 1:
-        gather_fields<1>(j, pairs, sources, targets);
-        break;
-      case 2:
-        gather_fields<2>(j, pairs, sources, targets);
-        break;
-      case 3:
-        gather_fields<3>(j, pairs, sources, targets);
-        break;
-      case 4:
-        gather_fields<4>(j, pairs, sources, targets);
-        break;
-      case 5:
-        gather_fields<5>(j, pairs, sources, targets);
-        break;
-      default:
-        gather_fields<6>(j, pairs, sources, targets);
-        break;
-    }
+    kGatherFields[std::min<std::size_t>(fields.size() - s, kGatherFields.size()) - 1](j, pairs, sources, targets);
   }
   if (!relative_velocity) return;
   std::array<double*, D> target;
