@@ -280,13 +280,18 @@ TEST_CASE("sweep blocks start at multiples of the block size, on fields that sta
   std::vector<std::pair<std::size_t, std::size_t>> blocks;
   bool padding_valid = true;
   sweep_pairs(grid, p, 5, 40, 0.25, kernel, false, scratch, [&](const PairBlock& block) {
-    blocks.emplace_back(block.first, block.last);
     const std::uint32_t pairs = block.end(block.last - 1);
-    for (std::size_t k = pairs; k < pairs + kPairPadding; ++k) padding_valid &= block.j[k] < p.total_count();
+    bool valid = true;
+    for (std::size_t k = pairs; k < pairs + kPairPadding; ++k) valid &= block.j[k] == block.first;
+#pragma omp critical
+    {
+      blocks.emplace_back(block.first, block.last);
+      padding_valid &= valid;
+    }
   });
   std::sort(blocks.begin(), blocks.end());
   static_assert(kPairBlockSize == 16, "the expected blocks below assume 16 particles per block");
   const std::vector<std::pair<std::size_t, std::size_t>> expected{{5, 16}, {16, 32}, {32, 40}};
   CHECK(blocks == expected);
-  CHECK(padding_valid);  // a term's last partial group of four reads fields at j there
+  CHECK(padding_valid);  // the block's first particle: a term's last partial group of four reads fields at j there
 }

@@ -107,6 +107,8 @@ struct PairBlock {
   const double* W = nullptr;
   const double* F = nullptr;
   /// One value per pair, free for a term to use during its accumulate() (per-pair weights).
+  /// weighted_sum and weighted_total write it for a particle's pairs and up to 3 past them
+  /// (pair_weights), so it does not keep values across their calls.
   double* work = nullptr;
   /// The gathered fields: gathered[s][k] = sources[s][j[k]].
   const double* const* sources = nullptr;
@@ -157,7 +159,8 @@ struct SourceFilter {
 };
 
 /// Calls on_block(block) for consecutive blocks of particles [first, last) (one kind's
-/// range), in parallel over blocks; the neighbours are the binned particles of `grid` within
+/// range; each block within one multiple of kPairBlockSize and the next, so the first may be
+/// shorter), in parallel over blocks; the neighbours are the binned particles of `grid` within
 /// `radius` that pass `source` (all of them, whatever their kind, by default).
 /// `kernel` fills W and F; with `relative_velocity`, dv is filled too; each field of
 /// `gathered_fields` (one value per particle) is gathered per pair. on_block must only write
