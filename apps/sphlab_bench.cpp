@@ -158,7 +158,7 @@ void fused_paper_rates(Simulation& s, double alpha, double epsilon) {
         for (std::size_t i = b.first; i < b.last; ++i) {
           const std::uint32_t begin = b.begin(i), end = b.end(i);
           const double rhoi = rho[i], ci = snd[i], pi_term = p_over_rho2[i];
-          const std::uint32_t groups_end = begin + ((end - begin + 3) & ~std::uint32_t{3});  // as pair_weights
+          const std::uint32_t groups_end = lane_groups_end(begin, end);  // as pair_weights
 #pragma omp simd
           for (std::uint32_t k = begin; k < groups_end; ++k) {
             const double v_dot_x = dvx[k] * dx[k] + dvy[k] * dy[k];

@@ -136,10 +136,15 @@ template <int D>
 /// or on the block's padding (PairBlock: valid j, other values unspecified); lane_sum and
 /// lane_total blend those lanes away. So weight must only read the block's pair arrays,
 /// fields at j[k] and values of i.
+/// end rounded up to whole groups of four pairs from begin (the groups lane_sum loads).
+inline std::uint32_t lane_groups_end(std::uint32_t begin, std::uint32_t end) {
+  return begin + ((end - begin + 3) & ~std::uint32_t{3});
+}
+
 template <class Weight>
 const double* pair_weights(const PairBlock& block, std::uint32_t begin, std::uint32_t end, Weight& weight) {
   double* __restrict w = block.work;
-  const std::uint32_t groups_end = begin + ((end - begin + 3) & ~std::uint32_t{3});
+  const std::uint32_t groups_end = lane_groups_end(begin, end);
 #pragma omp simd
   for (std::uint32_t k = begin; k < groups_end; ++k) w[k] = weight(k);
   return w;
