@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # A/B benchmark of two builds: alternates `sphlab-bench case` runs of build A and build B
-# (ABAB..., one at a time, one thread) and prints the median particle-steps/s and ns per pair
-# of each. Usage: scripts/bench_ab.sh BUILD_A BUILD_B [PAIRS] [CASE ARGS...]
+# (ABAB..., one at a time, one thread unless THREADS is set) and prints the median
+# particle-steps/s, ns per pair and binning time per step of each.
+# Usage: [THREADS=N] scripts/bench_ab.sh BUILD_A BUILD_B [PAIRS] [CASE ARGS...]
 #   e.g. scripts/bench_ab.sh /tmp/old/build build 5 --particles 100000 --dimension 2
 # Run on a quiet machine: other jobs make the timings meaningless (docs/benchmarks.md).
 set -euo pipefail
@@ -11,7 +12,7 @@ args=("$@"); [ ${#args[@]} -eq 0 ] && args=(--particles 100000)
 out=$(mktemp); trap 'rm -f "$out"' EXIT
 for ((k = 0; k < pairs; ++k)); do
   for build in "$a" "$b"; do
-    echo "$build $("$build/sphlab-bench" case "${args[@]}" --threads 1 --reps 3 2>/dev/null | tail -1)" >> "$out"
+    echo "$build $("$build/sphlab-bench" case "${args[@]}" --threads "${THREADS:-1}" --reps 3 2>/dev/null | tail -1)" >> "$out"
   done
 done
 /usr/bin/python3 - "$out" "$a" "$b" <<'PY'
@@ -24,6 +25,7 @@ for build in sys.argv[2:]:
     r = rows[build]
     rate = statistics.median(x["particle_steps_per_s"] for x in r) / 1e6
     pair = statistics.median(x["ns_per_pair"] for x in r)
+    binning = statistics.median(x["binning_s"] for x in r) * 1e3
     rates = ", ".join("%.2f" % (x["particle_steps_per_s"] / 1e6) for x in r)
-    print(f"{build}: {len(r)} runs, median {rate:.3f} M particle-steps/s, {pair:.2f} ns/pair (rates {rates})")
+    print(f"{build}: {len(r)} runs, median {rate:.3f} M particle-steps/s, {pair:.2f} ns/pair, binning {binning:.3f} ms/step (rates {rates})")
 PY

@@ -50,98 +50,128 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
   resize_with_slack(cell_of_, count);
   resize_with_slack(sorted_, count);
   resize_with_slack(rank_, count);
-  const std::size_t cells = cell_start_.size() - 1;
   for (int d = 0; d < dimension_; ++d) resize_with_slack(sorted_x_[d], count);
   const auto n = static_cast<std::ptrdiff_t>(count);
-  // A stable counting sort in parallel: chunk t of the particles counts its cells into
-  // chunk_counts_[t], which then becomes the fill position of chunk t in each cell (cell by
-  // cell, chunks in order), so the order is the serial sort's on any thread count. Fewer
-  // chunks than threads where the grid has many more cells than particles (memory).
-  std::size_t chunks = 1;
+  const auto nx = static_cast<std::uint32_t>(cells_[0]);
+  const std::size_t lines = (cell_start_.size() - 1) / nx;
+  line_start_.resize(lines + 1);
+  // A stable sort in two counting passes, both in parallel, whose work grows with the
+  // particles and the lines of cells (the rows along x), not with the cells (in a tank, most
+  // of them hold air). Pass 1 sorts by line: chunk t of the particles counts its lines into
+  // line_counts_[t], which then becomes chunk t's fill position in each line (line by line,
+  // chunks in order). Pass 2 sorts each line by the cell along x, then by order key within a
+  // cell, each thread the lines of its share of the particles. The order is the serial
+  // stable sort's on any thread count.
 #pragma omp parallel
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     const auto T = static_cast<std::size_t>(omp_get_num_threads());
 #pragma omp single
     {
-      chunks = std::clamp<std::size_t>(8 * count / std::max<std::size_t>(cells, 1), 1, T);  // <= 32 B per particle
-      resize_with_slack(chunk_counts_, chunks * cells);
+      resize_with_slack(line_counts_, T * lines);
+      resize_with_slack(x_counts_, T * (nx + std::size_t{1}));
       range_totals_.assign(T, 0);
     }
-    const bool sorts = t < chunks;
-    const std::size_t chunk_first = count * t / chunks, chunk_last = sorts ? count * (t + 1) / chunks : chunk_first;
+    const std::size_t chunk_first = count * t / T, chunk_last = count * (t + 1) / T;
     // Local pointers: the uint32 stores below could otherwise alias every member.
-    std::uint32_t* __restrict counts = sorts ? chunk_counts_.data() + t * cells : nullptr;
+    std::uint32_t* __restrict counts = line_counts_.data() + t * lines;
+    std::uint32_t* __restrict all_counts = line_counts_.data();
     std::uint32_t* __restrict cell_of = cell_of_.data();
-    std::uint32_t* __restrict rank = rank_.data();
+    std::uint32_t* __restrict by_line = rank_.data();  // pass 1's output, until the ranks are written
     std::uint32_t* __restrict sorted = sorted_.data();
     std::uint32_t* __restrict start = cell_start_.data();
-    std::uint32_t* __restrict chunk_counts = chunk_counts_.data();
-    const CellGrid& grid = *this;
-    if (sorts) {
-      std::fill(counts, counts + cells, 0u);
+    std::uint32_t* __restrict line_start = line_start_.data();
+    std::fill(counts, counts + lines, 0u);
+    {
+      const CellGrid& grid = *this;
       const int D = dimension_;
       const std::array<int, 3> extent = cells_;
       for (std::size_t i = chunk_first; i < chunk_last; ++i) {
         std::size_t cell = 0;
         for (int d = D - 1; d >= 0; --d) cell = cell * extent[d] + grid.cell_coordinate(d, x[d][i]);
         cell_of[i] = static_cast<std::uint32_t>(cell);
-        ++counts[cell];
+        ++counts[cell / nx];
       }
     }
 #pragma omp barrier
-    // Exclusive scan over (cell, chunk), the cells split in T ranges: range totals first.
-    const std::size_t cell_first = cells * t / T, cell_last = cells * (t + 1) / T;
+    // Exclusive scan over (line, chunk), the lines split in T ranges: range totals first.
+    const std::size_t line_first = lines * t / T, line_last = lines * (t + 1) / T;
     std::uint32_t total = 0;
-    for (std::size_t k = 0; k < chunks; ++k)
-      for (std::size_t c = cell_first; c < cell_last; ++c) total += chunk_counts[k * cells + c];
+    for (std::size_t k = 0; k < T; ++k)
+      for (std::size_t l = line_first; l < line_last; ++l) total += all_counts[k * lines + l];
     range_totals_[t] = total;
 #pragma omp barrier
     std::uint32_t position = 0;
     for (std::size_t r = 0; r < t; ++r) position += range_totals_[r];
-    for (std::size_t c = cell_first; c < cell_last; ++c) {
-      start[c] = position;
-      for (std::size_t k = 0; k < chunks; ++k) {
-        const std::uint32_t in_chunk = chunk_counts[k * cells + c];
-        chunk_counts[k * cells + c] = position;
+    for (std::size_t l = line_first; l < line_last; ++l) {
+      line_start[l] = position;
+      for (std::size_t k = 0; k < T; ++k) {
+        const std::uint32_t in_chunk = all_counts[k * lines + l];
+        all_counts[k * lines + l] = position;
         position += in_chunk;
       }
     }
-    if (t + 1 == T) start[cells] = static_cast<std::uint32_t>(count);
+    if (t + 1 == T) line_start[lines] = start[lines * nx] = static_cast<std::uint32_t>(count);
 #pragma omp barrier
-    for (std::size_t i = chunk_first; i < chunk_last; ++i) {
-      const std::uint32_t k = counts[cell_of[i]]++;
-      rank[i] = k;
-      sorted[k] = static_cast<std::uint32_t>(i);
-    }
+    for (std::size_t i = chunk_first; i < chunk_last; ++i)
+      by_line[counts[cell_of[i] / nx]++] = static_cast<std::uint32_t>(i);
 #pragma omp barrier
-    if (order_keys != nullptr) {  // a few particles per cell: insertion sort, stable
-      const auto all_cells = static_cast<std::ptrdiff_t>(cells);
-#pragma omp for schedule(static)
-      for (std::ptrdiff_t c = 0; c < all_cells; ++c) {
-        const std::uint32_t begin = cell_start_[c], end = cell_start_[c + 1];
-        for (std::uint32_t k = begin + 1; k < end; ++k) {
-          const std::uint32_t moving = sorted_[k];
-          std::uint32_t m = k;
-          for (; m > begin && order_keys[sorted_[m - 1]] > order_keys[moving]; --m) sorted_[m] = sorted_[m - 1];
-          sorted_[m] = moving;
-        }
-        for (std::uint32_t k = begin; k < end; ++k) rank_[sorted_[k]] = k;
+    // Pass 2: the lines that start in [count t / T, count (t + 1) / T) of the sorted order.
+    const auto first_line_from = [&](std::size_t k) {
+      return static_cast<std::size_t>(std::lower_bound(line_start, line_start + lines, k) - line_start);
+    };
+    const std::size_t mine_first = t == 0 ? 0 : first_line_from(count * t / T);
+    const std::size_t mine_last = t + 1 == T ? lines : first_line_from(count * (t + 1) / T);
+    std::uint32_t* __restrict x_counts = x_counts_.data() + t * (nx + std::size_t{1});
+    for (std::size_t l = mine_first; l < mine_last; ++l) {
+      const std::uint32_t begin = line_start[l], end = line_start[l + 1];
+      std::uint32_t* cells = start + l * nx;
+      if (begin == end) {
+        std::fill(cells, cells + nx, begin);
+        continue;
       }
+      const auto line_cell = static_cast<std::uint32_t>(l * nx);
+      std::fill(x_counts, x_counts + nx, 0u);
+      for (std::uint32_t k = begin; k < end; ++k) ++x_counts[cell_of[by_line[k]] - line_cell];
+      std::uint32_t fill = begin;
+      for (std::uint32_t c = 0; c < nx; ++c) {
+        cells[c] = fill;
+        const std::uint32_t in_cell = x_counts[c];
+        x_counts[c] = fill;
+        fill += in_cell;
+      }
+      for (std::uint32_t k = begin; k < end; ++k) {
+        const std::uint32_t i = by_line[k];
+        sorted[x_counts[cell_of[i] - line_cell]++] = i;
+      }
+      if (order_keys != nullptr)  // a few particles per cell: insertion sort, stable, within cells only
+        for (std::uint32_t k = begin + 1; k < end; ++k) {
+          const std::uint32_t moving = sorted[k];
+          const std::uint32_t cell = cell_of[moving];
+          std::uint32_t m = k;
+          for (; m > begin && cell_of[sorted[m - 1]] == cell && order_keys[sorted[m - 1]] > order_keys[moving]; --m)
+            sorted[m] = sorted[m - 1];
+          sorted[m] = moving;
+        }
     }
+#pragma omp barrier
+    std::uint32_t* __restrict rank = rank_.data();
+#pragma omp for schedule(static) nowait
+    for (std::ptrdiff_t k = 0; k < n; ++k) rank[sorted[k]] = static_cast<std::uint32_t>(k);
     for (int d = 0; d < dimension_; ++d) {
       double* out = sorted_x_[d].data();
       const double* in = x[d];
 #pragma omp for schedule(static) nowait
-      for (std::ptrdiff_t k = 0; k < n; ++k) out[k] = in[sorted_[k]];
+      for (std::ptrdiff_t k = 0; k < n; ++k) out[k] = in[sorted[k]];
     }
   }
 }
 
 std::size_t CellGrid::memory_bytes() const {
-  std::size_t bytes = (cell_of_.capacity() + cell_start_.capacity() + sorted_.capacity() + rank_.capacity() +
-                       chunk_counts_.capacity() + range_totals_.capacity()) *
-                      4;
+  std::size_t bytes =
+      (cell_of_.capacity() + cell_start_.capacity() + sorted_.capacity() + rank_.capacity() + line_start_.capacity() +
+       line_counts_.capacity() + x_counts_.capacity() + range_totals_.capacity()) *
+      4;
   for (const auto& s : sorted_x_) bytes += s.capacity() * sizeof(double);
   return bytes;
 }

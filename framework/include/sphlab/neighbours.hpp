@@ -82,8 +82,10 @@ class CellGrid {
   std::vector<std::uint32_t> cell_start_;
   std::vector<std::uint32_t> sorted_;
   std::vector<std::uint32_t> rank_;
-  std::vector<std::uint32_t> chunk_counts_;  ///< build(): per chunk of particles, per cell
-  std::vector<std::uint32_t> range_totals_;  ///< build(): particles per thread's range of cells
+  std::vector<std::uint32_t> line_start_;    ///< build(): start of each line of cells along x in sorted_
+  std::vector<std::uint32_t> line_counts_;   ///< build(): per chunk of particles, per line
+  std::vector<std::uint32_t> x_counts_;      ///< build(): per thread, per cell of one line
+  std::vector<std::uint32_t> range_totals_;  ///< build(): particles per thread's range of lines
   std::array<std::vector<double>, 3> sorted_x_;
 };
 
