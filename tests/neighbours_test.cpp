@@ -80,9 +80,10 @@ std::vector<std::vector<std::uint32_t>> sweep_rows(const ParticleSet& p, const C
   return rows;
 }
 
-PairSet cell_search(const ParticleSet& p, double radius, std::array<double, 3> lo, std::array<double, 3> hi) {
+PairSet cell_search(const ParticleSet& p, double radius, std::array<double, 3> lo, std::array<double, 3> hi,
+                    int subdivisions = 2) {
   CellGrid grid;
-  grid.configure(p.dimension(), lo, hi, radius);
+  grid.configure(p.dimension(), lo, hi, radius, subdivisions);
   grid.build(p, p.total_count());
   PairSet pairs;
   std::size_t count = 0;
@@ -114,8 +115,15 @@ TEST_CASE("cell search matches brute force on random particles in 2D and 3D") {
     const double radius = 0.09;
     const auto expected = brute_force(p, radius);
     REQUIRE(expected.size() > 1000);
-    CHECK(cell_search(p, radius, {0, 0, 0}, {1, 1, 1}) == expected);
+    for (int subdivisions = 1; subdivisions <= CellGrid::kMaxSubdivisions; ++subdivisions) {
+      INFO("subdivisions " << subdivisions);  // up to 9 rows of cells per particle in 2D, 81 in 3D
+      CHECK(cell_search(p, radius, {0, 0, 0}, {1, 1, 1}, subdivisions) == expected);
+    }
   }
+  CellGrid grid;
+  CHECK_THROWS_WITH(grid.configure(2, {0, 0, 0}, {1, 1, 1}, 0.1, CellGrid::kMaxSubdivisions + 1),
+                    Catch::Contains("subdivisions in [1, 4]"));
+  CHECK_THROWS(grid.configure(2, {0, 0, 0}, {1, 1, 1}, 0.1, 0));
 }
 
 TEST_CASE("a filtered sweep keeps exactly the in-support neighbours with the wanted label") {

@@ -10,6 +10,7 @@
 #include <bit>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "sphlab/dimension.hpp"
 #include "sphlab/interfaces.hpp"
@@ -18,7 +19,9 @@ namespace sphlab {
 
 void CellGrid::configure(int dimension, const std::array<double, 3>& lo, const std::array<double, 3>& hi, double radius,
                          int subdivisions) {
-  if (!(radius > 0) || subdivisions < 1) throw std::logic_error("CellGrid: radius and subdivisions must be positive");
+  if (!(radius > 0) || subdivisions < 1 || subdivisions > kMaxSubdivisions)
+    throw std::logic_error("CellGrid: the radius must be positive and the subdivisions in [1, " +
+                           std::to_string(kMaxSubdivisions) + "]");
   const double cell_size = radius / subdivisions;
   reach_ = subdivisions;
   dimension_ = dimension;
@@ -209,6 +212,17 @@ struct CandidateRow {
   std::uint32_t self;  ///< position of particle i in the row (outside [0, length) if not in it)
 };
 
+/// Where keep_in_support appends pairs: the scratch arrays j, x_ij and r^2, sized beforehand.
+template <int D>
+struct PairOutput {
+  std::array<double*, D> dx;
+  double* r2;
+  std::uint32_t* j;
+  explicit PairOutput(SweepScratch::Arrays& a) : r2(a.r2.data()), j(a.j.data()) {
+    for (int d = 0; d < D; ++d) dx[d] = a.dx[d].data();
+  }
+};
+
 #if defined(__AVX2__)
 /// Left-packing permutations, one per 4-bit mask of kept lanes: for 4 doubles
 /// (_mm256_permutevar8x32_ps, two 32-bit lanes each) and for 4 indices (_mm_permutevar_ps).
@@ -240,17 +254,11 @@ inline __m256d left_pack(__m256d values, __m256i permutation) {
 /// left-packed by a permutation and stored whole (the last store reaches into the arrays'
 /// padding). Returns the new pair count. The values and their order are the scalar loop's.
 template <int D, bool Filtered>
-std::size_t keep_in_support(const CandidateRow<D>& row, const double* xi, double radius_sq, SweepScratch::Arrays& a,
-                            std::size_t n, const std::uint8_t* labels, std::uint8_t wanted) {
+std::size_t keep_in_support(const CandidateRow<D>& row, const double* xi, double radius_sq, SweepScratch::Arrays&,
+                            const PairOutput<D>& out, std::size_t n, const std::uint8_t* labels, std::uint8_t wanted) {
   __m256d centre[D];
-  double* out_dx[D];
-  for (int d = 0; d < D; ++d) {
-    centre[d] = _mm256_set1_pd(xi[d]);
-    out_dx[d] = a.dx[d].data();
-  }
+  for (int d = 0; d < D; ++d) centre[d] = _mm256_set1_pd(xi[d]);
   const __m256d limit = _mm256_set1_pd(radius_sq);
-  double* out_r2 = a.r2.data();
-  std::uint32_t* out_j = a.j.data();
   const auto* index = reinterpret_cast<const int*>(row.index);
   for (std::uint32_t m = 0; m < row.length; m += 4) {
     const std::uint32_t left = row.length - m;
@@ -276,10 +284,10 @@ std::size_t keep_in_support(const CandidateRow<D>& row, const double* xi, double
         if (labels[row.index[m + lane]] != wanted) kept &= ~(1u << lane);
       }
     const __m256i permutation = _mm256_load_si256(reinterpret_cast<const __m256i*>(kLeftPack.doubles[kept].data()));
-    for (int d = 0; d < D; ++d) _mm256_storeu_pd(out_dx[d] + n, left_pack(dx[d], permutation));
-    _mm256_storeu_pd(out_r2 + n, left_pack(r2, permutation));
+    for (int d = 0; d < D; ++d) _mm256_storeu_pd(out.dx[d] + n, left_pack(dx[d], permutation));
+    _mm256_storeu_pd(out.r2 + n, left_pack(r2, permutation));
     const __m128i lanes = _mm_load_si128(reinterpret_cast<const __m128i*>(kLeftPack.indices[kept].data()));
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(out_j + n),
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out.j + n),
                      _mm_castps_si128(_mm_permutevar_ps(_mm_castsi128_ps(j), lanes)));
     n += static_cast<std::size_t>(std::popcount(kept));
   }
@@ -291,7 +299,7 @@ std::size_t keep_in_support(const CandidateRow<D>& row, const double* xi, double
 /// Returns the new pair count.
 template <int D, bool Filtered>
 std::size_t keep_in_support(const CandidateRow<D>& row, const double* xi, double radius_sq, SweepScratch::Arrays& a,
-                            std::size_t n, const std::uint8_t* labels, std::uint8_t wanted) {
+                            const PairOutput<D>& out, std::size_t n, const std::uint8_t* labels, std::uint8_t wanted) {
   if (row.length > a.candidate_r2.size()) a.candidate_r2.resize(2 * row.length);
   if (a.kept.size() < a.j.size()) a.kept.resize(a.j.size());
   double* r2_row = a.candidate_r2.data();
@@ -305,22 +313,26 @@ std::size_t keep_in_support(const CandidateRow<D>& row, const double* xi, double
   }
   const std::size_t row_first = n;
   std::uint32_t* kept = a.kept.data();
-  double* out_r2 = a.r2.data();
   for (std::uint32_t m = 0; m < row.length; ++m) {  // every candidate is written, only those kept advance n
     kept[n] = m;
-    out_r2[n] = r2_row[m];
+    out.r2[n] = r2_row[m];
     bool keep = (r2_row[m] < radius_sq) & (m != row.self);
     if constexpr (Filtered) keep &= labels[row.index[m]] == wanted;
     n += keep;
   }
   for (std::size_t p = row_first; p < n; ++p) {
     const std::uint32_t m = kept[p];
-    a.j[p] = row.index[m];
-    for (int d = 0; d < D; ++d) a.dx[d][p] = xi[d] - row.x[d][m];
+    out.j[p] = row.index[m];
+    for (int d = 0; d < D; ++d) out.dx[d][p] = xi[d] - row.x[d][m];
   }
   return n;
 }
 #endif
+
+/// The most rows of stencil cells of a particle: 2 reach + 1 in 2D, their square in 3D.
+template <int D>
+constexpr std::size_t kMaxStencilRows = (2 * CellGrid::kMaxSubdivisions + 1) *
+                                        (D == 3 ? 2 * CellGrid::kMaxSubdivisions + 1 : 1);
 
 /// Gathers the neighbours of particles [first, last) into `a`; returns the pair count. When
 /// Filtered, only neighbours j with labels[j] == wanted are kept.
@@ -328,7 +340,7 @@ template <int D, bool Filtered>
 std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3>& x, std::size_t first,
                          std::size_t last, double radius_sq, SweepScratch::Arrays& a, const std::uint8_t* labels,
                          std::uint8_t wanted) {
-  const auto& start = grid.cell_start();
+  const std::uint32_t* start = grid.cell_start().data();
   const std::uint32_t* sorted = grid.sorted().data();
   const int nx = grid.cells(0), ny = grid.cells(1), nz = grid.cells(2), reach = grid.reach();
   a.offsets.resize(last - first + 1);
@@ -342,18 +354,27 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
     double xi[3];
     for (int d = 0; d < D; ++d) xi[d] = x[d][i];
     const std::uint32_t self = grid.rank_of(i);
+    // The rows of stencil cells first, so that the arrays grow (and their pointers are
+    // loaded) once per particle, not once per row.
+    std::array<std::uint32_t, kMaxStencilRows<D>> row_begin, row_end;
+    std::size_t rows = 0, candidates = 0;
     for (int z = (D == 3 ? std::max(cz - reach, 0) : 0); z <= (D == 3 ? std::min(cz + reach, nz - 1) : 0); ++z)
-      for (int y = std::max(cy - reach, 0); y <= std::min(cy + reach, ny - 1); ++y) {
+      for (int y = std::max(cy - reach, 0); y <= std::min(cy + reach, ny - 1); ++y, ++rows) {
         const std::size_t cells_before = (static_cast<std::size_t>(z) * ny + y) * nx;
-        const std::uint32_t k_begin = start[cells_before + x_lo], k_end = start[cells_before + x_hi + 1];
-        CandidateRow<D> row;
-        for (int d = 0; d < D; ++d) row.x[d] = grid.sorted_position(d) + k_begin;
-        row.index = sorted + k_begin;
-        row.length = k_end - k_begin;
-        row.self = self - k_begin;  // wraps past the row when i is not in it
-        if (n + row.length + kPairPadding > a.j.size()) grow(a, D, n + row.length + kPairPadding);
-        n = keep_in_support<D, Filtered>(row, xi, radius_sq, a, n, labels, wanted);
+        row_begin[rows] = start[cells_before + x_lo];
+        row_end[rows] = start[cells_before + x_hi + 1];
+        candidates += row_end[rows] - row_begin[rows];
       }
+    if (n + candidates + kPairPadding > a.j.size()) grow(a, D, n + candidates + kPairPadding);
+    const PairOutput<D> out(a);
+    for (std::size_t r = 0; r < rows; ++r) {
+      CandidateRow<D> row;
+      for (int d = 0; d < D; ++d) row.x[d] = grid.sorted_position(d) + row_begin[r];
+      row.index = sorted + row_begin[r];
+      row.length = row_end[r] - row_begin[r];
+      row.self = self - row_begin[r];  // wraps past the row when i is not in it
+      n = keep_in_support<D, Filtered>(row, xi, radius_sq, a, out, n, labels, wanted);
+    }
     a.offsets[i - first + 1] = static_cast<std::uint32_t>(n);
   }
   return n;

@@ -24,9 +24,11 @@ namespace sphlab {
 
 class CellGrid {
  public:
+  static constexpr int kMaxSubdivisions = 4;
   /// A grid covering [lo, hi] with cells of at least radius / subdivisions, so that every
   /// pair closer than `radius` is at most `subdivisions` cells apart along each axis. Particles
   /// outside are clamped into the border cells (clamping never increases a cell distance).
+  /// subdivisions: 1 to kMaxSubdivisions.
   void configure(int dimension, const std::array<double, 3>& lo, const std::array<double, 3>& hi, double radius,
                  int subdivisions = 2);
   /// Bins particles [0, count) of `particles` by cell; within a cell in particle order, or
