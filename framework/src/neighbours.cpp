@@ -53,8 +53,8 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
   resize_with_slack(cell_of_, count);
   resize_with_slack(sorted_, count);
   resize_with_slack(rank_, count);
+  resize_with_slack(by_line_, count);
   for (int d = 0; d < dimension_; ++d) resize_with_slack(sorted_x_[d], count);
-  const auto n = static_cast<std::ptrdiff_t>(count);
   const auto nx = static_cast<std::uint32_t>(cells_[0]);
   const std::size_t lines = (cell_start_.size() - 1) / nx;
   line_start_.resize(lines + 1);
@@ -63,8 +63,8 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
   // of them hold air). Pass 1 sorts by line: chunk t of the particles counts its lines into
   // line_counts_[t], which then becomes chunk t's fill position in each line (line by line,
   // chunks in order). Pass 2 sorts each line by the cell along x, then by order key within a
-  // cell, each thread the lines of its share of the particles. The order is the serial
-  // stable sort's on any thread count.
+  // cell, each thread the lines of its share of the particles, and writes their ranks and
+  // cell-ordered positions. The order is the serial stable sort's on any thread count.
 #pragma omp parallel
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
@@ -80,21 +80,35 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
     std::uint32_t* __restrict counts = line_counts_.data() + t * lines;
     std::uint32_t* __restrict all_counts = line_counts_.data();
     std::uint32_t* __restrict cell_of = cell_of_.data();
-    std::uint32_t* __restrict by_line = rank_.data();  // pass 1's output, until the ranks are written
+    std::uint32_t* __restrict by_line = by_line_.data();
+    std::uint32_t* __restrict rank = rank_.data();
+    std::uint32_t* __restrict line_of = rank_.data();  // pass 1's scratch: the ranks come last
     std::uint32_t* __restrict sorted = sorted_.data();
     std::uint32_t* __restrict start = cell_start_.data();
     std::uint32_t* __restrict line_start = line_start_.data();
     std::fill(counts, counts + lines, 0u);
+    // Consecutive particles mostly share a line (they are reordered by cell now and then): a
+    // run of them is counted, and later filled, in a register, not through a chain of
+    // increments of one counter in memory.
+    constexpr std::uint32_t kNoLine = ~std::uint32_t{0};
     {
       const CellGrid& grid = *this;
-      const int D = dimension_;
-      const std::array<int, 3> extent = cells_;
+      const bool three_d = dimension_ == 3;
+      const auto ny = static_cast<std::uint32_t>(cells_[1]);
+      std::uint32_t run_line = kNoLine, run = 0;
       for (std::size_t i = chunk_first; i < chunk_last; ++i) {
-        std::size_t cell = 0;
-        for (int d = D - 1; d >= 0; --d) cell = cell * extent[d] + grid.cell_coordinate(d, x[d][i]);
-        cell_of[i] = static_cast<std::uint32_t>(cell);
-        ++counts[cell / nx];
+        const std::uint32_t line = (three_d ? static_cast<std::uint32_t>(grid.cell_coordinate(2, x[2][i])) * ny : 0) +
+                                   static_cast<std::uint32_t>(grid.cell_coordinate(1, x[1][i]));
+        cell_of[i] = line * nx + static_cast<std::uint32_t>(grid.cell_coordinate(0, x[0][i]));
+        line_of[i] = line;
+        if (line != run_line) {
+          if (run_line != kNoLine) counts[run_line] += run;
+          run_line = line;
+          run = 0;
+        }
+        ++run;
       }
+      if (run_line != kNoLine) counts[run_line] += run;
     }
 #pragma omp barrier
     // Exclusive scan over (line, chunk), the lines split in T ranges: range totals first.
@@ -116,8 +130,17 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
     }
     if (t + 1 == T) line_start[lines] = start[lines * nx] = static_cast<std::uint32_t>(count);
 #pragma omp barrier
-    for (std::size_t i = chunk_first; i < chunk_last; ++i)
-      by_line[counts[cell_of[i] / nx]++] = static_cast<std::uint32_t>(i);
+    {
+      std::uint32_t run_line = kNoLine, fill = 0;
+      for (std::size_t i = chunk_first; i < chunk_last; ++i) {
+        if (line_of[i] != run_line) {
+          if (run_line != kNoLine) counts[run_line] = fill;
+          run_line = line_of[i];
+          fill = counts[run_line];
+        }
+        by_line[fill++] = static_cast<std::uint32_t>(i);
+      }
+    }
 #pragma omp barrier
     // Pass 2: the lines that start in [count t / T, count (t + 1) / T) of the sorted order.
     const auto first_line_from = [&](std::size_t k) {
@@ -156,16 +179,12 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
             sorted[m] = sorted[m - 1];
           sorted[m] = moving;
         }
-    }
-#pragma omp barrier
-    std::uint32_t* __restrict rank = rank_.data();
-#pragma omp for schedule(static) nowait
-    for (std::ptrdiff_t k = 0; k < n; ++k) rank[sorted[k]] = static_cast<std::uint32_t>(k);
-    for (int d = 0; d < dimension_; ++d) {
-      double* out = sorted_x_[d].data();
-      const double* in = x[d];
-#pragma omp for schedule(static) nowait
-      for (std::ptrdiff_t k = 0; k < n; ++k) out[k] = in[sorted[k]];
+      for (std::uint32_t k = begin; k < end; ++k) rank[sorted[k]] = k;
+      for (int d = 0; d < dimension_; ++d) {
+        double* __restrict out = sorted_x_[d].data();
+        const double* in = x[d];
+        for (std::uint32_t k = begin; k < end; ++k) out[k] = in[sorted[k]];
+      }
     }
   }
 }
