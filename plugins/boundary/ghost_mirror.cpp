@@ -15,10 +15,17 @@
 // run_summary.json as wall_corrections); "none" (paper) leaves it, and it is lost.
 #include <omp.h>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
 #include "sphlab/interfaces.hpp"
 
 namespace sphlab {
 namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 class GhostMirror : public Boundary {
  public:
@@ -29,7 +36,17 @@ class GhostMirror : public Boundary {
         hydrostatic_(params.string("pressure") == "hydrostatic"),
         reflect_(params.string("crossing") == "reflect"),
         rho0_gravity_{context.rho0 * context.gravity[0], context.rho0 * context.gravity[1],
-                      context.rho0 * context.gravity[2]} {}
+                      context.rho0 * context.gravity[2]} {
+    // The box of the particles farther than the reach from every wall, shrunk by a margin
+    // beyond the round-off of (x - wall) so that no particle inside it is near a wall.
+    for (const Wall& wall : walls_) {
+      const double margin = 1e-12 * (std::abs(wall.position) + reach_);
+      if (wall.side == 0)
+        inner_lo_[wall.axis] = std::max(inner_lo_[wall.axis], wall.position + reach_ + margin);
+      else
+        inner_hi_[wall.axis] = std::min(inner_hi_[wall.axis], wall.position - reach_ - margin);
+    }
+  }
 
   std::size_t enforce(ParticleSet& particles) const override {
     if (!reflect_) return 0;
@@ -69,6 +86,9 @@ class GhostMirror : public Boundary {
 #pragma omp for schedule(static)
         for (std::ptrdiff_t particle = 0; particle < particle_count; ++particle) {
           const auto i = static_cast<std::size_t>(particle);
+          bool inner = true;  // most particles: no wall to test
+          for (int a = 0; a < D; ++a) inner &= x[a][i] >= inner_lo_[a] && x[a][i] <= inner_hi_[a];
+          if (inner) continue;
           int near[3][2];
           int count[3] = {0, 0, 0};
           bool any = false;
@@ -142,6 +162,8 @@ class GhostMirror : public Boundary {
   bool hydrostatic_;
   bool reflect_;
   double rho0_gravity_[3];
+  std::array<double, 3> inner_lo_{-kInfinity, -kInfinity, -kInfinity};
+  std::array<double, 3> inner_hi_{kInfinity, kInfinity, kInfinity};
   mutable std::vector<Ghost> pending_;             // reused between refreshes (no allocation per step)
   mutable std::vector<std::vector<Ghost>> found_;  // pass 1's ghosts, per thread
 };
