@@ -45,6 +45,23 @@ TEST_CASE("a particle far from walls has no ghosts") {
   CHECK(s->particles().halo_count() == 0);
 }
 
+TEST_CASE("the ghost search's wall distance is exact at the reach, on every wall of the tank") {
+  // A particle gets a ghost through a wall when 0 <= distance < reach (2h, about 0.052
+  // here). At the reach itself, and one ulp on either side of it, the answer must come from
+  // that test, not from the quick interior box that skips most particles.
+  const double reach = one_particle(0.5, 0.5, 0, 0, "no_slip")->context().support_radius;
+  for (const int side : {0, 1}) {
+    const double wall = side == 0 ? 0.0 : 1.0, inward = side == 0 ? 1.0 : -1.0;
+    const double at_reach = wall + inward * reach;
+    for (const double x : {std::nextafter(at_reach, wall), at_reach, std::nextafter(at_reach, 0.5)}) {
+      INFO("side " << side << ", x = " << x);
+      auto s = one_particle(x, 0.5, 0, 0, "no_slip");
+      const double distance = (x - wall) * inward;
+      CHECK(s->particles().halo_count() == (distance >= 0 && distance < reach ? 1u : 0u));
+    }
+  }
+}
+
 TEST_CASE("near one wall: mirror position and reversed velocity and equal pressure (eqs. 31-35)") {
   auto s = one_particle(0.03, 0.5, 0.4, -0.7, "no_slip");  // 0.03 < 2h = 0.052 from the left wall
   const auto g = ghosts(*s);
