@@ -45,7 +45,7 @@ TEST_CASE("a particle far from walls has no ghosts") {
   CHECK(s->particles().halo_count() == 0);
 }
 
-TEST_CASE("the ghost search's wall distance is exact at the reach, on every wall of the tank") {
+TEST_CASE("the ghost search's wall distance is exact at the reach, on the left and right walls") {
   // A particle gets a ghost through a wall when 0 <= distance < reach (2h, about 0.052
   // here). At the reach itself, and one ulp on either side of it, the answer must come from
   // that test, not from the quick interior box that skips most particles.

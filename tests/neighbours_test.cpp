@@ -244,7 +244,7 @@ TEST_CASE("the grid's counting sort is stable and its ranks invert it") {
 }
 
 TEST_CASE("the grid's parallel counting sort gives the serial order on any thread count", "[threads]") {
-  // 2000 particles in 40 x 40 cells: up to 10 chunks, so 2 and 3 threads split the sort.
+  // 2000 particles in 40 x 40 cells: 2 and 3 threads split both passes of the sort.
   const auto p = make_particles(2, random_points(2000, 2, 0, 1, 17));
   std::vector<double> keys(p.total_count());
   std::mt19937 random(5);

@@ -58,11 +58,11 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
   const auto nx = static_cast<std::uint32_t>(cells_[0]);
   const std::size_t lines = (cell_start_.size() - 1) / nx;
   line_start_.resize(lines + 1);
-  // A stable sort in two counting passes, both in parallel, whose work grows with the
+  // A stable sort in two counting passes, both in parallel, whose counting grows with the
   // particles and the lines of cells (the rows along x), not with the cells (in a tank, most
-  // of them hold air). Pass 1 sorts by line: chunk t of the particles counts its lines into
-  // line_counts_[t], which then becomes chunk t's fill position in each line (line by line,
-  // chunks in order). Pass 2 sorts each line by the cell along x, then by order key within a
+  // of them hold air): per cell it writes only the cell's start. Pass 1 sorts by line: chunk
+  // t of the particles counts its lines into line_counts_[t], which then becomes chunk t's
+  // fill position in each line (line by line, chunks in order). Pass 2 sorts each line by the cell along x, then by order key within a
   // cell, each thread the lines of its share of the particles, and writes their ranks and
   // cell-ordered positions. The order is the serial stable sort's on any thread count.
 #pragma omp parallel
@@ -72,7 +72,7 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
 #pragma omp single
     {
       resize_with_slack(line_counts_, T * lines);
-      resize_with_slack(x_counts_, T * (nx + std::size_t{1}));
+      resize_with_slack(x_counts_, T * std::size_t{nx});
       range_totals_.assign(T, 0);
     }
     const std::size_t chunk_first = count * t / T, chunk_last = count * (t + 1) / T;
@@ -148,7 +148,7 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
     };
     const std::size_t mine_first = t == 0 ? 0 : first_line_from(count * t / T);
     const std::size_t mine_last = t + 1 == T ? lines : first_line_from(count * (t + 1) / T);
-    std::uint32_t* __restrict x_counts = x_counts_.data() + t * (nx + std::size_t{1});
+    std::uint32_t* __restrict x_counts = x_counts_.data() + t * nx;
     for (std::size_t l = mine_first; l < mine_last; ++l) {
       const std::uint32_t begin = line_start[l], end = line_start[l + 1];
       std::uint32_t* cells = start + l * nx;
@@ -191,8 +191,8 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
 
 std::size_t CellGrid::memory_bytes() const {
   std::size_t bytes =
-      (cell_of_.capacity() + cell_start_.capacity() + sorted_.capacity() + rank_.capacity() + line_start_.capacity() +
-       line_counts_.capacity() + x_counts_.capacity() + range_totals_.capacity()) *
+      (cell_of_.capacity() + cell_start_.capacity() + sorted_.capacity() + rank_.capacity() + by_line_.capacity() +
+       line_start_.capacity() + line_counts_.capacity() + x_counts_.capacity() + range_totals_.capacity()) *
       4;
   for (const auto& s : sorted_x_) bytes += s.capacity() * sizeof(double);
   return bytes;
