@@ -64,7 +64,8 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
   // t of the particles counts its lines into line_counts_[t], which then becomes chunk t's
   // fill position in each line (line by line, chunks in order). Pass 2 sorts each line by the
   // cell along x, then by order key within a cell, each thread the lines of its share of the
-  // particles, and writes their ranks and cell-ordered positions. The order is the serial stable sort's on any thread count.
+  // particles, and writes their ranks and cell-ordered positions. The order is the serial
+  // stable sort's on any thread count.
 #pragma omp parallel
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
