@@ -160,6 +160,62 @@ TEST_CASE("a filtered sweep keeps exactly the in-support neighbours with the wan
   }
 }
 
+TEST_CASE("every candidate compaction of this build keeps the same pairs, in the same order, with the same values") {
+  // Each pair as (i, j, x_ij, r^2): the compactions must agree bit for bit (no FMA contraction).
+  using Record = std::array<double, 6>;
+  for (int dimension : {2, 3}) {
+    INFO("dimension " << dimension);
+    const auto p = make_particles(dimension, random_points(dimension == 2 ? 900 : 1400, dimension, 0.0, 1.0, 17));
+    const double radius = 0.09;
+    std::vector<std::uint8_t> labels(p.total_count());
+    std::mt19937 rng(3);
+    for (auto& label : labels) label = static_cast<std::uint8_t>(rng() % 2);
+    CellGrid grid;
+    grid.configure(dimension, {0, 0, 0}, {1, 1, 1}, radius);
+    grid.build(p, p.total_count());
+    for (const bool filtered : {false, true}) {
+      INFO("filtered " << filtered);
+      const auto collect = [&](int lanes) {
+        SweepScratch scratch;
+        scratch.compaction_lanes = lanes;
+        std::vector<std::vector<Record>> rows(p.fluid_count());
+        sweep_pairs(
+            grid, p, 0, p.fluid_count(), radius, DistanceKernel{}, false, scratch,
+            [&](const PairBlock& block) {
+              for (std::size_t i = block.first; i < block.last; ++i)
+                for (std::uint32_t k = block.begin(i); k < block.end(i); ++k)
+                  rows[i].push_back({static_cast<double>(i), static_cast<double>(block.j[k]), block.dx[0][k],
+                                     block.dx[1][k], dimension == 3 ? block.dx[2][k] : 0.0, block.r2[k]});
+            },
+            filtered ? SourceFilter{labels.data(), 1} : SourceFilter{});
+        std::vector<Record> records;
+        for (const auto& row : rows) records.insert(records.end(), row.begin(), row.end());
+        return records;
+      };
+      const std::vector<Record> scalar = collect(1);
+      PairSet expected, found;  // the scalar compaction against brute force
+      for (const auto& pair : brute_force(p, radius))
+        if (!filtered || labels[pair.second] == 1) expected.insert(pair);
+      for (const Record& r : scalar) found.insert({static_cast<std::uint32_t>(r[0]), static_cast<std::uint32_t>(r[1])});
+      REQUIRE(expected.size() > 1000);
+      CHECK(found == expected);
+      for (const int lanes : available_compaction_lanes()) {
+        INFO("lanes " << lanes);
+        CHECK(collect(lanes) == scalar);
+      }
+    }
+  }
+  SweepScratch scratch;
+  scratch.compaction_lanes = 2;
+  const auto p = make_particles(2, random_points(10, 2, 0.0, 1.0, 1));
+  CellGrid grid;
+  grid.configure(2, {0, 0, 0}, {1, 1, 1}, 0.1);
+  grid.build(p, p.total_count());
+  CHECK_THROWS_WITH(sweep_pairs(grid, p, 0, p.fluid_count(), 0.1, DistanceKernel{}, false, scratch,
+                                [](const PairBlock&) {}),
+                    Catch::Contains("available_compaction_lanes"));
+}
+
 TEST_CASE("particles outside the grid bounds are clamped and still found") {
   for (int dimension : {2, 3}) {
     const auto p = make_particles(dimension, random_points(400, dimension, -0.5, 1.5, 11));

@@ -2,7 +2,12 @@
 
 #include <omp.h>
 
+// The SIMD candidate compactions this build has (keep_in_support_*; all give the same pairs).
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+#define SPHLAB_HAVE_AVX512 1
+#endif
 #if defined(__AVX2__)
+#define SPHLAB_HAVE_AVX2 1
 #include <immintrin.h>
 #endif
 
@@ -243,7 +248,47 @@ struct PairOutput {
   }
 };
 
-#if defined(__AVX2__)
+/// Every keep_in_support_* appends the in-support candidates of `row` at pair n of `out` (j,
+/// x_ij, r^2) and returns the new pair count; the values and their order are the same for
+/// all of them (no FMA contraction: -ffp-contract=off). One of Lanes > 1 stores whole
+/// registers, up to Lanes entries past the pairs it appends.
+
+#if defined(SPHLAB_HAVE_AVX512)
+/// Eight candidates at a time: masked loads (nothing is read past the row), their distances
+/// in SIMD registers, a mask of the kept ones, compressed in registers and stored whole.
+template <int D, bool Filtered>
+std::size_t keep_in_support_avx512(const CandidateRow<D>& row, const double* xi, double radius_sq,
+                                   const PairOutput<D>& out, std::size_t n, const std::uint8_t* labels,
+                                   std::uint8_t wanted) {
+  __m512d centre[D];
+  for (int d = 0; d < D; ++d) centre[d] = _mm512_set1_pd(xi[d]);
+  const __m512d limit = _mm512_set1_pd(radius_sq);
+  for (std::uint32_t m = 0; m < row.length; m += 8) {
+    const std::uint32_t left = row.length - m;
+    const auto lanes = static_cast<__mmask8>(left >= 8 ? 0xFFu : (1u << left) - 1);
+    __m512d dx[D];
+    for (int d = 0; d < D; ++d) dx[d] = _mm512_sub_pd(centre[d], _mm512_maskz_loadu_pd(lanes, row.x[d] + m));
+    const __m256i j = _mm256_maskz_loadu_epi32(lanes, row.index + m);
+    __m512d r2 = _mm512_mul_pd(dx[0], dx[0]);
+    for (int d = 1; d < D; ++d) r2 = _mm512_add_pd(r2, _mm512_mul_pd(dx[d], dx[d]));
+    unsigned kept = _mm512_mask_cmp_pd_mask(lanes, r2, limit, _CMP_LT_OQ);
+    if (row.self - m < 8) kept &= ~(1u << (row.self - m));
+    if constexpr (Filtered)
+      for (unsigned lane_bits = kept; lane_bits != 0; lane_bits &= lane_bits - 1) {
+        const int lane = std::countr_zero(lane_bits);
+        if (labels[row.index[m + lane]] != wanted) kept &= ~(1u << lane);
+      }
+    const auto keep = static_cast<__mmask8>(kept);
+    for (int d = 0; d < D; ++d) _mm512_storeu_pd(out.dx[d] + n, _mm512_maskz_compress_pd(keep, dx[d]));
+    _mm512_storeu_pd(out.r2 + n, _mm512_maskz_compress_pd(keep, r2));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out.j + n), _mm256_maskz_compress_epi32(keep, j));
+    n += static_cast<std::size_t>(std::popcount(kept));
+  }
+  return n;
+}
+#endif
+
+#if defined(SPHLAB_HAVE_AVX2)
 /// Left-packing permutations, one per 4-bit mask of kept lanes: for 4 doubles
 /// (_mm256_permutevar8x32_ps, two 32-bit lanes each) and for 4 indices (_mm_permutevar_ps).
 struct LeftPack {
@@ -269,13 +314,12 @@ inline __m256d left_pack(__m256d values, __m256i permutation) {
   return _mm256_castps_pd(_mm256_permutevar8x32_ps(_mm256_castpd_ps(values), permutation));
 }
 
-/// Appends the in-support candidates of `row` at pair n of `a` (j, x_ij, r^2), four
-/// candidates at a time: their distances in SIMD registers, a mask of the kept ones,
-/// left-packed by a permutation and stored whole (the last store reaches into the arrays'
-/// padding). Returns the new pair count. The values and their order are the scalar loop's.
+/// Four candidates at a time: their distances in SIMD registers, a mask of the kept ones,
+/// left-packed by a permutation and stored whole.
 template <int D, bool Filtered>
-std::size_t keep_in_support(const CandidateRow<D>& row, const double* xi, double radius_sq, SweepScratch::Arrays&,
-                            const PairOutput<D>& out, std::size_t n, const std::uint8_t* labels, std::uint8_t wanted) {
+std::size_t keep_in_support_avx2(const CandidateRow<D>& row, const double* xi, double radius_sq,
+                                 const PairOutput<D>& out, std::size_t n, const std::uint8_t* labels,
+                                 std::uint8_t wanted) {
   __m256d centre[D];
   for (int d = 0; d < D; ++d) centre[d] = _mm256_set1_pd(xi[d]);
   const __m256d limit = _mm256_set1_pd(radius_sq);
@@ -313,13 +357,14 @@ std::size_t keep_in_support(const CandidateRow<D>& row, const double* xi, double
   }
   return n;
 }
-#else
-/// Appends the in-support candidates of `row` at pair n of `a` (j, x_ij, r^2): their
-/// distances in a loop that vectorises, a branch-free compaction, then x_ij of the kept ones.
-/// Returns the new pair count.
+#endif
+
+/// One candidate at a time (any CPU): their distances in a loop that vectorises, a
+/// branch-free compaction, then x_ij of the kept ones.
 template <int D, bool Filtered>
-std::size_t keep_in_support(const CandidateRow<D>& row, const double* xi, double radius_sq, SweepScratch::Arrays& a,
-                            const PairOutput<D>& out, std::size_t n, const std::uint8_t* labels, std::uint8_t wanted) {
+std::size_t keep_in_support_scalar(const CandidateRow<D>& row, const double* xi, double radius_sq,
+                                   SweepScratch::Arrays& a, const PairOutput<D>& out, std::size_t n,
+                                   const std::uint8_t* labels, std::uint8_t wanted) {
   if (row.length > a.candidate_r2.size()) a.candidate_r2.resize(2 * row.length);
   if (a.kept.size() < a.j.size()) a.kept.resize(a.j.size());
   double* r2_row = a.candidate_r2.data();
@@ -347,7 +392,23 @@ std::size_t keep_in_support(const CandidateRow<D>& row, const double* xi, double
   }
   return n;
 }
+
+/// Lanes: 1 (scalar) or the SIMD width of a compaction of this build (kCompactionLanes).
+template <int D, bool Filtered, int Lanes>
+std::size_t keep_in_support(const CandidateRow<D>& row, const double* xi, double radius_sq, SweepScratch::Arrays& a,
+                            const PairOutput<D>& out, std::size_t n, const std::uint8_t* labels, std::uint8_t wanted) {
+#if defined(SPHLAB_HAVE_AVX512)
+  if constexpr (Lanes == 8)
+    return keep_in_support_avx512<D, Filtered>(row, xi, radius_sq, out, n, labels, wanted);
+  else
 #endif
+#if defined(SPHLAB_HAVE_AVX2)
+      if constexpr (Lanes == 4)
+    return keep_in_support_avx2<D, Filtered>(row, xi, radius_sq, out, n, labels, wanted);
+  else
+#endif
+    return keep_in_support_scalar<D, Filtered>(row, xi, radius_sq, a, out, n, labels, wanted);
+}
 
 /// The most rows of stencil cells of a particle: 2 reach + 1 in 2D, their square in 3D.
 template <int D>
@@ -356,7 +417,7 @@ constexpr std::size_t kMaxStencilRows = (2 * CellGrid::kMaxSubdivisions + 1) *
 
 /// Gathers the neighbours of particles [first, last) into `a`; returns the pair count. When
 /// Filtered, only neighbours j with labels[j] == wanted are kept.
-template <int D, bool Filtered>
+template <int D, bool Filtered, int Lanes>
 std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3>& x, std::size_t first,
                          std::size_t last, double radius_sq, SweepScratch::Arrays& a, const std::uint8_t* labels,
                          std::uint8_t wanted) {
@@ -385,7 +446,8 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
         row_end[rows] = start[cells_before + x_hi + 1];
         candidates += row_end[rows] - row_begin[rows];
       }
-    if (n + candidates + kPairPadding > a.j.size()) grow(a, D, n + candidates + kPairPadding);
+    const std::size_t needed = n + candidates + std::max<std::size_t>(kPairPadding, Lanes);
+    if (needed > a.j.size()) grow(a, D, needed);
     const PairOutput<D> out(a);
     for (std::size_t r = 0; r < rows; ++r) {
       CandidateRow<D> row;
@@ -393,7 +455,7 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
       row.index = sorted + row_begin[r];
       row.length = row_end[r] - row_begin[r];
       row.self = self - row_begin[r];  // wraps past the row when i is not in it
-      n = keep_in_support<D, Filtered>(row, xi, radius_sq, a, out, n, labels, wanted);
+      n = keep_in_support<D, Filtered, Lanes>(row, xi, radius_sq, a, out, n, labels, wanted);
     }
     a.offsets[i - first + 1] = static_cast<std::uint32_t>(n);
   }
@@ -459,7 +521,46 @@ void gather_values(const std::array<const double*, 3>& v, bool relative_velocity
   }
 }
 
+using GatherBlock = std::size_t (*)(const CellGrid&, const std::array<const double*, 3>&, std::size_t, std::size_t,
+                                    double, SweepScratch::Arrays&, const std::uint8_t*, std::uint8_t);
+
+template <int Lanes>
+GatherBlock gather_block_for(int dimension, bool filtered) {
+  if (dimension == 2) return filtered ? gather_block<2, true, Lanes> : gather_block<2, false, Lanes>;
+  return filtered ? gather_block<3, true, Lanes> : gather_block<3, false, Lanes>;
+}
+
+GatherBlock select_gather_block(int dimension, bool filtered, int lanes) {
+  switch (lanes) {
+#if defined(SPHLAB_HAVE_AVX512)
+    case 8:
+      return gather_block_for<8>(dimension, filtered);
+#endif
+#if defined(SPHLAB_HAVE_AVX2)
+    case 4:
+      return gather_block_for<4>(dimension, filtered);
+#endif
+    case 1:
+      return gather_block_for<1>(dimension, filtered);
+    default:
+      throw std::invalid_argument("SweepScratch::compaction_lanes = " + std::to_string(lanes) +
+                                  ": not a compaction of this build (see available_compaction_lanes())");
+  }
+}
+
 }  // namespace
+
+std::span<const int> available_compaction_lanes() {
+  static constexpr int kLanes[] = {
+#if defined(SPHLAB_HAVE_AVX512)
+      8,
+#endif
+#if defined(SPHLAB_HAVE_AVX2)
+      4,
+#endif
+      1};
+  return kLanes;
+}
 
 void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t first_particle,
                  std::size_t last_particle, double radius, const Kernel& kernel, bool relative_velocity,
@@ -471,6 +572,8 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
   const double radius_sq = radius * radius;
   const int D = particles.dimension();
   scratch.per_thread.resize(static_cast<std::size_t>(omp_get_max_threads()));
+  const GatherBlock gather = select_gather_block(
+      D, source.active(), scratch.compaction_lanes != 0 ? scratch.compaction_lanes : available_compaction_lanes()[0]);
   // Blocks start at multiples of kPairBlockSize (the first one may be shorter): with fields on
   // cache-line boundaries (ParticleSet), two threads never write rows in one cache line.
   const std::size_t base = first_particle - first_particle % kPairBlockSize;
@@ -486,13 +589,7 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
       const std::size_t block_start = base + static_cast<std::size_t>(b) * kPairBlockSize;
       const std::size_t first = std::max(first_particle, block_start);
       const std::size_t last = std::min(last_particle, block_start + kPairBlockSize);
-      const std::uint8_t* labels = source.labels;
-      const std::uint8_t wanted = source.wanted;
-      const std::size_t pairs =
-          !source.active() ? (D == 2 ? gather_block<2, false>(grid, x, first, last, radius_sq, a, labels, wanted)
-                                     : gather_block<3, false>(grid, x, first, last, radius_sq, a, labels, wanted))
-                           : (D == 2 ? gather_block<2, true>(grid, x, first, last, radius_sq, a, labels, wanted)
-                                     : gather_block<3, true>(grid, x, first, last, radius_sq, a, labels, wanted));
+      const std::size_t pairs = gather(grid, x, first, last, radius_sq, a, source.labels, source.wanted);
       // The padding of j holds a valid index (a term's last, partial group of four reads fields there).
       if (a.j.size() < pairs + kPairPadding) grow(a, D, pairs + kPairPadding);
       std::fill_n(a.j.data() + pairs, kPairPadding, static_cast<std::uint32_t>(first));

@@ -146,8 +146,16 @@ struct SweepScratch {
     std::vector<double*> gathered_pointers;
   };
   std::vector<Arrays> per_thread;
+  /// The candidate compaction of the sweeps (available_compaction_lanes()): 0 for the widest
+  /// of this build; tests set each one in turn.
+  int compaction_lanes = 0;
   std::size_t memory_bytes() const;
 };
+
+/// Candidates per step of the distance-and-compaction loops of this build, widest first: 8
+/// (AVX-512), 4 (AVX2), and 1 (scalar, always). All of them keep the same pairs in the same
+/// order with the same values.
+std::span<const int> available_compaction_lanes();
 
 /// Particles per block of sweep_pairs() (its pair arrays stay within the L2 cache).
 inline constexpr std::size_t kPairBlockSize = 16;
