@@ -7,7 +7,9 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <random>
+#include <chrono>
 #include <set>
+#include <thread>
 
 #include "sphlab/interfaces.hpp"
 
@@ -271,6 +273,58 @@ TEST_CASE("neighbour rows are ordered the same for any thread count", "[threads]
   std::size_t pairs = 0;
   for (const auto& row : one) pairs += row.size();
   CHECK(pairs > 2000 * 5);  // about pi (0.05)^2 2000 = 15.7 per particle
+}
+
+TEST_CASE("a sweep runs every block once: each thread its static share first, a slow thread's rest taken by others",
+          "[threads]") {
+  const auto p = make_particles(2, random_points(3000, 2, 0, 1, 5));
+  CellGrid grid;
+  grid.configure(2, {0, 0, 0}, {1, 1, 1}, 0.05);
+  grid.build(p, p.total_count());
+  const std::size_t blocks = (p.fluid_count() + kPairBlockSize - 1) / kPairBlockSize;
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(4);
+  SweepScratch scratch;
+  // The thread that ran each block, and the order in which each thread ran its blocks.
+  std::vector<int> runner(blocks, -1), runs(blocks, 0);
+  std::vector<std::vector<std::size_t>> order(4);
+  const auto sweep = [&](bool slow_thread_0) {
+    std::fill(runner.begin(), runner.end(), -1);
+    std::fill(runs.begin(), runs.end(), 0);
+    for (auto& o : order) o.clear();
+    sweep_pairs(grid, p, 0, p.fluid_count(), 0.05, DistanceKernel{}, false, scratch, [&](const PairBlock& block) {
+      const int t = omp_get_thread_num();
+      const std::size_t b = block.first / kPairBlockSize;
+      if (slow_thread_0 && t == 0 && order[0].empty()) std::this_thread::sleep_for(std::chrono::milliseconds(300));
+#pragma omp critical
+      {
+        runner[b] = t;
+        ++runs[b];
+        order[static_cast<std::size_t>(t)].push_back(b);
+      }
+    });
+  };
+  const std::size_t share = blocks / 4;  // blocks % 4 == 0 below, so every share has this size
+  REQUIRE(blocks % 4 == 0);
+  sweep(true);
+  CHECK(std::all_of(runs.begin(), runs.end(), [](int n) { return n == 1; }));
+  if (!order[0].empty()) CHECK(order[0].front() == 0);  // thread 0 starts at the front of its share
+  std::size_t taken = 0;          // blocks of thread 0's share that the others ran
+  for (std::size_t b = 0; b < share; ++b) taken += runner[b] != 0;
+  CHECK(taken > 0);
+  sweep(false);
+  CHECK(std::all_of(runs.begin(), runs.end(), [](int n) { return n == 1; }));
+  for (std::size_t t = 0; t < 4; ++t)  // each thread starts with its own share, in order
+    if (!order[t].empty()) CHECK(order[t].front() == t * share);
+  // A team smaller than the maximum (here one thread, in a nested region that is not active):
+  // the shares of the absent threads are run too.
+#pragma omp parallel num_threads(2)
+  {
+#pragma omp single
+    sweep(false);
+  }
+  CHECK(std::all_of(runs.begin(), runs.end(), [](int n) { return n == 1; }));
+  omp_set_num_threads(threads);
 }
 
 TEST_CASE("the grid's counting sort is stable and its ranks invert it") {

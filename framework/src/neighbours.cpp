@@ -548,6 +548,28 @@ GatherBlock select_gather_block(int dimension, bool filtered, int lanes) {
   }
 }
 
+/// Takes one block of `range` (its front or its back); false when none is left.
+bool take_block(SweepScratch::BlockRange& range, bool front, std::uint32_t& block) {
+  std::uint64_t bounds = range.bounds.load(std::memory_order_relaxed);
+  for (;;) {
+    const auto lo = static_cast<std::uint32_t>(bounds), hi = static_cast<std::uint32_t>(bounds >> 32);
+    if (lo >= hi) return false;
+    const std::uint64_t taken = front ? bounds + 1 : (std::uint64_t{hi - 1} << 32 | lo);
+    if (range.bounds.compare_exchange_weak(bounds, taken, std::memory_order_acq_rel, std::memory_order_relaxed)) {
+      block = front ? lo : hi - 1;
+      return true;
+    }
+  }
+}
+
+/// Thread t's share of n blocks in an OpenMP static schedule of T threads (the first n % T
+/// threads take one more), as [first, last) packed first | last << 32.
+std::uint64_t static_share(std::size_t n, std::size_t T, std::size_t t) {
+  const std::size_t q = n / T, r = n % T;
+  const std::size_t first = t * q + std::min(t, r), last = first + q + (t < r ? 1 : 0);
+  return static_cast<std::uint64_t>(first) | static_cast<std::uint64_t>(last) << 32;
+}
+
 }  // namespace
 
 std::span<const int> available_compaction_lanes() {
@@ -580,12 +602,18 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
   const auto blocks = last_particle <= first_particle
                           ? std::ptrdiff_t{0}
                           : static_cast<std::ptrdiff_t>((last_particle - base + kPairBlockSize - 1) / kPairBlockSize);
+  if (blocks > std::ptrdiff_t{UINT32_MAX}) throw std::length_error("sweep_pairs: more than 2^32 blocks");
+  const std::size_t threads = scratch.per_thread.size();
+  if (scratch.ranges.size() != threads) scratch.ranges = std::vector<SweepScratch::BlockRange>(threads);
+  for (std::size_t t = 0; t < threads; ++t)
+    scratch.ranges[t].bounds.store(static_share(static_cast<std::size_t>(blocks), threads, t),
+                                   std::memory_order_relaxed);
 #pragma omp parallel
   {
-    SweepScratch::Arrays& a = scratch.per_thread[static_cast<std::size_t>(omp_get_thread_num())];
+    const auto thread = static_cast<std::size_t>(omp_get_thread_num());
+    SweepScratch::Arrays& a = scratch.per_thread[thread];
     a.gathered.resize(std::max(a.gathered.size(), gathered_fields.size()));
-#pragma omp for schedule(dynamic, 2)
-    for (std::ptrdiff_t b = 0; b < blocks; ++b) {
+    const auto run_block = [&](std::uint32_t b) {
       const std::size_t block_start = base + static_cast<std::size_t>(b) * kPairBlockSize;
       const std::size_t first = std::max(first_particle, block_start);
       const std::size_t last = std::min(last_particle, block_start + kPairBlockSize);
@@ -617,7 +645,12 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
       block.gathered = a.gathered_pointers.data();
       block.gathered_count = gathered_fields.size();
       on_block(block);
-    }
+    };
+    std::uint32_t b;
+    while (take_block(scratch.ranges[thread], true, b)) run_block(b);
+    // Then the others' shares (also those of threads a smaller team than the maximum lacks).
+    for (std::size_t k = 1; k < threads; ++k)
+      while (take_block(scratch.ranges[(thread + k) % threads], false, b)) run_block(b);
   }
 }
 

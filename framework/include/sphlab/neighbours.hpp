@@ -11,6 +11,7 @@
 // Neighbour order depends only on the particle order (or the order keys: ParticleSet::
 // order_keys()), never on the thread count.
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -146,6 +147,12 @@ struct SweepScratch {
     std::vector<double*> gathered_pointers;
   };
   std::vector<Arrays> per_thread;
+  /// The blocks [front, back) a thread has still to take, packed front | back << 32 (one
+  /// cache line each): sweep_pairs' work sharing.
+  struct alignas(64) BlockRange {
+    std::atomic<std::uint64_t> bounds{0};
+  };
+  std::vector<BlockRange> ranges;
   /// The candidate compaction of the sweeps (available_compaction_lanes()): 0 for the widest
   /// of this build; tests set each one in turn.
   int compaction_lanes = 0;
@@ -173,7 +180,10 @@ struct SourceFilter {
 
 /// Calls on_block(block) for consecutive blocks of particles [first, last) (one kind's
 /// range; each block within one multiple of kPairBlockSize and the next, so the first may be
-/// shorter), in parallel over blocks; the neighbours are the binned particles of `grid` within
+/// shorter), in parallel over blocks: each thread takes the blocks of its static share (the
+/// particles an OpenMP static loop gives it, whose rows then stay in its cache) from the
+/// front, then those left of the other shares from their back (a thread on a busy core is not
+/// waited for). The neighbours are the binned particles of `grid` within
 /// `radius` that pass `source` (all of them, whatever their kind, by default).
 /// `kernel` fills W and F; with `relative_velocity`, dv is filled too; each field of
 /// `gathered_fields` (one value per particle) is gathered per pair. on_block must only write
