@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <atomic>
 #include <catch2/catch.hpp>
+#include <chrono>
 #include <cmath>
 #include <random>
-#include <chrono>
 #include <set>
 #include <thread>
 
@@ -108,6 +108,14 @@ std::vector<std::array<double, 3>> random_points(std::size_t n, int dimension, d
   return points;
 }
 
+/// One label in [0, values) per particle, at random.
+std::vector<std::uint8_t> random_labels(std::size_t n, unsigned values, unsigned seed) {
+  std::vector<std::uint8_t> labels(n);
+  std::mt19937 rng(seed);
+  for (auto& label : labels) label = static_cast<std::uint8_t>(rng() % values);
+  return labels;
+}
+
 }  // namespace
 
 TEST_CASE("cell search matches brute force on random particles in 2D and 3D") {
@@ -133,9 +141,7 @@ TEST_CASE("a filtered sweep keeps exactly the in-support neighbours with the wan
     INFO("dimension " << dimension);
     const auto p = make_particles(dimension, random_points(dimension == 2 ? 800 : 600, dimension, 0.0, 1.0, 13));
     const double radius = 0.09;
-    std::vector<std::uint8_t> labels(p.total_count());
-    std::mt19937 rng(5);
-    for (auto& label : labels) label = static_cast<std::uint8_t>(rng() % 3);
+    const auto labels = random_labels(p.total_count(), 3, 5);
     const std::uint8_t wanted = 2;
     PairSet expected;
     for (const auto& pair : brute_force(p, radius))
@@ -169,9 +175,7 @@ TEST_CASE("every candidate compaction of this build keeps the same pairs, in the
     INFO("dimension " << dimension);
     const auto p = make_particles(dimension, random_points(dimension == 2 ? 900 : 1400, dimension, 0.0, 1.0, 17));
     const double radius = 0.09;
-    std::vector<std::uint8_t> labels(p.total_count());
-    std::mt19937 rng(3);
-    for (auto& label : labels) label = static_cast<std::uint8_t>(rng() % 2);
+    const auto labels = random_labels(p.total_count(), 2, 3);
     CellGrid grid;
     grid.configure(dimension, {0, 0, 0}, {1, 1, 1}, radius);
     grid.build(p, p.total_count());
@@ -213,9 +217,9 @@ TEST_CASE("every candidate compaction of this build keeps the same pairs, in the
   CellGrid grid;
   grid.configure(2, {0, 0, 0}, {1, 1, 1}, 0.1);
   grid.build(p, p.total_count());
-  CHECK_THROWS_WITH(sweep_pairs(grid, p, 0, p.fluid_count(), 0.1, DistanceKernel{}, false, scratch,
-                                [](const PairBlock&) {}),
-                    Catch::Contains("available_compaction_lanes"));
+  CHECK_THROWS_WITH(
+      sweep_pairs(grid, p, 0, p.fluid_count(), 0.1, DistanceKernel{}, false, scratch, [](const PairBlock&) {}),
+      Catch::Contains("available_compaction_lanes"));
 }
 
 TEST_CASE("particles outside the grid bounds are clamped and still found") {
@@ -309,17 +313,17 @@ TEST_CASE("a sweep runs every block once: each thread its static share first, a 
   sweep(true);
   CHECK(std::all_of(runs.begin(), runs.end(), [](int n) { return n == 1; }));
   if (!order[0].empty()) CHECK(order[0].front() == 0);  // thread 0 starts at the front of its share
-  std::size_t taken = 0;          // blocks of thread 0's share that the others ran
+  std::size_t taken = 0;                                // blocks of thread 0's share that the others ran
   for (std::size_t b = 0; b < share; ++b) taken += runner[b] != 0;
   CHECK(taken > 0);
   sweep(false);
   CHECK(std::all_of(runs.begin(), runs.end(), [](int n) { return n == 1; }));
   for (std::size_t t = 0; t < 4; ++t)  // each thread starts with its own share, in order
     if (!order[t].empty()) CHECK(order[t].front() == t * share);
-  // A team smaller than the maximum (here one thread, in a nested region that is not active):
-  // the shares of the absent threads are run too.
 #pragma omp parallel num_threads(2)
   {
+    // A team smaller than the maximum (one thread: nested regions are inactive by
+    // default): the shares of the absent threads are run too.
 #pragma omp single
     sweep(false);
   }

@@ -575,12 +575,13 @@ std::uint64_t static_share(std::size_t n, std::size_t T, std::size_t t) {
 std::span<const int> available_compaction_lanes() {
   static constexpr int kLanes[] = {
 #if defined(SPHLAB_HAVE_AVX512)
-      8,
+    8,
 #endif
 #if defined(SPHLAB_HAVE_AVX2)
-      4,
+    4,
 #endif
-      1};
+    1
+  };
   return kLanes;
 }
 
