@@ -250,8 +250,8 @@ struct PairOutput {
 
 /// Every keep_in_support_* appends the in-support candidates of `row` at pair n of `out` (j,
 /// x_ij, r^2) and returns the new pair count; the values and their order are the same for
-/// all of them (no FMA contraction: -ffp-contract=off). One of Lanes > 1 stores whole
-/// registers, up to Lanes entries past the pairs it appends.
+/// all of them (no FMA contraction: -ffp-contract=off). A SIMD one stores whole registers,
+/// up to its width in entries past the pairs it appends (gather_block sizes the arrays so).
 
 #if defined(SPHLAB_HAVE_AVX512)
 /// Eight candidates at a time: masked loads (nothing is read past the row), their distances
@@ -393,7 +393,7 @@ std::size_t keep_in_support_scalar(const CandidateRow<D>& row, const double* xi,
   return n;
 }
 
-/// Lanes: 1 (scalar) or the SIMD width of a compaction of this build (kCompactionLanes).
+/// Lanes: 1 (scalar) or the width of a SIMD compaction of this build (available_compaction_lanes()).
 template <int D, bool Filtered, int Lanes>
 std::size_t keep_in_support(const CandidateRow<D>& row, const double* xi, double radius_sq, SweepScratch::Arrays& a,
                             const PairOutput<D>& out, std::size_t n, const std::uint8_t* labels, std::uint8_t wanted) {
