@@ -279,6 +279,24 @@ TEST_CASE("neighbour rows are ordered the same for any thread count", "[threads]
   CHECK(pairs > 2000 * 5);  // about pi (0.05)^2 2000 = 15.7 per particle
 }
 
+/// Whether each thread's blocks (in the order it ran them) follow sweep_pairs' work sharing:
+/// first a run of its own share from the front (consecutive, from the share's first block),
+/// then only blocks of other shares, from each share's back (decreasing).
+bool follows_work_sharing(const std::vector<std::vector<std::size_t>>& order, std::size_t share) {
+  for (std::size_t t = 0; t < order.size(); ++t) {
+    std::size_t k = 0;
+    for (; k < order[t].size() && order[t][k] / share == t; ++k)
+      if (order[t][k] != t * share + k) return false;
+    std::vector<std::size_t> last_taken(order.size(), SIZE_MAX);
+    for (; k < order[t].size(); ++k) {
+      const std::size_t b = order[t][k], owner = b / share;
+      if (owner == t || b >= last_taken[owner]) return false;
+      last_taken[owner] = b;
+    }
+  }
+  return true;
+}
+
 TEST_CASE("a sweep runs every block once: each thread its static share first, a slow thread's rest taken by others",
           "[threads]") {
   const auto p = make_particles(2, random_points(3000, 2, 0, 1, 5));
@@ -286,16 +304,19 @@ TEST_CASE("a sweep runs every block once: each thread its static share first, a 
   grid.configure(2, {0, 0, 0}, {1, 1, 1}, 0.05);
   grid.build(p, p.total_count());
   const std::size_t blocks = (p.fluid_count() + kPairBlockSize - 1) / kPairBlockSize;
-  const int threads = omp_get_max_threads();
+  const int threads = omp_get_max_threads(), active_levels = omp_get_max_active_levels();
   omp_set_num_threads(4);
   SweepScratch scratch;
-  // The thread that ran each block, and the order in which each thread ran its blocks.
+  // The thread that ran each block, how often it ran, the order in which each thread ran its
+  // blocks, and the team size.
   std::vector<int> runner(blocks, -1), runs(blocks, 0);
   std::vector<std::vector<std::size_t>> order(4);
+  int team = 0;
   const auto sweep = [&](bool slow_thread_0) {
     std::fill(runner.begin(), runner.end(), -1);
     std::fill(runs.begin(), runs.end(), 0);
     for (auto& o : order) o.clear();
+    team = 0;
     sweep_pairs(grid, p, 0, p.fluid_count(), 0.05, DistanceKernel{}, false, scratch, [&](const PairBlock& block) {
       const int t = omp_get_thread_num();
       const std::size_t b = block.first / kPairBlockSize;
@@ -305,6 +326,7 @@ TEST_CASE("a sweep runs every block once: each thread its static share first, a 
         runner[b] = t;
         ++runs[b];
         order[static_cast<std::size_t>(t)].push_back(b);
+        team = std::max(team, omp_get_num_threads());
       }
     });
   };
@@ -312,22 +334,25 @@ TEST_CASE("a sweep runs every block once: each thread its static share first, a 
   REQUIRE(blocks % 4 == 0);
   sweep(true);
   CHECK(std::all_of(runs.begin(), runs.end(), [](int n) { return n == 1; }));
-  if (!order[0].empty()) CHECK(order[0].front() == 0);  // thread 0 starts at the front of its share
-  std::size_t taken = 0;                                // blocks of thread 0's share that the others ran
+  CHECK(follows_work_sharing(order, share));
+  std::size_t taken = 0;  // blocks of thread 0's share that the others ran
   for (std::size_t b = 0; b < share; ++b) taken += runner[b] != 0;
-  CHECK(taken > 0);
+  if (team > 1) CHECK(taken > 0);  // (a team of one where the runtime limits threads)
   sweep(false);
   CHECK(std::all_of(runs.begin(), runs.end(), [](int n) { return n == 1; }));
-  for (std::size_t t = 0; t < 4; ++t)  // each thread starts with its own share, in order
-    if (!order[t].empty()) CHECK(order[t].front() == t * share);
+  CHECK(follows_work_sharing(order, share));
+  // A team smaller than the shares: one thread, in a nested region kept inactive; it runs the
+  // shares of the absent threads too.
+  omp_set_max_active_levels(1);
 #pragma omp parallel num_threads(2)
   {
-    // A team smaller than the maximum (one thread: nested regions are inactive by
-    // default): the shares of the absent threads are run too.
 #pragma omp single
     sweep(false);
   }
+  CHECK(team == 1);
   CHECK(std::all_of(runs.begin(), runs.end(), [](int n) { return n == 1; }));
+  CHECK(follows_work_sharing(order, share));
+  omp_set_max_active_levels(active_levels);
   omp_set_num_threads(threads);
 }
 

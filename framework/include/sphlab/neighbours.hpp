@@ -139,7 +139,7 @@ class Kernel;
 struct SweepScratch {
   struct Arrays {
     std::vector<std::uint32_t> offsets, j;
-    std::vector<std::uint32_t> kept;   ///< the scalar compaction's (builds without AVX2)
+    std::vector<std::uint32_t> kept;   ///< the scalar compaction's (compaction_lanes 1)
     std::vector<double> candidate_r2;  ///< the same
     std::array<std::vector<double>, 3> dx, dv;
     std::vector<double> r2, W, F, work;
@@ -180,10 +180,11 @@ struct SourceFilter {
 
 /// Calls on_block(block) for consecutive blocks of particles [first, last) (one kind's
 /// range; each block within one multiple of kPairBlockSize and the next, so the first may be
-/// shorter), in parallel over blocks: each thread takes the blocks of its static share (the
-/// particles an OpenMP static loop gives it, whose rows then stay in its cache) from the
-/// front, then those left of the other shares from their back (a thread on a busy core is not
-/// waited for). The neighbours are the binned particles of `grid` within
+/// shorter), in parallel over blocks: the blocks are split into omp_get_max_threads() shares
+/// as an OpenMP static schedule splits a loop (with a full team, about the particles a static
+/// loop over them gives each thread, whose rows then stay in its cache); each thread takes
+/// its share's blocks from the front, then what is left of the other shares from their back
+/// (a thread on a busy core is not waited for). The neighbours are the binned particles of `grid` within
 /// `radius` that pass `source` (all of them, whatever their kind, by default).
 /// `kernel` fills W and F; with `relative_velocity`, dv is filled too; each field of
 /// `gathered_fields` (one value per particle) is gathered per pair. on_block must only write
