@@ -398,16 +398,12 @@ template <int D, bool Filtered, int Lanes>
 std::size_t keep_in_support(const CandidateRow<D>& row, const double* xi, double radius_sq, SweepScratch::Arrays& a,
                             const PairOutput<D>& out, std::size_t n, const std::uint8_t* labels, std::uint8_t wanted) {
 #if defined(SPHLAB_HAVE_AVX512)
-  if constexpr (Lanes == 8)
-    return keep_in_support_avx512<D, Filtered>(row, xi, radius_sq, out, n, labels, wanted);
-  else
+  if constexpr (Lanes == 8) return keep_in_support_avx512<D, Filtered>(row, xi, radius_sq, out, n, labels, wanted);
 #endif
 #if defined(SPHLAB_HAVE_AVX2)
-      if constexpr (Lanes == 4)
-    return keep_in_support_avx2<D, Filtered>(row, xi, radius_sq, out, n, labels, wanted);
-  else
+  if constexpr (Lanes == 4) return keep_in_support_avx2<D, Filtered>(row, xi, radius_sq, out, n, labels, wanted);
 #endif
-    return keep_in_support_scalar<D, Filtered>(row, xi, radius_sq, a, out, n, labels, wanted);
+  return keep_in_support_scalar<D, Filtered>(row, xi, radius_sq, a, out, n, labels, wanted);
 }
 
 /// The most rows of stencil cells of a particle: 2 reach + 1 in 2D, their square in 3D.
