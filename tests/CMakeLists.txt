@@ -11,7 +11,14 @@ add_dependencies(sphlab_tests sphlab)
 # One thread per test: ctest runs tests side by side (-j), and oversubscribed OpenMP spins.
 # --warn NoTests: a test whose name ctest cannot pass back to Catch (a ';' splits it) fails
 # instead of passing with no test run.
-catch_discover_tests(sphlab_tests TEST_SPEC "~[threads]~[mpi]" EXTRA_ARGS --warn NoTests PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
+# Under the sanitizers (SPHLAB_SANITIZE), the tests tagged [long] are left out: physics
+# regressions over 0.35-1 s of simulated time, 8-10x slower there, whose models the short
+# tests of their files run under the sanitizers too (the main suite runs them all).
+set(SPHLAB_TEST_FILTER "~[threads]~[mpi]")
+if(SPHLAB_SANITIZE)
+  string(APPEND SPHLAB_TEST_FILTER "~[long]")
+endif()
+catch_discover_tests(sphlab_tests TEST_SPEC "${SPHLAB_TEST_FILTER}" EXTRA_ARGS --warn NoTests PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
 # Tests tagged [threads] compare 1 and 2 threads: label "threads" (ctest -L threads), run alone
 # with two threads so that races can show.
 catch_discover_tests(sphlab_tests TEST_SPEC "[threads]" TEST_PREFIX "threads: " EXTRA_ARGS --warn NoTests

@@ -94,7 +94,7 @@ TEST_CASE("DBC hydrostatic start: wall density under the column from rho0 g (top
   }
 }
 
-TEST_CASE("DBC keeps the paper's 800-particle dam break in the tank to t = 0.6 s") {
+TEST_CASE("DBC keeps the paper's 800-particle dam break in the tank to t = 0.6 s", "[long]") {
   const auto out = test::fresh_folder("dbc_800");
   const auto r = test::run_sphlab("run " + std::string(SPHLAB_SOURCE_DIR) +
                                   "/scenes/dam_break_paper_800_alpha0.06.json --out " + out.string() +

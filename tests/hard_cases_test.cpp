@@ -48,7 +48,7 @@ TankFigures hydrostatic_tank(std::vector<std::string> overrides, double t_end) {
 
 }  // namespace
 
-TEST_CASE("hydrostatic tank for 1 s: hydrostatic ghost pressure holds the water at rest") {
+TEST_CASE("hydrostatic tank for 1 s: hydrostatic ghost pressure holds the water at rest", "[long]") {
   const TankFigures f = hydrostatic_tank({"models.boundary.pressure=hydrostatic"}, 1.0);
   CHECK(std::abs(f.bottom_error) < 0.005);  // measured -0.0003 (1 s), +0.045 over 10 s
   CHECK(f.max_drift < 0.05);                // measured 0.000 (1 s), 1.17 over 10 s
@@ -57,7 +57,7 @@ TEST_CASE("hydrostatic tank for 1 s: hydrostatic ghost pressure holds the water 
 
 // Pins a known defect of the paper's ghost walls (re-baseline from this test's figures when the
 // ghost walls change): with P_g = P_i the wall carries no hydrostatic pressure difference.
-TEST_CASE("known defect: hydrostatic tank for 1 s, the paper's P_g = P_i ghost walls let the bottom row sink") {
+TEST_CASE("known defect: hydrostatic tank for 1 s, the paper's P_g = P_i ghost walls let the bottom row sink", "[long]") {
   const TankFigures f = hydrostatic_tank({"models.boundary.pressure=mirror"}, 1.0);
   CHECK(f.bottom_error == Approx(0.030).margin(0.012));  // measured +0.030 (1 s), +0.40 over 10 s
   CHECK(f.max_drift > 0.05);                             // measured 0.119 dx (1 s), 7.4 over 10 s
@@ -70,7 +70,7 @@ TEST_CASE("known defect: hydrostatic tank for 1 s, the paper's P_g = P_i ghost w
 // comparison, delta-SPH (Fourtakas) with alpha 0.01 on the same walls: -0.0020 and 0.19 dx.
 // Wall particles settle by a fraction of a spacing at the start (the DBC gap), so the drift
 // bound is one spacing, not the ghost walls' 0.05.
-TEST_CASE("hydrostatic tank for 1 s: the Riemann-solver terms on DBC walls hold the water at rest") {
+TEST_CASE("hydrostatic tank for 1 s: the Riemann-solver terms on DBC walls hold the water at rest", "[long]") {
   std::vector<std::string> riemann = {"models.boundary=\"dynamic_particles\"", "models.viscosity=[]",
                                       "models.pressure_gradient=\"riemann\"", "models.density_rate=\"riemann\""};
   const TankFigures corrected = hydrostatic_tank(riemann, 1.0);
@@ -109,7 +109,8 @@ double first_breach(const json& summary, const std::string& criterion) {
 // removed when it leaves the domain). Re-baseline from run_summary.json's left_domain breach.
 TEST_CASE(
     "known defect: hard impact, a 4 m column in the 4 m tank loses its first particle through a ghost wall near 0.31 "
-    "s") {
+    "s",
+    "[long]") {
   const json s = monitored_run("dam_break_tall_impact", {"run.t_end=0.35", "models.observers=[]"});
   CHECK(first_breach(s, "left_domain") == Approx(0.307).margin(0.05));  // measured 0.3068 s, left wall
   CHECK(first_breach(s, "not_finite") < 0);

@@ -91,7 +91,7 @@ TEST_CASE("mDBC: walls under a column at rest carry the hydrostatic pressure to 
   CHECK(worst < 1e-3);  // a linear field is fitted exactly up to the lattice's round-off
 }
 
-TEST_CASE("mDBC keeps the paper's 800-particle dam break in the tank to t = 0.9 s, through the impact") {
+TEST_CASE("mDBC keeps the paper's 800-particle dam break in the tank to t = 0.9 s, through the impact", "[long]") {
   const auto out = test::fresh_folder("mdbc_800");
   const auto r = test::run_sphlab("run " + std::string(SPHLAB_SOURCE_DIR) +
                                   "/scenes/dam_break_paper_800_alpha0.06.json --out " + out.string() +

@@ -3,12 +3,15 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <catch2/catch.hpp>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <random>
 #include <set>
+#include <span>
 #include <thread>
 
 #include "sphlab/interfaces.hpp"
@@ -169,45 +172,82 @@ TEST_CASE("a filtered sweep keeps exactly the in-support neighbours with the wan
 }
 
 TEST_CASE("every candidate compaction of this build keeps the same pairs, in the same order, with the same values") {
-  // Each pair as (i, j, x_ij, r^2): the compactions must agree bit for bit (no FMA contraction).
-  using Record = std::array<double, 6>;
+  // Each pair as (i, j, x_ij, r^2, v_ij, two gathered fields): the compactions must agree bit
+  // for bit (no FMA contraction), and the carried values must be those of j.
+  using Record = std::array<double, 11>;
   for (int dimension : {2, 3}) {
     INFO("dimension " << dimension);
-    const auto p = make_particles(dimension, random_points(dimension == 2 ? 900 : 1400, dimension, 0.0, 1.0, 17));
+    auto p = make_particles(dimension, random_points(dimension == 2 ? 900 : 1400, dimension, 0.0, 1.0, 17));
+    for (int d = 0; d < dimension; ++d) p.add_field(ParticleSet::velocity_names()[d]);
+    p.add_field("a_scalar");
+    p.add_field("b_scalar");
+    std::mt19937 rng(23);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    const auto v = p.vector_field(ParticleSet::velocity_names());
+    double *a_field = p.field("a_scalar"), *b_field = p.field("b_scalar");
+    for (std::size_t i = 0; i < p.total_count(); ++i) {
+      for (int d = 0; d < dimension; ++d) v[d][i] = u(rng);
+      a_field[i] = u(rng);
+      b_field[i] = u(rng);
+    }
+    const std::array<const double*, 2> fields{b_field, a_field};
     const double radius = 0.09;
     const auto labels = random_labels(p.total_count(), 2, 3);
     CellGrid grid;
     grid.configure(dimension, {0, 0, 0}, {1, 1, 1}, radius);
     grid.build(p, p.total_count());
+    std::map<int, SweepScratch> scratches;
     for (const bool filtered : {false, true}) {
-      INFO("filtered " << filtered);
-      const auto collect = [&](int lanes) {
-        SweepScratch scratch;
-        scratch.compaction_lanes = lanes;
-        std::vector<std::vector<Record>> rows(p.fluid_count());
-        sweep_pairs(
-            grid, p, 0, p.fluid_count(), radius, DistanceKernel{}, false, scratch,
-            [&](const PairBlock& block) {
-              for (std::size_t i = block.first; i < block.last; ++i)
-                for (std::uint32_t k = block.begin(i); k < block.end(i); ++k)
-                  rows[i].push_back({static_cast<double>(i), static_cast<double>(block.j[k]), block.dx[0][k],
-                                     block.dx[1][k], dimension == 3 ? block.dx[2][k] : 0.0, block.r2[k]});
-            },
-            filtered ? SourceFilter{labels.data(), 1} : SourceFilter{});
-        std::vector<Record> records;
-        for (const auto& row : rows) records.insert(records.end(), row.begin(), row.end());
-        return records;
-      };
-      const std::vector<Record> scalar = collect(1);
-      PairSet expected, found;  // the scalar compaction against brute force
-      for (const auto& pair : brute_force(p, radius))
-        if (!filtered || labels[pair.second] == 1) expected.insert(pair);
-      for (const Record& r : scalar) found.insert({static_cast<std::uint32_t>(r[0]), static_cast<std::uint32_t>(r[1])});
-      REQUIRE(expected.size() > 1000);
-      CHECK(found == expected);
-      for (const int lanes : available_compaction_lanes()) {
-        INFO("lanes " << lanes);
-        CHECK(collect(lanes) == scalar);
+      for (const bool with_values : {false, true}) {
+        INFO("filtered " << filtered << ", with v_ij and fields " << with_values);
+        const auto collect = [&](int lanes) {
+          SweepScratch& scratch = scratches[lanes];  // kept across sweeps with and without values
+          scratch.compaction_lanes = lanes;
+          std::vector<std::vector<Record>> rows(p.fluid_count());
+          sweep_pairs(
+              grid, p, 0, p.fluid_count(), radius, DistanceKernel{}, with_values, scratch,
+              [&](const PairBlock& block) {
+                const double* a_j = with_values ? block.at_neighbours(a_field) : nullptr;
+                const double* b_j = with_values ? block.at_neighbours(b_field) : nullptr;
+                for (std::size_t i = block.first; i < block.last; ++i)
+                  for (std::uint32_t k = block.begin(i); k < block.end(i); ++k) {
+                    Record r{static_cast<double>(i), static_cast<double>(block.j[k]), 0, 0, 0, block.r2[k], 0, 0, 0, 0, 0};
+                    for (int d = 0; d < dimension; ++d) {
+                      r[2 + d] = block.dx[d][k];
+                      if (with_values) r[6 + d] = block.dv[d][k];
+                    }
+                    if (with_values) {
+                      r[9] = a_j[k];
+                      r[10] = b_j[k];
+                    }
+                    rows[i].push_back(r);
+                  }
+              },
+              filtered ? SourceFilter{labels.data(), 1} : SourceFilter{},
+              with_values ? std::span<const double* const>(fields) : std::span<const double* const>{});
+          std::vector<Record> records;
+          for (const auto& row : rows) records.insert(records.end(), row.begin(), row.end());
+          return records;
+        };
+        const std::vector<Record> scalar = collect(1);
+        PairSet expected, found;  // the scalar compaction against brute force and the fields
+        for (const auto& pair : brute_force(p, radius))
+          if (!filtered || labels[pair.second] == 1) expected.insert(pair);
+        std::size_t wrong_values = 0;
+        for (const Record& r : scalar) {
+          const auto i = static_cast<std::uint32_t>(r[0]), j = static_cast<std::uint32_t>(r[1]);
+          found.insert({i, j});
+          if (!with_values) continue;
+          for (int d = 0; d < dimension; ++d) wrong_values += r[6 + d] != v[d][i] - v[d][j];
+          wrong_values += (r[9] != a_field[j]) + (r[10] != b_field[j]);
+        }
+        REQUIRE(expected.size() > 1000);
+        CHECK(found == expected);
+        CHECK(wrong_values == 0);
+        for (const int lanes : available_compaction_lanes()) {
+          INFO("lanes " << lanes);
+          CHECK(collect(lanes) == scalar);
+        }
       }
     }
   }
