@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The test suite built with AddressSanitizer + UndefinedBehaviorSanitizer (clang, build-asan/).
+# The test suite built with AddressSanitizer + UndefinedBehaviorSanitizer (clang, build-asan/),
+# without the tests tagged [long] (tests/CMakeLists.txt).
 # Usage: bash scripts/run_sanitizers.sh
 set -euo pipefail
 if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then sed -n '2,/^[^#]/s/^# \{0,1\}//p' "$0"; exit 0; fi
