@@ -57,7 +57,8 @@ TEST_CASE("hydrostatic tank for 1 s: hydrostatic ghost pressure holds the water 
 
 // Pins a known defect of the paper's ghost walls (re-baseline from this test's figures when the
 // ghost walls change): with P_g = P_i the wall carries no hydrostatic pressure difference.
-TEST_CASE("known defect: hydrostatic tank for 1 s, the paper's P_g = P_i ghost walls let the bottom row sink", "[long]") {
+TEST_CASE("known defect: hydrostatic tank for 1 s, the paper's P_g = P_i ghost walls let the bottom row sink",
+          "[long]") {
   const TankFigures f = hydrostatic_tank({"models.boundary.pressure=mirror"}, 1.0);
   CHECK(f.bottom_error == Approx(0.030).margin(0.012));  // measured +0.030 (1 s), +0.40 over 10 s
   CHECK(f.max_drift > 0.05);                             // measured 0.119 dx (1 s), 7.4 over 10 s

@@ -211,7 +211,8 @@ TEST_CASE("every candidate compaction of this build keeps the same pairs, in the
                 const double* b_j = with_values ? block.at_neighbours(b_field) : nullptr;
                 for (std::size_t i = block.first; i < block.last; ++i)
                   for (std::uint32_t k = block.begin(i); k < block.end(i); ++k) {
-                    Record r{static_cast<double>(i), static_cast<double>(block.j[k]), 0, 0, 0, block.r2[k], 0, 0, 0, 0, 0};
+                    Record r{
+                        static_cast<double>(i), static_cast<double>(block.j[k]), 0, 0, 0, block.r2[k], 0, 0, 0, 0, 0};
                     for (int d = 0; d < dimension; ++d) {
                       r[2 + d] = block.dx[d][k];
                       if (with_values) r[6 + d] = block.dv[d][k];
