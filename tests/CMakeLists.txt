@@ -12,8 +12,9 @@ add_dependencies(sphlab_tests sphlab)
 # --warn NoTests: a test whose name ctest cannot pass back to Catch (a ';' splits it) fails
 # instead of passing with no test run.
 # Under the sanitizers (SPHLAB_SANITIZE), the tests tagged [long] are left out: physics
-# regressions over 0.35-1 s of simulated time, 8-10x slower there, whose models the short
-# tests of their files run under the sanitizers too (the main suite runs them all).
+# regressions over 0.35-1 s of simulated time, 8-10x slower there, whose models shorter tests
+# run under the sanitizers too (dynamic_particles, modified_dynamic, boundary, pair_terms,
+# shipped_scenes_regression); the main suite runs them all.
 set(SPHLAB_TEST_FILTER "~[threads]~[mpi]")
 if(SPHLAB_SANITIZE)
   string(APPEND SPHLAB_TEST_FILTER "~[long]")

@@ -184,8 +184,8 @@ struct SourceFilter {
 /// as an OpenMP static schedule splits a loop (with a full team, about the particles a static
 /// loop over them gives each thread, whose rows then stay in its cache); each thread takes
 /// its share's blocks from the front, then what is left of the other shares from their back
-/// (a thread on a busy core is not waited for). The neighbours are the binned particles of `grid` within
-/// `radius` that pass `source` (all of them, whatever their kind, by default).
+/// (a thread on a busy core is not waited for). The neighbours are the binned particles of
+/// `grid` within `radius` that pass `source` (all of them, whatever their kind, by default).
 /// `kernel` fills W and F; with `relative_velocity`, dv is filled too; each field of
 /// `gathered_fields` (one value per particle) is gathered per pair. on_block must only write
 /// to the rows of its block's particles.
