@@ -295,11 +295,19 @@ TEST_CASE("degenerate inputs") {
     CHECK(cell_search(p, 0.1000001, {0, 0, 0}, {1, 1, 1}) == brute_force(p, 0.1000001));
   }
   SECTION("NaN positions are binned without crashing and find no neighbours") {
-    auto points = random_points(20, 2, 0, 1, 5);
-    points[3] = {std::nan(""), 0.5, 0};
-    const auto p = make_particles(2, points);
-    const auto pairs = cell_search(p, 0.3, {0, 0, 0}, {1, 1, 1});
-    CHECK(std::none_of(pairs.begin(), pairs.end(), [](auto pr) { return pr.first == 3 || pr.second == 3; }));
+    for (int dimension : {2, 3}) {
+      auto points = random_points(40, dimension, 0, 1, 5);
+      points[3] = {std::nan(""), 0.5, 0.5};
+      points[4] = {0.5, std::nan(""), 0.5};
+      if (dimension == 3) points[5] = {0.5, 0.5, std::nan("")};
+      const auto p = make_particles(dimension, points);
+      const auto pairs = cell_search(p, 0.3, {0, 0, 0}, {1, 1, 1});
+      const std::uint32_t last_nan = dimension == 3 ? 5 : 4;
+      CHECK(std::none_of(pairs.begin(), pairs.end(), [&](auto pr) {
+        return (pr.first >= 3 && pr.first <= last_nan) || (pr.second >= 3 && pr.second <= last_nan);
+      }));
+      CHECK(pairs == brute_force(p, 0.3));
+    }
   }
 }
 
