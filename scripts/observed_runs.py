@@ -38,9 +38,9 @@ rows = []
 with tempfile.TemporaryDirectory() as work:
     for scene in sorted(glob.glob(os.path.join(root, "scenes", "*.json"))):
         name = os.path.basename(scene)[:-5]
-        out = os.path.join(work, name)
         runs, benches = [], []
         for repeat in range(args.repeats):
+            out = os.path.join(work, f"{name}_{repeat}")
             run = subprocess.run([sphlab, "run", scene, "--out", out, "--threads", "1", "--no-progress",
                                   "--set", f"run.t_end={args.t_end}"], capture_output=True, text=True)
             summary_path = os.path.join(out, "run_summary.json")
