@@ -1,31 +1,38 @@
 #!/usr/bin/env bash
 # A/B benchmark of two builds: alternates `sphlab-bench case` runs of build A and build B
-# (ABAB..., one at a time, one thread unless THREADS is set) and prints the median
-# particle-steps/s, ns per pair and binning time per step of each.
-# Usage: [THREADS=N] scripts/bench_ab.sh BUILD_A BUILD_B [PAIRS] [CASE ARGS...]
+# (ABAB..., one at a time, one thread unless THREADS is set; THREADS_B sets B's alone) and
+# prints the median particle-steps/s, ns per pair and binning time per step of each, and the
+# median of B's rate over A's in each pair of runs.
+# Usage: [THREADS=N] [THREADS_B=M] scripts/bench_ab.sh BUILD_A BUILD_B [PAIRS] [CASE ARGS...]
 #   e.g. scripts/bench_ab.sh /tmp/old/build build 5 --particles 100000 --dimension 2
+#        THREADS_B=2 scripts/bench_ab.sh build build 5 --particles 10000   (2 threads against 1)
 # Run on a quiet machine: other jobs make the timings meaningless (docs/benchmarks.md).
 set -euo pipefail
 if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then sed -n '2,/^[^#]/s/^# \{0,1\}//p' "$0"; exit 0; fi
 a="$1"; b="$2"; pairs="${3:-5}"; shift 3 || shift $#
 args=("$@"); [ ${#args[@]} -eq 0 ] && args=(--particles 100000)
 out=$(mktemp); trap 'rm -f "$out"' EXIT
+threads_a="${THREADS:-1}"; threads_b="${THREADS_B:-$threads_a}"
 for ((k = 0; k < pairs; ++k)); do
-  for build in "$a" "$b"; do
-    echo "$build $("$build/sphlab-bench" case "${args[@]}" --threads "${THREADS:-1}" --reps 3 2>/dev/null | tail -1)" >> "$out"
+  for side in "$a@$threads_a" "$b@$threads_b"; do
+    build="${side%@*}"
+    echo "$side $("$build/sphlab-bench" case "${args[@]}" --threads "${side##*@}" --reps 3 2>/dev/null | tail -1)" >> "$out"
   done
 done
-/usr/bin/python3 - "$out" "$a" "$b" <<'PY'
+/usr/bin/python3 - "$out" "$a@$threads_a" "$b@$threads_b" <<'PY'
 import json, statistics, sys
 rows = {}
 for line in open(sys.argv[1]):
-    build, record = line.split(" ", 1)
-    rows.setdefault(build, []).append(json.loads(record))
-for build in sys.argv[2:]:
-    r = rows[build]
+    side, record = line.split(" ", 1)
+    rows.setdefault(side, []).append(json.loads(record))
+for side in sys.argv[2:]:
+    r = rows[side]
+    build = side.replace("@", ", threads ")
     rate = statistics.median(x["particle_steps_per_s"] for x in r) / 1e6
     pair = statistics.median(x["ns_per_pair"] for x in r)
     binning = statistics.median(x["binning_s"] for x in r) * 1e3
     rates = ", ".join("%.2f" % (x["particle_steps_per_s"] / 1e6) for x in r)
     print(f"{build}: {len(r)} runs, median {rate:.3f} M particle-steps/s, {pair:.2f} ns/pair, binning {binning:.3f} ms/step (rates {rates})")
+ratios = [y["particle_steps_per_s"] / x["particle_steps_per_s"] for x, y in zip(rows[sys.argv[2]], rows[sys.argv[3]])]
+print(f"B / A per pair of runs: median {statistics.median(ratios):.2f} ({', '.join('%.2f' % q for q in ratios)})")
 PY
