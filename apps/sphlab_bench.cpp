@@ -220,6 +220,7 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
   for (int k = 0; k < 2; ++k) simulation.advance();
 
   std::vector<double> wall, cpu, per_phase[7];
+  const HostCpuTimes host_before = host_cpu_times();
   for (int r = 0; r < reps; ++r) {
     const PhaseTimes before = simulation.phase_times();
     const double w0 = wall_seconds(), c0 = process_cpu_seconds();
@@ -236,6 +237,13 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
                               static_cast<double>(after.rate_evaluations - before.rate_evaluations)};
     for (int k = 0; k < 7; ++k) per_phase[k].push_back(phases[k]);
   }
+  // The machine during the timed steps: stolen time and the cores other processes kept busy
+  // (what makes one run of a shared virtual machine slower than another of the same build).
+  const HostLoad host = host_load(host_before, host_cpu_times());
+  double own_cores = 0;
+  for (int r = 0; r < reps; ++r) own_cores += cpu[r] / wall[r] / reps;
+  const double stolen_cores = host.steal_fraction * std::thread::hardware_concurrency();
+  const double other_cores = std::max(0.0, host.busy_cores - stolen_cores - own_cores);
   // Observers, trackers and the stability monitor: the same steps through Simulation::run.
   double observer_seconds = 0, monitor_seconds = 0, run_wall = 0;
   if (variant.rfind("paper", 0) == 0) {
@@ -313,6 +321,8 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
       {"candidates_per_particle", candidates},
       {"wall_per_step_s", w / static_cast<double>(steps)},
       {"cpu_per_step_s", median(cpu) / static_cast<double>(steps)},
+      {"host_steal_fraction", host.valid ? json(host.steal_fraction) : json(nullptr)},
+      {"other_busy_cores", host.valid ? json(other_cores) : json(nullptr)},
       // With observers, the rate of the whole run (observers, trackers and monitor included).
       {"particle_steps_per_s", static_cast<double>(n * steps) / (variant.rfind("solver", 0) == 0 ? w : run_wall)},
       {"ns_per_pair", 1e9 * phase(1) / pairs_per_step},
@@ -405,6 +415,7 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
     const bool scaling = c.variant == "solver" || c.variant == "solver_verlet";
     const json two = scaling ? run_child(self, c, 2, reps) : json();
     one["particle_steps_per_s_2_threads"] = two.is_null() ? json(nullptr) : two["particle_steps_per_s"];
+    one["host_steal_fraction_2_threads"] = two.is_null() ? json(nullptr) : two["host_steal_fraction"];
     one["speedup_2_threads"] =
         two.is_null() ? json(nullptr)
                       : json(two["particle_steps_per_s"].get<double>() / one["particle_steps_per_s"].get<double>());
@@ -442,6 +453,9 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
                                             "speedup_2_threads",
                                             "wall_per_step_s",
                                             "cpu_per_step_s",
+                                            "host_steal_fraction",
+                                            "host_steal_fraction_2_threads",
+                                            "other_busy_cores",
                                             "binning_s",
                                             "pair_sweep_s",
                                             "ghosts_s",
@@ -470,19 +484,24 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
     return v.is_null() ? std::string("-") : fmt::format("{:.2f}", v.get<double>() * 1e-6);
   };
   auto ms = [](const json& v) { return fmt::format("{:.3f}", v.get<double>() * 1e3); };
+  auto percent = [](const json& v) {
+    return v.is_null() ? std::string("-") : fmt::format("{:.0f}", 100 * v.get<double>());
+  };
   std::string md = fmt::format("Machine: {}. {} repetitions per case, medians.\n\n", machine_line(), reps);
   md +=
       "| case | particles | neighbours / candidates | ns per pair | M particle-steps/s, 1 thread | 2 threads | "
-      "speed-up | bytes per particle | peak RSS MB |\n|---|---|---|---|---|---|---|---|---|\n";
+      "speed-up | bytes per particle | peak RSS MB | host steal %, 1 / 2 threads |\n"
+      "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows) {
-    md += fmt::format("| {}D {} | {} | {:.1f} / {:.1f} | {:.2f} | {} | {} | {} | {:.0f} | {:.0f} |\n",
+    md += fmt::format("| {}D {} | {} | {:.1f} / {:.1f} | {:.2f} | {} | {} | {} | {:.0f} | {:.0f} | {} / {} |\n",
                       r["dimension"].get<int>(), r["variant"].get<std::string>(), r["particles"].get<std::size_t>(),
                       r["neighbours_per_particle"].get<double>(), r["candidates_per_particle"].get<double>(),
                       r["ns_per_pair"].get<double>(), mega(r["particle_steps_per_s"]),
                       mega(r["particle_steps_per_s_2_threads"]),
                       r["speedup_2_threads"].is_null() ? std::string("-")
                                                        : fmt::format("{:.2f}", r["speedup_2_threads"].get<double>()),
-                      r["memory_bytes_per_particle"].get<double>(), r["peak_rss_bytes"].get<double>() / 1e6);
+                      r["memory_bytes_per_particle"].get<double>(), r["peak_rss_bytes"].get<double>() / 1e6,
+                      percent(r["host_steal_fraction"]), percent(r["host_steal_fraction_2_threads"]));
   }
   md +=
       "\nPer step, 1 thread, milliseconds (observers: those of the case, run every 10 steps, with the "

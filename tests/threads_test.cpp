@@ -43,3 +43,17 @@ TEST_CASE("without a request the default leaves out the cores another process ke
   CHECK(choice.threads >= 1);
   CHECK(choice.threads <= std::max(1, cores - 1));
 }
+
+TEST_CASE("host_load: stolen time and busy cores between two readings of /proc/stat") {
+  const double cores = static_cast<double>(std::thread::hardware_concurrency());
+  const HostLoad load = host_load({1000, 600, 100, true}, {2000, 1100, 300, true});
+  CHECK(load.valid);
+  CHECK(load.steal_fraction == Approx(0.2));
+  CHECK(load.busy_cores == Approx(0.5 * cores));  // stolen time counts as busy
+  CHECK_FALSE(host_load({1000, 600, 100, true}, {1000, 600, 100, true}).valid);  // no time passed
+  CHECK_FALSE(host_load({}, {2000, 1100, 300, true}).valid);                    // unreadable
+  const HostCpuTimes now = host_cpu_times();
+  REQUIRE(now.valid);  // Linux
+  CHECK(now.idle <= now.total);
+  CHECK(now.steal <= now.total);
+}

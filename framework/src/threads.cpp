@@ -14,31 +14,34 @@
 #include <thread>
 
 namespace sphlab {
-namespace {
-
-/// Total and idle jiffies of all cores (the first line of /proc/stat); false if unreadable.
-bool read_cpu_times(double& total, double& idle) {
+HostCpuTimes host_cpu_times() {
+  HostCpuTimes times;
   std::ifstream stat("/proc/stat");
   std::string label;
-  if (!(stat >> label) || label != "cpu") return false;
-  total = idle = 0;
+  if (!(stat >> label) || label != "cpu") return times;
   double value = 0;
+  // user nice system idle iowait irq softirq steal (guest time is already in user).
   for (int column = 0; column < 8 && stat >> value; ++column) {
-    total += value;
-    if (column == 3 || column == 4) idle += value;  // idle, iowait
+    times.total += value;
+    if (column == 3 || column == 4) times.idle += value;
+    if (column == 7) times.steal += value;
   }
-  return total > 0;
+  times.valid = times.total > 0;
+  return times;
 }
 
-}  // namespace
+HostLoad host_load(const HostCpuTimes& before, const HostCpuTimes& after) {
+  const double total = after.total - before.total;
+  if (!before.valid || !after.valid || !(total > 0)) return {};
+  const double cores = static_cast<double>(std::thread::hardware_concurrency());
+  return {(after.steal - before.steal) / total, cores * (1.0 - (after.idle - before.idle) / total), true};
+}
 
 double busy_cores(double sample_seconds) {
-  double total0 = 0, idle0 = 0, total1 = 0, idle1 = 0;
-  if (!read_cpu_times(total0, idle0)) return -1;
+  const HostCpuTimes before = host_cpu_times();
   std::this_thread::sleep_for(std::chrono::duration<double>(sample_seconds));
-  if (!read_cpu_times(total1, idle1) || total1 <= total0) return -1;
-  const double cores = static_cast<double>(std::thread::hardware_concurrency());
-  return cores * (1.0 - (idle1 - idle0) / (total1 - total0));
+  const HostLoad load = host_load(before, host_cpu_times());
+  return load.valid ? load.busy_cores : -1;
 }
 
 double process_cpu_seconds() {

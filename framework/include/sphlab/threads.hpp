@@ -15,6 +15,23 @@ struct ThreadChoice {
 /// other processes leave idle (sampled from /proc/stat over `sample_seconds`), at least 1.
 ThreadChoice choose_thread_count(int requested, double sample_seconds = 0.2);
 
+/// The machine's cumulative CPU time from /proc/stat (all cores, in its clock ticks).
+struct HostCpuTimes {
+  double total = 0;
+  double idle = 0;   ///< idle and waiting for I/O
+  double steal = 0;  ///< taken by the hypervisor for other guests (a virtual machine's noise)
+  bool valid = false;
+};
+HostCpuTimes host_cpu_times();
+
+/// The machine's load between two readings.
+struct HostLoad {
+  double steal_fraction = 0;  ///< of all cores' time
+  double busy_cores = 0;      ///< cores not idle (stolen time counts as busy)
+  bool valid = false;
+};
+HostLoad host_load(const HostCpuTimes& before, const HostCpuTimes& after);
+
 /// Cores kept busy by all processes over `sample_seconds` (from /proc/stat); negative if unknown.
 double busy_cores(double sample_seconds);
 
