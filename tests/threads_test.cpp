@@ -1,11 +1,17 @@
-// The default thread count: what the user asked for, else what the machine has free.
+// The default thread count (what the user asked for, else what the machine has free), the
+// machine load it reads, and the floating-point mode of the threads.
 #include "sphlab/threads.hpp"
 
 #include <atomic>
 #include <catch2/catch.hpp>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
+#include <limits>
 #include <string>
 #include <thread>
+
+#include "helpers.hpp"
 
 using namespace sphlab;
 
@@ -49,11 +55,67 @@ TEST_CASE("host_load: stolen time and busy cores between two readings of /proc/s
   const HostLoad load = host_load({1000, 600, 100, true}, {2000, 1100, 300, true});
   CHECK(load.valid);
   CHECK(load.steal_fraction == Approx(0.2));
-  CHECK(load.busy_cores == Approx(0.5 * cores));  // stolen time counts as busy
+  CHECK(load.busy_cores == Approx(0.5 * cores));                                 // stolen time counts as busy
   CHECK_FALSE(host_load({1000, 600, 100, true}, {1000, 600, 100, true}).valid);  // no time passed
-  CHECK_FALSE(host_load({}, {2000, 1100, 300, true}).valid);                    // unreadable
+  CHECK_FALSE(host_load({}, {2000, 1100, 300, true}).valid);                     // unreadable
   const HostCpuTimes now = host_cpu_times();
   REQUIRE(now.valid);  // Linux
   CHECK(now.idle <= now.total);
   CHECK(now.steal <= now.total);
+}
+
+namespace {
+/// Whether the calling thread flushes: a subnormal result becomes zero (FTZ) and a
+/// subnormal operand counts as zero (DAZ).
+bool thread_flushes() {
+  volatile double smallest_normal = std::numeric_limits<double>::min();
+  volatile double half = 0.5;
+  const double result = smallest_normal * half;  // subnormal, or 0 when flushed
+  const std::uint64_t one_bit = 1;
+  double denorm_min = 0;
+  std::memcpy(&denorm_min, &one_bit, sizeof denorm_min);
+  volatile double operand = denorm_min, one = 1.0;
+  const double passed = operand * one;  // denorm_min, or 0 when treated as zero
+  return result == 0.0 && passed == 0.0;
+}
+}  // namespace
+
+TEST_CASE("set_flush_subnormals sets the mode on the calling thread and on every OpenMP thread") {
+  const bool before = flush_subnormals_enabled();
+  for (const bool flush : {true, false}) {
+    if (!set_flush_subnormals(flush)) {
+      WARN("this CPU has no flush-to-zero mode");
+      return;
+    }
+    CHECK(flush_subnormals_enabled() == flush);
+    CHECK(thread_flushes() == flush);
+    std::atomic<int> agreeing{0}, team{0};
+#pragma omp parallel num_threads(2)
+    {
+      ++team;
+      if (thread_flushes() == flush) ++agreeing;
+    }
+    CHECK(agreeing == team.load());
+  }
+  set_flush_subnormals(before);
+}
+
+TEST_CASE("run.flush_subnormals: on by default, in the resolved scene, and set on the threads by a simulation") {
+  const bool before = flush_subnormals_enabled();
+  json raw = test::small_scene();
+  CHECK(resolve_scene(raw).resolved["run"]["flush_subnormals"] == true);
+  CHECK(resolve_scene(raw).flush_subnormals);
+  if (!set_flush_subnormals(true)) {
+    WARN("this CPU has no flush-to-zero mode");
+    return;
+  }
+  raw["run"]["flush_subnormals"] = false;
+  CHECK_FALSE(test::make_simulation(raw)->scene().flush_subnormals);
+  CHECK_FALSE(flush_subnormals_enabled());
+  raw["run"]["flush_subnormals"] = true;
+  test::make_simulation(raw);
+  CHECK(flush_subnormals_enabled());
+  raw["run"]["flush_subnormals"] = "yes";
+  CHECK_THROWS_WITH(resolve_scene(raw), Catch::Contains("/run/flush_subnormals"));
+  set_flush_subnormals(before);
 }

@@ -322,10 +322,15 @@ void SceneResolver::models() {
 void SceneResolver::run() {
   const json& r = section(raw_, "run", issues_, true);
   const json resolved =
-      resolve_params({ParamSpec::positive("t_end", nullptr, "s", "simulated end time").must_be_given()}, r, "/run",
-                     issues_, {"time_step", "monitor"});
+      resolve_params({ParamSpec::positive("t_end", nullptr, "s", "simulated end time").must_be_given(),
+                      ParamSpec::boolean("flush_subnormals", true,
+                                         "flush floating-point values below 2.2e-308 to zero (CPU FTZ/DAZ modes): "
+                                         "free speed where a flow at rest breeds such values; false: IEEE gradual "
+                                         "underflow")},
+                     r, "/run", issues_, {"time_step", "monitor"});
   if (resolved.value("t_end", json()).is_number()) t_end_ = resolved["t_end"];
-  out_["run"] = {{"t_end", resolved.value("t_end", json())}};
+  out_["run"] = {{"t_end", resolved.value("t_end", json())},
+                 {"flush_subnormals", resolved.value("flush_subnormals", json(true))}};
   out_["run"]["time_step"] = resolve_slot(
       Registry::category("time_step"), r.is_object() && r.contains("time_step") ? &r["time_step"] : nullptr, issues_);
   const json monitor_given = r.is_object() && r.contains("monitor") ? r["monitor"] : json::object();
@@ -471,6 +476,7 @@ void read_typed(Scene& scene) {
     scene.fluid.push_back(std::move(block));
   }
   scene.t_end = r["run"]["t_end"];
+  scene.flush_subnormals = r["run"]["flush_subnormals"];
   const json& m = r["run"]["monitor"];
   scene.monitor = {m["density_band"], m["speed_factor"], m["energy_rise"], m["action"] == "stop",
                    m["stop_on"].get<std::vector<std::string>>()};

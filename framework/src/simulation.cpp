@@ -7,6 +7,7 @@
 
 #include "simulation_monitor.hpp"
 #include "sphlab/initial_conditions.hpp"
+#include "sphlab/threads.hpp"
 #include "sphlab/wall_geometry.hpp"
 
 namespace sphlab {
@@ -95,6 +96,8 @@ Simulation::Simulation(Scene scene)
                    "wall_pressure_integral)");
   }
   issues.throw_if_any();
+  // The whole process's threads, for every simulation after this one too (run.flush_subnormals).
+  set_flush_subnormals(scene_.flush_subnormals);
 
   const MonitorSettings& m = scene_.monitor;
   monitor_ = std::make_unique<Monitor>();

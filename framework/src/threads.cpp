@@ -3,10 +3,14 @@
 #include <fmt/format.h>
 #include <omp.h>
 #include <unistd.h>
+#if defined(__x86_64__) || defined(__i386__)
+#include <xmmintrin.h>
+#endif
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <ctime>
 #include <fstream>
@@ -43,6 +47,49 @@ double busy_cores(double sample_seconds) {
   const HostLoad load = host_load(before, host_cpu_times());
   return load.valid ? load.busy_cores : -1;
 }
+
+namespace {
+
+#if defined(__x86_64__) || defined(__i386__)
+constexpr unsigned kFlushToZero = 0x8000, kDenormalsAreZero = 0x0040;  // MXCSR bits 15 and 6
+void set_thread_flush(bool flush) {
+  const unsigned bits = kFlushToZero | kDenormalsAreZero;
+  _mm_setcsr(flush ? (_mm_getcsr() | bits) : (_mm_getcsr() & ~bits));
+}
+bool thread_flush() { return (_mm_getcsr() & (kFlushToZero | kDenormalsAreZero)) != 0; }
+constexpr bool kHasFlushMode = true;
+#elif defined(__aarch64__)
+constexpr std::uint64_t kFlushToZero = std::uint64_t{1} << 24;  // FPCR.FZ
+std::uint64_t read_fpcr() {
+  std::uint64_t fpcr = 0;
+  __asm__ volatile("mrs %0, fpcr" : "=r"(fpcr));
+  return fpcr;
+}
+void set_thread_flush(bool flush) {
+  const std::uint64_t fpcr = flush ? (read_fpcr() | kFlushToZero) : (read_fpcr() & ~kFlushToZero);
+  __asm__ volatile("msr fpcr, %0" : : "r"(fpcr));
+}
+bool thread_flush() { return (read_fpcr() & kFlushToZero) != 0; }
+constexpr bool kHasFlushMode = true;
+#else
+void set_thread_flush(bool) {}
+bool thread_flush() { return false; }
+constexpr bool kHasFlushMode = false;
+#endif
+
+}  // namespace
+
+bool set_flush_subnormals(bool flush) {
+  if (!kHasFlushMode) return false;
+  set_thread_flush(flush);
+  // Every thread of the pool: as many as a team may have (the pool's threads persist).
+  const int pool = std::max(omp_get_max_threads(), omp_get_num_procs());
+#pragma omp parallel num_threads(pool)
+  set_thread_flush(flush);
+  return true;
+}
+
+bool flush_subnormals_enabled() { return thread_flush(); }
 
 double process_cpu_seconds() {
   timespec t{};

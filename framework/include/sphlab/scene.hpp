@@ -47,7 +47,8 @@ struct Scene {
   std::string source;    ///< file it came from
   std::string name;
   std::vector<FluidBlock> fluid;
-  double t_end = 0;  ///< [s]
+  double t_end = 0;              ///< [s]
+  bool flush_subnormals = true;  ///< run.flush_subnormals (set_flush_subnormals)
   MonitorSettings monitor;
   std::optional<std::string> output_folder;  ///< output.folder (null: results/NAME)
   double checkpoint_every = 0;               ///< [s]; 0: at the end and on signals only

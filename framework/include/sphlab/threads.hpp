@@ -35,6 +35,16 @@ HostLoad host_load(const HostCpuTimes& before, const HostCpuTimes& after);
 /// Cores kept busy by all processes over `sample_seconds` (from /proc/stat); negative if unknown.
 double busy_cores(double sample_seconds);
 
+/// Whether floating-point results and operands below the smallest normal number (subnormals,
+/// |x| < 2.2e-308 in double) are flushed to zero: x86 MXCSR's FTZ and DAZ bits, AArch64
+/// FPCR's FZ. Sets it on the calling thread and on every thread of the OpenMP pool (threads
+/// created later inherit it from the thread that starts them). Flows starting from rest keep
+/// velocity differences that shrink, step by step, into subnormals, each of which costs a
+/// microcode assist of the CPU. Returns false where the CPU has no such mode (nothing changed).
+bool set_flush_subnormals(bool flush);
+/// The mode of the calling thread (false where the CPU has none).
+bool flush_subnormals_enabled();
+
 /// CPU time of this process, all threads: what a run costs on a shared machine, where the wall
 /// time also counts the other jobs.
 double process_cpu_seconds();
