@@ -1,6 +1,7 @@
 #pragma once
-// The OpenMP thread count of a run, and the CPU time its threads use. Results do not depend on it (the sums are
-// ordered), only the speed does: on a shared machine more threads than free cores make every barrier wait for a
+// The OpenMP thread count of a run, the machine load it is chosen from, the CPU time its threads use, and
+// their floating-point mode for subnormals. Results do not depend on the thread count (the sums are ordered),
+// only the speed does: on a shared machine more threads than free cores make every barrier wait for a
 // descheduled thread, and a run slows down several times.
 #include <string>
 
