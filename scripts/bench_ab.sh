@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # A/B benchmark of two builds: alternates `sphlab-bench case` runs of build A and build B
 # (ABAB..., one at a time, one thread unless THREADS is set; THREADS_B sets B's alone) and
-# prints the median particle-steps/s, ns per pair and binning time per step of each, and the
-# median of B's rate over A's in each pair of runs.
+# prints the median particle-steps/s, ns per pair and binning time per step of each (with the
+# host's stolen CPU time during each run), and the median of B's rate over A's in each pair of
+# runs.
 # Usage: [THREADS=N] [THREADS_B=M] scripts/bench_ab.sh BUILD_A BUILD_B [PAIRS] [CASE ARGS...]
 #   e.g. scripts/bench_ab.sh /tmp/old/build build 5 --particles 100000 --dimension 2
 #        THREADS_B=2 scripts/bench_ab.sh build build 5 --particles 10000   (2 threads against 1)
@@ -32,7 +33,9 @@ for side in sys.argv[2:]:
     pair = statistics.median(x["ns_per_pair"] for x in r)
     binning = statistics.median(x["binning_s"] for x in r) * 1e3
     rates = ", ".join("%.2f" % (x["particle_steps_per_s"] / 1e6) for x in r)
-    print(f"{build}: {len(r)} runs, median {rate:.3f} M particle-steps/s, {pair:.2f} ns/pair, binning {binning:.3f} ms/step (rates {rates})")
+    # the host's stolen time during each run (builds before the bench recorded it: -)
+    steal = ", ".join("-" if x.get("host_steal_fraction") is None else "%.0f" % (100 * x["host_steal_fraction"]) for x in r)
+    print(f"{build}: {len(r)} runs, median {rate:.3f} M particle-steps/s, {pair:.2f} ns/pair, binning {binning:.3f} ms/step (rates {rates}; host steal % {steal})")
 ratios = [y["particle_steps_per_s"] / x["particle_steps_per_s"] for x, y in zip(rows[sys.argv[2]], rows[sys.argv[3]])]
 print(f"B / A per pair of runs: median {statistics.median(ratios):.2f} ({', '.join('%.2f' % q for q in ratios)})")
 PY
