@@ -330,7 +330,7 @@ void SceneResolver::run() {
                      r, "/run", issues_, {"time_step", "monitor"});
   if (resolved.value("t_end", json()).is_number()) t_end_ = resolved["t_end"];
   out_["run"] = {{"t_end", resolved.value("t_end", json())},
-                 {"flush_subnormals", resolved.value("flush_subnormals", json(true))}};
+                 {"flush_subnormals", resolved.value("flush_subnormals", json())}};
   out_["run"]["time_step"] = resolve_slot(
       Registry::category("time_step"), r.is_object() && r.contains("time_step") ? &r["time_step"] : nullptr, issues_);
   const json monitor_given = r.is_object() && r.contains("monitor") ? r["monitor"] : json::object();
