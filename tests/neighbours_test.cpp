@@ -538,3 +538,38 @@ TEST_CASE("sweep blocks start at multiples of the block size, on fields that sta
   CHECK(blocks == expected);
   CHECK(padding_valid);  // the block's first particle: a term's last partial group of four reads fields at j there
 }
+
+TEST_CASE("every per-pair array of a sweep block starts on a cache line") {
+  // SIMD loops from pair 0 then load and store aligned registers (docs/benchmarks.md,
+  // "Scratch alignment"). Several sweeps with a growing field count, so that arrays
+  // reallocated as the scratch grows are checked too.
+  auto p = make_particles(2, random_points(2000, 2, 0.0, 1.0, 5));
+  for (int d = 0; d < 2; ++d) p.add_field(ParticleSet::velocity_names()[d]);
+  std::vector<const double*> fields;
+  for (const char* name : {"a", "b", "c", "d", "e", "f", "g"}) {
+    p.add_field(name);
+    fields.push_back(p.field(name));
+  }
+  CellGrid grid;
+  grid.configure(2, {0, 0, 0}, {1, 1, 0}, 0.06);
+  grid.build(p, p.total_count());
+  SweepScratch scratch;
+  for (std::size_t count = 1; count <= fields.size(); count += 3) {
+    INFO(count << " gathered fields");
+    std::atomic<std::size_t> blocks{0}, misaligned{0};
+    const auto offset = [](const void* pointer) { return reinterpret_cast<std::uintptr_t>(pointer) % 64; };
+    sweep_pairs(
+        grid, p, 0, p.fluid_count(), 0.06, DistanceKernel{}, true, scratch,
+        [&](const PairBlock& block) {
+          std::size_t off = offset(block.j) + offset(block.offsets) + offset(block.r2) + offset(block.W) +
+                            offset(block.F) + offset(block.work);
+          for (int d = 0; d < 2; ++d) off += offset(block.dx[d]) + offset(block.dv[d]);
+          for (std::size_t s = 0; s < block.gathered_count; ++s) off += offset(block.gathered[s]);
+          misaligned += off != 0;
+          ++blocks;
+        },
+        {}, std::span<const double* const>(fields.data(), count));
+    REQUIRE(blocks > 100);
+    CHECK(misaligned == 0);
+  }
+}

@@ -484,8 +484,8 @@ constexpr std::array kGatherFields{gather_fields<1>, gather_fields<2>, gather_fi
 /// `relative_velocity` dv[d][k] = v_i - v_j.
 template <int D>
 void gather_values(const std::array<const double*, 3>& v, bool relative_velocity, std::span<const double* const> fields,
-                   const PairBlock& block, std::vector<std::vector<double>>& out, std::vector<double*>& values,
-                   std::array<std::vector<double>, 3>& dv_out) {
+                   const PairBlock& block, std::vector<ScratchArray<double>>& out, std::vector<double*>& values,
+                   std::array<ScratchArray<double>, 3>& dv_out) {
   const std::uint32_t pairs = block.end(block.last - 1);
   const std::size_t padded = pairs + kPairPadding;
   const std::uint32_t* __restrict j = block.j;

@@ -134,16 +134,24 @@ struct PairBlock {
 
 class Kernel;
 
+/// A per-pair array of the sweep's scratch. Its first element is on a cache-line boundary,
+/// so that a SIMD loop from pair 0 loads and stores whole aligned registers: with the heap's
+/// 16-byte alignment, arrays at 16 mod 32 bytes made the pair terms' loops run up to twice
+/// as long (docs/benchmarks.md, "Scratch alignment").
+template <class T>
+using ScratchArray = std::vector<T, CacheLineAllocator<T>>;
+
 /// Per-thread scratch of sweep_pairs(), kept between sweeps so that a step allocates nothing
 /// once the arrays have grown to the largest block.
 struct SweepScratch {
+  /// On cache-line boundaries: see ScratchArray.
   struct Arrays {
-    std::vector<std::uint32_t> offsets, j;
-    std::vector<std::uint32_t> kept;   ///< the scalar compaction's (compaction_lanes 1)
-    std::vector<double> candidate_r2;  ///< the same
-    std::array<std::vector<double>, 3> dx, dv;
-    std::vector<double> r2, W, F, work;
-    std::vector<std::vector<double>> gathered;
+    ScratchArray<std::uint32_t> offsets, j;
+    ScratchArray<std::uint32_t> kept;   ///< the scalar compaction's (compaction_lanes 1)
+    ScratchArray<double> candidate_r2;  ///< the same
+    std::array<ScratchArray<double>, 3> dx, dv;
+    ScratchArray<double> r2, W, F, work;
+    std::vector<ScratchArray<double>> gathered;
     std::vector<double*> gathered_pointers;
   };
   std::vector<Arrays> per_thread;
