@@ -171,9 +171,12 @@ TEST_CASE("a filtered sweep keeps exactly the in-support neighbours with the wan
   }
 }
 
-TEST_CASE("every candidate compaction of this build keeps the same pairs, in the same order, with the same values") {
+TEST_CASE(
+    "every candidate compaction of this build keeps the same pairs, in the same order, with the same values, "
+    "gathered from records or field by field") {
   // Each pair as (i, j, x_ij, r^2, v_ij, two gathered fields): the compactions must agree bit
-  // for bit (no FMA contraction), and the carried values must be those of j.
+  // for bit (no FMA contraction), and the carried values must be those of j. With v_ij, the
+  // two fields are 4 values per pair in 2D (records of 4) and 5 in 3D (records of 8).
   using Record = std::array<double, 11>;
   for (int dimension : {2, 3}) {
     INFO("dimension " << dimension);
@@ -196,13 +199,15 @@ TEST_CASE("every candidate compaction of this build keeps the same pairs, in the
     CellGrid grid;
     grid.configure(dimension, {0, 0, 0}, {1, 1, 1}, radius);
     grid.build(p, p.total_count());
-    std::map<int, SweepScratch> scratches;
+    std::map<std::pair<int, bool>, SweepScratch> scratches;
     for (const bool filtered : {false, true}) {
       for (const bool with_values : {false, true}) {
         INFO("filtered " << filtered << ", with v_ij and fields " << with_values);
-        const auto collect = [&](int lanes) {
-          SweepScratch& scratch = scratches[lanes];  // kept across sweeps with and without values
+        const auto collect = [&](int lanes, bool from_records) {
+          // kept across sweeps with and without values
+          SweepScratch& scratch = scratches[{lanes, from_records}];
           scratch.compaction_lanes = lanes;
+          scratch.gather_from_records = from_records;
           std::vector<std::vector<Record>> rows(p.fluid_count());
           sweep_pairs(
               grid, p, 0, p.fluid_count(), radius, DistanceKernel{}, with_values, scratch,
@@ -230,7 +235,7 @@ TEST_CASE("every candidate compaction of this build keeps the same pairs, in the
           for (const auto& row : rows) records.insert(records.end(), row.begin(), row.end());
           return records;
         };
-        const std::vector<Record> scalar = collect(1);
+        const std::vector<Record> scalar = collect(1, false);
         PairSet expected, found;  // the scalar compaction against brute force and the fields
         for (const auto& pair : brute_force(p, radius))
           if (!filtered || labels[pair.second] == 1) expected.insert(pair);
@@ -245,10 +250,11 @@ TEST_CASE("every candidate compaction of this build keeps the same pairs, in the
         REQUIRE(expected.size() > 1000);
         CHECK(found == expected);
         CHECK(wrong_values == 0);
-        for (const int lanes : available_compaction_lanes()) {
-          INFO("lanes " << lanes);
-          CHECK(collect(lanes) == scalar);
-        }
+        for (const int lanes : available_compaction_lanes())
+          for (const bool from_records : {false, true}) {
+            INFO("lanes " << lanes << ", gathered from records " << from_records);
+            CHECK(collect(lanes, from_records) == scalar);
+          }
       }
     }
   }

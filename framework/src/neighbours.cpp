@@ -16,6 +16,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "sphlab/dimension.hpp"
 #include "sphlab/interfaces.hpp"
@@ -213,6 +214,7 @@ std::size_t SweepScratch::memory_bytes() const {
     for (const auto& d : a.dv) bytes += d.capacity() * 8;
     for (const auto& g : a.gathered) bytes += g.capacity() * 8;
   }
+  bytes += records.capacity() * sizeof(double);
   return bytes;
 }
 
@@ -480,31 +482,40 @@ void gather_fields(const std::uint32_t* __restrict j, std::uint32_t pairs, const
 constexpr std::array kGatherFields{gather_fields<1>, gather_fields<2>, gather_fields<3>,
                                    gather_fields<4>, gather_fields<5>, gather_fields<6>};
 
-/// Per pair k of the block: out[s][k] = fields[s][j[k]] (up to 6 fields per loop), and with
-/// `relative_velocity` dv[d][k] = v_i - v_j.
+/// Sizes the block's per-pair value arrays for `pairs` pairs and returns where each value
+/// goes: with relative_velocity, v_ij's D components first, then the gathered fields (the
+/// order of the records, build_records).
+std::array<double*, 3> size_value_arrays(SweepScratch::Arrays& a, int dimension, bool relative_velocity,
+                                         std::size_t fields, std::size_t pairs, std::vector<double*>& targets) {
+  const std::size_t padded = pairs + kPairPadding;
+  const auto fit = [padded](ScratchArray<double>& array) {
+    if (array.size() < padded) array.resize(std::max(padded, 2 * array.size()));
+    return array.data();
+  };
+  std::array<double*, 3> dv{};
+  targets.clear();
+  if (relative_velocity)
+    for (int d = 0; d < dimension; ++d) targets.push_back(dv[d] = fit(a.dv[d]));
+  a.gathered_pointers.resize(fields);
+  for (std::size_t s = 0; s < fields; ++s) targets.push_back(a.gathered_pointers[s] = fit(a.gathered[s]));
+  return dv;
+}
+
+/// Per pair k of the block, field by field: values[s][k] = fields[s][j[k]] (up to 6 fields
+/// per loop), and with `relative_velocity` dv[d][k] = v_i - v_j.
 template <int D>
 void gather_values(const std::array<const double*, 3>& v, bool relative_velocity, std::span<const double* const> fields,
-                   const PairBlock& block, std::vector<ScratchArray<double>>& out, std::vector<double*>& values,
-                   std::array<ScratchArray<double>, 3>& dv_out) {
+                   const PairBlock& block, double* const* values, const std::array<double*, 3>& dv) {
   const std::uint32_t pairs = block.end(block.last - 1);
-  const std::size_t padded = pairs + kPairPadding;
   const std::uint32_t* __restrict j = block.j;
-  values.resize(fields.size());
-  for (std::size_t s = 0; s < fields.size(); ++s) {
-    if (out[s].size() < padded) out[s].resize(std::max<std::size_t>(padded, 2 * out[s].size()));
-    values[s] = out[s].data();
-  }
   for (std::size_t s = 0; s < fields.size(); s += kGatherFields.size()) {
     const double* const* sources = fields.data() + s;
-    double* const* targets = values.data() + s;
+    double* const* targets = values + s;
     kGatherFields[std::min<std::size_t>(fields.size() - s, kGatherFields.size()) - 1](j, pairs, sources, targets);
   }
   if (!relative_velocity) return;
   std::array<double*, D> target;
-  for (int d = 0; d < D; ++d) {
-    if (dv_out[d].size() < padded) dv_out[d].resize(std::max<std::size_t>(padded, 2 * dv_out[d].size()));
-    target[d] = dv_out[d].data();
-  }
+  for (int d = 0; d < D; ++d) target[d] = dv[d];
   for (std::size_t i = block.first; i < block.last; ++i) {
     std::array<double, D> vi;
     for (int d = 0; d < D; ++d) vi[d] = v[d][i];
@@ -516,6 +527,94 @@ void gather_values(const std::array<const double*, 3>& v, bool relative_velocity
     }
   }
 }
+
+/// Doubles per record of `values` values (build_records), 0 when the sweep gathers field by
+/// field: more than 8 values, none, or a build without AVX2.
+std::size_t record_width(std::size_t values, bool enabled) {
+#if defined(SPHLAB_HAVE_AVX2)
+  if (enabled && values > 0 && values <= 8) return values <= 4 ? 4 : 8;
+#endif
+  (void)values;
+  (void)enabled;
+  return 0;
+}
+
+/// records[i * width + c] = value c of particle i for every binned particle (v_i's
+/// components first, then the fields; zero past them), split over the team as a static loop
+/// (called by every thread of a parallel region; returns after the team's barrier).
+void build_records(double* records, std::size_t width, std::size_t binned, std::span<const double* const> velocity,
+                   std::span<const double* const> fields) {
+#pragma omp for schedule(static)
+  for (std::size_t i = 0; i < binned; ++i) {
+    double* record = records + i * width;
+    std::size_t c = 0;
+    for (const double* component : velocity) record[c++] = component[i];
+    for (const double* field : fields) record[c++] = field[i];
+    for (; c < width; ++c) record[c] = 0;
+  }
+}
+
+#if defined(SPHLAB_HAVE_AVX2)
+/// Doubles [4 quad, 4 quad + 4) of the records of the pairs' neighbours j[0..3], transposed:
+/// out[c][lane] = record(j[lane])[4 quad + c].
+inline void transpose_records(const double* records, std::size_t width, const std::uint32_t* j, std::size_t quad,
+                              __m256d out[4]) {
+  const double* base = records + 4 * quad;
+  const __m256d a0 = _mm256_load_pd(base + j[0] * width), a1 = _mm256_load_pd(base + j[1] * width),
+                a2 = _mm256_load_pd(base + j[2] * width), a3 = _mm256_load_pd(base + j[3] * width);
+  const __m256d t0 = _mm256_unpacklo_pd(a0, a1), t1 = _mm256_unpackhi_pd(a0, a1);
+  const __m256d t2 = _mm256_unpacklo_pd(a2, a3), t3 = _mm256_unpackhi_pd(a2, a3);
+  out[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
+  out[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
+  out[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
+  out[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
+/// gather_values from the records (one record of 4 or 8 doubles per particle: with
+/// Velocity, v_j first, then the fields; Values of them): per particle i, its pairs in
+/// groups of four transposed from four records, v_ij = v_i - v_j. A group that runs past the
+/// particle's pairs writes entries the next particle (or the padding) then holds.
+template <int D, bool Velocity, std::size_t Values>
+void gather_records(const double* records, const std::array<const double*, 3>& v, const PairBlock& block,
+                    double* const* targets) {
+  constexpr std::size_t width = Values <= 4 ? 4 : 8;
+  std::array<double*, Values> out;
+  for (std::size_t c = 0; c < Values; ++c) out[c] = targets[c];
+  for (std::size_t i = block.first; i < block.last; ++i) {
+    __m256d vi[D] = {};
+    if constexpr (Velocity)
+      for (int d = 0; d < D; ++d) vi[d] = _mm256_set1_pd(v[d][i]);
+    const std::uint32_t k_end = block.end(i);
+    for (std::uint32_t k = block.begin(i); k < k_end; k += 4) {
+      __m256d q[4];
+      transpose_records(records, width, block.j + k, 0, q);
+      for (std::size_t c = 0; c < 4 && c < Values; ++c)
+        _mm256_storeu_pd(out[c] + k, Velocity && c < D ? _mm256_sub_pd(vi[c], q[c]) : q[c]);
+      if constexpr (width == 8) {
+        transpose_records(records, width, block.j + k, 1, q);
+        for (std::size_t c = 4; c < Values; ++c) _mm256_storeu_pd(out[c] + k, q[c - 4]);
+      }
+    }
+  }
+}
+
+using GatherRecords = void (*)(const double*, const std::array<const double*, 3>&, const PairBlock&, double* const*);
+
+template <int D, bool Velocity, std::size_t... Values>
+constexpr std::array<GatherRecords, sizeof...(Values)> gather_records_table(std::index_sequence<Values...>) {
+  return {gather_records<D, Velocity, Values + 1>...};
+}
+
+/// gather_records for 1 to 8 values, by dimension and velocity.
+GatherRecords select_gather_records(int dimension, bool velocity, std::size_t values) {
+  static constexpr std::array<std::array<std::array<GatherRecords, 8>, 2>, 2> kTable{
+      {{gather_records_table<2, false>(std::make_index_sequence<8>{}),
+        gather_records_table<2, true>(std::make_index_sequence<8>{})},
+       {gather_records_table<3, false>(std::make_index_sequence<8>{}),
+        gather_records_table<3, true>(std::make_index_sequence<8>{})}}};
+  return kTable[dimension == 3][velocity][values - 1];
+}
+#endif
 
 using GatherBlock = std::size_t (*)(const CellGrid&, const std::array<const double*, 3>&, std::size_t, std::size_t,
                                     double, SweepScratch::Arrays&, const std::uint8_t*, std::uint8_t);
@@ -605,10 +704,19 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
   for (std::size_t t = 0; t < threads; ++t)
     scratch.ranges[t].bounds.store(static_share(static_cast<std::size_t>(blocks), threads, t),
                                    std::memory_order_relaxed);
+  // The values gathered per pair: v_j's components (for v_ij), then the fields.
+  const std::size_t velocities = relative_velocity ? static_cast<std::size_t>(D) : 0;
+  const std::size_t values = velocities + gathered_fields.size();
+  const std::size_t width = record_width(values, scratch.gather_from_records);
+  const std::size_t binned = grid.sorted().size();
+  if (width > 0) scratch.records.resize(binned * width);
 #pragma omp parallel
   {
     const auto thread = static_cast<std::size_t>(omp_get_thread_num());
     SweepScratch::Arrays& a = scratch.per_thread[thread];
+    if (width > 0)
+      build_records(scratch.records.data(), width, binned, std::span<const double* const>(v.data(), velocities),
+                    gathered_fields);
     a.gathered.resize(std::max(a.gathered.size(), gathered_fields.size()));
     const auto run_block = [&](std::uint32_t b) {
       const std::size_t block_start = base + static_cast<std::size_t>(b) * kPairBlockSize;
@@ -626,13 +734,22 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
       block.last = last;
       block.offsets = a.offsets.data();
       block.j = a.j.data();
-      if (D == 2)
-        gather_values<2>(v, relative_velocity, gathered_fields, block, a.gathered, a.gathered_pointers, a.dv);
-      else
-        gather_values<3>(v, relative_velocity, gathered_fields, block, a.gathered, a.gathered_pointers, a.dv);
+      const std::array<double*, 3> dv =
+          size_value_arrays(a, D, relative_velocity, gathered_fields.size(), pairs, a.value_targets);
+#if defined(SPHLAB_HAVE_AVX2)
+      if (width > 0)
+        select_gather_records(D, relative_velocity, values)(scratch.records.data(), v, block, a.value_targets.data());
+#endif
+      if (width == 0) {
+        double* const* fields_out = a.value_targets.data() + velocities;
+        if (D == 2)
+          gather_values<2>(v, relative_velocity, gathered_fields, block, fields_out, dv);
+        else
+          gather_values<3>(v, relative_velocity, gathered_fields, block, fields_out, dv);
+      }
       for (int d = 0; d < D; ++d) {
         block.dx[d] = a.dx[d].data();
-        if (relative_velocity) block.dv[d] = a.dv[d].data();
+        block.dv[d] = dv[d];
       }
       block.r2 = a.r2.data();
       block.W = a.W.data();

@@ -153,8 +153,13 @@ struct SweepScratch {
     ScratchArray<double> r2, W, F, work;
     std::vector<ScratchArray<double>> gathered;
     std::vector<double*> gathered_pointers;
+    std::vector<double*> value_targets;  ///< where each gathered value goes: dv, then gathered
   };
   std::vector<Arrays> per_thread;
+  /// The values a sweep gathers per pair of every binned particle, interleaved: one record of
+  /// 4 or 8 doubles per particle (v's components when v_ij is asked for, then the gathered
+  /// fields), rebuilt by each sweep that gathers from records.
+  ScratchArray<double> records;
   /// The blocks [front, back) a thread has still to take, packed front | back << 32 (one
   /// cache line each): sweep_pairs' work sharing.
   struct alignas(64) BlockRange {
@@ -164,6 +169,11 @@ struct SweepScratch {
   /// The candidate compaction of the sweeps (available_compaction_lanes()): 0 for the widest
   /// of this build; tests set each one in turn.
   int compaction_lanes = 0;
+  /// Whether a sweep that gathers 1 to 8 values per pair (v_j's components and fields) reads
+  /// them from the records, four pairs at a time transposed in SIMD registers (AVX2 builds),
+  /// instead of field by field: one cache line per neighbour instead of one per value, the
+  /// same values either way; tests set each in turn.
+  bool gather_from_records = true;
   std::size_t memory_bytes() const;
 };
 
