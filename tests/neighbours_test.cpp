@@ -547,7 +547,7 @@ TEST_CASE("sweep blocks start at multiples of the block size, on fields that sta
 
 TEST_CASE("every per-pair array of a sweep block starts on a cache line") {
   // SIMD loops from pair 0 then load and store aligned registers (docs/benchmarks.md,
-  // "Scratch alignment"). Several sweeps with a growing field count, so that arrays
+  // "Scratch alignment and records"). Several sweeps with a growing field count, so that arrays
   // reallocated as the scratch grows are checked too.
   auto p = make_particles(2, random_points(2000, 2, 0.0, 1.0, 5));
   for (int d = 0; d < 2; ++d) p.add_field(ParticleSet::velocity_names()[d]);

@@ -482,17 +482,18 @@ void gather_fields(const std::uint32_t* __restrict j, std::uint32_t pairs, const
 constexpr std::array kGatherFields{gather_fields<1>, gather_fields<2>, gather_fields<3>,
                                    gather_fields<4>, gather_fields<5>, gather_fields<6>};
 
-/// Sizes the block's per-pair value arrays for `pairs` pairs and returns where each value
-/// goes: with relative_velocity, v_ij's D components first, then the gathered fields (the
-/// order of the records, build_records).
+/// Sizes the block's per-pair value arrays for `pairs` pairs and lists where each value goes
+/// in a.value_targets: with relative_velocity, v_ij's D components first, then the gathered
+/// fields (the order of the records, build_records). Returns the v_ij arrays (null without).
 std::array<double*, 3> size_value_arrays(SweepScratch::Arrays& a, int dimension, bool relative_velocity,
-                                         std::size_t fields, std::size_t pairs, std::vector<double*>& targets) {
+                                         std::size_t fields, std::size_t pairs) {
   const std::size_t padded = pairs + kPairPadding;
   const auto fit = [padded](ScratchArray<double>& array) {
     if (array.size() < padded) array.resize(std::max(padded, 2 * array.size()));
     return array.data();
   };
   std::array<double*, 3> dv{};
+  std::vector<double*>& targets = a.value_targets;
   targets.clear();
   if (relative_velocity)
     for (int d = 0; d < dimension; ++d) targets.push_back(dv[d] = fit(a.dv[d]));
@@ -734,8 +735,7 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
       block.last = last;
       block.offsets = a.offsets.data();
       block.j = a.j.data();
-      const std::array<double*, 3> dv =
-          size_value_arrays(a, D, relative_velocity, gathered_fields.size(), pairs, a.value_targets);
+      const std::array<double*, 3> dv = size_value_arrays(a, D, relative_velocity, gathered_fields.size(), pairs);
 #if defined(SPHLAB_HAVE_AVX2)
       if (width > 0)
         select_gather_records(D, relative_velocity, values)(scratch.records.data(), v, block, a.value_targets.data());

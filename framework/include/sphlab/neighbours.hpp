@@ -137,7 +137,7 @@ class Kernel;
 /// A per-pair array of the sweep's scratch. Its first element is on a cache-line boundary,
 /// so that a SIMD loop from pair 0 loads and stores whole aligned registers: with the heap's
 /// 16-byte alignment, arrays at 16 mod 32 bytes made the pair terms' loops run up to twice
-/// as long (docs/benchmarks.md, "Scratch alignment").
+/// as long (docs/benchmarks.md, "Scratch alignment and records").
 template <class T>
 using ScratchArray = std::vector<T, CacheLineAllocator<T>>;
 
