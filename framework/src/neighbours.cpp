@@ -497,8 +497,7 @@ std::array<double*, 3> size_value_arrays(SweepScratch::Arrays& a, int dimension,
   targets.clear();
   if (relative_velocity)
     for (int d = 0; d < dimension; ++d) targets.push_back(dv[d] = fit(a.dv[d]));
-  a.gathered_pointers.resize(fields);
-  for (std::size_t s = 0; s < fields; ++s) targets.push_back(a.gathered_pointers[s] = fit(a.gathered[s]));
+  for (std::size_t s = 0; s < fields; ++s) targets.push_back(fit(a.gathered[s]));
   return dv;
 }
 
@@ -756,7 +755,7 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
       block.F = a.F.data();
       block.work = a.work.data();
       block.sources = gathered_fields.data();
-      block.gathered = a.gathered_pointers.data();
+      block.gathered = a.value_targets.data() + velocities;
       block.gathered_count = gathered_fields.size();
       on_block(block);
     };

@@ -152,8 +152,8 @@ struct SweepScratch {
     std::array<ScratchArray<double>, 3> dx, dv;
     ScratchArray<double> r2, W, F, work;
     std::vector<ScratchArray<double>> gathered;
-    std::vector<double*> gathered_pointers;
-    std::vector<double*> value_targets;  ///< where each gathered value goes: dv, then gathered
+    /// Where each gathered value goes: v_ij's components (when asked for), then the fields.
+    std::vector<double*> value_targets;
   };
   std::vector<Arrays> per_thread;
   /// The values a sweep gathers per pair of every binned particle, interleaved: one record of
