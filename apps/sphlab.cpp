@@ -217,10 +217,10 @@ int command_run(const Arguments& a) {
   }
   omp_set_num_threads(threads.threads);
   const json derived = run.composition()["derived"];
-  spdlog::info("scene {}: {} fluid particles, h = {:.4g} m, c0 = {:.4g} m/s, dt = {:.3g} s, {} threads ({}) -> {}",
+  spdlog::info("scene {}: {} fluid particles, h = {:.4g} m, c0 = {:.4g} m/s, dt = {:.3g} s, {} threads ({}; {}) -> {}",
                run.scene().name, derived["fluid_particles"].get<std::size_t>(),
                derived["smoothing_length_h"].get<double>(), derived["c0"].get<double>(), derived["dt"].get<double>(),
-               threads.threads, threads.reason, out.string());
+               threads.threads, threads.reason, openmp_wait_description(), out.string());
   log_composition(run);
   std::signal(SIGINT, request_stop);
   std::signal(SIGTERM, request_stop);
@@ -319,6 +319,7 @@ void add_set_option(CLI::App* command, Arguments& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  bound_openmp_spin_wait(argv);  // first: it may start the program again
   const Communicator& ranks = open_world(argc, argv);
   spdlog::set_pattern("[%H:%M:%S] %^%l%$ %v");
   if (const auto refusals = Registry::instance().take_refusals(); !refusals.empty()) {

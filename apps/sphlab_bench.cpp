@@ -313,6 +313,7 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
       {"dimension", dimension},
       {"variant", variant},
       {"threads", threads},
+      {"openmp_wait", openmp_wait_description()},
       {"steps", steps},
       {"reps", reps},
       {"ghosts", simulation.particles().halo_count()},
@@ -556,6 +557,7 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
 }  // namespace
 
 int main(int argc, char** argv) {
+  bound_openmp_spin_wait(argv);  // first: it may start the program again
   CLI::App app("sphlab-bench: speed of the paper's scheme, 1 and 2 threads (docs/benchmarks.md)", "sphlab-bench");
   app.set_version_flag("--version", std::string("sphlab-bench ") + kVersion);
   bool quick = false;

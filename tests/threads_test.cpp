@@ -119,3 +119,36 @@ TEST_CASE("run.flush_subnormals: on by default, in the resolved scene, and set o
   CHECK_THROWS_WITH(resolve_scene(raw), Catch::Contains("/run/flush_subnormals"));
   set_flush_subnormals(before);
 }
+
+namespace {
+/// The spin count the OpenMP runtime of `sphlab --version` reports last (OMP_DISPLAY_ENV):
+/// the one of the process that ran, after bound_openmp_spin_wait started it again.
+std::string runtime_spin_count(const std::string& environment) {
+  const test::CommandResult r = test::run_command("env -u GOMP_SPINCOUNT -u OMP_WAIT_POLICY " + environment +
+                                                  " OMP_DISPLAY_ENV=verbose " + SPHLAB_BINARY + " --version");
+  REQUIRE(r.exit_code == 0);
+  const std::string key = "GOMP_SPINCOUNT = '";
+  const std::size_t at = r.output.rfind(key);
+  REQUIRE(at != std::string::npos);
+  const std::size_t value = at + key.size();
+  return r.output.substr(value, r.output.find('\'', value) - value);
+}
+}  // namespace
+
+TEST_CASE("sphlab bounds OpenMP's spin wait unless the environment chooses one") {
+  CHECK(runtime_spin_count("") == std::to_string(kOpenMPSpinCount));
+  CHECK(runtime_spin_count("GOMP_SPINCOUNT=77") == "77");
+  // The user's wait policy is the runtime's to interpret: sphlab sets no spin count beside it.
+  CHECK(runtime_spin_count("OMP_WAIT_POLICY=active") != std::to_string(kOpenMPSpinCount));
+  // The run's log says how its threads wait.
+  json scene = test::small_scene();
+  scene["run"]["t_end"] = 0.02;
+  const std::filesystem::path path = test::write_scene("spin_wait", scene), out = test::fresh_folder("spin_wait");
+  const test::CommandResult run =
+      test::run_command("env -u GOMP_SPINCOUNT -u OMP_WAIT_POLICY " + std::string(SPHLAB_BINARY) + " run " +
+                        path.string() + " --out " + out.string() + " --threads 1");
+  INFO(run.output);
+  REQUIRE(run.exit_code == 0);
+  CHECK(run.output.find("waits spin GOMP_SPINCOUNT = " + std::to_string(kOpenMPSpinCount) + " times, then sleep") !=
+        std::string::npos);
+}

@@ -97,6 +97,20 @@ double process_cpu_seconds() {
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
+void bound_openmp_spin_wait(char** argv) {
+  if (std::getenv("GOMP_SPINCOUNT") != nullptr || std::getenv("OMP_WAIT_POLICY") != nullptr) return;
+  if (setenv("GOMP_SPINCOUNT", std::to_string(kOpenMPSpinCount).c_str(), 0) != 0) return;
+  execv("/proc/self/exe", argv);  // returns only if it failed: the runtime's default stays
+  unsetenv("GOMP_SPINCOUNT");     // so that the log does not claim a spin count the runtime never read
+}
+
+std::string openmp_wait_description() {
+  if (const char* spin = std::getenv("GOMP_SPINCOUNT"))
+    return fmt::format("waits spin GOMP_SPINCOUNT = {} times, then sleep", spin);
+  if (const char* policy = std::getenv("OMP_WAIT_POLICY")) return fmt::format("waits as OMP_WAIT_POLICY = {}", policy);
+  return "waits as the OpenMP runtime's default";
+}
+
 ThreadChoice choose_thread_count(int requested, double sample_seconds) {
   if (requested > 0) return {requested, "--threads"};
   if (const char* env = std::getenv("OMP_NUM_THREADS"); env != nullptr && std::atoi(env) > 0)

@@ -46,6 +46,25 @@ bool set_flush_subnormals(bool flush);
 /// The mode of the calling thread (false where the CPU has none).
 bool flush_subnormals_enabled();
 
+/// The spin count of OpenMP's waits in sphlab's programs: a thread that waits at a barrier
+/// spins this many times (a pause instruction each, about 18 ns on the benchmark's host: 5
+/// us), then sleeps, instead of libgomp's default 300000 (5 ms, longer than a scheduler time
+/// slice). When another process shares a core with one of the team, the waiting thread then
+/// frees its core, and the scheduler moves the descheduled thread onto it instead of letting
+/// the waiter spin for a whole time slice (docs/benchmarks.md, "A shared machine").
+inline constexpr int kOpenMPSpinCount = 300;
+
+/// Sets GOMP_SPINCOUNT to kOpenMPSpinCount unless the environment sets GOMP_SPINCOUNT or
+/// OMP_WAIT_POLICY (the user's choice wins), and then executes the program again with the
+/// same arguments: the OpenMP runtime reads its environment only when it is loaded, before
+/// main. A program calls it first thing in main; where the program cannot be executed again
+/// (no /proc/self/exe), it returns and the runtime's default stays.
+void bound_openmp_spin_wait(char** argv);
+
+/// How OpenMP's threads wait in this process, for the log: the spin count or the wait policy
+/// of the environment.
+std::string openmp_wait_description();
+
 /// CPU time of this process, all threads: what a run costs on a shared machine, where the wall
 /// time also counts the other jobs.
 double process_cpu_seconds();
