@@ -3,8 +3,8 @@
 # (ABAB..., one at a time, one thread unless THREADS is set; THREADS_B sets B's alone) and
 # prints the median particle-steps/s, ns per pair and binning time per step of each (with the
 # host's stolen CPU time during each run), and the median of B's rate over A's in each pair of
-# runs.
-# Usage: [THREADS=N] [THREADS_B=M] scripts/bench_ab.sh BUILD_A BUILD_B [PAIRS] [CASE ARGS...]
+# runs. BUSY=1 keeps one core busy with another process during every run (a shared machine).
+# Usage: [THREADS=N] [THREADS_B=M] [BUSY=1] scripts/bench_ab.sh BUILD_A BUILD_B [PAIRS] [CASE ARGS...]
 #   e.g. scripts/bench_ab.sh /tmp/old/build build 5 --particles 100000 --dimension 2
 #        THREADS_B=2 scripts/bench_ab.sh build build 5 --particles 10000   (2 threads against 1)
 # Run on a quiet machine: other jobs make the timings meaningless (docs/benchmarks.md).
@@ -12,12 +12,15 @@ set -euo pipefail
 if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then sed -n '2,/^[^#]/s/^# \{0,1\}//p' "$0"; exit 0; fi
 a="$1"; b="$2"; pairs="${3:-5}"; shift 3 || shift $#
 args=("$@"); [ ${#args[@]} -eq 0 ] && args=(--particles 100000)
-out=$(mktemp); trap 'rm -f "$out"' EXIT
+out=$(mktemp); spinner=""
+trap 'rm -f "$out"; [ -n "$spinner" ] && kill "$spinner" 2>/dev/null; true' EXIT
 threads_a="${THREADS:-1}"; threads_b="${THREADS_B:-$threads_a}"
 for ((k = 0; k < pairs; ++k)); do
   for side in "$a@$threads_a" "$b@$threads_b"; do
     build="${side%@*}"
+    if [ "${BUSY:-0}" = 1 ]; then yes > /dev/null & spinner=$!; fi
     echo "$side $("$build/sphlab-bench" case "${args[@]}" --threads "${side##*@}" --reps 3 2>/dev/null | tail -1)" >> "$out"
+    if [ -n "$spinner" ]; then kill "$spinner"; wait "$spinner" 2>/dev/null || true; spinner=""; fi
   done
 done
 /usr/bin/python3 - "$out" "$a@$threads_a" "$b@$threads_b" <<'PY'

@@ -67,25 +67,26 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
   // A stable sort in two counting passes, both in parallel, whose counting grows with the
   // particles and the lines of cells (the rows along x), not with the cells (in a tank, most
   // of them hold air): per cell it writes only the cell's start. Pass 1 sorts by line: chunk
-  // t of the particles counts its lines into line_counts_[t], which then becomes chunk t's
-  // fill position in each line (line by line, chunks in order). Pass 2 sorts each line by the
-  // cell along x, then by order key within a cell, each thread the lines of its share of the
-  // particles, and writes their ranks and cell-ordered positions. The order is the serial
-  // stable sort's on any thread count.
+  // t of the particles counts its lines into line_counts_[t]; then every thread scans all
+  // (line, chunk) counts itself (lines x threads additions, far fewer than the particles:
+  // no barrier between the scan and the fill) for the start of each line and its own chunk's
+  // fill position in each line (line by line, chunks in order), and fills. Pass 2 sorts each
+  // line by the cell along x, then by order key within a cell, each thread the lines of its
+  // share of the particles, and writes their ranks and cell-ordered positions. The order is
+  // the serial stable sort's on any thread count; two barriers.
+  const auto max_threads = static_cast<std::size_t>(omp_get_max_threads());
+  resize_with_slack(line_counts_, max_threads * lines);
+  resize_with_slack(line_fill_, max_threads * lines);
+  resize_with_slack(x_counts_, max_threads * std::size_t{nx});
 #pragma omp parallel
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     const auto T = static_cast<std::size_t>(omp_get_num_threads());
-#pragma omp single
-    {
-      resize_with_slack(line_counts_, T * lines);
-      resize_with_slack(x_counts_, T * std::size_t{nx});
-      range_totals_.assign(T, 0);
-    }
     const std::size_t chunk_first = count * t / T, chunk_last = count * (t + 1) / T;
     // Local pointers: the uint32 stores below could otherwise alias every member.
     std::uint32_t* __restrict counts = line_counts_.data() + t * lines;
-    std::uint32_t* __restrict all_counts = line_counts_.data();
+    const std::uint32_t* all_counts = line_counts_.data();
+    std::uint32_t* __restrict fill_at = line_fill_.data() + t * lines;
     std::uint32_t* __restrict cell_of = cell_of_.data();
     std::uint32_t* __restrict by_line = by_line_.data();
     std::uint32_t* __restrict rank = rank_.data();
@@ -118,32 +119,24 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
       if (run_line != kNoLine) counts[run_line] += run;
     }
 #pragma omp barrier
-    // Exclusive scan over (line, chunk), the lines split in T ranges: range totals first.
-    const std::size_t line_first = lines * t / T, line_last = lines * (t + 1) / T;
-    std::uint32_t total = 0;
-    for (std::size_t k = 0; k < T; ++k)
-      for (std::size_t l = line_first; l < line_last; ++l) total += all_counts[k * lines + l];
-    range_totals_[t] = total;
-#pragma omp barrier
-    std::uint32_t position = 0;
-    for (std::size_t r = 0; r < t; ++r) position += range_totals_[r];
-    for (std::size_t l = line_first; l < line_last; ++l) {
-      line_start[l] = position;
-      for (std::size_t k = 0; k < T; ++k) {
-        const std::uint32_t in_chunk = all_counts[k * lines + l];
-        all_counts[k * lines + l] = position;
-        position += in_chunk;
+    {  // Exclusive scan over (line, chunk); line_start written for this thread's share of lines.
+      const std::size_t line_first = lines * t / T, line_last = lines * (t + 1) / T;
+      std::uint32_t position = 0;
+      for (std::size_t l = 0; l < lines; ++l) {
+        if (l >= line_first && l < line_last) line_start[l] = position;
+        for (std::size_t k = 0; k < t; ++k) position += all_counts[k * lines + l];
+        fill_at[l] = position;
+        for (std::size_t k = t; k < T; ++k) position += all_counts[k * lines + l];
       }
+      if (t + 1 == T) line_start[lines] = start[lines * nx] = static_cast<std::uint32_t>(count);
     }
-    if (t + 1 == T) line_start[lines] = start[lines * nx] = static_cast<std::uint32_t>(count);
-#pragma omp barrier
     {
       std::uint32_t run_line = kNoLine, fill = 0;
       for (std::size_t i = chunk_first; i < chunk_last; ++i) {
         if (line_of[i] != run_line) {
-          if (run_line != kNoLine) counts[run_line] = fill;
+          if (run_line != kNoLine) fill_at[run_line] = fill;
           run_line = line_of[i];
-          fill = counts[run_line];
+          fill = fill_at[run_line];
         }
         by_line[fill++] = static_cast<std::uint32_t>(i);
       }
@@ -199,7 +192,7 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
 std::size_t CellGrid::memory_bytes() const {
   std::size_t bytes =
       (cell_of_.capacity() + cell_start_.capacity() + sorted_.capacity() + rank_.capacity() + by_line_.capacity() +
-       line_start_.capacity() + line_counts_.capacity() + x_counts_.capacity() + range_totals_.capacity()) *
+       line_start_.capacity() + line_counts_.capacity() + line_fill_.capacity() + x_counts_.capacity()) *
       4;
   for (const auto& s : sorted_x_) bytes += s.capacity() * sizeof(double);
   return bytes;

@@ -85,11 +85,11 @@ class CellGrid {
   std::vector<std::uint32_t> cell_start_;
   std::vector<std::uint32_t> sorted_;
   std::vector<std::uint32_t> rank_;
-  std::vector<std::uint32_t> by_line_;       ///< build(): the particles sorted by line only
-  std::vector<std::uint32_t> line_start_;    ///< build(): start of each line of cells along x in sorted_
-  std::vector<std::uint32_t> line_counts_;   ///< build(): per chunk of particles, per line
-  std::vector<std::uint32_t> x_counts_;      ///< build(): per thread, per cell of one line
-  std::vector<std::uint32_t> range_totals_;  ///< build(): particles per thread's range of lines
+  std::vector<std::uint32_t> by_line_;      ///< build(): the particles sorted by line only
+  std::vector<std::uint32_t> line_start_;   ///< build(): start of each line of cells along x in sorted_
+  std::vector<std::uint32_t> line_counts_;  ///< build(): per chunk of particles, per line
+  std::vector<std::uint32_t> line_fill_;    ///< build(): per chunk, where it fills each line
+  std::vector<std::uint32_t> x_counts_;     ///< build(): per thread, per cell of one line
   std::array<std::vector<double>, 3> sorted_x_;
 };
 
