@@ -51,7 +51,7 @@ bool flush_subnormals_enabled();
 /// us), then sleeps, instead of libgomp's default 300000 (5 ms, longer than a scheduler time
 /// slice). When another process shares a core with one of the team, the waiting thread then
 /// frees its core, and the scheduler moves the descheduled thread onto it instead of letting
-/// the waiter spin for a whole time slice (docs/benchmarks.md, "A shared machine").
+/// the waiter spin for a whole time slice (docs/benchmarks.md, "Waiting threads").
 inline constexpr int kOpenMPSpinCount = 300;
 
 /// Sets GOMP_SPINCOUNT to kOpenMPSpinCount unless the environment sets GOMP_SPINCOUNT or
