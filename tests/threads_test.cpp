@@ -135,12 +135,17 @@ std::string runtime_spin_count(const std::string& environment) {
 }
 }  // namespace
 
-TEST_CASE("sphlab bounds OpenMP's spin wait unless the environment chooses one") {
-  CHECK(runtime_spin_count("") == std::to_string(kOpenMPSpinCount));
-  CHECK(runtime_spin_count("GOMP_SPINCOUNT=77") == "77");
-  // The user's wait policy is the runtime's to interpret: sphlab sets no spin count beside it.
-  CHECK(runtime_spin_count("OMP_WAIT_POLICY=active") != std::to_string(kOpenMPSpinCount));
-  // The run's log says how its threads wait.
+TEST_CASE("sphlab bounds libgomp's spin wait unless the environment chooses one") {
+#if defined(__GNUC__) && !defined(__clang__)
+  CHECK(openmp_runtime_is_libgomp());  // GCC's -fopenmp links libgomp
+#endif
+  if (openmp_runtime_is_libgomp()) {
+    CHECK(runtime_spin_count("") == std::to_string(kOpenMPSpinCount));
+    CHECK(runtime_spin_count("GOMP_SPINCOUNT=77") == "77");
+    // The user's wait policy is the runtime's to interpret: sphlab sets no spin count beside it.
+    CHECK(runtime_spin_count("OMP_WAIT_POLICY=active") != std::to_string(kOpenMPSpinCount));
+  }
+  // The run's log says how its threads wait (another runtime, such as Clang's libomp, keeps its own).
   json scene = test::small_scene();
   scene["run"]["t_end"] = 0.02;
   const std::filesystem::path path = test::write_scene("spin_wait", scene), out = test::fresh_folder("spin_wait");
@@ -149,6 +154,9 @@ TEST_CASE("sphlab bounds OpenMP's spin wait unless the environment chooses one")
                         path.string() + " --out " + out.string() + " --threads 1");
   INFO(run.output);
   REQUIRE(run.exit_code == 0);
-  CHECK(run.output.find("waits spin GOMP_SPINCOUNT = " + std::to_string(kOpenMPSpinCount) + " times, then sleep") !=
-        std::string::npos);
+  const std::string expected =
+      openmp_runtime_is_libgomp()
+          ? "waits spin GOMP_SPINCOUNT = " + std::to_string(kOpenMPSpinCount) + " times, then sleep"
+          : "waits as the OpenMP runtime's default (not libgomp)";
+  CHECK(run.output.find(expected) != std::string::npos);
 }

@@ -1,5 +1,6 @@
 #include "sphlab/threads.hpp"
 
+#include <dlfcn.h>
 #include <fmt/format.h>
 #include <omp.h>
 #include <unistd.h>
@@ -97,7 +98,13 @@ double process_cpu_seconds() {
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
+bool openmp_runtime_is_libgomp() {
+  // LLVM's and Intel's runtimes also export libgomp's entry points, but libgomp no kmp_ ones.
+  return dlsym(RTLD_DEFAULT, "GOMP_parallel") != nullptr && dlsym(RTLD_DEFAULT, "kmp_set_blocktime") == nullptr;
+}
+
 void bound_openmp_spin_wait(char** argv) {
+  if (!openmp_runtime_is_libgomp()) return;
   if (std::getenv("GOMP_SPINCOUNT") != nullptr || std::getenv("OMP_WAIT_POLICY") != nullptr) return;
   if (setenv("GOMP_SPINCOUNT", std::to_string(kOpenMPSpinCount).c_str(), 0) != 0) return;
   execv("/proc/self/exe", argv);  // returns only if it failed: the runtime's default stays
@@ -105,6 +112,7 @@ void bound_openmp_spin_wait(char** argv) {
 }
 
 std::string openmp_wait_description() {
+  if (!openmp_runtime_is_libgomp()) return "waits as the OpenMP runtime's default (not libgomp)";
   if (const char* spin = std::getenv("GOMP_SPINCOUNT"))
     return fmt::format("waits spin GOMP_SPINCOUNT = {} times, then sleep", spin);
   if (const char* policy = std::getenv("OMP_WAIT_POLICY")) return fmt::format("waits as OMP_WAIT_POLICY = {}", policy);

@@ -54,11 +54,16 @@ bool flush_subnormals_enabled();
 /// the waiter spin for a whole time slice (docs/benchmarks.md, "Waiting threads").
 inline constexpr int kOpenMPSpinCount = 300;
 
-/// Sets GOMP_SPINCOUNT to kOpenMPSpinCount unless the environment sets GOMP_SPINCOUNT or
-/// OMP_WAIT_POLICY (the user's choice wins), and then executes the program again with the
-/// same arguments: the OpenMP runtime reads its environment only when it is loaded, before
+/// Whether this process's OpenMP runtime is GCC's libgomp, whose spin GOMP_SPINCOUNT sets
+/// (GCC builds; Clang's builds use LLVM's libomp, which has its own KMP_BLOCKTIME).
+bool openmp_runtime_is_libgomp();
+
+/// With libgomp, sets GOMP_SPINCOUNT to kOpenMPSpinCount unless the environment sets
+/// GOMP_SPINCOUNT or OMP_WAIT_POLICY (the user's choice wins), and then executes the program
+/// again with the same arguments: libgomp reads its environment when it is loaded, before
 /// main. A program calls it first thing in main; where the program cannot be executed again
-/// (no /proc/self/exe), it returns and the runtime's default stays.
+/// (no /proc/self/exe), it returns and the runtime's default stays. Other runtimes keep
+/// their defaults.
 void bound_openmp_spin_wait(char** argv);
 
 /// How OpenMP's threads wait in this process, for the log: the spin count or the wait policy
