@@ -20,7 +20,7 @@ for ((k = 0; k < pairs; ++k)); do
     build="${side%@*}"
     if [ "${BUSY:-0}" = 1 ]; then yes > /dev/null & spinner=$!; fi
     echo "$side $("$build/sphlab-bench" case "${args[@]}" --threads "${side##*@}" --reps 3 2>/dev/null | tail -1)" >> "$out"
-    if [ -n "$spinner" ]; then kill "$spinner"; wait "$spinner" 2>/dev/null || true; spinner=""; fi
+    if [ -n "$spinner" ]; then kill "$spinner" 2>/dev/null || true; wait "$spinner" 2>/dev/null || true; spinner=""; fi
   done
 done
 /usr/bin/python3 - "$out" "$a@$threads_a" "$b@$threads_b" <<'PY'

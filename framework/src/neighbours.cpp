@@ -68,12 +68,12 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
   // particles and the lines of cells (the rows along x), not with the cells (in a tank, most
   // of them hold air): per cell it writes only the cell's start. Pass 1 sorts by line: chunk
   // t of the particles counts its lines into line_counts_[t]; then every thread scans all
-  // (line, chunk) counts itself (lines x threads additions, far fewer than the particles:
-  // no barrier between the scan and the fill) for the start of each line and its own chunk's
-  // fill position in each line (line by line, chunks in order), and fills. Pass 2 sorts each
-  // line by the cell along x, then by order key within a cell, each thread the lines of its
-  // share of the particles, and writes their ranks and cell-ordered positions. The order is
-  // the serial stable sort's on any thread count; two barriers.
+  // (line, chunk) counts itself (lines x threads additions: cheap while lines x threads^2 is
+  // far below the particles; no barrier between the scan and the fill) for the start of each
+  // line and its own chunk's fill position in each line (line by line, chunks in order), and
+  // fills. Pass 2 sorts each line by the cell along x, then by order key within a cell, each
+  // thread the lines of its share of the particles, and writes their ranks and cell-ordered
+  // positions. The order is the serial stable sort's on any thread count; two barriers.
   const auto max_threads = static_cast<std::size_t>(omp_get_max_threads());
   resize_with_slack(line_counts_, max_threads * lines);
   resize_with_slack(line_fill_, max_threads * lines);
@@ -83,66 +83,70 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     const auto T = static_cast<std::size_t>(omp_get_num_threads());
     const std::size_t chunk_first = count * t / T, chunk_last = count * (t + 1) / T;
-    // Local pointers: the uint32 stores below could otherwise alias every member.
-    std::uint32_t* __restrict counts = line_counts_.data() + t * lines;
-    const std::uint32_t* all_counts = line_counts_.data();
+    // Local pointers: the uint32 stores below could otherwise alias every member. (Those
+    // that share memory, counts and all_counts, line_of and rank, live in disjoint scopes.)
     std::uint32_t* __restrict fill_at = line_fill_.data() + t * lines;
     std::uint32_t* __restrict cell_of = cell_of_.data();
     std::uint32_t* __restrict by_line = by_line_.data();
-    std::uint32_t* __restrict rank = rank_.data();
-    std::uint32_t* __restrict line_of = rank_.data();  // pass 1's scratch: the ranks come last
     std::uint32_t* __restrict sorted = sorted_.data();
     std::uint32_t* __restrict start = cell_start_.data();
     std::uint32_t* __restrict line_start = line_start_.data();
-    std::fill(counts, counts + lines, 0u);
     // Consecutive particles mostly share a line (they are reordered by cell now and then): a
     // run of them is counted, and later filled, in a register, not through a chain of
     // increments of one counter in memory.
     constexpr std::uint32_t kNoLine = ~std::uint32_t{0};
+    // Pass 1, with its scratch line_of in the memory of the ranks, which pass 2 writes.
     {
-      const CellGrid& grid = *this;
-      const bool three_d = dimension_ == 3;
-      const auto ny = static_cast<std::uint32_t>(cells_[1]);
-      std::uint32_t run_line = kNoLine, run = 0;
-      for (std::size_t i = chunk_first; i < chunk_last; ++i) {
-        const std::uint32_t line = (three_d ? static_cast<std::uint32_t>(grid.cell_coordinate(2, x[2][i])) * ny : 0) +
-                                   static_cast<std::uint32_t>(grid.cell_coordinate(1, x[1][i]));
-        cell_of[i] = line * nx + static_cast<std::uint32_t>(grid.cell_coordinate(0, x[0][i]));
-        line_of[i] = line;
-        if (line != run_line) {
-          if (run_line != kNoLine) counts[run_line] += run;
-          run_line = line;
-          run = 0;
+      std::uint32_t* __restrict line_of = rank_.data();
+      {
+        std::uint32_t* __restrict counts = line_counts_.data() + t * lines;
+        std::fill(counts, counts + lines, 0u);
+        const CellGrid& grid = *this;
+        const bool three_d = dimension_ == 3;
+        const auto ny = static_cast<std::uint32_t>(cells_[1]);
+        std::uint32_t run_line = kNoLine, run = 0;
+        for (std::size_t i = chunk_first; i < chunk_last; ++i) {
+          const std::uint32_t line = (three_d ? static_cast<std::uint32_t>(grid.cell_coordinate(2, x[2][i])) * ny : 0) +
+                                     static_cast<std::uint32_t>(grid.cell_coordinate(1, x[1][i]));
+          cell_of[i] = line * nx + static_cast<std::uint32_t>(grid.cell_coordinate(0, x[0][i]));
+          line_of[i] = line;
+          if (line != run_line) {
+            if (run_line != kNoLine) counts[run_line] += run;
+            run_line = line;
+            run = 0;
+          }
+          ++run;
         }
-        ++run;
+        if (run_line != kNoLine) counts[run_line] += run;
       }
-      if (run_line != kNoLine) counts[run_line] += run;
-    }
 #pragma omp barrier
-    {  // Exclusive scan over (line, chunk); line_start written for this thread's share of lines.
-      const std::size_t line_first = lines * t / T, line_last = lines * (t + 1) / T;
-      std::uint32_t position = 0;
-      for (std::size_t l = 0; l < lines; ++l) {
-        if (l >= line_first && l < line_last) line_start[l] = position;
-        for (std::size_t k = 0; k < t; ++k) position += all_counts[k * lines + l];
-        fill_at[l] = position;
-        for (std::size_t k = t; k < T; ++k) position += all_counts[k * lines + l];
-      }
-      if (t + 1 == T) line_start[lines] = start[lines * nx] = static_cast<std::uint32_t>(count);
-    }
-    {
-      std::uint32_t run_line = kNoLine, fill = 0;
-      for (std::size_t i = chunk_first; i < chunk_last; ++i) {
-        if (line_of[i] != run_line) {
-          if (run_line != kNoLine) fill_at[run_line] = fill;
-          run_line = line_of[i];
-          fill = fill_at[run_line];
+      {  // Exclusive scan over (line, chunk); line_start written for this thread's share of lines.
+        const std::uint32_t* all_counts = line_counts_.data();
+        const std::size_t line_first = lines * t / T, line_last = lines * (t + 1) / T;
+        std::uint32_t position = 0;
+        for (std::size_t l = 0; l < lines; ++l) {
+          if (l >= line_first && l < line_last) line_start[l] = position;
+          for (std::size_t k = 0; k < t; ++k) position += all_counts[k * lines + l];
+          fill_at[l] = position;
+          for (std::size_t k = t; k < T; ++k) position += all_counts[k * lines + l];
         }
-        by_line[fill++] = static_cast<std::uint32_t>(i);
+        if (t + 1 == T) line_start[lines] = start[lines * nx] = static_cast<std::uint32_t>(count);
+      }
+      {
+        std::uint32_t run_line = kNoLine, fill = 0;
+        for (std::size_t i = chunk_first; i < chunk_last; ++i) {
+          if (line_of[i] != run_line) {
+            if (run_line != kNoLine) fill_at[run_line] = fill;
+            run_line = line_of[i];
+            fill = fill_at[run_line];
+          }
+          by_line[fill++] = static_cast<std::uint32_t>(i);
+        }
       }
     }
 #pragma omp barrier
     // Pass 2: the lines that start in [count t / T, count (t + 1) / T) of the sorted order.
+    std::uint32_t* __restrict rank = rank_.data();
     const auto first_line_from = [&](std::size_t k) {
       return static_cast<std::size_t>(std::lower_bound(line_start, line_start + lines, k) - line_start);
     };

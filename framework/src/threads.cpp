@@ -112,10 +112,14 @@ void bound_openmp_spin_wait(char** argv) {
 }
 
 std::string openmp_wait_description() {
-  if (!openmp_runtime_is_libgomp()) return "waits as the OpenMP runtime's default (not libgomp)";
+  if (const char* policy = std::getenv("OMP_WAIT_POLICY")) return fmt::format("waits as OMP_WAIT_POLICY = {}", policy);
+  if (!openmp_runtime_is_libgomp()) {
+    if (const char* blocktime = std::getenv("KMP_BLOCKTIME"))
+      return fmt::format("waits as KMP_BLOCKTIME = {}", blocktime);
+    return "waits as the OpenMP runtime's default (not libgomp)";
+  }
   if (const char* spin = std::getenv("GOMP_SPINCOUNT"))
     return fmt::format("waits spin GOMP_SPINCOUNT = {} times, then sleep", spin);
-  if (const char* policy = std::getenv("OMP_WAIT_POLICY")) return fmt::format("waits as OMP_WAIT_POLICY = {}", policy);
   return "waits as the OpenMP runtime's default";
 }
 
