@@ -1,5 +1,7 @@
 // Particle kinds: persistent fluid and wall ranges, rebuilt halos with roles, removal of
 // escaped fluid particles and the integrated state each kind declares.
+#include <omp.h>
+
 #include <atomic>
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -179,14 +181,44 @@ TEST_CASE("a run with escaped particles reports them in run_summary.json and esc
   CHECK_THAT(r.output, Catch::Contains("fluid particle left the domain through the "));  // names the face
 }
 
+TEST_CASE("escaped particles in every thread's share are all removed", "[threads]") {
+  json scene = test::small_scene();
+  scene["run"]["monitor"] = {{"action", "record"}};
+  const int default_threads = omp_get_max_threads();
+  for (const int threads : {1, 2, 3}) {
+    INFO(threads << " threads");
+    omp_set_num_threads(threads);
+    auto s = test::make_simulation(scene);
+    ParticleSet& p = s->particles();
+    const std::size_t n = p.fluid_count();
+    REQUIRE(n == 100);
+    // Particles 7 and 60 leave through the open top in one step: on 2 or 3 threads they lie
+    // in different threads' chunks of the search for the first one outside.
+    for (const std::size_t i : {std::size_t{7}, std::size_t{60}}) {
+      p.field("y")[i] = 0.9999;
+      p.field("vy")[i] = 10.0;
+    }
+    s->refresh();
+    s->advance();
+    CHECK(p.fluid_count() == n - 2);
+    REQUIRE(s->escapes().size() == 1);
+    CHECK(s->escapes()[0].count == 2);
+    for (std::size_t i = 0; i < p.fluid_count(); ++i) {
+      CHECK(p.field("id")[i] != 7.0);
+      CHECK(p.field("id")[i] != 60.0);
+    }
+  }
+  omp_set_num_threads(default_threads);
+}
+
 TEST_CASE("known defect: inviscid ghost walls let the fluid through the bottom, and the message says which wall") {
   json scene = test::small_scene();
   scene["models"]["viscosity"] = json::array();  // the default scheme: no viscosity, ghost walls
   scene["fluid"][0]["max"] = {0.3, 0.6};
   scene["run"]["t_end"] = 0.2;
   const auto out = test::fresh_folder("ghost_leak");
-  const auto r = test::run_sphlab("run " + test::write_scene("ghost_leak", scene).string() + " --out " +
-                                  out.string() + " -q --set models.observers=[]");
+  const auto r = test::run_sphlab("run " + test::write_scene("ghost_leak", scene).string() + " --out " + out.string() +
+                                  " -q --set models.observers=[]");
   CHECK(r.exit_code == 3);
   CHECK_THAT(r.output, Catch::Contains("through the wall 'bottom' (the boundary model let it through)"));
 }

@@ -55,10 +55,19 @@ void ParticleSet::order_keys(std::vector<double>& keys) const {
   const double* id = field("id");
   const std::size_t persistent = persistent_count();
   keys.resize(total_count_);
-  for (std::size_t j = 0; j < persistent; ++j) keys[j] = 2.0 * id[j];
-  for (std::size_t h = 0; h < halo_count(); ++h) {
-    const std::size_t source = halo_source_[h];
-    keys[persistent + h] = source == kRemoteSource ? remote_keys_[h] : 2.0 * id[source] + 1.0;
+  double* key = keys.data();
+  const auto persistent_rows = static_cast<std::ptrdiff_t>(persistent);
+  const auto halos = static_cast<std::ptrdiff_t>(halo_count());
+#pragma omp parallel  // one region: the two loops write disjoint rows
+  {
+#pragma omp for schedule(static) nowait
+    for (std::ptrdiff_t j = 0; j < persistent_rows; ++j) key[j] = 2.0 * id[j];
+#pragma omp for schedule(static) nowait
+    for (std::ptrdiff_t h = 0; h < halos; ++h) {
+      const std::size_t source = halo_source_[static_cast<std::size_t>(h)];
+      key[persistent_rows + h] =
+          source == kRemoteSource ? remote_keys_[static_cast<std::size_t>(h)] : 2.0 * id[source] + 1.0;
+    }
   }
 }
 
@@ -67,11 +76,14 @@ void ParticleSet::permute_persistent(const std::uint32_t* order, std::vector<dou
   const std::size_t count = persistent_count();
   scratch.resize(count);
   const auto n = static_cast<std::ptrdiff_t>(count);
-  for (auto& [name, data] : fields_) {
-    double* values = data.data();
-#pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t k = 0; k < n; ++k) scratch[k] = values[order[k]];
-    std::copy(scratch.begin(), scratch.end(), data.begin());
+  double* staged = scratch.data();
+#pragma omp parallel  // one region for all fields: the gather and the copy back are shared loops
+  for (auto& entry : fields_) {
+    double* values = entry.second.data();
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t k = 0; k < n; ++k) staged[k] = values[order[k]];
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t k = 0; k < n; ++k) values[k] = staged[k];
   }
 }
 

@@ -507,9 +507,11 @@ void Simulation::remove_escaped() {
     for (int d = 0; d < c.dimension; ++d) inside |= std::isnan(x[d][i]);  // NaN stays, for the monitor
     return !inside;
   };
-  std::size_t first_escaped = n;
-  for (std::size_t i = 0; i < n && first_escaped == n; ++i)
-    if (outside(i)) first_escaped = i;
+  std::size_t first_escaped = n;  // the lowest index outside, on any thread count
+  const auto rows = static_cast<std::ptrdiff_t>(n);
+#pragma omp parallel for schedule(static) reduction(min : first_escaped)
+  for (std::ptrdiff_t i = 0; i < rows; ++i)
+    if (outside(static_cast<std::size_t>(i))) first_escaped = std::min(first_escaped, static_cast<std::size_t>(i));
   const double escaped_anywhere = communicator_.sum(first_escaped == n ? 0.0 : 1.0);
   if (escaped_anywhere == 0) return;
   escape_flags_.assign(p.persistent_count(), 0);

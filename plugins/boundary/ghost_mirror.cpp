@@ -70,84 +70,34 @@ class GhostMirror : public Boundary {
 
   void update_ghosts(ParticleSet& particles) const override {
     const int D = particles.dimension();
-    const std::size_t n = particles.fluid_count();
-    // Pass 1: for each particle, the near walls per axis (at most one per axis is mirrored
-    // at a time; a channel narrower than 2 kappa h can have two on one axis).
-    // In parallel over contiguous chunks (schedule(static): one per thread, in thread order),
-    // joined in thread order: the ghost order is the serial one on any thread count.
+    const auto particle_count = static_cast<std::ptrdiff_t>(particles.fluid_count());
+    // One parallel region. Pass 1: for each particle, the near walls per axis (at most one
+    // per axis is mirrored at a time; a channel narrower than 2 kappa h can have two on one
+    // axis), each thread over its contiguous chunk (schedule(static): chunks in thread order).
+    // Then one thread sizes the halo range, and each thread fills its own ghosts after those
+    // of the threads before it: the ghost order is the serial one on any thread count.
     found_.resize(static_cast<std::size_t>(omp_get_max_threads()));
-    {
-      const auto x = particles.vector_field(ParticleSet::position_names());
-      const auto particle_count = static_cast<std::ptrdiff_t>(n);
+    const ParticleSet& positions = particles;
+    const auto x_read = positions.vector_field(ParticleSet::position_names());
+    GhostTargets out;
 #pragma omp parallel
-      {
-        std::vector<Ghost>& found = found_[static_cast<std::size_t>(omp_get_thread_num())];
-        found.clear();
+    {
+      const auto thread = static_cast<std::size_t>(omp_get_thread_num());
+      std::vector<Ghost>& found = found_[thread];
+      found.clear();
 #pragma omp for schedule(static)
-        for (std::ptrdiff_t particle = 0; particle < particle_count; ++particle) {
-          const auto i = static_cast<std::size_t>(particle);
-          bool inner = true;  // most particles: no wall to test
-          for (int a = 0; a < D; ++a) inner &= x[a][i] >= inner_lo_[a] && x[a][i] <= inner_hi_[a];
-          if (inner) continue;
-          int near[3][2];
-          int count[3] = {0, 0, 0};
-          bool any = false;
-          for (int w = 0; w < static_cast<int>(walls_.size()); ++w) {
-            const Wall& wall = walls_[w];
-            const double distance = (x[wall.axis][i] - wall.position) * -wall.outward_normal_sign();
-            if (distance >= 0 && distance < reach_) {
-              near[wall.axis][count[wall.axis]++] = w;
-              any = true;
-            }
-          }
-          if (!any) continue;
-          // Every combination choosing, per axis, no wall or one near wall (not all "none").
-          int choices[3];
-          for (int a = 0; a < 3; ++a) choices[a] = a < D ? count[a] + 1 : 1;
-          for (int cz = 0; cz < choices[2]; ++cz)
-            for (int cy = 0; cy < choices[1]; ++cy)
-              for (int cx = 0; cx < choices[0]; ++cx) {
-                if (cx == 0 && cy == 0 && cz == 0) continue;
-                const int pick[3] = {cx, cy, cz};
-                Ghost g{i, {-1, -1, -1}};
-                for (int a = 0; a < D; ++a) g.wall[a] = pick[a] == 0 ? -1 : near[a][pick[a] - 1];
-                found.push_back(g);
-              }
-        }
+      for (std::ptrdiff_t particle = 0; particle < particle_count; ++particle)
+        find_ghosts(D, x_read, static_cast<std::size_t>(particle), found);
+#pragma omp single
+      {
+        std::size_t total = 0;
+        for (std::size_t t = 0; t < static_cast<std::size_t>(omp_get_num_threads()); ++t) total += found_[t].size();
+        particles.resize_halos(total);
+        out = GhostTargets(particles);
       }
-    }
-    pending_.clear();
-    for (const auto& found : found_) pending_.insert(pending_.end(), found.begin(), found.end());
-    particles.resize_halos(pending_.size());
-    auto x = particles.vector_field(ParticleSet::position_names());
-    auto v = particles.vector_field(ParticleSet::velocity_names());
-    double* rho = particles.field("rho");
-    double* p = particles.field("p");
-    double* mass = particles.field("mass");
-    double* c = particles.has_field("c") ? particles.field("c") : nullptr;
-    auto& source = particles.halo_source();
-    std::uint8_t* role = particles.kind();  // ghosts stand for the wall
-    const std::size_t halo_first = particles.persistent_count();
-    const auto count = static_cast<std::ptrdiff_t>(pending_.size());
-#pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t k = 0; k < count; ++k) {
-      const Ghost& g = pending_[k];
-      const std::size_t i = g.source;
-      const std::size_t ghost = halo_first + static_cast<std::size_t>(k);
-      source[k] = i;
-      role[ghost] = static_cast<std::uint8_t>(Kind::wall);
-      double hydrostatic_difference = 0;
-      for (int a = 0; a < D; ++a) {
-        const bool mirrored = g.wall[a] >= 0;
-        x[a][ghost] = mirrored ? 2.0 * walls_[g.wall[a]].position - x[a][i] : x[a][i];
-        // no-slip: every component reversed; free-slip: only the normals of mirrored walls.
-        v[a][ghost] = (no_slip_ || mirrored) ? -v[a][i] : v[a][i];
-        hydrostatic_difference += rho0_gravity_[a] * (x[a][ghost] - x[a][i]);
-      }
-      rho[ghost] = rho[i];
-      p[ghost] = hydrostatic_ ? p[i] + hydrostatic_difference : p[i];
-      mass[ghost] = mass[i];
-      if (c != nullptr) c[ghost] = c[i];
+      std::size_t first = 0;
+      for (std::size_t t = 0; t < thread; ++t) first += found_[t].size();
+      for (std::size_t k = 0; k < found.size(); ++k) fill_ghost(D, out, found[k], first + k);
     }
   }
 
@@ -156,6 +106,77 @@ class GhostMirror : public Boundary {
     std::size_t source;
     int wall[3];  ///< wall mirrored through on each axis, -1 for none
   };
+  /// Where the ghosts are written (the fields after the halo range is sized).
+  struct GhostTargets {
+    std::array<double*, 3> x{}, v{};
+    double *rho = nullptr, *p = nullptr, *mass = nullptr, *c = nullptr;
+    std::size_t* source = nullptr;
+    std::uint8_t* role = nullptr;
+    std::size_t halo_first = 0;
+    GhostTargets() = default;
+    explicit GhostTargets(ParticleSet& particles)
+        : x(particles.vector_field(ParticleSet::position_names())),
+          v(particles.vector_field(ParticleSet::velocity_names())),
+          rho(particles.field("rho")),
+          p(particles.field("p")),
+          mass(particles.field("mass")),
+          c(particles.has_field("c") ? particles.field("c") : nullptr),
+          source(particles.halo_source().data()),
+          role(particles.kind()),
+          halo_first(particles.persistent_count()) {}
+  };
+
+  /// Appends to `found` the ghosts of fluid particle i: every combination choosing, per axis,
+  /// no wall or one near wall (not all "none").
+  void find_ghosts(int D, const std::array<const double*, 3>& x, std::size_t i, std::vector<Ghost>& found) const {
+    bool inner = true;  // most particles: no wall to test
+    for (int a = 0; a < D; ++a) inner &= x[a][i] >= inner_lo_[a] && x[a][i] <= inner_hi_[a];
+    if (inner) return;
+    int near[3][2];
+    int count[3] = {0, 0, 0};
+    bool any = false;
+    for (int w = 0; w < static_cast<int>(walls_.size()); ++w) {
+      const Wall& wall = walls_[w];
+      const double distance = (x[wall.axis][i] - wall.position) * -wall.outward_normal_sign();
+      if (distance >= 0 && distance < reach_) {
+        near[wall.axis][count[wall.axis]++] = w;
+        any = true;
+      }
+    }
+    if (!any) return;
+    int choices[3];
+    for (int a = 0; a < 3; ++a) choices[a] = a < D ? count[a] + 1 : 1;
+    for (int cz = 0; cz < choices[2]; ++cz)
+      for (int cy = 0; cy < choices[1]; ++cy)
+        for (int cx = 0; cx < choices[0]; ++cx) {
+          if (cx == 0 && cy == 0 && cz == 0) continue;
+          const int pick[3] = {cx, cy, cz};
+          Ghost g{i, {-1, -1, -1}};
+          for (int a = 0; a < D; ++a) g.wall[a] = pick[a] == 0 ? -1 : near[a][pick[a] - 1];
+          found.push_back(g);
+        }
+  }
+
+  /// Writes ghost k of the halo range: the mirror image of its source through its walls.
+  void fill_ghost(int D, const GhostTargets& out, const Ghost& g, std::size_t k) const {
+    const std::size_t i = g.source;
+    const std::size_t ghost = out.halo_first + k;
+    out.source[k] = i;
+    out.role[ghost] = static_cast<std::uint8_t>(Kind::wall);  // ghosts stand for the wall
+    double hydrostatic_difference = 0;
+    for (int a = 0; a < D; ++a) {
+      const bool mirrored = g.wall[a] >= 0;
+      out.x[a][ghost] = mirrored ? 2.0 * walls_[g.wall[a]].position - out.x[a][i] : out.x[a][i];
+      // no-slip: every component reversed; free-slip: only the normals of mirrored walls.
+      out.v[a][ghost] = (no_slip_ || mirrored) ? -out.v[a][i] : out.v[a][i];
+      hydrostatic_difference += rho0_gravity_[a] * (out.x[a][ghost] - out.x[a][i]);
+    }
+    out.rho[ghost] = out.rho[i];
+    out.p[ghost] = hydrostatic_ ? out.p[i] + hydrostatic_difference : out.p[i];
+    out.mass[ghost] = out.mass[i];
+    if (out.c != nullptr) out.c[ghost] = out.c[i];
+  }
+
   std::vector<Wall> walls_;
   double reach_;
   bool no_slip_;
@@ -164,7 +185,6 @@ class GhostMirror : public Boundary {
   double rho0_gravity_[3];
   std::array<double, 3> inner_lo_{-kInfinity, -kInfinity, -kInfinity};
   std::array<double, 3> inner_hi_{kInfinity, kInfinity, kInfinity};
-  mutable std::vector<Ghost> pending_;             // reused between refreshes (no allocation per step)
   mutable std::vector<std::vector<Ghost>> found_;  // pass 1's ghosts, per thread
 };
 

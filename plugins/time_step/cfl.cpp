@@ -30,8 +30,10 @@ class CflTimeStep : public TimeStep {
     const auto v = p.vector_field(ParticleSet::velocity_names());
     const auto a = p.vector_field(ParticleSet::acceleration_names());
     const double* rho = p.field("rho");
-    double rho_max = 0, v2_max = 0, a2_max = 0;
-    for (std::size_t i = 0; i < p.fluid_count(); ++i) {
+    double rho_max = 0, v2_max = 0, a2_max = 0;  // maxima: the same on any thread count
+    const auto n = static_cast<std::ptrdiff_t>(p.fluid_count());
+#pragma omp parallel for schedule(static) reduction(max : rho_max, v2_max, a2_max)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
       double v2 = 0, a2 = 0;
       for (int d = 0; d < D; ++d) {
         v2 += v[d][i] * v[d][i];
