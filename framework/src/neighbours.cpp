@@ -46,8 +46,8 @@ namespace {
 
 /// Resizes with a sixteenth of slack when it must grow (the binned count varies with the
 /// ghosts), instead of the library's doubling.
-template <class T>
-void resize_with_slack(std::vector<T>& v, std::size_t n) {
+template <class T, class Allocator>
+void resize_with_slack(std::vector<T, Allocator>& v, std::size_t n) {
   if (n > v.capacity()) v.reserve(n + n / 16);
   v.resize(n);
 }
@@ -74,10 +74,15 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
   // fills. Pass 2 sorts each line by the cell along x, then by order key within a cell, each
   // thread the lines of its share of the particles, and writes their ranks and cell-ordered
   // positions. The order is the serial stable sort's on any thread count; two barriers.
+  // The per-thread counters: each thread's on whole cache lines of its own (the arrays start
+  // on one, the strides are whole lines), as the threads write them for every line of cells.
   const auto max_threads = static_cast<std::size_t>(omp_get_max_threads());
-  resize_with_slack(line_counts_, max_threads * lines);
-  resize_with_slack(line_fill_, max_threads * lines);
-  resize_with_slack(x_counts_, max_threads * std::size_t{nx});
+  constexpr std::size_t kPerLine = 64 / sizeof(std::uint32_t);
+  const std::size_t line_stride = (lines + kPerLine - 1) / kPerLine * kPerLine;
+  const std::size_t x_stride = (std::size_t{nx} + kPerLine - 1) / kPerLine * kPerLine;
+  resize_with_slack(line_counts_, max_threads * line_stride);
+  resize_with_slack(line_fill_, max_threads * line_stride);
+  resize_with_slack(x_counts_, max_threads * x_stride);
 #pragma omp parallel
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
@@ -85,7 +90,7 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
     const std::size_t chunk_first = count * t / T, chunk_last = count * (t + 1) / T;
     // Local pointers: the uint32 stores below could otherwise alias every member. (Those
     // that share memory, counts and all_counts, line_of and rank, live in disjoint scopes.)
-    std::uint32_t* __restrict fill_at = line_fill_.data() + t * lines;
+    std::uint32_t* __restrict fill_at = line_fill_.data() + t * line_stride;
     std::uint32_t* __restrict cell_of = cell_of_.data();
     std::uint32_t* __restrict by_line = by_line_.data();
     std::uint32_t* __restrict sorted = sorted_.data();
@@ -99,7 +104,7 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
     {
       std::uint32_t* __restrict line_of = rank_.data();
       {
-        std::uint32_t* __restrict counts = line_counts_.data() + t * lines;
+        std::uint32_t* __restrict counts = line_counts_.data() + t * line_stride;
         std::fill(counts, counts + lines, 0u);
         const CellGrid& grid = *this;
         const bool three_d = dimension_ == 3;
@@ -126,9 +131,9 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
         std::uint32_t position = 0;
         for (std::size_t l = 0; l < lines; ++l) {
           if (l >= line_first && l < line_last) line_start[l] = position;
-          for (std::size_t k = 0; k < t; ++k) position += all_counts[k * lines + l];
+          for (std::size_t k = 0; k < t; ++k) position += all_counts[k * line_stride + l];
           fill_at[l] = position;
-          for (std::size_t k = t; k < T; ++k) position += all_counts[k * lines + l];
+          for (std::size_t k = t; k < T; ++k) position += all_counts[k * line_stride + l];
         }
         if (t + 1 == T) line_start[lines] = start[lines * nx] = static_cast<std::uint32_t>(count);
       }
@@ -152,7 +157,7 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
     };
     const std::size_t mine_first = t == 0 ? 0 : first_line_from(count * t / T);
     const std::size_t mine_last = t + 1 == T ? lines : first_line_from(count * (t + 1) / T);
-    std::uint32_t* __restrict x_counts = x_counts_.data() + t * nx;
+    std::uint32_t* __restrict x_counts = x_counts_.data() + t * x_stride;
     for (std::size_t l = mine_first; l < mine_last; ++l) {
       const std::uint32_t begin = line_start[l], end = line_start[l + 1];
       std::uint32_t* cells = start + l * nx;

@@ -83,7 +83,7 @@ class GhostMirror : public Boundary {
 #pragma omp parallel
     {
       const auto thread = static_cast<std::size_t>(omp_get_thread_num());
-      std::vector<Ghost>& found = found_[thread];
+      std::vector<Ghost>& found = found_[thread].ghosts;
       found.clear();
 #pragma omp for schedule(static)
       for (std::ptrdiff_t particle = 0; particle < particle_count; ++particle)
@@ -91,12 +91,13 @@ class GhostMirror : public Boundary {
 #pragma omp single
       {
         std::size_t total = 0;
-        for (std::size_t t = 0; t < static_cast<std::size_t>(omp_get_num_threads()); ++t) total += found_[t].size();
+        for (std::size_t t = 0; t < static_cast<std::size_t>(omp_get_num_threads()); ++t)
+          total += found_[t].ghosts.size();
         particles.resize_halos(total);
         out = GhostTargets(particles);
       }
       std::size_t first = 0;
-      for (std::size_t t = 0; t < thread; ++t) first += found_[t].size();
+      for (std::size_t t = 0; t < thread; ++t) first += found_[t].ghosts.size();
       for (std::size_t k = 0; k < found.size(); ++k) fill_ghost(D, out, found[k], first + k);
     }
   }
@@ -185,7 +186,12 @@ class GhostMirror : public Boundary {
   double rho0_gravity_[3];
   std::array<double, 3> inner_lo_{-kInfinity, -kInfinity, -kInfinity};
   std::array<double, 3> inner_hi_{kInfinity, kInfinity, kInfinity};
-  mutable std::vector<std::vector<Ghost>> found_;  // pass 1's ghosts, per thread
+  /// Pass 1's ghosts of one thread, on cache lines of its own (each push_back writes the
+  /// vector's members: two threads' in one cache line would share it).
+  struct alignas(64) ThreadGhosts {
+    std::vector<Ghost> ghosts;
+  };
+  mutable std::vector<ThreadGhosts> found_;  // per thread, reused between refreshes
 };
 
 const Registrar<GhostMirror> registrar{

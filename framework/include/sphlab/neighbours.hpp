@@ -85,11 +85,12 @@ class CellGrid {
   std::vector<std::uint32_t> cell_start_;
   std::vector<std::uint32_t> sorted_;
   std::vector<std::uint32_t> rank_;
-  std::vector<std::uint32_t> by_line_;      ///< build(): the particles sorted by line only
-  std::vector<std::uint32_t> line_start_;   ///< build(): start of each line of cells along x in sorted_
-  std::vector<std::uint32_t> line_counts_;  ///< build(): per chunk of particles, per line
-  std::vector<std::uint32_t> line_fill_;    ///< build(): per chunk, where it fills each line
-  std::vector<std::uint32_t> x_counts_;     ///< build(): per thread, per cell of one line
+  std::vector<std::uint32_t> by_line_;     ///< build(): the particles sorted by line only
+  std::vector<std::uint32_t> line_start_;  ///< build(): start of each line of cells along x in sorted_
+  // build()'s per-thread counters, each thread's on cache lines of its own (no false sharing).
+  std::vector<std::uint32_t, CacheLineAllocator<std::uint32_t>> line_counts_;  ///< per chunk of particles, per line
+  std::vector<std::uint32_t, CacheLineAllocator<std::uint32_t>> line_fill_;    ///< per chunk, where it fills each line
+  std::vector<std::uint32_t, CacheLineAllocator<std::uint32_t>> x_counts_;     ///< per thread, per cell of one line
   std::array<std::vector<double>, 3> sorted_x_;
 };
 
@@ -144,8 +145,11 @@ using ScratchArray = std::vector<T, CacheLineAllocator<T>>;
 /// Per-thread scratch of sweep_pairs(), kept between sweeps so that a step allocates nothing
 /// once the arrays have grown to the largest block.
 struct SweepScratch {
-  /// On cache-line boundaries: see ScratchArray.
-  struct Arrays {
+  /// On cache-line boundaries: see ScratchArray. Each thread's Arrays also on cache lines of
+  /// its own: a sweep writes the vectors' own members (sizes, value_targets) for every block,
+  /// and two threads' Arrays in one cache line made every block of 2 threads 10-13 % slower
+  /// (docs/benchmarks.md, "False sharing of the per-thread scratch").
+  struct alignas(64) Arrays {
     ScratchArray<std::uint32_t> offsets, j;
     ScratchArray<std::uint32_t> kept;   ///< the scalar compaction's (compaction_lanes 1)
     ScratchArray<double> candidate_r2;  ///< the same
