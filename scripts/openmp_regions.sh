@@ -4,7 +4,10 @@
 # and prints, per parallel region (by its outlined function), how often it ran and its mean
 # wall time on the calling thread; per caller of GOMP_parallel, the serial gap since the end
 # of the region before (the time the other threads wait for, or sleep through); and the
-# barriers thread 0 passed inside regions. GCC builds only (libgomp); times are wall clock.
+# barriers thread 0 passed inside regions, over every process the command starts. GCC builds
+# only (libgomp); times are wall clock. Regions started through other entry points (combined
+# parallel loops with dynamic schedules, parallel sections) are not timed: their time counts in
+# the gap before the next region. The command's output goes to stderr, its exit code is kept.
 # Usage: bash scripts/openmp_regions.sh COMMAND [ARGS...]
 #   e.g. bash scripts/openmp_regions.sh build/sphlab-bench case --particles 10000 --threads 2 --reps 1
 set -euo pipefail
@@ -16,6 +19,7 @@ cat > "$work/shim.c" <<'C'
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
+#include <unistd.h>
 #include <omp.h>
 enum { kKeys = 512 };
 struct entry { void* key; double seconds; long count; };
@@ -60,8 +64,11 @@ static void dump(FILE* out, const char* kind, const struct entry* table) {
   }
 }
 __attribute__((destructor)) static void report(void) {
-  const char* path = getenv("SPHLAB_OPENMP_REGIONS_OUT");
-  FILE* out = path ? fopen(path, "w") : NULL;
+  const char* folder = getenv("SPHLAB_OPENMP_REGIONS_DIR");
+  if (!folder) return;
+  char path[4096];
+  snprintf(path, sizeof path, "%s/%ld.txt", folder, (long)getpid());  /* one file per process */
+  FILE* out = fopen(path, "w");
   if (!out) return;
   dump(out, "region", regions);
   dump(out, "gap", gaps);
@@ -72,19 +79,30 @@ C
 cc -O2 -shared -fPIC -fopenmp "$work/shim.c" -o "$work/shim.so" -ldl
 # The programs execute themselves again to bound libgomp's spin (docs/benchmarks.md): set it
 # here, so that the process measured is the one started.
-GOMP_SPINCOUNT="${GOMP_SPINCOUNT:-300}" SPHLAB_OPENMP_REGIONS_OUT="$work/raw" LD_PRELOAD="$work/shim.so" "$@" > "$work/stdout"
-/usr/bin/python3 - "$work/raw" <<'PY'
-import subprocess, sys
-rows = [line.split() for line in open(sys.argv[1])]
+mkdir "$work/raw"
+status=0
+GOMP_SPINCOUNT="${GOMP_SPINCOUNT:-300}" SPHLAB_OPENMP_REGIONS_DIR="$work/raw" LD_PRELOAD="$work/shim.so" "$@" >&2 || status=$?
+/usr/bin/python3 - "$work/raw" <<'PY' || status=1
+import collections, glob, subprocess, sys
+files = glob.glob(sys.argv[1] + "/*.txt")
+if not files:
+    sys.exit("openmp_regions: no process reported (not a libgomp build, or killed before exit)")
+totals = collections.defaultdict(lambda: [0, 0.0])
+for path in files:
+    for line in open(path):
+        kind, dso, offset, count, seconds = line.split()
+        totals[(kind, dso, offset)][0] += int(count)
+        totals[(kind, dso, offset)][1] += float(seconds)
+rows = [(kind, dso, offset, count, seconds) for (kind, dso, offset), (count, seconds) in totals.items()]
 def name(dso, offset):
     text = subprocess.run(["addr2line", "-f", "-C", "-e", dso, offset], capture_output=True, text=True).stdout
     symbol = (text.splitlines() or ["?"])[0].replace("(anonymous namespace)", "{anon}")
     return symbol.split("(")[0][:100]  # without the argument list
 for kind, title in (("region", "parallel regions (by outlined function)"), ("gap", "serial gaps before a region (by caller)")):
     print(f"{title}: count, total ms, mean us")
-    for _, dso, offset, count, seconds in sorted((r for r in rows if r[0] == kind), key=lambda r: -float(r[4])):
-        print(f"  {int(count):8d} {1e3 * float(seconds):10.3f} {1e6 * float(seconds) / int(count):9.1f}  {name(dso, offset)}")
-for r in rows:
-    if r[0] == "barriers":
-        print(f"barriers inside regions (thread 0): {r[3]}")
+    for _, dso, offset, count, seconds in sorted((r for r in rows if r[0] == kind), key=lambda r: -r[4]):
+        print(f"  {count:8d} {1e3 * seconds:10.3f} {1e6 * seconds / count:9.1f}  {name(dso, offset)}")
+print(f"barriers inside regions (thread 0): {sum(r[3] for r in rows if r[0] == 'barriers')}")
+print(f"processes: {len(files)}")
 PY
+exit "$status"

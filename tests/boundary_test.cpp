@@ -62,6 +62,37 @@ TEST_CASE("the ghost search's wall distance is exact at the reach, on the left a
   }
 }
 
+TEST_CASE("the ghosts, their sources and their order are the same on 1, 2 and 3 threads", "[threads]") {
+  // Each thread searches its share of the fluid and fills its ghosts after those of the
+  // threads before it: the halo range must be the serial one. The block fills the corner of
+  // the left and bottom walls, so every share has ghosts (side and corner ones).
+  std::vector<std::size_t> sources[3];
+  std::vector<GhostState> states[3];
+  for (int threads = 1; threads <= 3; ++threads) {
+    const test::ScopedThreads team(threads);
+    auto s = test::make_simulation(test::small_scene());
+    const std::size_t first = s->particles().persistent_count();
+    const auto& source = s->particles().halo_source();
+    for (std::size_t g = 0; g < s->particles().halo_count(); ++g) REQUIRE(source[g] < first);
+    sources[threads - 1] = source;
+    states[threads - 1] = ghosts(*s);
+  }
+  REQUIRE(sources[0].size() > 30);
+  CHECK(sources[0].front() < 33);  // ghosts from the first of three shares of the 100 particles...
+  CHECK(sources[0].back() >= 67);  // ...and from the last
+  for (int t = 1; t < 3; ++t) {
+    INFO(t + 1 << " threads");
+    CHECK(sources[t] == sources[0]);
+    REQUIRE(states[t].size() == states[0].size());
+    for (std::size_t g = 0; g < states[0].size(); ++g) {
+      CHECK(states[t][g].x == states[0][g].x);
+      CHECK(states[t][g].y == states[0][g].y);
+      CHECK(states[t][g].v == states[0][g].v);
+      CHECK(states[t][g].p == states[0][g].p);
+    }
+  }
+}
+
 TEST_CASE("near one wall: mirror position and reversed velocity and equal pressure (eqs. 31-35)") {
   auto s = one_particle(0.03, 0.5, 0.4, -0.7, "no_slip");  // 0.03 < 2h = 0.052 from the left wall
   const auto g = ghosts(*s);

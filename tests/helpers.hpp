@@ -1,5 +1,6 @@
 #pragma once
 // Shared test helpers: a small valid scene and a way to run the sphlab binary.
+#include <omp.h>
 #include <unistd.h>
 
 #include <array>
@@ -15,6 +16,19 @@
 #include "sphlab/simulation.hpp"
 
 namespace sphlab::test {
+
+/// Sets the OpenMP thread count for a scope and restores the previous one at its end (also
+/// when a REQUIRE fails inside it).
+class ScopedThreads {
+ public:
+  explicit ScopedThreads(int threads) : previous_(omp_get_max_threads()) { omp_set_num_threads(threads); }
+  ~ScopedThreads() { omp_set_num_threads(previous_); }
+  ScopedThreads(const ScopedThreads&) = delete;
+  ScopedThreads& operator=(const ScopedThreads&) = delete;
+
+ private:
+  int previous_;
+};
 
 /// A valid 2D scene: 0.2 x 0.2 block (dx 0.02) in a 1 x 1 tank with walls left, right, bottom.
 inline json small_scene() {

@@ -1,7 +1,5 @@
 // Particle kinds: persistent fluid and wall ranges, rebuilt halos with roles, removal of
 // escaped fluid particles and the integrated state each kind declares.
-#include <omp.h>
-
 #include <atomic>
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -184,10 +182,9 @@ TEST_CASE("a run with escaped particles reports them in run_summary.json and esc
 TEST_CASE("escaped particles in every thread's share are all removed", "[threads]") {
   json scene = test::small_scene();
   scene["run"]["monitor"] = {{"action", "record"}};
-  const int default_threads = omp_get_max_threads();
   for (const int threads : {1, 2, 3}) {
     INFO(threads << " threads");
-    omp_set_num_threads(threads);
+    const test::ScopedThreads team(threads);
     auto s = test::make_simulation(scene);
     ParticleSet& p = s->particles();
     const std::size_t n = p.fluid_count();
@@ -208,7 +205,6 @@ TEST_CASE("escaped particles in every thread's share are all removed", "[threads
       CHECK(p.field("id")[i] != 60.0);
     }
   }
-  omp_set_num_threads(default_threads);
 }
 
 TEST_CASE("known defect: inviscid ghost walls let the fluid through the bottom, and the message says which wall") {

@@ -495,7 +495,7 @@ std::array<double*, 3> size_value_arrays(SweepScratch::Arrays& a, int dimension,
     return array.data();
   };
   std::array<double*, 3> dv{};
-  std::vector<double*>& targets = a.value_targets;
+  ScratchArray<double*>& targets = a.value_targets;
   targets.clear();
   if (relative_velocity)
     for (int d = 0; d < dimension; ++d) targets.push_back(dv[d] = fit(a.dv[d]));

@@ -77,12 +77,16 @@ void ParticleSet::permute_persistent(const std::uint32_t* order, std::vector<dou
   scratch.resize(count);
   const auto n = static_cast<std::ptrdiff_t>(count);
   double* staged = scratch.data();
-#pragma omp parallel  // one region for all fields: the gather and the copy back are shared loops
+  // One region for all fields, one barrier per field: a field is copied back once every
+  // thread has gathered from it. Both loops are static over the same range, so each thread
+  // copies back the staged rows it gathered itself, and the next field's gather (into the
+  // same rows) needs no barrier after the copy.
+#pragma omp parallel
   for (auto& entry : fields_) {
     double* values = entry.second.data();
 #pragma omp for schedule(static)
     for (std::ptrdiff_t k = 0; k < n; ++k) staged[k] = values[order[k]];
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
     for (std::ptrdiff_t k = 0; k < n; ++k) values[k] = staged[k];
   }
 }

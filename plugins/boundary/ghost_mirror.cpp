@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <exception>
 #include <limits>
 
 #include "sphlab/interfaces.hpp"
@@ -70,36 +71,44 @@ class GhostMirror : public Boundary {
 
   void update_ghosts(ParticleSet& particles) const override {
     const int D = particles.dimension();
-    const auto particle_count = static_cast<std::ptrdiff_t>(particles.fluid_count());
+    const std::size_t particle_count = particles.fluid_count();
     // One parallel region. Pass 1: for each particle, the near walls per axis (at most one
     // per axis is mirrored at a time; a channel narrower than 2 kappa h can have two on one
-    // axis), each thread over its contiguous chunk (schedule(static): chunks in thread order).
-    // Then one thread sizes the halo range, and each thread fills its own ghosts after those
-    // of the threads before it: the ghost order is the serial one on any thread count.
+    // axis), thread t over particles [n t / T, n (t + 1) / T). Then one thread sizes the halo
+    // range, and each thread fills its own ghosts after those of the threads before it: the
+    // ghost order is the serial one on any thread count.
     found_.resize(static_cast<std::size_t>(omp_get_max_threads()));
     const ParticleSet& positions = particles;
     const auto x_read = positions.vector_field(ParticleSet::position_names());
     GhostTargets out;
+    std::exception_ptr failure;  // from the halo resize: rethrown after the region
 #pragma omp parallel
     {
       const auto thread = static_cast<std::size_t>(omp_get_thread_num());
-      std::vector<Ghost>& found = found_[thread].ghosts;
+      const auto threads = static_cast<std::size_t>(omp_get_num_threads());
+      auto& found = found_[thread].ghosts;
       found.clear();
-#pragma omp for schedule(static)
-      for (std::ptrdiff_t particle = 0; particle < particle_count; ++particle)
-        find_ghosts(D, x_read, static_cast<std::size_t>(particle), found);
+      for (std::size_t i = particle_count * thread / threads; i < particle_count * (thread + 1) / threads; ++i)
+        find_ghosts(D, x_read, i, found);
+#pragma omp barrier
 #pragma omp single
       {
-        std::size_t total = 0;
-        for (std::size_t t = 0; t < static_cast<std::size_t>(omp_get_num_threads()); ++t)
-          total += found_[t].ghosts.size();
-        particles.resize_halos(total);
-        out = GhostTargets(particles);
+        try {
+          std::size_t total = 0;
+          for (std::size_t t = 0; t < threads; ++t) total += found_[t].ghosts.size();
+          particles.resize_halos(total);
+          out = GhostTargets(particles);
+        } catch (...) {
+          failure = std::current_exception();
+        }
       }
-      std::size_t first = 0;
-      for (std::size_t t = 0; t < thread; ++t) first += found_[t].ghosts.size();
-      for (std::size_t k = 0; k < found.size(); ++k) fill_ghost(D, out, found[k], first + k);
+      if (!failure) {
+        std::size_t first = 0;
+        for (std::size_t t = 0; t < thread; ++t) first += found_[t].ghosts.size();
+        for (std::size_t k = 0; k < found.size(); ++k) fill_ghost(D, out, found[k], first + k);
+      }
     }
+    if (failure) std::rethrow_exception(failure);
   }
 
  private:
@@ -107,6 +116,7 @@ class GhostMirror : public Boundary {
     std::size_t source;
     int wall[3];  ///< wall mirrored through on each axis, -1 for none
   };
+  using GhostList = std::vector<Ghost, CacheLineAllocator<Ghost>>;  // on cache lines: see found_
   /// Where the ghosts are written (the fields after the halo range is sized).
   struct GhostTargets {
     std::array<double*, 3> x{}, v{};
@@ -129,7 +139,7 @@ class GhostMirror : public Boundary {
 
   /// Appends to `found` the ghosts of fluid particle i: every combination choosing, per axis,
   /// no wall or one near wall (not all "none").
-  void find_ghosts(int D, const std::array<const double*, 3>& x, std::size_t i, std::vector<Ghost>& found) const {
+  void find_ghosts(int D, const std::array<const double*, 3>& x, std::size_t i, GhostList& found) const {
     bool inner = true;  // most particles: no wall to test
     for (int a = 0; a < D; ++a) inner &= x[a][i] >= inner_lo_[a] && x[a][i] <= inner_hi_[a];
     if (inner) return;
@@ -186,10 +196,10 @@ class GhostMirror : public Boundary {
   double rho0_gravity_[3];
   std::array<double, 3> inner_lo_{-kInfinity, -kInfinity, -kInfinity};
   std::array<double, 3> inner_hi_{kInfinity, kInfinity, kInfinity};
-  /// Pass 1's ghosts of one thread, on cache lines of its own (each push_back writes the
-  /// vector's members: two threads' in one cache line would share it).
+  /// Pass 1's ghosts of one thread, members and elements on cache lines of their own (each
+  /// push_back writes them: two threads' in one cache line would share it).
   struct alignas(64) ThreadGhosts {
-    std::vector<Ghost> ghosts;
+    GhostList ghosts;
   };
   mutable std::vector<ThreadGhosts> found_;  // per thread, reused between refreshes
 };

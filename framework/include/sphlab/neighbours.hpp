@@ -157,7 +157,7 @@ struct SweepScratch {
     ScratchArray<double> r2, W, F, work;
     std::vector<ScratchArray<double>> gathered;
     /// Where each gathered value goes: v_ij's components (when asked for), then the fields.
-    std::vector<double*> value_targets;
+    ScratchArray<double*> value_targets;
   };
   std::vector<Arrays> per_thread;
   /// The values a sweep gathers per pair of every binned particle, interleaved: one record of
