@@ -542,18 +542,24 @@ std::size_t record_width(std::size_t values, bool enabled) {
 }
 
 /// records[i * width + c] = value c of particle i for every binned particle (v_i's
-/// components first, then the fields; zero past them), split over the team as a static loop
+/// components first, then the fields; zero past them): the persistent particles [0,
+/// persistent) and the halos [persistent, binned) each split over the team as a static loop
 /// (called by every thread of a parallel region; returns after the team's barrier).
-void build_records(double* records, std::size_t width, std::size_t binned, std::span<const double* const> velocity,
-                   std::span<const double* const> fields) {
-#pragma omp for schedule(static)
-  for (std::size_t i = 0; i < binned; ++i) {
+void build_records(double* records, std::size_t width, std::size_t persistent, std::size_t binned,
+                   std::span<const double* const> velocity, std::span<const double* const> fields) {
+  const auto write = [&](std::size_t i) {
     double* record = records + i * width;
     std::size_t c = 0;
     for (const double* component : velocity) record[c++] = component[i];
     for (const double* field : fields) record[c++] = field[i];
     for (; c < width; ++c) record[c] = 0;
-  }
+  };
+  // Split as the other loops over the persistent particles split, so that each thread's rows
+  // stay in its cache (with the halos in one loop, a third of the 3D case's rows moved).
+#pragma omp for schedule(static) nowait
+  for (std::size_t i = 0; i < persistent; ++i) write(i);
+#pragma omp for schedule(static)
+  for (std::size_t i = persistent; i < binned; ++i) write(i);
 }
 
 #if defined(SPHLAB_HAVE_AVX2)
@@ -717,8 +723,8 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
     const auto thread = static_cast<std::size_t>(omp_get_thread_num());
     SweepScratch::Arrays& a = scratch.per_thread[thread];
     if (width > 0)
-      build_records(scratch.records.data(), width, binned, std::span<const double* const>(v.data(), velocities),
-                    gathered_fields);
+      build_records(scratch.records.data(), width, std::min(particles.persistent_count(), binned), binned,
+                    std::span<const double* const>(v.data(), velocities), gathered_fields);
     a.gathered.resize(std::max(a.gathered.size(), gathered_fields.size()));
     const auto run_block = [&](std::uint32_t b) {
       const std::size_t block_start = base + static_cast<std::size_t>(b) * kPairBlockSize;
