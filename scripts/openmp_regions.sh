@@ -12,6 +12,9 @@
 #   e.g. bash scripts/openmp_regions.sh build/sphlab-bench case --particles 10000 --threads 2 --reps 1
 set -euo pipefail
 if [[ "${1:-}" == "-h" || "${1:-}" == "--help" || $# -eq 0 ]]; then sed -n '2,/^[^#]/s/^# \{0,1\}//p' "$0"; exit 0; fi
+for tool in cc addr2line; do
+  command -v "$tool" > /dev/null || { echo "openmp_regions: needs $tool (apt-get install gcc binutils)" >&2; exit 2; }
+done
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
 cat > "$work/shim.c" <<'C'
 #define _GNU_SOURCE

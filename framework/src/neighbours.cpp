@@ -77,7 +77,7 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
   // The per-thread counters: each thread's on whole cache lines of its own (the arrays start
   // on one, the strides are whole lines), as the threads write them for every line of cells.
   const auto max_threads = static_cast<std::size_t>(omp_get_max_threads());
-  constexpr std::size_t kPerLine = 64 / sizeof(std::uint32_t);
+  constexpr std::size_t kPerLine = kCacheLineBytes / sizeof(std::uint32_t);
   const std::size_t line_stride = (lines + kPerLine - 1) / kPerLine * kPerLine;
   const std::size_t x_stride = (std::size_t{nx} + kPerLine - 1) / kPerLine * kPerLine;
   resize_with_slack(line_counts_, max_threads * line_stride);

@@ -198,7 +198,7 @@ class GhostMirror : public Boundary {
   std::array<double, 3> inner_hi_{kInfinity, kInfinity, kInfinity};
   /// Pass 1's ghosts of one thread, members and elements on cache lines of their own (each
   /// push_back writes them: two threads' in one cache line would share it).
-  struct alignas(64) ThreadGhosts {
+  struct alignas(kCacheLineBytes) ThreadGhosts {
     GhostList ghosts;
   };
   mutable std::vector<ThreadGhosts> found_;  // per thread, reused between refreshes

@@ -149,7 +149,7 @@ struct SweepScratch {
   /// its own: a sweep writes the vectors' own members (sizes, value_targets) for every block,
   /// and two threads' Arrays in one cache line made every block of 2 threads 10-13 % slower
   /// (docs/benchmarks.md, "False sharing of the per-thread scratch").
-  struct alignas(64) Arrays {
+  struct alignas(kCacheLineBytes) Arrays {
     ScratchArray<std::uint32_t> offsets, j;
     ScratchArray<std::uint32_t> kept;   ///< the scalar compaction's (compaction_lanes 1)
     ScratchArray<double> candidate_r2;  ///< the same
@@ -166,7 +166,7 @@ struct SweepScratch {
   ScratchArray<double> records;
   /// The blocks [front, back) a thread has still to take, packed front | back << 32 (one
   /// cache line each): sweep_pairs' work sharing.
-  struct alignas(64) BlockRange {
+  struct alignas(kCacheLineBytes) BlockRange {
     std::atomic<std::uint64_t> bounds{0};
   };
   std::vector<BlockRange> ranges;

@@ -21,12 +21,16 @@ enum class Kind : std::uint8_t { fluid = 0, wall = 1 };
 inline constexpr int kPersistentKinds = 2;
 const char* kind_name(Kind kind);
 
+/// Bytes of a cache line: what data written by different threads must not share
+/// (alignas(kCacheLineBytes) for per-thread structs, CacheLineAllocator for arrays).
+inline constexpr std::size_t kCacheLineBytes = 64;
+
 /// Allocates on cache-line boundaries: a field's rows split into blocks of whole cache lines
 /// (8 doubles), so threads that write neighbouring blocks of rows never share a line.
 template <class T>
 struct CacheLineAllocator {
   using value_type = T;
-  static constexpr std::align_val_t kAlignment{64};
+  static constexpr std::align_val_t kAlignment{kCacheLineBytes};
   CacheLineAllocator() = default;
   template <class U>
   CacheLineAllocator(const CacheLineAllocator<U>&) {}
