@@ -179,6 +179,118 @@ void fused_paper_rates(Simulation& s, double alpha, double epsilon) {
       {}, gathered);
 }
 
+/// The same 2D paper rates with every pair evaluated once, to measure that direction of
+/// issue 17 (docs/benchmarks.md, "Each pair once"): particles in cell order search half of
+/// the 5 x 5 stencil (the rest of their own cell and the two cells after it in their row, all
+/// five cells of the two rows after it), so each pair is found by the one of its particles
+/// that comes first; its terms go to both (continuity and XSPH by their symmetry, pressure
+/// and viscosity by Newton's third law: grad_j W_ji = -grad_i W_ij), j's shares scattered.
+/// Pairs of two ghosts are skipped; a ghost's own sums are dropped. One thread: every
+/// particle then receives its shares in a fixed order, but a parallel version would need
+/// cell colouring or per-thread buffers, which this does not write. Its search and its
+/// gathers are plain loops, not the sweep's SIMD compaction and records.
+void pairs_once_paper_rates(Simulation& s, double alpha, double epsilon) {
+  ParticleSet& p = s.particles();
+  const SceneContext& c = s.context();
+  const CellGrid& grid = s.grid();
+  const std::size_t binned = grid.sorted().size(), persistent = p.persistent_count();
+  const auto v = p.vector_field(ParticleSet::velocity_names());
+  const double *rho = p.field("rho"), *pr = p.field("p");
+  const double *xs = grid.sorted_position(0), *ys = grid.sorted_position(1);
+  const std::uint32_t *sorted = grid.sorted().data(), *start = grid.cell_start().data();
+  const int nx = grid.cells(0), ny = grid.cells(1), reach = grid.reach();
+  const double radius_sq = c.support_radius * c.support_radius, h = c.h, eta2 = 0.01 * h * h;
+  // One cache line per particle for what a pair reads of j (v, rho, c, P / rho^2, m, V) and
+  // one for what it adds to j: continuity's sum, the pressure and viscous acceleration
+  // (subtracted from gravity), the XSPH sum.
+  enum { kVx, kVy, kRho, kC, kPOverRho2, kMass, kVolume, kValues = 8 };
+  enum { kSumRho, kSumAx, kSumAy, kSumXx, kSumXy, kSums = 8 };
+  static std::vector<double, CacheLineAllocator<double>> values, sums;
+  values.resize(binned * kValues);
+  sums.assign(binned * kSums, 0.0);
+  const double *mass = p.field("mass"), *snd = p.field("c"), *volume = p.field("volume");
+  for (std::size_t i = 0; i < binned; ++i) {
+    double* record = &values[i * kValues];
+    record[kVx] = v[0][i];
+    record[kVy] = v[1][i];
+    record[kRho] = rho[i];
+    record[kC] = snd[i];
+    record[kPOverRho2] = pr[i] / (rho[i] * rho[i]);
+    record[kMass] = mass[i];
+    record[kVolume] = volume[i];
+  }
+  static std::vector<double> dx, dy, r2, W, F;
+  static std::vector<std::uint32_t> js;
+  const auto fit = [&](std::size_t size) {
+    if (size <= js.size()) return;
+    for (auto* a : {&dx, &dy, &r2, &W, &F}) a->resize(2 * size);
+    js.resize(2 * size);
+  };
+  for (std::size_t k = 0; k < binned; ++k) {
+    const std::uint32_t i = sorted[k], cell = grid.cell_of(i);
+    const int cx = static_cast<int>(cell % nx), cy = static_cast<int>(cell / nx);
+    const double xi = xs[k], yi = ys[k];
+    const bool i_halo = i >= persistent;
+    std::size_t n = 0;
+    const auto search = [&](std::uint32_t from, std::uint32_t to) {
+      fit(n + (to - from) + kPairPadding);
+      for (std::uint32_t m = from; m < to; ++m) {  // branch-free compaction
+        const double ddx = xi - xs[m], ddy = yi - ys[m], q = ddx * ddx + ddy * ddy;
+        js[n] = sorted[m];
+        dx[n] = ddx;
+        dy[n] = ddy;
+        r2[n] = q;
+        n += (q < radius_sq) & !(i_halo && sorted[m] >= persistent);
+      }
+    };
+    const std::size_t own_row = static_cast<std::size_t>(cy) * nx;
+    search(static_cast<std::uint32_t>(k + 1), start[own_row + std::min(cx + reach, nx - 1) + 1]);
+    for (int y = cy + 1; y <= std::min(cy + reach, ny - 1); ++y) {
+      const std::size_t row = static_cast<std::size_t>(y) * nx;
+      search(start[row + std::max(cx - reach, 0)], start[row + std::min(cx + reach, nx - 1) + 1]);
+    }
+    if (n == 0) continue;
+    s.kernel().evaluate(r2.data(), W.data(), F.data(), n);
+    const double* vi = &values[i * kValues];
+    double si = 0, aix = 0, aiy = 0, xix = 0, xiy = 0;
+    for (std::size_t q = 0; q < n; ++q) {
+      const double* vj = &values[js[q] * kValues];
+      double* to_j = &sums[js[q] * kSums];
+      const double dvx = vi[kVx] - vj[kVx], dvy = vi[kVy] - vj[kVy];
+      const double v_dot_x = dvx * dx[q] + dvy * dy[q];
+      const double phi = h * v_dot_x / (r2[q] + eta2);
+      const double viscous = v_dot_x < 0 ? -alpha * 0.5 * (vi[kC] + vj[kC]) * phi / (0.5 * (vi[kRho] + vj[kRho])) : 0.0;
+      const double wr = v_dot_x * F[q], wa = (vi[kPOverRho2] + vj[kPOverRho2] + viscous) * F[q];
+      si += vj[kVolume] * wr;
+      aix += vj[kMass] * wa * dx[q];
+      aiy += vj[kMass] * wa * dy[q];
+      xix += vj[kVolume] * W[q] * dvx;
+      xiy += vj[kVolume] * W[q] * dvy;
+      to_j[kSumRho] += vi[kVolume] * wr;
+      to_j[kSumAx] -= vi[kMass] * wa * dx[q];
+      to_j[kSumAy] -= vi[kMass] * wa * dy[q];
+      to_j[kSumXx] -= vi[kVolume] * W[q] * dvx;
+      to_j[kSumXy] -= vi[kVolume] * W[q] * dvy;
+    }
+    double* to_i = &sums[i * kSums];
+    to_i[kSumRho] += si;
+    to_i[kSumAx] += aix;
+    to_i[kSumAy] += aiy;
+    to_i[kSumXx] += xix;
+    to_i[kSumXy] += xiy;
+  }
+  double *ax = p.field("ax"), *ay = p.field("ay"), *drho = p.field("drho");
+  double *cx_out = p.field("vcorr_x"), *cy_out = p.field("vcorr_y");
+  for (std::size_t i = 0; i < p.fluid_count(); ++i) {
+    const double* sum = &sums[i * kSums];
+    drho[i] = rho[i] * sum[kSumRho];
+    ax[i] = c.gravity[0] - sum[kSumAx];
+    ay[i] = c.gravity[1] - sum[kSumAy];
+    cx_out[i] = -epsilon * sum[kSumXx];
+    cy_out[i] = -epsilon * sum[kSumXy];
+  }
+}
+
 /// Largest difference between two sets of rate fields, relative to the largest magnitude.
 double relative_difference(const std::vector<std::vector<double>>& a, const std::vector<std::vector<double>>& b) {
   double diff = 0, scale = 0;
@@ -280,9 +392,9 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
   candidates /= static_cast<double>(n);
 
   // Composed against hand-fused rate evaluation on the same state (2D paper scheme).
-  double composed_eval = 0, fused_eval = 0, fused_difference = -1;
+  double composed_eval = 0, fused_eval = 0, fused_difference = -1, pairs_once_eval = 0, pairs_once_difference = -1;
   if (dimension == 2 && variant != "paper_no_xsph") {
-    std::vector<double> composed_times, fused_times;
+    std::vector<double> composed_times, fused_times, pairs_once_times;
     const int evaluations = std::max(3, static_cast<int>(2'000'000 / n));
     std::vector<std::vector<double>> composed_rates, fused_rates;
     for (int k = 0; k < evaluations; ++k) {
@@ -294,10 +406,15 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
       fused_paper_rates(simulation, 0.06, 0.03);
       fused_times.push_back(wall_seconds() - t);
       if (k == 0) fused_rates = rate_fields(simulation.particles());
+      t = wall_seconds();
+      pairs_once_paper_rates(simulation, 0.06, 0.03);
+      pairs_once_times.push_back(wall_seconds() - t);
+      if (k == 0) pairs_once_difference = relative_difference(composed_rates, rate_fields(simulation.particles()));
     }
     composed_eval = median(composed_times);
     fused_eval = median(fused_times);
     fused_difference = relative_difference(composed_rates, fused_rates);
+    pairs_once_eval = median(pairs_once_times);
   }
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
@@ -339,6 +456,8 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
       {"composed_eval_s", composed_eval},
       {"fused_eval_s", fused_eval},
       {"fused_relative_difference", fused_difference},
+      {"pairs_once_eval_s", pairs_once_eval},
+      {"pairs_once_relative_difference", pairs_once_difference},
       {"memory_bytes_per_particle", static_cast<double>(simulation.memory_bytes()) / static_cast<double>(n)},
       {"peak_rss_bytes", static_cast<double>(usage.ru_maxrss) * 1024.0}};
   std::cout << result.dump() << std::endl;
@@ -468,6 +587,8 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
                                             "composed_eval_s",
                                             "fused_eval_s",
                                             "fused_relative_difference",
+                                            "pairs_once_eval_s",
+                                            "pairs_once_relative_difference",
                                             "memory_bytes_per_particle",
                                             "peak_rss_bytes"};
   std::string csv;
@@ -508,16 +629,21 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
       "\nPer step, 1 thread, milliseconds (observers: those of the case, run every 10 steps, with the "
       "free-surface tracker they trigger):\n\n| case | particles | binning | pair sweep | ghosts | EOS+volumes | "
       "reorder | integration | observers | monitor | composed rates | hand-fused rates | fused/composed | max rel. "
-      "difference |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+      "difference | pairs once | once/composed | max rel. difference |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows) {
     const bool fused = r["fused_eval_s"].get<double>() > 0;
     md += fmt::format(
-        "| {}D {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", r["dimension"].get<int>(),
-        r["variant"].get<std::string>(), r["particles"].get<std::size_t>(), ms(r["binning_s"]), ms(r["pair_sweep_s"]),
-        ms(r["ghosts_s"]), ms(r["eos_s"]), ms(r["reorder_s"]), ms(r["integration_s"]), ms(r["observers_s"]),
-        ms(r["monitor_s"]), fused ? ms(r["composed_eval_s"]) : "-", fused ? ms(r["fused_eval_s"]) : "-",
+        "| {}D {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+        r["dimension"].get<int>(), r["variant"].get<std::string>(), r["particles"].get<std::size_t>(),
+        ms(r["binning_s"]), ms(r["pair_sweep_s"]), ms(r["ghosts_s"]), ms(r["eos_s"]), ms(r["reorder_s"]),
+        ms(r["integration_s"]), ms(r["observers_s"]), ms(r["monitor_s"]), fused ? ms(r["composed_eval_s"]) : "-",
+        fused ? ms(r["fused_eval_s"]) : "-",
         fused ? fmt::format("{:.2f}", r["fused_eval_s"].get<double>() / r["composed_eval_s"].get<double>()) : "-",
-        fused ? fmt::format("{:.1e}", r["fused_relative_difference"].get<double>()) : "-");
+        fused ? fmt::format("{:.1e}", r["fused_relative_difference"].get<double>()) : "-",
+        fused ? ms(r["pairs_once_eval_s"]) : "-",
+        fused ? fmt::format("{:.2f}", r["pairs_once_eval_s"].get<double>() / r["composed_eval_s"].get<double>()) : "-",
+        fused ? fmt::format("{:.1e}", r["pairs_once_relative_difference"].get<double>()) : "-");
   }
   md += fmt::format(
       "\nRoofline, 1 thread: this CPU's measured peak is {:.1f} GFLOP/s (FMA on 4-wide vectors; {:.1f} on "
