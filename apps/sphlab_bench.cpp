@@ -18,6 +18,9 @@
 // particle-steps count fluid particles only.
 #include <fmt/format.h>
 #include <omp.h>
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+#include <immintrin.h>
+#endif
 #include <spdlog/spdlog.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -25,6 +28,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -234,6 +238,26 @@ void pairs_once_paper_rates(Simulation& s, double alpha, double epsilon) {
     std::size_t n = 0;
     const auto search = [&](std::uint32_t from, std::uint32_t to) {
       fit(n + (to - from) + kPairPadding);
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+      // Eight candidates at a time, compressed in registers, as the sweep's compaction.
+      const __m512d centre_x = _mm512_set1_pd(xi), centre_y = _mm512_set1_pd(yi), limit = _mm512_set1_pd(radius_sq);
+      const __m256i halo_from = _mm256_set1_epi32(static_cast<int>(persistent));
+      for (std::uint32_t m = from; m < to; m += 8) {
+        const std::uint32_t left = to - m;
+        const auto lanes = static_cast<__mmask8>(left >= 8 ? 0xFFu : (1u << left) - 1);
+        const __m512d ddx = _mm512_sub_pd(centre_x, _mm512_maskz_loadu_pd(lanes, xs + m));
+        const __m512d ddy = _mm512_sub_pd(centre_y, _mm512_maskz_loadu_pd(lanes, ys + m));
+        const __m256i j = _mm256_maskz_loadu_epi32(lanes, sorted + m);
+        const __m512d q = _mm512_add_pd(_mm512_mul_pd(ddx, ddx), _mm512_mul_pd(ddy, ddy));
+        auto keep = _mm512_mask_cmp_pd_mask(lanes, q, limit, _CMP_LT_OQ);
+        if (i_halo) keep &= _mm256_cmplt_epu32_mask(j, halo_from);  // no pair of two ghosts
+        _mm512_storeu_pd(dx.data() + n, _mm512_maskz_compress_pd(keep, ddx));
+        _mm512_storeu_pd(dy.data() + n, _mm512_maskz_compress_pd(keep, ddy));
+        _mm512_storeu_pd(r2.data() + n, _mm512_maskz_compress_pd(keep, q));
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(js.data() + n), _mm256_maskz_compress_epi32(keep, j));
+        n += static_cast<std::size_t>(std::popcount(static_cast<unsigned>(keep)));
+      }
+#else
       for (std::uint32_t m = from; m < to; ++m) {  // branch-free compaction
         const double ddx = xi - xs[m], ddy = yi - ys[m], q = ddx * ddx + ddy * ddy;
         js[n] = sorted[m];
@@ -242,6 +266,7 @@ void pairs_once_paper_rates(Simulation& s, double alpha, double epsilon) {
         r2[n] = q;
         n += (q < radius_sq) & !(i_halo && sorted[m] >= persistent);
       }
+#endif
     };
     const std::size_t own_row = static_cast<std::size_t>(cy) * nx;
     search(static_cast<std::uint32_t>(k + 1), start[own_row + std::min(cx + reach, nx - 1) + 1]);
