@@ -18,9 +18,6 @@
 // particle-steps count fluid particles only.
 #include <fmt/format.h>
 #include <omp.h>
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-#include <immintrin.h>
-#endif
 #include <spdlog/spdlog.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -28,7 +25,6 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
-#include <bit>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -184,26 +180,20 @@ void fused_paper_rates(Simulation& s, double alpha, double epsilon) {
 }
 
 /// The same 2D paper rates with every pair evaluated once, to measure that direction of
-/// issue 17 (docs/benchmarks.md, "Each pair once"): particles in cell order search half of
-/// the 5 x 5 stencil (the rest of their own cell and the two cells after it in their row, all
-/// five cells of the two rows after it), so each pair is found by the one of its particles
-/// that comes first; its terms go to both (continuity and XSPH by their symmetry, pressure
-/// and viscosity by Newton's third law: grad_j W_ji = -grad_i W_ij), j's shares scattered.
-/// Pairs of two ghosts are skipped; a ghost's own sums are dropped. One thread: every
-/// particle then receives its shares in a fixed order, but a parallel version would need
-/// cell colouring or per-thread buffers, which this does not write. Its search and its
-/// gathers are plain loops, not the sweep's SIMD compaction and records.
+/// issue 17 (docs/benchmarks.md, "Each pair once"): the framework's sweep_pairs_once finds
+/// each pair once (half of the stencil, SIMD compaction as the sweep's), and its terms go to
+/// both particles (continuity and XSPH by their symmetry, pressure and viscosity by Newton's
+/// third law: grad_j W_ji = -grad_i W_ij), j's shares scattered, in a scalar loop per
+/// particle. A ghost's own sums are dropped. Deterministic on any thread count (the sweep's
+/// strips).
 void pairs_once_paper_rates(Simulation& s, double alpha, double epsilon) {
   ParticleSet& p = s.particles();
   const SceneContext& c = s.context();
-  const CellGrid& grid = s.grid();
-  const std::size_t binned = grid.sorted().size(), persistent = p.persistent_count();
+  const std::size_t binned = s.grid().sorted().size();
   const auto v = p.vector_field(ParticleSet::velocity_names());
-  const double *rho = p.field("rho"), *pr = p.field("p");
-  const double *xs = grid.sorted_position(0), *ys = grid.sorted_position(1);
-  const std::uint32_t *sorted = grid.sorted().data(), *start = grid.cell_start().data();
-  const int nx = grid.cells(0), ny = grid.cells(1), reach = grid.reach();
-  const double radius_sq = c.support_radius * c.support_radius, h = c.h, eta2 = 0.01 * h * h;
+  const double *rho = p.field("rho"), *pr = p.field("p"), *mass = p.field("mass"), *snd = p.field("c"),
+               *volume = p.field("volume");
+  const double h = c.h, eta2 = 0.01 * h * h;
   // One cache line per particle for what a pair reads of j (v, rho, c, P / rho^2, m, V) and
   // one for what it adds to j: continuity's sum, the pressure and viscous acceleration
   // (subtracted from gravity), the XSPH sum.
@@ -211,10 +201,11 @@ void pairs_once_paper_rates(Simulation& s, double alpha, double epsilon) {
   enum { kSumRho, kSumAx, kSumAy, kSumXx, kSumXy, kSums = 8 };
   static std::vector<double, CacheLineAllocator<double>> values, sums;
   values.resize(binned * kValues);
-  sums.assign(binned * kSums, 0.0);
-  const double *mass = p.field("mass"), *snd = p.field("c"), *volume = p.field("volume");
-  for (std::size_t i = 0; i < binned; ++i) {
-    double* record = &values[i * kValues];
+  sums.resize(binned * kSums);
+  const auto count = static_cast<std::ptrdiff_t>(binned);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t i = 0; i < count; ++i) {
+    double* record = &values[static_cast<std::size_t>(i) * kValues];
     record[kVx] = v[0][i];
     record[kVy] = v[1][i];
     record[kRho] = rho[i];
@@ -222,92 +213,49 @@ void pairs_once_paper_rates(Simulation& s, double alpha, double epsilon) {
     record[kPOverRho2] = pr[i] / (rho[i] * rho[i]);
     record[kMass] = mass[i];
     record[kVolume] = volume[i];
+    std::fill_n(&sums[static_cast<std::size_t>(i) * kSums], kSums, 0.0);
   }
-  static std::vector<double> dx, dy, r2, W, F;
-  static std::vector<std::uint32_t> js;
-  const auto fit = [&](std::size_t size) {
-    if (size <= js.size()) return;
-    for (auto* a : {&dx, &dy, &r2, &W, &F}) a->resize(2 * size);
-    js.resize(2 * size);
-  };
-  for (std::size_t k = 0; k < binned; ++k) {
-    const std::uint32_t i = sorted[k], cell = grid.cell_of(i);
-    const int cx = static_cast<int>(cell % nx), cy = static_cast<int>(cell / nx);
-    const double xi = xs[k], yi = ys[k];
-    const bool i_halo = i >= persistent;
-    std::size_t n = 0;
-    const auto search = [&](std::uint32_t from, std::uint32_t to) {
-      fit(n + (to - from) + kPairPadding);
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-      // Eight candidates at a time, compressed in registers, as the sweep's compaction.
-      const __m512d centre_x = _mm512_set1_pd(xi), centre_y = _mm512_set1_pd(yi), limit = _mm512_set1_pd(radius_sq);
-      const __m256i halo_from = _mm256_set1_epi32(static_cast<int>(persistent));
-      for (std::uint32_t m = from; m < to; m += 8) {
-        const std::uint32_t left = to - m;
-        const auto lanes = static_cast<__mmask8>(left >= 8 ? 0xFFu : (1u << left) - 1);
-        const __m512d ddx = _mm512_sub_pd(centre_x, _mm512_maskz_loadu_pd(lanes, xs + m));
-        const __m512d ddy = _mm512_sub_pd(centre_y, _mm512_maskz_loadu_pd(lanes, ys + m));
-        const __m256i j = _mm256_maskz_loadu_epi32(lanes, sorted + m);
-        const __m512d q = _mm512_add_pd(_mm512_mul_pd(ddx, ddx), _mm512_mul_pd(ddy, ddy));
-        auto keep = _mm512_mask_cmp_pd_mask(lanes, q, limit, _CMP_LT_OQ);
-        if (i_halo) keep &= _mm256_cmplt_epu32_mask(j, halo_from);  // no pair of two ghosts
-        _mm512_storeu_pd(dx.data() + n, _mm512_maskz_compress_pd(keep, ddx));
-        _mm512_storeu_pd(dy.data() + n, _mm512_maskz_compress_pd(keep, ddy));
-        _mm512_storeu_pd(r2.data() + n, _mm512_maskz_compress_pd(keep, q));
-        _mm256_storeu_si256(reinterpret_cast<__m256i*>(js.data() + n), _mm256_maskz_compress_epi32(keep, j));
-        n += static_cast<std::size_t>(std::popcount(static_cast<unsigned>(keep)));
+  static SweepScratch scratch;
+  sweep_pairs_once(s.grid(), c.support_radius, p.persistent_count(), s.kernel(), scratch, [&](const PairOnceBlock& b) {
+    for (std::size_t particle = 0; particle < b.count; ++particle) {
+      const std::size_t i = b.particles[particle];
+      const double* vi = &values[i * kValues];
+      double si = 0, aix = 0, aiy = 0, xix = 0, xiy = 0;
+      for (std::uint32_t q = b.offsets[particle]; q < b.offsets[particle + 1]; ++q) {
+        const double* vj = &values[std::size_t{b.j[q]} * kValues];
+        double* to_j = &sums[std::size_t{b.j[q]} * kSums];
+        const double dx = b.dx[0][q], dy = b.dx[1][q], W = b.W[q], F = b.F[q];
+        const double dvx = vi[kVx] - vj[kVx], dvy = vi[kVy] - vj[kVy];
+        const double v_dot_x = dvx * dx + dvy * dy;
+        const double phi = h * v_dot_x / (b.r2[q] + eta2);
+        const double viscous =
+            v_dot_x < 0 ? -alpha * 0.5 * (vi[kC] + vj[kC]) * phi / (0.5 * (vi[kRho] + vj[kRho])) : 0.0;
+        const double wr = v_dot_x * F, wa = (vi[kPOverRho2] + vj[kPOverRho2] + viscous) * F;
+        si += vj[kVolume] * wr;
+        aix += vj[kMass] * wa * dx;
+        aiy += vj[kMass] * wa * dy;
+        xix += vj[kVolume] * W * dvx;
+        xiy += vj[kVolume] * W * dvy;
+        to_j[kSumRho] += vi[kVolume] * wr;
+        to_j[kSumAx] -= vi[kMass] * wa * dx;
+        to_j[kSumAy] -= vi[kMass] * wa * dy;
+        to_j[kSumXx] -= vi[kVolume] * W * dvx;
+        to_j[kSumXy] -= vi[kVolume] * W * dvy;
       }
-#else
-      for (std::uint32_t m = from; m < to; ++m) {  // branch-free compaction
-        const double ddx = xi - xs[m], ddy = yi - ys[m], q = ddx * ddx + ddy * ddy;
-        js[n] = sorted[m];
-        dx[n] = ddx;
-        dy[n] = ddy;
-        r2[n] = q;
-        n += (q < radius_sq) & !(i_halo && sorted[m] >= persistent);
-      }
-#endif
-    };
-    const std::size_t own_row = static_cast<std::size_t>(cy) * nx;
-    search(static_cast<std::uint32_t>(k + 1), start[own_row + std::min(cx + reach, nx - 1) + 1]);
-    for (int y = cy + 1; y <= std::min(cy + reach, ny - 1); ++y) {
-      const std::size_t row = static_cast<std::size_t>(y) * nx;
-      search(start[row + std::max(cx - reach, 0)], start[row + std::min(cx + reach, nx - 1) + 1]);
+      double* to_i = &sums[i * kSums];
+      to_i[kSumRho] += si;
+      to_i[kSumAx] += aix;
+      to_i[kSumAy] += aiy;
+      to_i[kSumXx] += xix;
+      to_i[kSumXy] += xiy;
     }
-    if (n == 0) continue;
-    s.kernel().evaluate(r2.data(), W.data(), F.data(), n);
-    const double* vi = &values[i * kValues];
-    double si = 0, aix = 0, aiy = 0, xix = 0, xiy = 0;
-    for (std::size_t q = 0; q < n; ++q) {
-      const double* vj = &values[js[q] * kValues];
-      double* to_j = &sums[js[q] * kSums];
-      const double dvx = vi[kVx] - vj[kVx], dvy = vi[kVy] - vj[kVy];
-      const double v_dot_x = dvx * dx[q] + dvy * dy[q];
-      const double phi = h * v_dot_x / (r2[q] + eta2);
-      const double viscous = v_dot_x < 0 ? -alpha * 0.5 * (vi[kC] + vj[kC]) * phi / (0.5 * (vi[kRho] + vj[kRho])) : 0.0;
-      const double wr = v_dot_x * F[q], wa = (vi[kPOverRho2] + vj[kPOverRho2] + viscous) * F[q];
-      si += vj[kVolume] * wr;
-      aix += vj[kMass] * wa * dx[q];
-      aiy += vj[kMass] * wa * dy[q];
-      xix += vj[kVolume] * W[q] * dvx;
-      xiy += vj[kVolume] * W[q] * dvy;
-      to_j[kSumRho] += vi[kVolume] * wr;
-      to_j[kSumAx] -= vi[kMass] * wa * dx[q];
-      to_j[kSumAy] -= vi[kMass] * wa * dy[q];
-      to_j[kSumXx] -= vi[kVolume] * W[q] * dvx;
-      to_j[kSumXy] -= vi[kVolume] * W[q] * dvy;
-    }
-    double* to_i = &sums[i * kSums];
-    to_i[kSumRho] += si;
-    to_i[kSumAx] += aix;
-    to_i[kSumAy] += aiy;
-    to_i[kSumXx] += xix;
-    to_i[kSumXy] += xiy;
-  }
+  });
   double *ax = p.field("ax"), *ay = p.field("ay"), *drho = p.field("drho");
   double *cx_out = p.field("vcorr_x"), *cy_out = p.field("vcorr_y");
-  for (std::size_t i = 0; i < p.fluid_count(); ++i) {
-    const double* sum = &sums[i * kSums];
+  const auto fluid = static_cast<std::ptrdiff_t>(p.fluid_count());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t i = 0; i < fluid; ++i) {
+    const double* sum = &sums[static_cast<std::size_t>(i) * kSums];
     drho[i] = rho[i] * sum[kSumRho];
     ax[i] = c.gravity[0] - sum[kSumAx];
     ay[i] = c.gravity[1] - sum[kSumAy];

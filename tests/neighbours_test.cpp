@@ -14,6 +14,7 @@
 #include <span>
 #include <thread>
 
+#include "helpers.hpp"
 #include "sphlab/interfaces.hpp"
 
 using namespace sphlab;
@@ -577,5 +578,116 @@ TEST_CASE("every per-pair array of a sweep block starts on a cache line") {
         {}, std::span<const double* const>(fields.data(), count));
     REQUIRE(blocks > 100);
     CHECK(misaligned == 0);
+  }
+}
+
+namespace {
+
+/// The pairs of sweep_pairs_once, each as (smaller index, larger index), and how many times
+/// they came (a set counts each once); checks x_ij, r^2 and W per pair as sweep_rows does.
+std::pair<PairSet, std::size_t> pairs_once(const ParticleSet& p, const CellGrid& grid, double radius,
+                                           std::size_t first_halo, int lanes) {
+  SweepScratch scratch;
+  scratch.compaction_lanes = lanes;
+  const DistanceKernel kernel;
+  const auto x = p.vector_field(ParticleSet::position_names());
+  PairSet pairs;
+  std::size_t count = 0, bad_values = 0;
+  sweep_pairs_once(grid, radius, first_halo, kernel, scratch, [&](const PairOnceBlock& block) {
+#pragma omp critical(pairs_once_test)
+    for (std::size_t b = 0; b < block.count; ++b) {
+      const std::uint32_t i = block.particles[b];
+      for (std::uint32_t k = block.offsets[b]; k < block.offsets[b + 1]; ++k) {
+        const std::uint32_t j = block.j[k];
+        pairs.insert({std::min(i, j), std::max(i, j)});
+        ++count;
+        // i comes before j in the cell order
+        if (grid.rank_of(i) >= grid.rank_of(j)) ++bad_values;
+        double r2 = 0;
+        for (int d = 0; d < p.dimension(); ++d) {
+          r2 += block.dx[d][k] * block.dx[d][k];
+          if (block.dx[d][k] != x[d][i] - x[d][j]) ++bad_values;
+        }
+        if (std::abs(r2 - block.r2[k]) > 1e-14 * r2 || std::abs(block.W[k] - std::sqrt(r2)) > 1e-14 * std::sqrt(r2))
+          ++bad_values;
+      }
+    }
+  });
+  CHECK(bad_values == 0);
+  return {pairs, count};
+}
+
+}  // namespace
+
+TEST_CASE("the pairs-once sweep finds every pair within the radius once, but none of two halos", "[threads]") {
+  for (int dimension : {2, 3}) {
+    const std::size_t n = dimension == 2 ? 900 : 700, first_halo = n * 3 / 4;
+    // points beyond the grid too (clamped into its border cells)
+    const auto p = make_particles(dimension, random_points(n, dimension, -0.05, 1.05, 21));
+    const double radius = dimension == 2 ? 0.09 : 0.15;
+    PairSet expected;
+    for (const auto& [i, j] : brute_force(p, radius))
+      if (i < j && (i < first_halo || j < first_halo)) expected.insert({i, j});
+    REQUIRE(expected.size() > 1000);
+    for (int subdivisions = 1; subdivisions <= CellGrid::kMaxSubdivisions; ++subdivisions) {
+      CellGrid grid;
+      grid.configure(dimension, {0, 0, 0}, {1, 1, 1}, radius, subdivisions);
+      grid.build(p, p.total_count());
+      for (const int lanes : available_compaction_lanes())
+        for (int threads = 1; threads <= 3; ++threads) {
+          INFO("dimension " << dimension << ", subdivisions " << subdivisions << ", lanes " << lanes << ", threads "
+                            << threads);
+          const test::ScopedThreads team(threads);
+          const auto [pairs, count] = pairs_once(p, grid, radius, first_halo, lanes);
+          CHECK(count == pairs.size());  // no pair twice
+          CHECK(pairs == expected);
+        }
+    }
+  }
+}
+
+TEST_CASE("sums over the pairs-once sweep, added to i and j, are the same on 1, 2 and 3 threads", "[threads]") {
+  // Blocks that run at the same time never share a particle, and each particle sees its
+  // blocks in one order: adding to both rows is race-free and thread-count independent.
+  for (int dimension : {2, 3}) {
+    const std::size_t n = dimension == 2 ? 4000 : 3000;
+    const auto p = make_particles(dimension, random_points(n, dimension, 0, 1, 5));
+    const double radius = dimension == 2 ? 0.04 : 0.1;
+    CellGrid grid;
+    grid.configure(dimension, {0, 0, 0}, {1, 1, 1}, radius);
+    grid.build(p, p.total_count());
+    const DistanceKernel kernel;
+    const auto sums_on = [&](int threads) {
+      const test::ScopedThreads team(threads);
+      SweepScratch scratch;
+      std::vector<double> sum(n, 0.0);
+      sweep_pairs_once(grid, radius, n, kernel, scratch, [&](const PairOnceBlock& block) {
+        for (std::size_t b = 0; b < block.count; ++b) {
+          const std::uint32_t i = block.particles[b];
+          for (std::uint32_t k = block.offsets[b]; k < block.offsets[b + 1]; ++k) {
+            sum[i] += block.W[k] * block.dx[0][k];  // an antisymmetric pair term, as a pressure force
+            sum[block.j[k]] -= block.W[k] * block.dx[0][k];
+          }
+        }
+      });
+      return sum;
+    };
+    const auto one = sums_on(1);
+    CHECK(sums_on(2) == one);
+    CHECK(sums_on(3) == one);
+    // and they are the sums over every neighbour, in another order
+    const auto x = p.vector_field(ParticleSet::position_names());
+    std::vector<double> direct(n, 0.0);
+    for (const auto& [i, j] : brute_force(p, radius)) {
+      double r2 = 0;
+      for (int d = 0; d < dimension; ++d) r2 += (x[d][i] - x[d][j]) * (x[d][i] - x[d][j]);
+      direct[i] += std::sqrt(r2) * (x[0][i] - x[0][j]);
+    }
+    double worst = 0, scale = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      worst = std::max(worst, std::abs(one[i] - direct[i]));
+      scale = std::max(scale, std::abs(direct[i]));
+    }
+    CHECK(worst < 1e-12 * scale);
   }
 }

@@ -462,6 +462,70 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
   return n;
 }
 
+/// Gathers the pairs of the particles at positions [first, last) of the cell order with the
+/// candidates after them (sweep_pairs_once's half stencil) into `a`; returns the pair count.
+/// Pairs of two halos (indices from first_halo on) are dropped.
+template <int D, int Lanes>
+std::size_t gather_forward_block(const CellGrid& grid, std::uint32_t first, std::uint32_t last, double radius_sq,
+                                 std::size_t first_halo, SweepScratch::Arrays& a) {
+  const std::uint32_t* start = grid.cell_start().data();
+  const std::uint32_t* sorted = grid.sorted().data();
+  const int nx = grid.cells(0), ny = grid.cells(1), nz = grid.cells(2), reach = grid.reach();
+  a.offsets.resize(last - first + 1);
+  a.offsets[0] = 0;
+  std::size_t n = 0;
+  constexpr std::uint32_t kNotInRow = ~std::uint32_t{0};
+  for (std::uint32_t k = first; k < last; ++k) {
+    const std::uint32_t i = sorted[k], cell = grid.cell_of(i);
+    const int cx = static_cast<int>(cell % nx), cy = static_cast<int>(cell / nx % ny),
+              cz = static_cast<int>(cell / nx / ny);
+    const int x_lo = std::max(cx - reach, 0), x_hi = std::min(cx + reach, nx - 1);
+    double xi[3];
+    for (int d = 0; d < D; ++d) xi[d] = grid.sorted_position(d)[k];
+    // The rest of i's row of cells, then the rows after it: in its plane (3D) the next rows
+    // along y, then the next planes' rows.
+    std::array<std::uint32_t, kMaxStencilRows<D>> row_begin, row_end;
+    std::size_t rows = 0, candidates = 0;
+    const auto add_row = [&](int y, int z, std::uint32_t from) {
+      const std::size_t cells_before = (static_cast<std::size_t>(z) * ny + y) * nx;
+      row_begin[rows] = std::max(from, start[cells_before + x_lo]);
+      row_end[rows] = start[cells_before + x_hi + 1];
+      candidates += row_end[rows] - row_begin[rows];
+      ++rows;
+    };
+    add_row(cy, cz, k + 1);
+    for (int y = cy + 1; y <= std::min(cy + reach, ny - 1); ++y) add_row(y, cz, 0);
+    if constexpr (D == 3)
+      for (int z = cz + 1; z <= std::min(cz + reach, nz - 1); ++z)
+        for (int y = std::max(cy - reach, 0); y <= std::min(cy + reach, ny - 1); ++y) add_row(y, z, 0);
+    const std::size_t needed = n + candidates + std::max<std::size_t>(kPairPadding, Lanes);
+    if (needed > a.j.size()) grow(a, D, needed);
+    const PairOutput<D> out(a);
+    const std::size_t particle_first = n;
+    for (std::size_t r = 0; r < rows; ++r) {
+      CandidateRow<D> row;
+      for (int d = 0; d < D; ++d) row.x[d] = grid.sorted_position(d) + row_begin[r];
+      row.index = sorted + row_begin[r];
+      row.length = row_end[r] - row_begin[r];
+      row.self = kNotInRow;
+      n = keep_in_support<D, false, Lanes>(row, xi, radius_sq, a, out, n, nullptr, 0);
+    }
+    if (i >= first_halo) {  // a halo's pairs with other halos are nobody's
+      std::size_t kept = particle_first;
+      for (std::size_t q = particle_first; q < n; ++q) {
+        const bool keep = a.j[q] < first_halo;
+        a.j[kept] = a.j[q];
+        for (int d = 0; d < D; ++d) a.dx[d][kept] = a.dx[d][q];
+        a.r2[kept] = a.r2[q];
+        kept += keep;
+      }
+      n = kept;
+    }
+    a.offsets[k - first + 1] = static_cast<std::uint32_t>(n);
+  }
+  return n;
+}
+
 /// targets[s][k] = sources[s][j[k]] for the pairs [0, pairs) of S fields, in one loop: j[k]
 /// loaded once for all of them, every pointer in a register.
 template <std::size_t S>
@@ -772,6 +836,82 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
     // Then the others' shares (also those of threads a smaller team than the maximum lacks).
     for (std::size_t k = 1; k < threads; ++k)
       while (take_block(scratch.ranges[(thread + k) % threads], false, b)) run_block(b);
+  }
+}
+
+using GatherForwardBlock = std::size_t (*)(const CellGrid&, std::uint32_t, std::uint32_t, double, std::size_t,
+                                           SweepScratch::Arrays&);
+
+template <int Lanes>
+GatherForwardBlock gather_forward_block_for(int dimension) {
+  return dimension == 2 ? gather_forward_block<2, Lanes> : gather_forward_block<3, Lanes>;
+}
+
+GatherForwardBlock select_gather_forward_block(int dimension, int lanes) {
+  switch (lanes) {
+#if defined(SPHLAB_HAVE_AVX512)
+    case 8:
+      return gather_forward_block_for<8>(dimension);
+#endif
+#if defined(SPHLAB_HAVE_AVX2)
+    case 4:
+      return gather_forward_block_for<4>(dimension);
+#endif
+    case 1:
+      return gather_forward_block_for<1>(dimension);
+    default:
+      throw std::logic_error("sweep_pairs_once: no compaction with " + std::to_string(lanes) + " lanes in this build");
+  }
+}
+
+void sweep_pairs_once(const CellGrid& grid, double radius, std::size_t first_halo, const Kernel& kernel,
+                      SweepScratch& scratch, const std::function<void(const PairOnceBlock&)>& on_block) {
+  const int D = grid.dimension();
+  const double radius_sq = radius * radius;
+  scratch.per_thread.resize(static_cast<std::size_t>(omp_get_max_threads()));
+  const GatherForwardBlock gather = select_gather_forward_block(
+      D, scratch.compaction_lanes != 0 ? scratch.compaction_lanes : available_compaction_lanes()[0]);
+  // Strips of reach() cells along the last axis; strip s holds the cell-order positions
+  // [start of its first cell, start of the next strip's first cell).
+  const int last_axis = D - 1, reach = grid.reach();
+  const int layers = grid.cells(last_axis);
+  const std::size_t cells_per_layer = (grid.cell_start().size() - 1) / static_cast<std::size_t>(layers);
+  const auto strips = static_cast<std::ptrdiff_t>((layers + reach - 1) / reach);
+  const std::uint32_t* start = grid.cell_start().data();
+  const auto strip_start = [&](std::ptrdiff_t s) {
+    const auto layer = std::min(static_cast<std::size_t>(s) * reach, static_cast<std::size_t>(layers));
+    return start[layer * cells_per_layer];
+  };
+  const std::uint32_t* sorted = grid.sorted().data();
+#pragma omp parallel
+  {
+    SweepScratch::Arrays& a = scratch.per_thread[static_cast<std::size_t>(omp_get_thread_num())];
+    const auto run_strip = [&](std::ptrdiff_t s) {
+      const std::uint32_t strip_end = strip_start(s + 1);
+      for (std::uint32_t first = strip_start(s); first < strip_end;) {
+        const auto last = static_cast<std::uint32_t>(std::min<std::size_t>(strip_end, first + kPairBlockSize));
+        const std::size_t pairs = gather(grid, first, last, radius_sq, first_halo, a);
+        if (a.j.size() < pairs + kPairPadding) grow(a, D, pairs + kPairPadding);
+        std::fill_n(a.j.data() + pairs, kPairPadding, sorted[first]);
+        kernel.evaluate(a.r2.data(), a.W.data(), a.F.data(), pairs);
+        PairOnceBlock block;
+        block.dimension = D;
+        block.count = last - first;
+        block.particles = sorted + first;
+        block.offsets = a.offsets.data();
+        block.j = a.j.data();
+        for (int d = 0; d < D; ++d) block.dx[d] = a.dx[d].data();
+        block.r2 = a.r2.data();
+        block.W = a.W.data();
+        block.F = a.F.data();
+        on_block(block);
+        first = last;
+      }
+    };
+    for (std::ptrdiff_t colour = 0; colour < 2; ++colour) {
+#pragma omp for schedule(dynamic, 1)
+      for (std::ptrdiff_t s = colour; s < strips; s += 2) run_strip(s);
+    }
   }
 }
 

@@ -216,4 +216,32 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
                  const std::function<void(const PairBlock&)>& on_block, SourceFilter source = {},
                  std::span<const double* const> gathered_fields = {});
 
+/// A block of sweep_pairs_once(): consecutive particles of the cell order, each with the pairs
+/// it is the first of. Pairs [offsets[b], offsets[b + 1]) belong to particles[b]; per pair k
+/// as in a PairBlock: j[k], x_ij in dx, r2, W and F (kPairPadding readable entries past the
+/// last pair). Valid only during the call it is passed to.
+struct PairOnceBlock {
+  int dimension = 2;
+  std::size_t count = 0;
+  const std::uint32_t* particles = nullptr;
+  const std::uint32_t* offsets = nullptr;
+  const std::uint32_t* j = nullptr;
+  std::array<const double*, 3> dx{};
+  const double* r2 = nullptr;
+  const double* W = nullptr;
+  const double* F = nullptr;
+};
+
+/// Every pair of binned particles closer than `radius` once, except pairs of two particles
+/// from first_halo on (halos): with i the one of the two that comes first in the grid's cell
+/// order, found in the half of i's stencil after it (the rest of its row of cells, the rows
+/// after it). The cell order is cut into strips of grid.reach() cells along the last axis
+/// (y in 2D, z in 3D), so that a strip's pairs reach only into the next strip; the even
+/// strips run first, then the odd ones, each strip by one thread, block after block. So two
+/// blocks that run at the same time never share a particle (as i or as j), and every particle
+/// sees the blocks that hold it in one order whatever the thread count: on_block may add to
+/// the rows of i and of j.
+void sweep_pairs_once(const CellGrid& grid, double radius, std::size_t first_halo, const Kernel& kernel,
+                      SweepScratch& scratch, const std::function<void(const PairOnceBlock&)>& on_block);
+
 }  // namespace sphlab
