@@ -19,6 +19,9 @@
 #include <fmt/format.h>
 #include <omp.h>
 #include <spdlog/spdlog.h>
+#if defined(__AVX2__)
+#include <immintrin.h>
+#endif
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -221,7 +224,77 @@ void pairs_once_paper_rates(Simulation& s, double alpha, double epsilon) {
       const std::size_t i = b.particles[particle];
       const double* vi = &values[i * kValues];
       double si = 0, aix = 0, aiy = 0, xix = 0, xiy = 0;
-      for (std::uint32_t q = b.offsets[particle]; q < b.offsets[particle + 1]; ++q) {
+      std::uint32_t q = b.offsets[particle];
+      const std::uint32_t end = b.offsets[particle + 1];
+#if defined(__AVX2__)
+      // Four pairs at a time: j's records transposed in registers, the weights and i's sums
+      // in 4-lane registers, j's shares transposed back and added a record at a time (the
+      // four j of a group differ).
+      {
+        const auto all = [](double value) { return _mm256_set1_pd(value); };
+        const __m256d vxi = all(vi[kVx]), vyi = all(vi[kVy]), ci = all(vi[kC]), rhoi = all(vi[kRho]),
+                      pi_term = all(vi[kPOverRho2]), mi = all(vi[kMass]), voli = all(vi[kVolume]);
+        const __m256d h4 = all(h), eta4 = all(eta2), half = all(0.5), minus_alpha = all(-alpha), zero = all(0.0);
+        __m256d sum_s = zero, sum_ax = zero, sum_ay = zero, sum_xx = zero, sum_xy = zero;
+        for (; q + 4 <= end; q += 4) {
+          const double* r[4];
+          double* to_j[4];
+          for (int k = 0; k < 4; ++k) {
+            r[k] = &values[std::size_t{b.j[q + k]} * kValues];
+            to_j[k] = &sums[std::size_t{b.j[q + k]} * kSums];
+          }
+          const __m256d l0 = _mm256_load_pd(r[0]), l1 = _mm256_load_pd(r[1]), l2 = _mm256_load_pd(r[2]),
+                        l3 = _mm256_load_pd(r[3]);
+          const __m256d t0 = _mm256_unpacklo_pd(l0, l1), t1 = _mm256_unpackhi_pd(l0, l1),
+                        t2 = _mm256_unpacklo_pd(l2, l3), t3 = _mm256_unpackhi_pd(l2, l3);
+          const __m256d vx = _mm256_permute2f128_pd(t0, t2, 0x20), rho_j = _mm256_permute2f128_pd(t0, t2, 0x31);
+          const __m256d vy = _mm256_permute2f128_pd(t1, t3, 0x20), c_j = _mm256_permute2f128_pd(t1, t3, 0x31);
+          const __m256d u0 = _mm256_load_pd(r[0] + 4), u1 = _mm256_load_pd(r[1] + 4), u2 = _mm256_load_pd(r[2] + 4),
+                        u3 = _mm256_load_pd(r[3] + 4);
+          const __m256d w0 = _mm256_unpacklo_pd(u0, u1), w1 = _mm256_unpackhi_pd(u0, u1),
+                        w2 = _mm256_unpacklo_pd(u2, u3), w3 = _mm256_unpackhi_pd(u2, u3);
+          const __m256d p_j = _mm256_permute2f128_pd(w0, w2, 0x20), vol_j = _mm256_permute2f128_pd(w0, w2, 0x31);
+          const __m256d m_j = _mm256_permute2f128_pd(w1, w3, 0x20);
+          const __m256d dx = _mm256_loadu_pd(b.dx[0] + q), dy = _mm256_loadu_pd(b.dx[1] + q),
+                        r2 = _mm256_loadu_pd(b.r2 + q), W = _mm256_loadu_pd(b.W + q), F = _mm256_loadu_pd(b.F + q);
+          const __m256d dvx = _mm256_sub_pd(vxi, vx), dvy = _mm256_sub_pd(vyi, vy);
+          const __m256d v_dot_x = _mm256_add_pd(_mm256_mul_pd(dvx, dx), _mm256_mul_pd(dvy, dy));
+          const __m256d phi = _mm256_div_pd(_mm256_mul_pd(h4, v_dot_x), _mm256_add_pd(r2, eta4));
+          const __m256d viscous_value =
+              _mm256_div_pd(_mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(minus_alpha, half), _mm256_add_pd(ci, c_j)), phi),
+                            _mm256_mul_pd(half, _mm256_add_pd(rhoi, rho_j)));
+          const __m256d viscous = _mm256_and_pd(_mm256_cmp_pd(v_dot_x, zero, _CMP_LT_OQ), viscous_value);
+          const __m256d wr = _mm256_mul_pd(v_dot_x, F);
+          const __m256d wa = _mm256_mul_pd(_mm256_add_pd(_mm256_add_pd(pi_term, p_j), viscous), F);
+          const __m256d wx = _mm256_mul_pd(W, dvx), wy = _mm256_mul_pd(W, dvy);
+          sum_s = _mm256_add_pd(sum_s, _mm256_mul_pd(vol_j, wr));
+          sum_ax = _mm256_add_pd(sum_ax, _mm256_mul_pd(_mm256_mul_pd(m_j, wa), dx));
+          sum_ay = _mm256_add_pd(sum_ay, _mm256_mul_pd(_mm256_mul_pd(m_j, wa), dy));
+          sum_xx = _mm256_add_pd(sum_xx, _mm256_mul_pd(vol_j, wx));
+          sum_xy = _mm256_add_pd(sum_xy, _mm256_mul_pd(vol_j, wy));
+          // j's shares, signed as they are added: + continuity, - the rest
+          const __m256d s0 = _mm256_mul_pd(voli, wr), s1 = zero - _mm256_mul_pd(_mm256_mul_pd(mi, wa), dx),
+                        s2 = zero - _mm256_mul_pd(_mm256_mul_pd(mi, wa), dy), s3 = zero - _mm256_mul_pd(voli, wx);
+          alignas(32) double s4[4];
+          _mm256_store_pd(s4, zero - _mm256_mul_pd(voli, wy));
+          const __m256d a0 = _mm256_unpacklo_pd(s0, s1), a1 = _mm256_unpackhi_pd(s0, s1),
+                        a2 = _mm256_unpacklo_pd(s2, s3), a3 = _mm256_unpackhi_pd(s2, s3);
+          const __m256d row[4] = {_mm256_permute2f128_pd(a0, a2, 0x20), _mm256_permute2f128_pd(a1, a3, 0x20),
+                                  _mm256_permute2f128_pd(a0, a2, 0x31), _mm256_permute2f128_pd(a1, a3, 0x31)};
+          for (int k = 0; k < 4; ++k) {
+            _mm256_store_pd(to_j[k], _mm256_add_pd(_mm256_load_pd(to_j[k]), row[k]));
+            to_j[k][kSumXy] += s4[k];
+          }
+        }
+        const auto total = [](__m256d v) { return (v[0] + v[1]) + (v[2] + v[3]); };
+        si = total(sum_s);
+        aix = total(sum_ax);
+        aiy = total(sum_ay);
+        xix = total(sum_xx);
+        xiy = total(sum_xy);
+      }
+#endif
+      for (; q < end; ++q) {
         const double* vj = &values[std::size_t{b.j[q]} * kValues];
         double* to_j = &sums[std::size_t{b.j[q]} * kSums];
         const double dx = b.dx[0][q], dy = b.dx[1][q], W = b.W[q], F = b.F[q];
