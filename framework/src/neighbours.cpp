@@ -908,9 +908,25 @@ void sweep_pairs_once(const CellGrid& grid, double radius, std::size_t first_hal
         first = last;
       }
     };
+    // Each thread the strips that start in its share of the cell order, [binned t / T,
+    // binned (t + 1) / T), in both colours: the rows a strip adds to in the first colour are
+    // mostly the next strip's, which the same thread runs in the second.
+    const auto thread = static_cast<std::size_t>(omp_get_thread_num());
+    const auto threads = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t binned = grid.sorted().size();
+    const auto first_strip_from = [&](std::size_t k) {  // the first strip that starts at k or after
+      std::ptrdiff_t s = 0;
+      while (s < strips && strip_start(s) < k) ++s;
+      return s;
+    };
+    const std::ptrdiff_t mine_first = thread == 0 ? 0 : first_strip_from(binned * thread / threads);
+    const std::ptrdiff_t mine_last = thread + 1 == threads ? strips : first_strip_from(binned * (thread + 1) / threads);
     for (std::ptrdiff_t colour = 0; colour < 2; ++colour) {
-#pragma omp for schedule(dynamic, 1)
-      for (std::ptrdiff_t s = colour; s < strips; s += 2) run_strip(s);
+      for (std::ptrdiff_t s = mine_first; s < mine_last; ++s)
+        if (s % 2 == colour) run_strip(s);
+      if (colour == 0) {
+#pragma omp barrier
+      }
     }
   }
 }

@@ -237,7 +237,8 @@ struct PairOnceBlock {
 /// order, found in the half of i's stencil after it (the rest of its row of cells, the rows
 /// after it). The cell order is cut into strips of grid.reach() cells along the last axis
 /// (y in 2D, z in 3D), so that a strip's pairs reach only into the next strip; the even
-/// strips run first, then the odd ones, each strip by one thread, block after block. So two
+/// strips run first, then the odd ones, each strip by one thread, block after block (thread t
+/// the strips that start in its share [n t / T, n (t + 1) / T) of the cell order). So two
 /// blocks that run at the same time never share a particle (as i or as j), and every particle
 /// sees the blocks that hold it in one order whatever the thread count: on_block may add to
 /// the rows of i and of j.
