@@ -182,13 +182,13 @@ void fused_paper_rates(Simulation& s, double alpha, double epsilon) {
       {}, gathered);
 }
 
-/// The same 2D paper rates with every pair evaluated once, to measure that direction of
-/// issue 17 (docs/benchmarks.md, "Each pair once"): the framework's sweep_pairs_once finds
-/// each pair once (half of the stencil, SIMD compaction as the sweep's), and its terms go to
-/// both particles (continuity and XSPH by their symmetry, pressure and viscosity by Newton's
-/// third law: grad_j W_ji = -grad_i W_ij), j's shares scattered, in a scalar loop per
-/// particle. A ghost's own sums are dropped. Deterministic on any thread count (the sweep's
-/// strips).
+/// The same paper rates with every pair evaluated once, to measure that direction of issue 17
+/// (docs/benchmarks.md, "Each pair once"): the framework's sweep_pairs_once finds each pair
+/// once (half of the stencil, SIMD compaction as the sweep's), and its terms go to both
+/// particles (continuity and XSPH by their symmetry, pressure and viscosity by Newton's third
+/// law: grad_j W_ji = -grad_i W_ij), j's shares scattered. A ghost's own sums are dropped.
+/// Deterministic on any thread count (the sweep's strips). 2D and 3D.
+template <int D>
 void pairs_once_paper_rates(Simulation& s, double alpha, double epsilon) {
   ParticleSet& p = s.particles();
   const SceneContext& c = s.context();
@@ -197,11 +197,11 @@ void pairs_once_paper_rates(Simulation& s, double alpha, double epsilon) {
   const double *rho = p.field("rho"), *pr = p.field("p"), *mass = p.field("mass"), *snd = p.field("c"),
                *volume = p.field("volume");
   const double h = c.h, eta2 = 0.01 * h * h;
-  // One cache line per particle for what a pair reads of j (v, rho, c, P / rho^2, m, V) and
-  // one for what it adds to j: continuity's sum, the pressure and viscous acceleration
-  // (subtracted from gravity), the XSPH sum.
-  enum { kVx, kVy, kRho, kC, kPOverRho2, kMass, kVolume, kValues = 8 };
-  enum { kSumRho, kSumAx, kSumAy, kSumXx, kSumXy, kSums = 8 };
+  // One cache line per particle for what a pair reads of j (v, rho, c, P / rho^2, m, V: 7
+  // values in 2D, 8 in 3D) and one for what it adds to j: continuity's sum, the pressure and
+  // viscous acceleration (subtracted from gravity), the XSPH sum (5 values in 2D, 7 in 3D).
+  constexpr int kRho = D, kC = D + 1, kPOverRho2 = D + 2, kMass = D + 3, kVolume = D + 4, kValues = 8;
+  constexpr int kSumRho = 0, kSumA = 1, kSumX = 1 + D, kSums = 8;
   static std::vector<double, CacheLineAllocator<double>> values, sums;
   values.resize(binned * kValues);
   sums.resize(binned * kSums);
@@ -209,8 +209,8 @@ void pairs_once_paper_rates(Simulation& s, double alpha, double epsilon) {
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t i = 0; i < count; ++i) {
     double* record = &values[static_cast<std::size_t>(i) * kValues];
-    record[kVx] = v[0][i];
-    record[kVy] = v[1][i];
+    std::fill_n(record, kValues, 0.0);
+    for (int d = 0; d < D; ++d) record[d] = v[d][i];
     record[kRho] = rho[i];
     record[kC] = snd[i];
     record[kPOverRho2] = pr[i] / (rho[i] * rho[i]);
@@ -223,117 +223,118 @@ void pairs_once_paper_rates(Simulation& s, double alpha, double epsilon) {
     for (std::size_t particle = 0; particle < b.count; ++particle) {
       const std::size_t i = b.particles[particle];
       const double* vi = &values[i * kValues];
-      double si = 0, aix = 0, aiy = 0, xix = 0, xiy = 0;
+      double sum_i[kSums] = {};
       std::uint32_t q = b.offsets[particle];
       const std::uint32_t end = b.offsets[particle + 1];
 #if defined(__AVX2__)
-      // Four pairs at a time: j's records transposed in registers, the weights and i's sums
-      // in 4-lane registers, j's shares transposed back and added a record at a time (the
-      // four j of a group differ).
+      // Four pairs at a time: j's records transposed in registers (two 4 x 4 transposes), the
+      // weights and i's sums in 4-lane registers, j's shares transposed back and added to j's
+      // record of sums (the four j of a group differ).
       {
         const auto all = [](double value) { return _mm256_set1_pd(value); };
-        const __m256d vxi = all(vi[kVx]), vyi = all(vi[kVy]), ci = all(vi[kC]), rhoi = all(vi[kRho]),
-                      pi_term = all(vi[kPOverRho2]), mi = all(vi[kMass]), voli = all(vi[kVolume]);
+        // Rows 0-3 of a 4 x 4 block of doubles become its columns.
+        const auto transpose = [](const __m256d in[4], __m256d out[4]) {
+          const __m256d t0 = _mm256_unpacklo_pd(in[0], in[1]), t1 = _mm256_unpackhi_pd(in[0], in[1]),
+                        t2 = _mm256_unpacklo_pd(in[2], in[3]), t3 = _mm256_unpackhi_pd(in[2], in[3]);
+          out[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
+          out[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
+          out[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
+          out[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+        };
+        __m256d vi4[D];
+        for (int d = 0; d < D; ++d) vi4[d] = all(vi[d]);
+        const __m256d ci = all(vi[kC]), rhoi = all(vi[kRho]), pi_term = all(vi[kPOverRho2]), mi = all(vi[kMass]),
+                      voli = all(vi[kVolume]);
         const __m256d h4 = all(h), eta4 = all(eta2), half = all(0.5), minus_alpha = all(-alpha), zero = all(0.0);
-        __m256d sum_s = zero, sum_ax = zero, sum_ay = zero, sum_xx = zero, sum_xy = zero;
+        __m256d acc[kSums];
+        for (auto& a : acc) a = zero;
         for (; q + 4 <= end; q += 4) {
-          const double* r[4];
           double* to_j[4];
+          __m256d lo[4], hi[4], j_values[8];
           for (int k = 0; k < 4; ++k) {
-            r[k] = &values[std::size_t{b.j[q + k]} * kValues];
+            const double* record = &values[std::size_t{b.j[q + k]} * kValues];
             to_j[k] = &sums[std::size_t{b.j[q + k]} * kSums];
+            lo[k] = _mm256_load_pd(record);
+            hi[k] = _mm256_load_pd(record + 4);
           }
-          const __m256d l0 = _mm256_load_pd(r[0]), l1 = _mm256_load_pd(r[1]), l2 = _mm256_load_pd(r[2]),
-                        l3 = _mm256_load_pd(r[3]);
-          const __m256d t0 = _mm256_unpacklo_pd(l0, l1), t1 = _mm256_unpackhi_pd(l0, l1),
-                        t2 = _mm256_unpacklo_pd(l2, l3), t3 = _mm256_unpackhi_pd(l2, l3);
-          const __m256d vx = _mm256_permute2f128_pd(t0, t2, 0x20), rho_j = _mm256_permute2f128_pd(t0, t2, 0x31);
-          const __m256d vy = _mm256_permute2f128_pd(t1, t3, 0x20), c_j = _mm256_permute2f128_pd(t1, t3, 0x31);
-          const __m256d u0 = _mm256_load_pd(r[0] + 4), u1 = _mm256_load_pd(r[1] + 4), u2 = _mm256_load_pd(r[2] + 4),
-                        u3 = _mm256_load_pd(r[3] + 4);
-          const __m256d w0 = _mm256_unpacklo_pd(u0, u1), w1 = _mm256_unpackhi_pd(u0, u1),
-                        w2 = _mm256_unpacklo_pd(u2, u3), w3 = _mm256_unpackhi_pd(u2, u3);
-          const __m256d p_j = _mm256_permute2f128_pd(w0, w2, 0x20), vol_j = _mm256_permute2f128_pd(w0, w2, 0x31);
-          const __m256d m_j = _mm256_permute2f128_pd(w1, w3, 0x20);
-          const __m256d dx = _mm256_loadu_pd(b.dx[0] + q), dy = _mm256_loadu_pd(b.dx[1] + q),
-                        r2 = _mm256_loadu_pd(b.r2 + q), W = _mm256_loadu_pd(b.W + q), F = _mm256_loadu_pd(b.F + q);
-          const __m256d dvx = _mm256_sub_pd(vxi, vx), dvy = _mm256_sub_pd(vyi, vy);
-          const __m256d v_dot_x = _mm256_add_pd(_mm256_mul_pd(dvx, dx), _mm256_mul_pd(dvy, dy));
+          transpose(lo, j_values);
+          transpose(hi, j_values + 4);
+          __m256d dx[D], dv[D];
+          __m256d v_dot_x = zero;
+          for (int d = 0; d < D; ++d) {
+            dx[d] = _mm256_loadu_pd(b.dx[d] + q);
+            dv[d] = _mm256_sub_pd(vi4[d], j_values[d]);
+            v_dot_x = d == 0 ? _mm256_mul_pd(dv[d], dx[d]) : _mm256_add_pd(v_dot_x, _mm256_mul_pd(dv[d], dx[d]));
+          }
+          const __m256d r2 = _mm256_loadu_pd(b.r2 + q), W = _mm256_loadu_pd(b.W + q), F = _mm256_loadu_pd(b.F + q);
           const __m256d phi = _mm256_div_pd(_mm256_mul_pd(h4, v_dot_x), _mm256_add_pd(r2, eta4));
-          const __m256d viscous_value =
-              _mm256_div_pd(_mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(minus_alpha, half), _mm256_add_pd(ci, c_j)), phi),
-                            _mm256_mul_pd(half, _mm256_add_pd(rhoi, rho_j)));
+          const __m256d viscous_value = _mm256_div_pd(
+              _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(minus_alpha, half), _mm256_add_pd(ci, j_values[kC])), phi),
+              _mm256_mul_pd(half, _mm256_add_pd(rhoi, j_values[kRho])));
           const __m256d viscous = _mm256_and_pd(_mm256_cmp_pd(v_dot_x, zero, _CMP_LT_OQ), viscous_value);
           const __m256d wr = _mm256_mul_pd(v_dot_x, F);
-          const __m256d wa = _mm256_mul_pd(_mm256_add_pd(_mm256_add_pd(pi_term, p_j), viscous), F);
-          const __m256d wx = _mm256_mul_pd(W, dvx), wy = _mm256_mul_pd(W, dvy);
-          sum_s = _mm256_add_pd(sum_s, _mm256_mul_pd(vol_j, wr));
-          sum_ax = _mm256_add_pd(sum_ax, _mm256_mul_pd(_mm256_mul_pd(m_j, wa), dx));
-          sum_ay = _mm256_add_pd(sum_ay, _mm256_mul_pd(_mm256_mul_pd(m_j, wa), dy));
-          sum_xx = _mm256_add_pd(sum_xx, _mm256_mul_pd(vol_j, wx));
-          sum_xy = _mm256_add_pd(sum_xy, _mm256_mul_pd(vol_j, wy));
-          // j's shares, signed as they are added: + continuity, - the rest
-          const __m256d s0 = _mm256_mul_pd(voli, wr), s1 = zero - _mm256_mul_pd(_mm256_mul_pd(mi, wa), dx),
-                        s2 = zero - _mm256_mul_pd(_mm256_mul_pd(mi, wa), dy), s3 = zero - _mm256_mul_pd(voli, wx);
-          alignas(32) double s4[4];
-          _mm256_store_pd(s4, zero - _mm256_mul_pd(voli, wy));
-          const __m256d a0 = _mm256_unpacklo_pd(s0, s1), a1 = _mm256_unpackhi_pd(s0, s1),
-                        a2 = _mm256_unpacklo_pd(s2, s3), a3 = _mm256_unpackhi_pd(s2, s3);
-          const __m256d row[4] = {_mm256_permute2f128_pd(a0, a2, 0x20), _mm256_permute2f128_pd(a1, a3, 0x20),
-                                  _mm256_permute2f128_pd(a0, a2, 0x31), _mm256_permute2f128_pd(a1, a3, 0x31)};
+          const __m256d wa = _mm256_mul_pd(_mm256_add_pd(_mm256_add_pd(pi_term, j_values[kPOverRho2]), viscous), F);
+          const __m256d m_j = j_values[kMass], vol_j = j_values[kVolume];
+          // i's sums, and j's shares signed as they are added: + continuity, - the rest
+          __m256d share[kSums];
+          for (auto& x : share) x = zero;
+          acc[kSumRho] = _mm256_add_pd(acc[kSumRho], _mm256_mul_pd(vol_j, wr));
+          share[kSumRho] = _mm256_mul_pd(voli, wr);
+          for (int d = 0; d < D; ++d) {
+            const __m256d wxd = _mm256_mul_pd(W, dv[d]);
+            acc[kSumA + d] = _mm256_add_pd(acc[kSumA + d], _mm256_mul_pd(_mm256_mul_pd(m_j, wa), dx[d]));
+            acc[kSumX + d] = _mm256_add_pd(acc[kSumX + d], _mm256_mul_pd(vol_j, wxd));
+            share[kSumA + d] = zero - _mm256_mul_pd(_mm256_mul_pd(mi, wa), dx[d]);
+            share[kSumX + d] = zero - _mm256_mul_pd(voli, wxd);
+          }
+          __m256d rows_lo[4], rows_hi[4];
+          transpose(share, rows_lo);
+          transpose(share + 4, rows_hi);
           for (int k = 0; k < 4; ++k) {
-            _mm256_store_pd(to_j[k], _mm256_add_pd(_mm256_load_pd(to_j[k]), row[k]));
-            to_j[k][kSumXy] += s4[k];
+            _mm256_store_pd(to_j[k], _mm256_add_pd(_mm256_load_pd(to_j[k]), rows_lo[k]));
+            _mm256_store_pd(to_j[k] + 4, _mm256_add_pd(_mm256_load_pd(to_j[k] + 4), rows_hi[k]));
           }
         }
-        const auto total = [](__m256d v) { return (v[0] + v[1]) + (v[2] + v[3]); };
-        si = total(sum_s);
-        aix = total(sum_ax);
-        aiy = total(sum_ay);
-        xix = total(sum_xx);
-        xiy = total(sum_xy);
+        for (int f = 0; f < kSums; ++f) sum_i[f] = (acc[f][0] + acc[f][1]) + (acc[f][2] + acc[f][3]);
       }
 #endif
       for (; q < end; ++q) {
         const double* vj = &values[std::size_t{b.j[q]} * kValues];
         double* to_j = &sums[std::size_t{b.j[q]} * kSums];
-        const double dx = b.dx[0][q], dy = b.dx[1][q], W = b.W[q], F = b.F[q];
-        const double dvx = vi[kVx] - vj[kVx], dvy = vi[kVy] - vj[kVy];
-        const double v_dot_x = dvx * dx + dvy * dy;
+        double dv[D], v_dot_x = 0;
+        for (int d = 0; d < D; ++d) {
+          dv[d] = vi[d] - vj[d];
+          v_dot_x += dv[d] * b.dx[d][q];
+        }
         const double phi = h * v_dot_x / (b.r2[q] + eta2);
         const double viscous =
             v_dot_x < 0 ? -alpha * 0.5 * (vi[kC] + vj[kC]) * phi / (0.5 * (vi[kRho] + vj[kRho])) : 0.0;
-        const double wr = v_dot_x * F, wa = (vi[kPOverRho2] + vj[kPOverRho2] + viscous) * F;
-        si += vj[kVolume] * wr;
-        aix += vj[kMass] * wa * dx;
-        aiy += vj[kMass] * wa * dy;
-        xix += vj[kVolume] * W * dvx;
-        xiy += vj[kVolume] * W * dvy;
+        const double wr = v_dot_x * b.F[q], wa = (vi[kPOverRho2] + vj[kPOverRho2] + viscous) * b.F[q];
+        sum_i[kSumRho] += vj[kVolume] * wr;
         to_j[kSumRho] += vi[kVolume] * wr;
-        to_j[kSumAx] -= vi[kMass] * wa * dx;
-        to_j[kSumAy] -= vi[kMass] * wa * dy;
-        to_j[kSumXx] -= vi[kVolume] * W * dvx;
-        to_j[kSumXy] -= vi[kVolume] * W * dvy;
+        for (int d = 0; d < D; ++d) {
+          sum_i[kSumA + d] += vj[kMass] * wa * b.dx[d][q];
+          sum_i[kSumX + d] += vj[kVolume] * b.W[q] * dv[d];
+          to_j[kSumA + d] -= vi[kMass] * wa * b.dx[d][q];
+          to_j[kSumX + d] -= vi[kVolume] * b.W[q] * dv[d];
+        }
       }
       double* to_i = &sums[i * kSums];
-      to_i[kSumRho] += si;
-      to_i[kSumAx] += aix;
-      to_i[kSumAy] += aiy;
-      to_i[kSumXx] += xix;
-      to_i[kSumXy] += xiy;
+      for (int f = 0; f < kSums; ++f) to_i[f] += sum_i[f];
     }
   });
-  double *ax = p.field("ax"), *ay = p.field("ay"), *drho = p.field("drho");
-  double *cx_out = p.field("vcorr_x"), *cy_out = p.field("vcorr_y");
+  const auto a = p.vector_field(ParticleSet::acceleration_names());
+  const auto correction = p.vector_field(ParticleSet::position_correction_names());
+  double* drho = p.field("drho");
   const auto fluid = static_cast<std::ptrdiff_t>(p.fluid_count());
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t i = 0; i < fluid; ++i) {
     const double* sum = &sums[static_cast<std::size_t>(i) * kSums];
     drho[i] = rho[i] * sum[kSumRho];
-    ax[i] = c.gravity[0] - sum[kSumAx];
-    ay[i] = c.gravity[1] - sum[kSumAy];
-    cx_out[i] = -epsilon * sum[kSumXx];
-    cy_out[i] = -epsilon * sum[kSumXy];
+    for (int d = 0; d < D; ++d) {
+      a[d][i] = c.gravity[d] - sum[kSumA + d];
+      correction[d][i] = -epsilon * sum[kSumX + d];
+    }
   }
 }
 
@@ -350,8 +351,12 @@ double relative_difference(const std::vector<std::vector<double>>& a, const std:
 
 std::vector<std::vector<double>> rate_fields(const ParticleSet& p) {
   std::vector<std::vector<double>> out;
-  for (const char* name : {"ax", "ay", "drho", "vcorr_x", "vcorr_y"})
-    out.emplace_back(p.field(name), p.field(name) + p.fluid_count());
+  std::vector<const double*> fields{p.field("drho")};
+  for (int d = 0; d < p.dimension(); ++d) {
+    fields.push_back(p.field(ParticleSet::acceleration_names()[d]));
+    fields.push_back(p.field(ParticleSet::position_correction_names()[d]));
+  }
+  for (const double* field : fields) out.emplace_back(field, field + p.fluid_count());
   return out;
 }
 
@@ -437,9 +442,9 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
   neighbours /= static_cast<double>(n);
   candidates /= static_cast<double>(n);
 
-  // Composed against hand-fused rate evaluation on the same state (2D paper scheme).
+  // Composed against hand-fused (2D) and pairs-once rate evaluations on the same state.
   double composed_eval = 0, fused_eval = 0, fused_difference = -1, pairs_once_eval = 0, pairs_once_difference = -1;
-  if (dimension == 2 && variant != "paper_no_xsph") {
+  if (variant != "paper_no_xsph") {
     std::vector<double> composed_times, fused_times, pairs_once_times;
     const int evaluations = std::max(3, static_cast<int>(2'000'000 / n));
     std::vector<std::vector<double>> composed_rates, fused_rates;
@@ -448,19 +453,26 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
       simulation.compute_rates();
       composed_times.push_back(wall_seconds() - t);
       if (k == 0) composed_rates = rate_fields(simulation.particles());
+      if (dimension == 2) {
+        t = wall_seconds();
+        fused_paper_rates(simulation, 0.06, 0.03);
+        fused_times.push_back(wall_seconds() - t);
+        if (k == 0) fused_rates = rate_fields(simulation.particles());
+      }
       t = wall_seconds();
-      fused_paper_rates(simulation, 0.06, 0.03);
-      fused_times.push_back(wall_seconds() - t);
-      if (k == 0) fused_rates = rate_fields(simulation.particles());
-      t = wall_seconds();
-      pairs_once_paper_rates(simulation, 0.06, 0.03);
+      if (dimension == 2)
+        pairs_once_paper_rates<2>(simulation, 0.06, 0.03);
+      else
+        pairs_once_paper_rates<3>(simulation, 0.06, 0.03);
       pairs_once_times.push_back(wall_seconds() - t);
       if (k == 0) pairs_once_difference = relative_difference(composed_rates, rate_fields(simulation.particles()));
     }
     composed_eval = median(composed_times);
-    fused_eval = median(fused_times);
-    fused_difference = relative_difference(composed_rates, fused_rates);
     pairs_once_eval = median(pairs_once_times);
+    if (dimension == 2) {
+      fused_eval = median(fused_times);
+      fused_difference = relative_difference(composed_rates, fused_rates);
+    }
   }
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
@@ -678,18 +690,18 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
       "difference | pairs once | once/composed | max rel. difference |\n"
       "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows) {
-    const bool fused = r["fused_eval_s"].get<double>() > 0;
+    const bool fused = r["fused_eval_s"].get<double>() > 0, once = r["pairs_once_eval_s"].get<double>() > 0;
     md += fmt::format(
         "| {}D {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
         r["dimension"].get<int>(), r["variant"].get<std::string>(), r["particles"].get<std::size_t>(),
         ms(r["binning_s"]), ms(r["pair_sweep_s"]), ms(r["ghosts_s"]), ms(r["eos_s"]), ms(r["reorder_s"]),
-        ms(r["integration_s"]), ms(r["observers_s"]), ms(r["monitor_s"]), fused ? ms(r["composed_eval_s"]) : "-",
+        ms(r["integration_s"]), ms(r["observers_s"]), ms(r["monitor_s"]), once ? ms(r["composed_eval_s"]) : "-",
         fused ? ms(r["fused_eval_s"]) : "-",
         fused ? fmt::format("{:.2f}", r["fused_eval_s"].get<double>() / r["composed_eval_s"].get<double>()) : "-",
         fused ? fmt::format("{:.1e}", r["fused_relative_difference"].get<double>()) : "-",
-        fused ? ms(r["pairs_once_eval_s"]) : "-",
-        fused ? fmt::format("{:.2f}", r["pairs_once_eval_s"].get<double>() / r["composed_eval_s"].get<double>()) : "-",
-        fused ? fmt::format("{:.1e}", r["pairs_once_relative_difference"].get<double>()) : "-");
+        once ? ms(r["pairs_once_eval_s"]) : "-",
+        once ? fmt::format("{:.2f}", r["pairs_once_eval_s"].get<double>() / r["composed_eval_s"].get<double>()) : "-",
+        once ? fmt::format("{:.1e}", r["pairs_once_relative_difference"].get<double>()) : "-");
   }
   md += fmt::format(
       "\nRoofline, 1 thread: this CPU's measured peak is {:.1f} GFLOP/s (FMA on 4-wide vectors; {:.1f} on "
