@@ -71,15 +71,22 @@ TEST_CASE("sphlab-bench refuses unknown options before running anything") {
 TEST_CASE("the bench's hand-fused and pairs-once rates are the composed sweep's to round-off") {
   // sphlab-bench compares the composed sweep with two hand-written evaluations of the same
   // scheme (docs/benchmarks.md); a speed figure of a loop that computes something else would
-  // mean nothing. The rates are summed in other orders: round-off only.
+  // mean nothing. The rates are summed in other orders: round-off only. (The hand-fused one
+  // is 2D only.)
   const std::string bench = (fs::path(SPHLAB_BINARY).parent_path() / "sphlab-bench").string();
-  const auto r = test::run_command(bench + " case --particles 500 --reps 1 --threads 1");
-  REQUIRE(r.exit_code == 0);
-  const json result = json::parse(r.output.substr(r.output.rfind('{')));
-  CHECK(result["fused_relative_difference"].get<double>() >= 0);
-  CHECK(result["fused_relative_difference"].get<double>() < 1e-12);
-  CHECK(result["pairs_once_relative_difference"].get<double>() >= 0);
-  CHECK(result["pairs_once_relative_difference"].get<double>() < 1e-12);
+  for (int dimension : {2, 3}) {
+    INFO("dimension " << dimension);
+    const auto r = test::run_command(bench + " case --particles 500 --reps 1 --threads 1 --dimension " +
+                                     std::to_string(dimension));
+    REQUIRE(r.exit_code == 0);
+    const json result = json::parse(r.output.substr(r.output.rfind('{')));
+    if (dimension == 2) {
+      CHECK(result["fused_relative_difference"].get<double>() >= 0);
+      CHECK(result["fused_relative_difference"].get<double>() < 1e-12);
+    }
+    CHECK(result["pairs_once_relative_difference"].get<double>() >= 0);
+    CHECK(result["pairs_once_relative_difference"].get<double>() < 1e-12);
+  }
 }
 
 TEST_CASE("the version has one source: CITATION.cff says the version the program reports") {
