@@ -35,6 +35,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <string>
 #include <thread>
 #include <vector>
@@ -284,8 +285,8 @@ void pairs_once_paper_rates(Simulation& s, double alpha, double epsilon) {
             const __m256d wxd = _mm256_mul_pd(W, dv[d]);
             acc[kSumA + d] = _mm256_add_pd(acc[kSumA + d], _mm256_mul_pd(_mm256_mul_pd(m_j, wa), dx[d]));
             acc[kSumX + d] = _mm256_add_pd(acc[kSumX + d], _mm256_mul_pd(vol_j, wxd));
-            share[kSumA + d] = zero - _mm256_mul_pd(_mm256_mul_pd(mi, wa), dx[d]);
-            share[kSumX + d] = zero - _mm256_mul_pd(voli, wxd);
+            share[kSumA + d] = _mm256_sub_pd(zero, _mm256_mul_pd(_mm256_mul_pd(mi, wa), dx[d]));
+            share[kSumX + d] = _mm256_sub_pd(zero, _mm256_mul_pd(voli, wxd));
           }
           __m256d rows_lo[4], rows_hi[4];
           transpose(share, rows_lo);
@@ -295,7 +296,11 @@ void pairs_once_paper_rates(Simulation& s, double alpha, double epsilon) {
             _mm256_store_pd(to_j[k] + 4, _mm256_add_pd(_mm256_load_pd(to_j[k] + 4), rows_hi[k]));
           }
         }
-        for (int f = 0; f < kSums; ++f) sum_i[f] = (acc[f][0] + acc[f][1]) + (acc[f][2] + acc[f][3]);
+        for (int f = 0; f < kSums; ++f) {
+          alignas(32) double lanes[4];
+          _mm256_store_pd(lanes, acc[f]);
+          sum_i[f] = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+        }
       }
 #endif
       for (; q < end; ++q) {
@@ -338,15 +343,20 @@ void pairs_once_paper_rates(Simulation& s, double alpha, double epsilon) {
   }
 }
 
-/// Largest difference between two sets of rate fields, relative to the largest magnitude.
+/// Largest difference between two sets of rate fields, each field's relative to its largest
+/// magnitude; infinite where b is not finite (a row the evaluation did not write: poison_rates).
 double relative_difference(const std::vector<std::vector<double>>& a, const std::vector<std::vector<double>>& b) {
-  double diff = 0, scale = 0;
-  for (std::size_t f = 0; f < a.size(); ++f)
+  double worst = 0;
+  for (std::size_t f = 0; f < a.size(); ++f) {
+    double diff = 0, scale = 0;
     for (std::size_t i = 0; i < a[f].size(); ++i) {
+      if (!std::isfinite(b[f][i])) return std::numeric_limits<double>::infinity();
       diff = std::max(diff, std::abs(a[f][i] - b[f][i]));
       scale = std::max(scale, std::abs(a[f][i]));
     }
-  return scale > 0 ? diff / scale : diff;
+    worst = std::max(worst, scale > 0 ? diff / scale : diff);
+  }
+  return worst;
 }
 
 std::vector<std::vector<double>> rate_fields(const ParticleSet& p) {
@@ -358,6 +368,17 @@ std::vector<std::vector<double>> rate_fields(const ParticleSet& p) {
   }
   for (const double* field : fields) out.emplace_back(field, field + p.fluid_count());
   return out;
+}
+
+/// NaN in the fluid rows of the rate fields, so that a row an evaluation leaves unwritten
+/// shows in relative_difference (the composed evaluation before it wrote every row).
+void poison_rates(ParticleSet& p) {
+  std::vector<double*> fields{p.field("drho")};
+  for (int d = 0; d < p.dimension(); ++d) {
+    fields.push_back(p.field(ParticleSet::acceleration_names()[d]));
+    fields.push_back(p.field(ParticleSet::position_correction_names()[d]));
+  }
+  for (double* field : fields) std::fill_n(field, p.fluid_count(), std::numeric_limits<double>::quiet_NaN());
 }
 
 int run_case(std::size_t particles, int dimension, const std::string& variant, int requested_threads, int reps) {
@@ -454,11 +475,13 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
       composed_times.push_back(wall_seconds() - t);
       if (k == 0) composed_rates = rate_fields(simulation.particles());
       if (dimension == 2) {
+        if (k == 0) poison_rates(simulation.particles());
         t = wall_seconds();
         fused_paper_rates(simulation, 0.06, 0.03);
         fused_times.push_back(wall_seconds() - t);
         if (k == 0) fused_rates = rate_fields(simulation.particles());
       }
+      if (k == 0) poison_rates(simulation.particles());
       t = wall_seconds();
       if (dimension == 2)
         pairs_once_paper_rates<2>(simulation, 0.06, 0.03);

@@ -691,3 +691,46 @@ TEST_CASE("sums over the pairs-once sweep, added to i and j, are the same on 1, 
     CHECK(worst < 1e-12 * scale);
   }
 }
+
+TEST_CASE("blocks of the pairs-once sweep that run at the same time share no particle", "[threads]") {
+  // What makes adding to the rows of i and j race-free: each block marks its particles and
+  // their neighbours as in use while it runs; a mark found set is a particle two running
+  // blocks share. The first block of each thread but the one that starts the cell order runs
+  // long, so that the thread before it reaches the strips next to it meanwhile (in the other
+  // colour only, if the strips are coloured right).
+  // Every subdivision (strips of 1-4 cell layers; the last strip shorter).
+  for (int dimension : {2, 3}) {
+    const std::size_t n = dimension == 2 ? 6000 : 4000;
+    const auto p = make_particles(dimension, random_points(n, dimension, 0, 1, 9));
+    const double radius = dimension == 2 ? 0.03 : 0.08;
+    for (int subdivisions = 1; subdivisions <= CellGrid::kMaxSubdivisions; ++subdivisions) {
+      CellGrid grid;
+      grid.configure(dimension, {0, 0, 0}, {1, 1, 1}, radius, subdivisions);
+      grid.build(p, p.total_count());
+      for (int threads = 2; threads <= 3; ++threads) {
+        INFO("dimension " << dimension << ", subdivisions " << subdivisions << ", threads " << threads);
+        const test::ScopedThreads team(threads);
+        const DistanceKernel kernel;
+        SweepScratch scratch;
+        std::vector<std::atomic<int>> in_use(n);
+        std::vector<std::atomic<int>> started(static_cast<std::size_t>(threads));
+        std::atomic<std::size_t> shared{0}, blocks{0};
+        sweep_pairs_once(grid, radius, n, kernel, scratch, [&](const PairOnceBlock& block) {
+          std::vector<std::uint32_t> touched(block.particles, block.particles + block.count);
+          touched.insert(touched.end(), block.j, block.j + block.offsets[block.count]);
+          std::sort(touched.begin(), touched.end());
+          touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+          for (const std::uint32_t k : touched)
+            if (in_use[k].exchange(1) != 0) ++shared;
+          const bool first = started[static_cast<std::size_t>(omp_get_thread_num())].exchange(1) == 0;
+          const bool long_block = first && grid.rank_of(block.particles[0]) > 0;
+          std::this_thread::sleep_for(std::chrono::microseconds(long_block ? 30000 : 10));
+          for (const std::uint32_t k : touched) in_use[k].store(0);
+          ++blocks;
+        });
+        CHECK(blocks > 50);
+        CHECK(shared == 0);
+      }
+    }
+  }
+}

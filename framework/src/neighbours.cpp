@@ -415,6 +415,28 @@ template <int D>
 constexpr std::size_t kMaxStencilRows = (2 * CellGrid::kMaxSubdivisions + 1) *
                                         (D == 3 ? 2 * CellGrid::kMaxSubdivisions + 1 : 1);
 
+/// Appends the in-support candidates of the rows [row_begin[r], row_end[r]) of the cell order
+/// (`candidates` in all) at pair n of `a`, grown for them first; `self`, the position of
+/// particle i (at xi) in the cell order, is never kept. Returns the new pair count.
+template <int D, bool Filtered, int Lanes>
+std::size_t keep_rows_in_support(const CellGrid& grid, std::span<const std::uint32_t> row_begin,
+                                 std::span<const std::uint32_t> row_end, std::size_t candidates, const double* xi,
+                                 std::uint32_t self, double radius_sq, SweepScratch::Arrays& a, std::size_t n,
+                                 const std::uint8_t* labels, std::uint8_t wanted) {
+  const std::size_t needed = n + candidates + std::max<std::size_t>(kPairPadding, Lanes);
+  if (needed > a.j.size()) grow(a, D, needed);
+  const PairOutput<D> out(a);
+  for (std::size_t r = 0; r < row_begin.size(); ++r) {
+    CandidateRow<D> row;
+    for (int d = 0; d < D; ++d) row.x[d] = grid.sorted_position(d) + row_begin[r];
+    row.index = grid.sorted().data() + row_begin[r];
+    row.length = row_end[r] - row_begin[r];
+    row.self = self - row_begin[r];  // wraps past the row when i is not in it
+    n = keep_in_support<D, Filtered, Lanes>(row, xi, radius_sq, a, out, n, labels, wanted);
+  }
+  return n;
+}
+
 /// Gathers the neighbours of particles [first, last) into `a`; returns the pair count. When
 /// Filtered, only neighbours j with labels[j] == wanted are kept.
 template <int D, bool Filtered, int Lanes>
@@ -422,7 +444,6 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
                          std::size_t last, double radius_sq, SweepScratch::Arrays& a, const std::uint8_t* labels,
                          std::uint8_t wanted) {
   const std::uint32_t* start = grid.cell_start().data();
-  const std::uint32_t* sorted = grid.sorted().data();
   const int nx = grid.cells(0), ny = grid.cells(1), nz = grid.cells(2), reach = grid.reach();
   a.offsets.resize(last - first + 1);
   a.offsets[0] = 0;
@@ -434,7 +455,6 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
     const int x_lo = std::max(cx - reach, 0), x_hi = std::min(cx + reach, nx - 1);
     double xi[3];
     for (int d = 0; d < D; ++d) xi[d] = x[d][i];
-    const std::uint32_t self = grid.rank_of(i);
     // The rows of stencil cells first, so that the arrays grow (and their pointers are
     // loaded) once per particle, not once per row.
     std::array<std::uint32_t, kMaxStencilRows<D>> row_begin, row_end;
@@ -446,17 +466,8 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
         row_end[rows] = start[cells_before + x_hi + 1];
         candidates += row_end[rows] - row_begin[rows];
       }
-    const std::size_t needed = n + candidates + std::max<std::size_t>(kPairPadding, Lanes);
-    if (needed > a.j.size()) grow(a, D, needed);
-    const PairOutput<D> out(a);
-    for (std::size_t r = 0; r < rows; ++r) {
-      CandidateRow<D> row;
-      for (int d = 0; d < D; ++d) row.x[d] = grid.sorted_position(d) + row_begin[r];
-      row.index = sorted + row_begin[r];
-      row.length = row_end[r] - row_begin[r];
-      row.self = self - row_begin[r];  // wraps past the row when i is not in it
-      n = keep_in_support<D, Filtered, Lanes>(row, xi, radius_sq, a, out, n, labels, wanted);
-    }
+    n = keep_rows_in_support<D, Filtered, Lanes>(grid, {row_begin.data(), rows}, {row_end.data(), rows}, candidates, xi,
+                                                 grid.rank_of(i), radius_sq, a, n, labels, wanted);
     a.offsets[i - first + 1] = static_cast<std::uint32_t>(n);
   }
   return n;
@@ -474,7 +485,6 @@ std::size_t gather_forward_block(const CellGrid& grid, std::uint32_t first, std:
   a.offsets.resize(last - first + 1);
   a.offsets[0] = 0;
   std::size_t n = 0;
-  constexpr std::uint32_t kNotInRow = ~std::uint32_t{0};
   for (std::uint32_t k = first; k < last; ++k) {
     const std::uint32_t i = sorted[k], cell = grid.cell_of(i);
     const int cx = static_cast<int>(cell % nx), cy = static_cast<int>(cell / nx % ny),
@@ -498,18 +508,10 @@ std::size_t gather_forward_block(const CellGrid& grid, std::uint32_t first, std:
     if constexpr (D == 3)
       for (int z = cz + 1; z <= std::min(cz + reach, nz - 1); ++z)
         for (int y = std::max(cy - reach, 0); y <= std::min(cy + reach, ny - 1); ++y) add_row(y, z, 0);
-    const std::size_t needed = n + candidates + std::max<std::size_t>(kPairPadding, Lanes);
-    if (needed > a.j.size()) grow(a, D, needed);
-    const PairOutput<D> out(a);
     const std::size_t particle_first = n;
-    for (std::size_t r = 0; r < rows; ++r) {
-      CandidateRow<D> row;
-      for (int d = 0; d < D; ++d) row.x[d] = grid.sorted_position(d) + row_begin[r];
-      row.index = sorted + row_begin[r];
-      row.length = row_end[r] - row_begin[r];
-      row.self = kNotInRow;
-      n = keep_in_support<D, false, Lanes>(row, xi, radius_sq, a, out, n, nullptr, 0);
-    }
+    // i is in none of the rows (they start after it): its position k never matches.
+    n = keep_rows_in_support<D, false, Lanes>(grid, {row_begin.data(), rows}, {row_end.data(), rows}, candidates, xi, k,
+                                              radius_sq, a, n, nullptr, 0);
     if (i >= first_halo) {  // a halo's pairs with other halos are nobody's
       std::size_t kept = particle_first;
       for (std::size_t q = particle_first; q < n; ++q) {
@@ -860,7 +862,8 @@ GatherForwardBlock select_gather_forward_block(int dimension, int lanes) {
     case 1:
       return gather_forward_block_for<1>(dimension);
     default:
-      throw std::logic_error("sweep_pairs_once: no compaction with " + std::to_string(lanes) + " lanes in this build");
+      throw std::invalid_argument("SweepScratch::compaction_lanes = " + std::to_string(lanes) +
+                                  ": not a compaction of this build (see available_compaction_lanes())");
   }
 }
 

@@ -142,7 +142,7 @@ class Kernel;
 template <class T>
 using ScratchArray = std::vector<T, CacheLineAllocator<T>>;
 
-/// Per-thread scratch of sweep_pairs(), kept between sweeps so that a step allocates nothing
+/// Per-thread scratch of sweep_pairs() and sweep_pairs_once(), kept between sweeps so that a step allocates nothing
 /// once the arrays have grown to the largest block.
 struct SweepScratch {
   /// On cache-line boundaries: see ScratchArray. Each thread's Arrays also on cache lines of
@@ -186,7 +186,8 @@ struct SweepScratch {
 /// order with the same values.
 std::span<const int> available_compaction_lanes();
 
-/// Particles per block of sweep_pairs() (its pair arrays stay within the L2 cache).
+/// Particles per block of sweep_pairs() and sweep_pairs_once() (their pair arrays stay within
+/// the L2 cache).
 inline constexpr std::size_t kPairBlockSize = 16;
 /// Readable entries past the last pair of every per-pair array of a PairBlock (a SIMD
 /// register of 4 doubles loaded or stored whole at any pair).
@@ -207,7 +208,8 @@ struct SourceFilter {
 /// loop over them gives each thread, whose rows then stay in its cache); each thread takes
 /// its share's blocks from the front, then what is left of the other shares from their back
 /// (a thread on a busy core is not waited for). The neighbours are the binned particles of
-/// `grid` within `radius` that pass `source` (all of them, whatever their kind, by default).
+/// `grid` within `radius` (at most the radius the grid was configured with) that pass `source`
+/// (all of them, whatever their kind, by default).
 /// `kernel` fills W and F; with `relative_velocity`, dv is filled too; each field of
 /// `gathered_fields` (one value per particle) is gathered per pair. on_block must only write
 /// to the rows of its block's particles.
@@ -238,10 +240,12 @@ struct PairOnceBlock {
 /// after it). The cell order is cut into strips of grid.reach() cells along the last axis
 /// (y in 2D, z in 3D), so that a strip's pairs reach only into the next strip; the even
 /// strips run first, then the odd ones, each strip by one thread, block after block (thread t
-/// the strips that start in its share [n t / T, n (t + 1) / T) of the cell order). So two
+/// the strips that start in its share [n t / T, n (t + 1) / T) of the n binned particles'
+/// cell order). So two
 /// blocks that run at the same time never share a particle (as i or as j), and every particle
 /// sees the blocks that hold it in one order whatever the thread count: on_block may add to
-/// the rows of i and of j.
+/// the rows of i and of j. `radius`: at most the one the grid was configured with (its stencil
+/// reaches no farther), as for sweep_pairs.
 void sweep_pairs_once(const CellGrid& grid, double radius, std::size_t first_halo, const Kernel& kernel,
                       SweepScratch& scratch, const std::function<void(const PairOnceBlock&)>& on_block);
 
