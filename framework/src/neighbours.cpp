@@ -415,21 +415,34 @@ template <int D>
 constexpr std::size_t kMaxStencilRows = (2 * CellGrid::kMaxSubdivisions + 1) *
                                         (D == 3 ? 2 * CellGrid::kMaxSubdivisions + 1 : 1);
 
+/// The grid's cell order as raw pointers, loaded once per block (the scratch arrays' stores
+/// would otherwise make the compiler reload them for every row).
+template <int D>
+struct CellOrder {
+  const std::uint32_t* sorted;     ///< particle indices in cell order
+  std::array<const double*, D> x;  ///< their positions
+  explicit CellOrder(const CellGrid& grid) : sorted(grid.sorted().data()) {
+    for (int d = 0; d < D; ++d) x[d] = grid.sorted_position(d);
+  }
+};
+
 /// Appends the in-support candidates of the rows [row_begin[r], row_end[r]) of the cell order
 /// (`candidates` in all) at pair n of `a`, grown for them first; `self`, the position of
-/// particle i (at xi) in the cell order, is never kept. Returns the new pair count.
+/// particle i (at xi) in the cell order, is never kept. Returns the new pair count. Inlined
+/// into both gathers: called from two, GCC keeps it out of line, and the 3D sweep ran 7-9 %
+/// slower.
 template <int D, bool Filtered, int Lanes>
-std::size_t keep_rows_in_support(const CellGrid& grid, std::span<const std::uint32_t> row_begin,
-                                 std::span<const std::uint32_t> row_end, std::size_t candidates, const double* xi,
-                                 std::uint32_t self, double radius_sq, SweepScratch::Arrays& a, std::size_t n,
-                                 const std::uint8_t* labels, std::uint8_t wanted) {
+[[gnu::always_inline]] inline std::size_t keep_rows_in_support(
+    const CellOrder<D>& order, std::span<const std::uint32_t> row_begin, std::span<const std::uint32_t> row_end,
+    std::size_t candidates, const double* xi, std::uint32_t self, double radius_sq, SweepScratch::Arrays& a,
+    std::size_t n, const std::uint8_t* labels, std::uint8_t wanted) {
   const std::size_t needed = n + candidates + std::max<std::size_t>(kPairPadding, Lanes);
   if (needed > a.j.size()) grow(a, D, needed);
   const PairOutput<D> out(a);
   for (std::size_t r = 0; r < row_begin.size(); ++r) {
     CandidateRow<D> row;
-    for (int d = 0; d < D; ++d) row.x[d] = grid.sorted_position(d) + row_begin[r];
-    row.index = grid.sorted().data() + row_begin[r];
+    for (int d = 0; d < D; ++d) row.x[d] = order.x[d] + row_begin[r];
+    row.index = order.sorted + row_begin[r];
     row.length = row_end[r] - row_begin[r];
     row.self = self - row_begin[r];  // wraps past the row when i is not in it
     n = keep_in_support<D, Filtered, Lanes>(row, xi, radius_sq, a, out, n, labels, wanted);
@@ -444,6 +457,7 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
                          std::size_t last, double radius_sq, SweepScratch::Arrays& a, const std::uint8_t* labels,
                          std::uint8_t wanted) {
   const std::uint32_t* start = grid.cell_start().data();
+  const CellOrder<D> order(grid);
   const int nx = grid.cells(0), ny = grid.cells(1), nz = grid.cells(2), reach = grid.reach();
   a.offsets.resize(last - first + 1);
   a.offsets[0] = 0;
@@ -466,8 +480,8 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
         row_end[rows] = start[cells_before + x_hi + 1];
         candidates += row_end[rows] - row_begin[rows];
       }
-    n = keep_rows_in_support<D, Filtered, Lanes>(grid, {row_begin.data(), rows}, {row_end.data(), rows}, candidates, xi,
-                                                 grid.rank_of(i), radius_sq, a, n, labels, wanted);
+    n = keep_rows_in_support<D, Filtered, Lanes>(order, {row_begin.data(), rows}, {row_end.data(), rows}, candidates,
+                                                 xi, grid.rank_of(i), radius_sq, a, n, labels, wanted);
     a.offsets[i - first + 1] = static_cast<std::uint32_t>(n);
   }
   return n;
@@ -480,7 +494,8 @@ template <int D, int Lanes>
 std::size_t gather_forward_block(const CellGrid& grid, std::uint32_t first, std::uint32_t last, double radius_sq,
                                  std::size_t first_halo, SweepScratch::Arrays& a) {
   const std::uint32_t* start = grid.cell_start().data();
-  const std::uint32_t* sorted = grid.sorted().data();
+  const CellOrder<D> order(grid);
+  const std::uint32_t* sorted = order.sorted;
   const int nx = grid.cells(0), ny = grid.cells(1), nz = grid.cells(2), reach = grid.reach();
   a.offsets.resize(last - first + 1);
   a.offsets[0] = 0;
@@ -491,7 +506,7 @@ std::size_t gather_forward_block(const CellGrid& grid, std::uint32_t first, std:
               cz = static_cast<int>(cell / nx / ny);
     const int x_lo = std::max(cx - reach, 0), x_hi = std::min(cx + reach, nx - 1);
     double xi[3];
-    for (int d = 0; d < D; ++d) xi[d] = grid.sorted_position(d)[k];
+    for (int d = 0; d < D; ++d) xi[d] = order.x[d][k];
     // The rest of i's row of cells, then the rows after it: in its plane (3D) the next rows
     // along y, then the next planes' rows.
     std::array<std::uint32_t, kMaxStencilRows<D>> row_begin, row_end;
@@ -510,8 +525,8 @@ std::size_t gather_forward_block(const CellGrid& grid, std::uint32_t first, std:
         for (int y = std::max(cy - reach, 0); y <= std::min(cy + reach, ny - 1); ++y) add_row(y, z, 0);
     const std::size_t particle_first = n;
     // i is in none of the rows (they start after it): its position k never matches.
-    n = keep_rows_in_support<D, false, Lanes>(grid, {row_begin.data(), rows}, {row_end.data(), rows}, candidates, xi, k,
-                                              radius_sq, a, n, nullptr, 0);
+    n = keep_rows_in_support<D, false, Lanes>(order, {row_begin.data(), rows}, {row_end.data(), rows}, candidates, xi,
+                                              k, radius_sq, a, n, nullptr, 0);
     if (i >= first_halo) {  // a halo's pairs with other halos are nobody's
       std::size_t kept = particle_first;
       for (std::size_t q = particle_first; q < n; ++q) {
