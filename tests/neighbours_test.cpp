@@ -60,26 +60,34 @@ class DistanceKernel : public Kernel {
   }
 };
 
+/// Whether pair k of a sweep's block (PairBlock or PairOnceBlock, W from DistanceKernel) holds
+/// other values than those of particles i and j: x_ij, r^2 and W = r.
+template <class Block>
+bool pair_values_wrong(const ParticleSet& p, const Block& block, std::uint32_t k, std::size_t i, std::uint32_t j) {
+  const auto x = p.vector_field(ParticleSet::position_names());
+  double r2 = 0;
+  bool wrong = false;
+  for (int d = 0; d < p.dimension(); ++d) {
+    r2 += block.dx[d][k] * block.dx[d][k];
+    wrong |= block.dx[d][k] != x[d][i] - x[d][j];
+  }
+  // r^2 may be summed with fused multiply-adds in one build and not in another.
+  return wrong || std::abs(r2 - block.r2[k]) > 1e-14 * r2 ||
+         std::abs(block.W[k] - std::sqrt(r2)) > 1e-14 * std::sqrt(r2);
+}
+
 /// Every particle's neighbour row from sweep_pairs, in order; checks x_ij, r^2 and W per pair.
 std::vector<std::vector<std::uint32_t>> sweep_rows(const ParticleSet& p, const CellGrid& grid, double radius) {
   std::vector<std::vector<std::uint32_t>> rows(p.fluid_count());
   SweepScratch scratch;
   const DistanceKernel kernel;
-  const auto x = p.vector_field(ParticleSet::position_names());
   std::atomic<std::size_t> bad_values{0};
   sweep_pairs(grid, p, 0, p.fluid_count(), radius, kernel, false, scratch, [&](const PairBlock& block) {
     for (std::size_t i = block.first; i < block.last; ++i)
       for (std::uint32_t k = block.begin(i); k < block.end(i); ++k) {
         const std::uint32_t j = block.j[k];
         rows[i].push_back(j);
-        double r2 = 0;
-        for (int d = 0; d < p.dimension(); ++d) {
-          r2 += block.dx[d][k] * block.dx[d][k];
-          if (block.dx[d][k] != x[d][i] - x[d][j]) ++bad_values;
-        }
-        // r^2 may be summed with fused multiply-adds in one build and not in another.
-        if (std::abs(r2 - block.r2[k]) > 1e-14 * r2 || std::abs(block.W[k] - std::sqrt(r2)) > 1e-14 * std::sqrt(r2))
-          ++bad_values;
+        bad_values += pair_values_wrong(p, block, k, i, j);
       }
   });
   CHECK(bad_values == 0);
@@ -590,7 +598,6 @@ std::pair<PairSet, std::size_t> pairs_once(const ParticleSet& p, const CellGrid&
   SweepScratch scratch;
   scratch.compaction_lanes = lanes;
   const DistanceKernel kernel;
-  const auto x = p.vector_field(ParticleSet::position_names());
   PairSet pairs;
   std::size_t count = 0, bad_values = 0;
   sweep_pairs_once(grid, radius, first_halo, kernel, scratch, [&](const PairOnceBlock& block) {
@@ -603,13 +610,7 @@ std::pair<PairSet, std::size_t> pairs_once(const ParticleSet& p, const CellGrid&
         ++count;
         // i comes before j in the cell order
         if (grid.rank_of(i) >= grid.rank_of(j)) ++bad_values;
-        double r2 = 0;
-        for (int d = 0; d < p.dimension(); ++d) {
-          r2 += block.dx[d][k] * block.dx[d][k];
-          if (block.dx[d][k] != x[d][i] - x[d][j]) ++bad_values;
-        }
-        if (std::abs(r2 - block.r2[k]) > 1e-14 * r2 || std::abs(block.W[k] - std::sqrt(r2)) > 1e-14 * std::sqrt(r2))
-          ++bad_values;
+        bad_values += pair_values_wrong(p, block, k, i, j);
       }
     }
   });
