@@ -142,8 +142,8 @@ class Kernel;
 template <class T>
 using ScratchArray = std::vector<T, CacheLineAllocator<T>>;
 
-/// Per-thread scratch of sweep_pairs() and sweep_pairs_once(), kept between sweeps so that a step allocates nothing
-/// once the arrays have grown to the largest block.
+/// Per-thread scratch of sweep_pairs() and sweep_pairs_once(), kept between sweeps so that a
+/// step allocates nothing once the arrays have grown to the largest block.
 struct SweepScratch {
   /// On cache-line boundaries: see ScratchArray. Each thread's Arrays also on cache lines of
   /// its own: a sweep writes the vectors' own members (sizes, value_targets) for every block,
@@ -241,11 +241,10 @@ struct PairOnceBlock {
 /// (y in 2D, z in 3D), so that a strip's pairs reach only into the next strip; the even
 /// strips run first, then the odd ones, each strip by one thread, block after block (thread t
 /// the strips that start in its share [n t / T, n (t + 1) / T) of the n binned particles'
-/// cell order). So two
-/// blocks that run at the same time never share a particle (as i or as j), and every particle
-/// sees the blocks that hold it in one order whatever the thread count: on_block may add to
-/// the rows of i and of j. `radius`: at most the one the grid was configured with (its stencil
-/// reaches no farther), as for sweep_pairs.
+/// cell order). So two blocks that run at the same time never share a particle (as i or as
+/// j), and every particle sees the blocks that hold it in one order whatever the thread
+/// count: on_block may add to the rows of i and of j. `radius`: at most the one the grid was
+/// configured with (its stencil reaches no farther), as for sweep_pairs.
 void sweep_pairs_once(const CellGrid& grid, double radius, std::size_t first_halo, const Kernel& kernel,
                       SweepScratch& scratch, const std::function<void(const PairOnceBlock&)>& on_block);
 
