@@ -359,26 +359,29 @@ double relative_difference(const std::vector<std::vector<double>>& a, const std:
   return worst;
 }
 
-std::vector<std::vector<double>> rate_fields(const ParticleSet& p) {
-  std::vector<std::vector<double>> out;
-  std::vector<const double*> fields{p.field("drho")};
+/// The fluid's rate fields the paper's rates write: drho, then a and the XSPH velocity per
+/// component.
+template <class Particles>
+auto rate_field_pointers(Particles& p) {
+  std::vector<decltype(p.field("drho"))> fields{p.field("drho")};
   for (int d = 0; d < p.dimension(); ++d) {
     fields.push_back(p.field(ParticleSet::acceleration_names()[d]));
     fields.push_back(p.field(ParticleSet::position_correction_names()[d]));
   }
-  for (const double* field : fields) out.emplace_back(field, field + p.fluid_count());
+  return fields;
+}
+
+std::vector<std::vector<double>> rate_fields(const ParticleSet& p) {
+  std::vector<std::vector<double>> out;
+  for (const double* field : rate_field_pointers(p)) out.emplace_back(field, field + p.fluid_count());
   return out;
 }
 
 /// NaN in the fluid rows of the rate fields, so that a row an evaluation leaves unwritten
 /// shows in relative_difference (the composed evaluation before it wrote every row).
 void poison_rates(ParticleSet& p) {
-  std::vector<double*> fields{p.field("drho")};
-  for (int d = 0; d < p.dimension(); ++d) {
-    fields.push_back(p.field(ParticleSet::acceleration_names()[d]));
-    fields.push_back(p.field(ParticleSet::position_correction_names()[d]));
-  }
-  for (double* field : fields) std::fill_n(field, p.fluid_count(), std::numeric_limits<double>::quiet_NaN());
+  for (double* field : rate_field_pointers(p))
+    std::fill_n(field, p.fluid_count(), std::numeric_limits<double>::quiet_NaN());
 }
 
 int run_case(std::size_t particles, int dimension, const std::string& variant, int requested_threads, int reps) {
