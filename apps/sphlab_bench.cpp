@@ -220,7 +220,7 @@ void pairs_once_paper_rates(Simulation& s, double alpha, double epsilon) {
     std::fill_n(&sums[static_cast<std::size_t>(i) * kSums], kSums, 0.0);
   }
   static SweepScratch scratch;
-  sweep_pairs_once(s.grid(), c.support_radius, p.persistent_count(), s.kernel(), scratch, [&](const PairOnceBlock& b) {
+  sweep_pairs_once(s.grid(), p, c.support_radius, p.persistent_count(), s.kernel(), false, scratch, [&](const PairOnceBlock& b) {
     for (std::size_t particle = 0; particle < b.count; ++particle) {
       const std::size_t i = b.particles[particle];
       const double* vi = &values[i * kValues];

@@ -1,7 +1,8 @@
 // One simulation over several MPI ranks (issue 15) against the same scene in one process:
 // the particles, matched by id, must be bit-identical after 200 steps on 1 to 4 ranks, the
-// observers' series equal to 1e-12. Registered when the build has MPI (label "mpi"); the ranks
-// are oversubscribed on small machines, which costs time, not correctness.
+// observers' series equal to 1e-12, with the per-particle pair sweep (each pair once sums
+// over halos in another order on another rank count, so auto does not select it on ranks). Registered when the build
+// has MPI (label "mpi"); the ranks are oversubscribed on small machines, which costs time, not correctness.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <map>
@@ -40,8 +41,8 @@ std::map<long, std::vector<double>> last_frame(const std::filesystem::path& run)
 /// Runs `scene` for 200 steps in one process and on 1..4 ranks and compares them.
 void check_ranks_match_one_process(const std::string& scene, const std::string& settings,
                                    const std::vector<std::string>& series) {
-  const std::string arguments =
-      std::string(SPHLAB_SOURCE_DIR) + "/scenes/" + scene + " " + settings + " --threads 1 --no-progress -q --out ";
+  const std::string arguments = std::string(SPHLAB_SOURCE_DIR) + "/scenes/" + scene + " " + settings +
+                                " --set run.pair_sweep=per_particle --threads 1 --no-progress -q --out ";
   const auto single = test::fresh_folder("single_" + scene);
   const auto serial = test::run_sphlab("run " + arguments + single.string());
   INFO(serial.output);
@@ -141,6 +142,9 @@ TEST_CASE("mpi: resume continues on the same rank count and refuses another", "[
   REQUIRE(resumed.exit_code == 0);
   CHECK(last_frame(split) == last_frame(whole));
   CHECK(test::read_text(split / "energy.csv") == test::read_text(whole / "energy.csv"));
+  // run.pair_sweep auto: on 2 ranks, the per-particle sweep, with the reason in the summary
+  const json summary = json::parse(test::read_text(whole / "run_summary.json"));
+  CHECK_THAT(summary["pair_sweep"].get<std::string>(), Catch::StartsWith("per_particle (the run is on 2 ranks"));
 }
 
 TEST_CASE("mpi: bad input on every rank is one clear error and exit code 2", "[mpi]") {
@@ -150,6 +154,12 @@ TEST_CASE("mpi: bad input on every rank is one clear error and exit code 2", "[m
   CHECK(r.exit_code == kExitBadInput);
   CHECK_THAT(r.output, Catch::Contains("error at /domain/periodic") || Catch::Contains("does not run over several"));
   CHECK(!std::filesystem::exists(folder / "run_summary.json"));
+  const auto once = test::run_command(mpirun(2) + SPHLAB_BINARY + " run " + SPHLAB_SOURCE_DIR +
+                                      "/scenes/hydrostatic_tank.json --set run.pair_sweep=each_pair_once --threads 1 "
+                                      "-q --out " +
+                                      folder.string());
+  CHECK(once.exit_code == kExitBadInput);
+  CHECK_THAT(once.output, Catch::Contains("error at /run/pair_sweep") && Catch::Contains("2 ranks"));
   const auto study = test::run_command(mpirun(2) + SPHLAB_BINARY + " study x.json");
   CHECK(study.exit_code == kExitBadInput);
   CHECK_THAT(study.output, Catch::Contains("not under mpirun"));

@@ -600,7 +600,7 @@ std::pair<PairSet, std::size_t> pairs_once(const ParticleSet& p, const CellGrid&
   const DistanceKernel kernel;
   PairSet pairs;
   std::size_t count = 0, bad_values = 0;
-  sweep_pairs_once(grid, radius, first_halo, kernel, scratch, [&](const PairOnceBlock& block) {
+  sweep_pairs_once(grid, p, radius, first_halo, kernel, false, scratch, [&](const PairOnceBlock& block) {
 #pragma omp critical(pairs_once_test)
     for (std::size_t b = 0; b < block.count; ++b) {
       const std::uint32_t i = block.particles[b];
@@ -662,7 +662,7 @@ TEST_CASE("sums over the pairs-once sweep, added to i and j, are the same on 1, 
       const test::ScopedThreads team(threads);
       SweepScratch scratch;
       std::vector<double> sum(n, 0.0);
-      sweep_pairs_once(grid, radius, n, kernel, scratch, [&](const PairOnceBlock& block) {
+      sweep_pairs_once(grid, p, radius, n, kernel, false, scratch, [&](const PairOnceBlock& block) {
         for (std::size_t b = 0; b < block.count; ++b) {
           const std::uint32_t i = block.particles[b];
           for (std::uint32_t k = block.offsets[b]; k < block.offsets[b + 1]; ++k) {
@@ -716,7 +716,7 @@ TEST_CASE("blocks of the pairs-once sweep that run at the same time share no par
         std::vector<std::atomic<int>> in_use(n);
         std::vector<std::atomic<int>> started(static_cast<std::size_t>(threads));
         std::atomic<std::size_t> shared{0}, blocks{0};
-        sweep_pairs_once(grid, radius, n, kernel, scratch, [&](const PairOnceBlock& block) {
+        sweep_pairs_once(grid, p, radius, n, kernel, false, scratch, [&](const PairOnceBlock& block) {
           std::vector<std::uint32_t> touched(block.particles, block.particles + block.count);
           touched.insert(touched.end(), block.j, block.j + block.offsets[block.count]);
           std::sort(touched.begin(), touched.end());

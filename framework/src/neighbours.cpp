@@ -211,8 +211,12 @@ std::size_t SweepScratch::memory_bytes() const {
   std::size_t bytes = 0;
   for (const auto& a : per_thread) {
     bytes += (a.offsets.capacity() + a.j.capacity() + a.kept.capacity()) * 4 +
-             (a.candidate_r2.capacity() + a.r2.capacity() + a.W.capacity() + a.F.capacity() + a.work.capacity()) * 8;
+             (a.candidate_r2.capacity() + a.r2.capacity() + a.W.capacity() + a.F.capacity() + a.work.capacity() +
+              a.work_j.capacity()) *
+                 8;
     for (const auto& d : a.dx) bytes += d.capacity() * 8;
+    for (const auto& share : a.shares) bytes += share.capacity() * 8;
+    for (const auto& values : a.at_i) bytes += values.capacity() * 8;
     for (const auto& d : a.dv) bytes += d.capacity() * 8;
     for (const auto& g : a.gathered) bytes += g.capacity() * 8;
   }
@@ -543,6 +547,21 @@ std::size_t gather_forward_block(const CellGrid& grid, std::uint32_t first, std:
   return n;
 }
 
+/// The rows of a block of either sweep for the gathers: row b is particle first + b (a
+/// PairBlock) or particles[b] (a PairOnceBlock), its pairs [offsets[b], offsets[b + 1]).
+struct BlockRows {
+  std::size_t count = 0, first = 0;
+  const std::uint32_t* particles = nullptr;
+  const std::uint32_t* offsets = nullptr;
+  const std::uint32_t* j = nullptr;
+  std::size_t particle(std::size_t b) const { return particles != nullptr ? particles[b] : first + b; }
+  std::uint32_t pairs() const { return offsets[count]; }
+};
+BlockRows rows_of(const PairBlock& block) {
+  return {block.last - block.first, block.first, nullptr, block.offsets, block.j};
+}
+BlockRows rows_of(const PairOnceBlock& block) { return {block.count, 0, block.particles, block.offsets, block.j}; }
+
 /// targets[s][k] = sources[s][j[k]] for the pairs [0, pairs) of S fields, in one loop: j[k]
 /// loaded once for all of them, every pointer in a register.
 template <std::size_t S>
@@ -588,8 +607,8 @@ std::array<double*, 3> size_value_arrays(SweepScratch::Arrays& a, int dimension,
 /// per loop), and with `relative_velocity` dv[d][k] = v_i - v_j.
 template <int D>
 void gather_values(const std::array<const double*, 3>& v, bool relative_velocity, std::span<const double* const> fields,
-                   const PairBlock& block, double* const* values, const std::array<double*, 3>& dv) {
-  const std::uint32_t pairs = block.end(block.last - 1);
+                   const BlockRows& block, double* const* values, const std::array<double*, 3>& dv) {
+  const std::uint32_t pairs = block.pairs();
   const std::uint32_t* __restrict j = block.j;
   for (std::size_t s = 0; s < fields.size(); s += kGatherFields.size()) {
     const double* const* sources = fields.data() + s;
@@ -599,12 +618,13 @@ void gather_values(const std::array<const double*, 3>& v, bool relative_velocity
   if (!relative_velocity) return;
   std::array<double*, D> target;
   for (int d = 0; d < D; ++d) target[d] = dv[d];
-  for (std::size_t i = block.first; i < block.last; ++i) {
+  for (std::size_t b = 0; b < block.count; ++b) {
+    const std::size_t i = block.particle(b);
     std::array<double, D> vi;
     for (int d = 0; d < D; ++d) vi[d] = v[d][i];
-    const std::uint32_t k_end = block.end(i);
+    const std::uint32_t k_end = block.offsets[b + 1];
 #pragma GCC unroll 2
-    for (std::uint32_t k = block.begin(i); k < k_end; ++k) {
+    for (std::uint32_t k = block.offsets[b]; k < k_end; ++k) {
       const std::uint32_t jk = j[k];
       for (int d = 0; d < D; ++d) target[d][k] = vi[d] - v[d][jk];
     }
@@ -646,17 +666,22 @@ void build_records(double* records, std::size_t width, std::size_t persistent, s
 #if defined(SPHLAB_HAVE_AVX2)
 /// Doubles [4 quad, 4 quad + 4) of the records of the pairs' neighbours j[0..3], transposed:
 /// out[c][lane] = record(j[lane])[4 quad + c].
-inline void transpose_records(const double* records, std::size_t width, const std::uint32_t* j, std::size_t quad,
-                              __m256d out[4]) {
-  const double* base = records + 4 * quad;
-  const __m256d a0 = _mm256_load_pd(base + j[0] * width), a1 = _mm256_load_pd(base + j[1] * width),
-                a2 = _mm256_load_pd(base + j[2] * width), a3 = _mm256_load_pd(base + j[3] * width);
-  const __m256d t0 = _mm256_unpacklo_pd(a0, a1), t1 = _mm256_unpackhi_pd(a0, a1);
-  const __m256d t2 = _mm256_unpacklo_pd(a2, a3), t3 = _mm256_unpackhi_pd(a2, a3);
+/// A 4 x 4 block of doubles in four registers, transposed: out[c][r] = in[r][c].
+inline void transpose_lanes(const __m256d in[4], __m256d out[4]) {
+  const __m256d t0 = _mm256_unpacklo_pd(in[0], in[1]), t1 = _mm256_unpackhi_pd(in[0], in[1]);
+  const __m256d t2 = _mm256_unpacklo_pd(in[2], in[3]), t3 = _mm256_unpackhi_pd(in[2], in[3]);
   out[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
   out[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
   out[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
   out[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
+inline void transpose_records(const double* records, std::size_t width, const std::uint32_t* j, std::size_t quad,
+                              __m256d out[4]) {
+  const double* base = records + 4 * quad;
+  const __m256d in[4] = {_mm256_load_pd(base + j[0] * width), _mm256_load_pd(base + j[1] * width),
+                         _mm256_load_pd(base + j[2] * width), _mm256_load_pd(base + j[3] * width)};
+  transpose_lanes(in, out);
 }
 
 /// gather_values from the records (one record of 4 or 8 doubles per particle: with
@@ -664,17 +689,19 @@ inline void transpose_records(const double* records, std::size_t width, const st
 /// groups of four transposed from four records, v_ij = v_i - v_j. A group that runs past the
 /// particle's pairs writes entries the next particle (or the padding) then holds.
 template <int D, bool Velocity, std::size_t Values>
-void gather_records(const double* records, const std::array<const double*, 3>& v, const PairBlock& block,
+void gather_records(const double* records, const std::array<const double*, 3>& v, const BlockRows& block,
                     double* const* targets) {
   constexpr std::size_t width = Values <= 4 ? 4 : 8;
   std::array<double*, Values> out;
   for (std::size_t c = 0; c < Values; ++c) out[c] = targets[c];
-  for (std::size_t i = block.first; i < block.last; ++i) {
+  for (std::size_t b = 0; b < block.count; ++b) {
     __m256d vi[D] = {};
-    if constexpr (Velocity)
+    if constexpr (Velocity) {
+      const std::size_t i = block.particle(b);
       for (int d = 0; d < D; ++d) vi[d] = _mm256_set1_pd(v[d][i]);
-    const std::uint32_t k_end = block.end(i);
-    for (std::uint32_t k = block.begin(i); k < k_end; k += 4) {
+    }
+    const std::uint32_t k_end = block.offsets[b + 1];
+    for (std::uint32_t k = block.offsets[b]; k < k_end; k += 4) {
       __m256d q[4];
       transpose_records(records, width, block.j + k, 0, q);
       for (std::size_t c = 0; c < 4 && c < Values; ++c)
@@ -687,7 +714,7 @@ void gather_records(const double* records, const std::array<const double*, 3>& v
   }
 }
 
-using GatherRecords = void (*)(const double*, const std::array<const double*, 3>&, const PairBlock&, double* const*);
+using GatherRecords = void (*)(const double*, const std::array<const double*, 3>&, const BlockRows&, double* const*);
 
 template <int D, bool Velocity, std::size_t... Values>
 constexpr std::array<GatherRecords, sizeof...(Values)> gather_records_table(std::index_sequence<Values...>) {
@@ -704,6 +731,59 @@ GatherRecords select_gather_records(int dimension, bool velocity, std::size_t va
   return kTable[dimension == 3][velocity][values - 1];
 }
 #endif
+
+/// Per pair k of [0, pairs), record(j[k])[s] += shares[s][k] for the S fields' shares, pair
+/// after pair (records of `width` doubles): sweep_pairs_once's j shares. With AVX2, four pairs
+/// at a time, their shares transposed into four records' rows in registers.
+template <std::size_t S>
+void scatter_shares(const std::uint32_t* __restrict j, std::uint32_t pairs, double* const* shares, double* records,
+                    std::size_t width) {
+  std::uint32_t k = 0;
+#if defined(SPHLAB_HAVE_AVX2)
+  constexpr std::size_t kQuads = (S + 3) / 4;
+  for (; k < pairs; k += 4) {
+    __m256d lanes[4 * kQuads];
+    for (std::size_t s = 0; s < 4 * kQuads; ++s)
+      lanes[s] = s < S ? _mm256_loadu_pd(shares[s] + k) : _mm256_setzero_pd();
+    __m256d rows[kQuads][4];
+    for (std::size_t q = 0; q < kQuads; ++q) transpose_lanes(lanes + 4 * q, rows[q]);
+    const std::uint32_t group = std::min<std::uint32_t>(4, pairs - k);
+    for (std::uint32_t lane = 0; lane < group; ++lane) {  // in pair order: the same j twice adds up
+      double* record = records + std::size_t{j[k + lane]} * width;
+      for (std::size_t q = 0; q < kQuads; ++q)
+        _mm256_store_pd(record + 4 * q, _mm256_add_pd(_mm256_load_pd(record + 4 * q), rows[q][lane]));
+    }
+  }
+#endif
+  for (; k < pairs; ++k) {
+    double* record = records + std::size_t{j[k]} * width;
+    for (std::size_t s = 0; s < S; ++s) record[s] += shares[s][k];
+  }
+}
+
+/// scatter_shares for 1 to 8 fields.
+constexpr std::array kScatterShares{scatter_shares<1>, scatter_shares<2>, scatter_shares<3>, scatter_shares<4>,
+                                    scatter_shares<5>, scatter_shares<6>, scatter_shares<7>, scatter_shares<8>};
+
+/// Per row b of the block and pair k of it, values[s][k] = fields[s][particles[b]] for the S
+/// fields, in groups of four from the row's first pair (a group past the row's end writes
+/// entries of the next row, filled after it, or the padding).
+template <std::size_t S>
+void fill_rows(const double* const* fields, const PairOnceBlock& block, double* const* values) {
+  for (std::size_t b = 0; b < block.count; ++b) {
+    const std::uint32_t begin = block.begin(b), groups_end = begin + ((block.end(b) - begin + 3) & ~3u);
+    for (std::size_t s = 0; s < S; ++s) {
+      const double value = fields[s][block.particles[b]];
+      double* __restrict out = values[s];
+#pragma omp simd
+      for (std::uint32_t k = begin; k < groups_end; ++k) out[k] = value;
+    }
+  }
+}
+
+/// fill_rows for 1 to 8 fields.
+constexpr std::array kFillRows{fill_rows<1>, fill_rows<2>, fill_rows<3>, fill_rows<4>,
+                               fill_rows<5>, fill_rows<6>, fill_rows<7>, fill_rows<8>};
 
 using GatherBlock = std::size_t (*)(const CellGrid&, const std::array<const double*, 3>&, std::size_t, std::size_t,
                                     double, SweepScratch::Arrays&, const std::uint8_t*, std::uint8_t);
@@ -826,14 +906,15 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
       const std::array<double*, 3> dv = size_value_arrays(a, D, relative_velocity, gathered_fields.size(), pairs);
 #if defined(SPHLAB_HAVE_AVX2)
       if (width > 0)
-        select_gather_records(D, relative_velocity, values)(scratch.records.data(), v, block, a.value_targets.data());
+        select_gather_records(D, relative_velocity, values)(scratch.records.data(), v, rows_of(block),
+                                                            a.value_targets.data());
 #endif
       if (width == 0) {
         double* const* fields_out = a.value_targets.data() + velocities;
         if (D == 2)
-          gather_values<2>(v, relative_velocity, gathered_fields, block, fields_out, dv);
+          gather_values<2>(v, relative_velocity, gathered_fields, rows_of(block), fields_out, dv);
         else
-          gather_values<3>(v, relative_velocity, gathered_fields, block, fields_out, dv);
+          gather_values<3>(v, relative_velocity, gathered_fields, rows_of(block), fields_out, dv);
       }
       for (int d = 0; d < D; ++d) {
         block.dx[d] = a.dx[d].data();
@@ -882,13 +963,27 @@ GatherForwardBlock select_gather_forward_block(int dimension, int lanes) {
   }
 }
 
-void sweep_pairs_once(const CellGrid& grid, double radius, std::size_t first_halo, const Kernel& kernel,
-                      SweepScratch& scratch, const std::function<void(const PairOnceBlock&)>& on_block) {
+void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double radius, std::size_t first_halo,
+                      const Kernel& kernel, bool relative_velocity, SweepScratch& scratch,
+                      const std::function<void(const PairOnceBlock&)>& on_block,
+                      std::span<const double* const> gathered_fields, std::span<double* const> shared_fields) {
   const int D = grid.dimension();
   const double radius_sq = radius * radius;
   scratch.per_thread.resize(static_cast<std::size_t>(omp_get_max_threads()));
   const GatherForwardBlock gather = select_gather_forward_block(
       D, scratch.compaction_lanes != 0 ? scratch.compaction_lanes : available_compaction_lanes()[0]);
+  std::array<const double*, 3> v{};
+  if (relative_velocity) v = particles.vector_field(ParticleSet::velocity_names());
+  const std::size_t velocities = relative_velocity ? static_cast<std::size_t>(D) : 0;
+  const std::size_t values = velocities + gathered_fields.size();
+  const std::size_t width = record_width(values, scratch.gather_from_records);
+  const std::size_t binned = grid.sorted().size();
+  if (width > 0) scratch.records.resize(binned * width);
+  if (shared_fields.size() > kScatterShares.size())
+    throw std::invalid_argument("sweep_pairs_once: more than 8 shared fields");
+  const std::size_t share_width = shared_fields.size() <= 4 ? 4 : 8;
+  if (!shared_fields.empty()) scratch.share_records.resize(binned * share_width);
+  const std::size_t share_rows = std::min(first_halo, binned);  // halos' shares are nobody's
   // Strips of reach() cells along the last axis; strip s holds the cell-order positions
   // [start of its first cell, start of the next strip's first cell).
   const int last_axis = D - 1, reach = grid.reach();
@@ -904,6 +999,19 @@ void sweep_pairs_once(const CellGrid& grid, double radius, std::size_t first_hal
 #pragma omp parallel
   {
     SweepScratch::Arrays& a = scratch.per_thread[static_cast<std::size_t>(omp_get_thread_num())];
+    if (width > 0)
+      build_records(scratch.records.data(), width, std::min(particles.persistent_count(), binned), binned,
+                    std::span<const double* const>(v.data(), velocities), gathered_fields);
+    if (!shared_fields.empty()) {
+#pragma omp for schedule(static)
+      for (std::size_t i = 0; i < binned; ++i)
+        std::fill_n(scratch.share_records.data() + i * share_width, share_width, 0.0);
+    }
+    a.gathered.resize(std::max(a.gathered.size(), gathered_fields.size()));
+    a.shares.resize(std::max(a.shares.size(), shared_fields.size()));
+    a.at_i.resize(std::max(a.at_i.size(), gathered_fields.size()));
+    a.at_i_pointers.resize(gathered_fields.size());
+    a.share_pointers.resize(shared_fields.size());
     const auto run_strip = [&](std::ptrdiff_t s) {
       const std::uint32_t strip_end = strip_start(s + 1);
       for (std::uint32_t first = strip_start(s); first < strip_end;) {
@@ -918,11 +1026,56 @@ void sweep_pairs_once(const CellGrid& grid, double radius, std::size_t first_hal
         block.particles = sorted + first;
         block.offsets = a.offsets.data();
         block.j = a.j.data();
-        for (int d = 0; d < D; ++d) block.dx[d] = a.dx[d].data();
+        const std::array<double*, 3> dv = size_value_arrays(a, D, relative_velocity, gathered_fields.size(), pairs);
+#if defined(SPHLAB_HAVE_AVX2)
+        if (width > 0)
+          select_gather_records(D, relative_velocity, values)(scratch.records.data(), v, rows_of(block),
+                                                              a.value_targets.data());
+#endif
+        if (width == 0) {
+          double* const* fields_out = a.value_targets.data() + velocities;
+          if (D == 2)
+            gather_values<2>(v, relative_velocity, gathered_fields, rows_of(block), fields_out, dv);
+          else
+            gather_values<3>(v, relative_velocity, gathered_fields, rows_of(block), fields_out, dv);
+        }
+        for (int d = 0; d < D; ++d) {
+          block.dx[d] = a.dx[d].data();
+          block.dv[d] = dv[d];
+        }
         block.r2 = a.r2.data();
         block.W = a.W.data();
         block.F = a.F.data();
+        const std::size_t padded = pairs + kPairPadding;
+        for (ScratchArray<double>* array : {&a.work, &a.work_j})
+          if (array->size() < padded) array->resize(std::max(padded, 2 * array->size()));
+        block.work = a.work.data();
+        block.work_j = a.work_j.data();
+        block.sources = gathered_fields.data();
+        block.gathered = a.value_targets.data() + velocities;
+        block.gathered_count = gathered_fields.size();
+        for (std::size_t f = 0; f < gathered_fields.size(); ++f) {
+          ScratchArray<double>& at_i = a.at_i[f];
+          if (at_i.size() < padded) at_i.resize(std::max(padded, 2 * at_i.size()));
+          a.at_i_pointers[f] = at_i.data();
+        }
+        for (std::size_t f = 0; f < gathered_fields.size(); f += kFillRows.size())
+          kFillRows[std::min(gathered_fields.size() - f, kFillRows.size()) - 1](gathered_fields.data() + f, block,
+                                                                                a.at_i_pointers.data() + f);
+        block.at_i = a.at_i_pointers.data();
+        for (std::size_t f = 0; f < shared_fields.size(); ++f) {
+          ScratchArray<double>& share = a.shares[f];
+          if (share.size() < padded) share.resize(std::max(padded, 2 * share.size()));
+          std::fill_n(share.data(), pairs, 0.0);
+          a.share_pointers[f] = share.data();
+        }
+        block.share_targets = shared_fields.data();
+        block.shares = a.share_pointers.data();
+        block.share_count = shared_fields.size();
         on_block(block);
+        if (!shared_fields.empty())
+          kScatterShares[shared_fields.size() - 1](block.j, static_cast<std::uint32_t>(pairs), a.share_pointers.data(),
+                                                   scratch.share_records.data(), share_width);
         first = last;
       }
     };
@@ -931,7 +1084,6 @@ void sweep_pairs_once(const CellGrid& grid, double radius, std::size_t first_hal
     // mostly the next strip's, which the same thread runs in the second.
     const auto thread = static_cast<std::size_t>(omp_get_thread_num());
     const auto threads = static_cast<std::size_t>(omp_get_num_threads());
-    const std::size_t binned = grid.sorted().size();
     const auto first_strip_from = [&](std::size_t k) {  // the first strip that starts at k or after
       std::ptrdiff_t s = 0;
       while (s < strips && strip_start(s) < k) ++s;
@@ -942,8 +1094,13 @@ void sweep_pairs_once(const CellGrid& grid, double radius, std::size_t first_hal
     for (std::ptrdiff_t colour = 0; colour < 2; ++colour) {
       for (std::ptrdiff_t s = mine_first; s < mine_last; ++s)
         if (s % 2 == colour) run_strip(s);
-      if (colour == 0) {
 #pragma omp barrier
+    }
+    if (!shared_fields.empty()) {  // j's shares to their fields, after each particle's own sums
+#pragma omp for schedule(static)
+      for (std::size_t i = 0; i < share_rows; ++i) {
+        const double* record = scratch.share_records.data() + i * share_width;
+        for (std::size_t f = 0; f < shared_fields.size(); ++f) shared_fields[f][i] += record[f];
       }
     }
   }

@@ -326,11 +326,17 @@ void SceneResolver::run() {
                       ParamSpec::boolean("flush_subnormals", true,
                                          "flush floating-point values below 2.2e-308 to zero (CPU FTZ/DAZ modes): "
                                          "free speed where a flow at rest breeds such values; false: IEEE gradual "
-                                         "underflow")},
+                                         "underflow"),
+                      ParamSpec::choice("pair_sweep", "auto", {"auto", "each_pair_once", "per_particle"},
+                                        "each_pair_once: every pair evaluated once, its share added to both particles "
+                                        "(fluid with ghost or periodic halos, one process, terms with a once form); "
+                                        "per_particle: every particle sums all its pairs (the same on any rank count); "
+                                        "auto: each pair once where the scene allows it")},
                      r, "/run", issues_, {"time_step", "monitor"});
   if (resolved.value("t_end", json()).is_number()) t_end_ = resolved["t_end"];
   out_["run"] = {{"t_end", resolved.value("t_end", json())},
-                 {"flush_subnormals", resolved.value("flush_subnormals", json())}};
+                 {"flush_subnormals", resolved.value("flush_subnormals", json())},
+                 {"pair_sweep", resolved.value("pair_sweep", json())}};
   out_["run"]["time_step"] = resolve_slot(
       Registry::category("time_step"), r.is_object() && r.contains("time_step") ? &r["time_step"] : nullptr, issues_);
   const json monitor_given = r.is_object() && r.contains("monitor") ? r["monitor"] : json::object();
@@ -477,6 +483,7 @@ void read_typed(Scene& scene) {
   }
   scene.t_end = r["run"]["t_end"];
   scene.flush_subnormals = r["run"]["flush_subnormals"];
+  scene.pair_sweep = r["run"]["pair_sweep"];
   const json& m = r["run"]["monitor"];
   scene.monitor = {m["density_band"], m["speed_factor"], m["energy_rise"], m["action"] == "stop",
                    m["stop_on"].get<std::vector<std::string>>()};

@@ -95,6 +95,14 @@ Simulation::Simulation(Scene scene)
                    "snapshots, surge_front, pressure_probe, wave_gauge, body_force, boundary_force, "
                    "wall_pressure_integral)");
   }
+  for (int stage = 0; stage < kSweepStages; ++stage) {
+    if (rate_stages_[stage].empty() || scene_.pair_sweep == "per_particle") continue;
+    const std::string obstacle = pairs_once_obstacle(stage);
+    once_stages_[stage] = obstacle.empty();
+    if (!obstacle.empty() && scene_.pair_sweep == "each_pair_once")
+      issues.add("/run/pair_sweep", "each_pair_once is not possible here: " + obstacle,
+                 "set run.pair_sweep to auto or per_particle, or change what is named");
+  }
   issues.throw_if_any();
   // The whole process's threads, for every simulation after this one too (run.flush_subnormals).
   set_flush_subnormals(scene_.flush_subnormals);
@@ -321,6 +329,67 @@ void Simulation::sweep(const std::vector<PairTerm*>& terms) {
   for (int k = 0; k < kPersistentKinds; ++k) sweep_kind(static_cast<Kind>(k), terms, {});
 }
 
+std::string Simulation::pairs_once_obstacle(int stage) const {
+  if (communicator_.distributed())
+    return "the run is on " + std::to_string(communicator_.size()) +
+           " ranks (the sums over halos would come in another order on another rank count)";
+  if (boundary_ && boundary_->wall_particles().layers > 0)
+    return "boundary '" + scene_.model("boundary").type + "' has wall particles (terms act on them too)";
+  for (std::size_t t = 0; t < rate_terms_.size(); ++t) {
+    const PairTerm& term = *rate_terms_[t];
+    if (static_cast<int>(term.stage()) != stage) continue;
+    if (!term.accumulates_pairs_once())
+      return "the term at " + rate_term_slots_[t] +
+             " has no each-pair-once form, or its options rule it out (a corrected gradient L_i grad W_ij is not "
+             "symmetric)";
+    for (int k = 0; k < kPersistentKinds; ++k)
+      if (!term.reads_from(static_cast<Kind>(k)))
+        return "the term at " + rate_term_slots_[t] + " reads some kinds of neighbours only";
+  }
+  return {};
+}
+
+std::string Simulation::pair_sweep_description() const {
+  if (pairs_once()) return "each_pair_once";
+  if (scene_.pair_sweep == "per_particle" || rate_stages_[static_cast<int>(SweepStage::rates)].empty())
+    return "per_particle";
+  return "per_particle (" + pairs_once_obstacle(static_cast<int>(SweepStage::rates)) + ")";
+}
+
+void Simulation::sweep_once(const std::vector<PairTerm*>& terms) {
+  if (terms.empty()) return;
+  for (PairTerm* term : terms) term->prepare(SweepView{particles_, *kernel_, *eos_, grid_, dt_});
+  bool relative_velocity = false;
+  std::vector<const double*>& gathered = gathered_fields_;  // each field once, whichever terms read it
+  std::vector<double*>& shared = shared_fields_;
+  gathered.clear();
+  shared.clear();
+  for (const PairTerm* term : terms) {
+    relative_velocity |= term->needs_relative_velocity();
+    auto names = once_field_names_.find(term);  // asked once per term: no allocation per step
+    if (names == once_field_names_.end())
+      names = once_field_names_
+                  .emplace(term, OnceFieldNames{term->pairs_once_neighbour_fields(),
+                                                term->shared_fields(particles_.dimension())})
+                  .first;
+    for (const auto& name : names->second.neighbours) {
+      const double* field = particles_.field(name);
+      if (std::find(gathered.begin(), gathered.end(), field) == gathered.end()) gathered.push_back(field);
+    }
+    for (const auto& name : names->second.shared) {
+      double* field = particles_.field(name);
+      if (std::find(shared.begin(), shared.end(), field) == shared.end()) shared.push_back(field);
+    }
+  }
+  sweep_pairs_once(
+      grid_, particles_, scene_.context.support_radius, particles_.persistent_count(), *kernel_, relative_velocity,
+      sweep_scratch_,
+      [&](const PairOnceBlock& block) {
+        for (const PairTerm* term : terms) term->accumulate_once(block);
+      },
+      gathered, shared);
+}
+
 void Simulation::sweep_kind(Kind kind, const std::vector<PairTerm*>& terms, SourceFilter source) {
   std::vector<const PairTerm*>& acting = acting_terms_;  // reused: no allocation per sweep
   acting.clear();
@@ -364,7 +433,10 @@ void Simulation::sweep_kind(Kind kind, const std::vector<PairTerm*>& terms, Sour
 }
 
 void Simulation::run_stage(SweepStage stage) {
-  sweep(rate_stages_[static_cast<int>(stage)]);
+  if (once_stages_[static_cast<int>(stage)])
+    sweep_once(rate_stages_[static_cast<int>(stage)]);
+  else
+    sweep(rate_stages_[static_cast<int>(stage)]);
   // What the stage wrote on the persistent particles, later stages read of halo neighbours.
   const auto& provided = provided_fields_[static_cast<int>(stage)];
   for (const auto& field : provided) particles_.copy_to_halos(field);

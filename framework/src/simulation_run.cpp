@@ -211,6 +211,7 @@ RunSummary Simulation::run(const RunOptions& options) {
   write_file_atomic(scene_.context.output_dir / "escaped_particles.csv", escapes_csv());
   if (escaped_total_ > 0)
     spdlog::warn("{} fluid particles left the domain and were removed (escaped_particles.csv)", escaped_total_);
+  stability["pair_sweep"] = pair_sweep_description();
   stability["steps"] = steps_;
   stability["time"] = time_;
   stability["wall_seconds"] = summary.wall_seconds;
@@ -260,7 +261,8 @@ json Simulation::composition() const {
                   {"courant_number", time_step_->nominal_dt() * c.c0 / c.h},
                   {"stable_dt_acoustic_0.4h_over_c0", dt_acoustic},
                   {"stable_dt_force_0.25sqrt_h_over_g", std::isfinite(dt_force) ? json(dt_force) : json(nullptr)},
-                  {"memory_estimate_bytes", estimate_memory_bytes(c)}};
+                  {"memory_estimate_bytes", estimate_memory_bytes(c)},
+                  {"pair_sweep", pair_sweep_description()}};
   return {{"sphlab_version", kVersion},
           {"scene", scene_.name},
           {"source", scene_.source},

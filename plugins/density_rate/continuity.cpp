@@ -19,6 +19,22 @@ class Continuity : public PairTerm {
     drho_ = view.particles.field("drho");
     correction_.prepare(view.particles);
   }
+  bool accumulates_pairs_once() const override { return !correction_.enabled; }
+  std::vector<std::string> pairs_once_neighbour_fields() const override { return {"volume", "rho"}; }
+  std::vector<std::string> shared_fields(int) const override { return {"drho"}; }
+  /// j's share by symmetry (v_ji . grad_j W_ji = v_ij . grad_i W_ij).
+  void accumulate_once(const PairOnceBlock& block) const override {
+    const PairFields& f = fields_;
+    const double *volume_i = block.at_rows(f.volume), *volume_j = block.at_neighbours(f.volume),
+                 *rho_j = block.at_neighbours(f.rho), *F = block.F;
+    with_dimension(block.dimension, [&](auto dim) {
+      constexpr int D = decltype(dim)::value;
+      add_symmetric(block, f.rho, drho_, block.shares_of(drho_), [&](std::uint32_t k) {
+        const double g = pair_dot<D>(block.dv, block.dx, k) * F[k];
+        return PairWeights{volume_j[k] * g, rho_j[k] * volume_i[k] * g};
+      });
+    });
+  }
   void accumulate(const PairBlock& block) const override {
     const PairFields& f = fields_;
     const double *volume_j = block.at_neighbours(f.volume), *F = block.F;

@@ -23,6 +23,22 @@ class SymmetricPressureGradient : public PairTerm {
     a_ = particles.vector_field(ParticleSet::acceleration_names());
     correction_.prepare(particles);
   }
+  bool accumulates_pairs_once() const override { return !correction_.enabled; }
+  std::vector<std::string> shared_fields(int dimension) const override {
+    return component_names(ParticleSet::acceleration_names(), dimension);
+  }
+  /// j's share by Newton's third law (grad_j W_ji = -grad_i W_ij).
+  void accumulate_once(const PairOnceBlock& block) const override {
+    const double *mass_i = block.at_rows(mass_), *p_over_rho2_i = block.at_rows(p_over_rho2_);
+    const double *mass_j = block.at_neighbours(mass_), *p_over_rho2_j = block.at_neighbours(p_over_rho2_), *F = block.F;
+    with_dimension(block.dimension, [&](auto dim) {
+      add_antisymmetric<decltype(dim)::value>(block, block.dx, -1.0, a_, vector_shares(block, a_),
+                                              [&](std::uint32_t k) {
+                                                const double g = (p_over_rho2_i[k] + p_over_rho2_j[k]) * F[k];
+                                                return PairWeights{mass_j[k] * g, mass_i[k] * g};
+                                              });
+    });
+  }
   void accumulate(const PairBlock& block) const override {
     const double *p_over_rho2 = p_over_rho2_, *F = block.F;
     const double *mass_j = block.at_neighbours(mass_), *p_over_rho2_j = block.at_neighbours(p_over_rho2_);

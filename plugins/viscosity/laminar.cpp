@@ -18,6 +18,26 @@ class Laminar : public PairTerm {
     fields_ = PairFields(view.particles);
     a_ = view.particles.vector_field(ParticleSet::acceleration_names());
   }
+  bool accumulates_pairs_once() const override { return true; }
+  std::vector<std::string> pairs_once_neighbour_fields() const override { return {"mass", "rho"}; }
+  std::vector<std::string> shared_fields(int dimension) const override {
+    return component_names(ParticleSet::acceleration_names(), dimension);
+  }
+  /// j's share by symmetry (the pair factor is symmetric, v_ji = -v_ij).
+  void accumulate_once(const PairOnceBlock& block) const override {
+    const double *r2 = block.r2, *F = block.F;
+    const double *mass_i = block.at_rows(fields_.mass), *rho_i = block.at_rows(fields_.rho);
+    const double *mass_j = block.at_neighbours(fields_.mass), *rho_j = block.at_neighbours(fields_.rho);
+    const bool morris = morris_;
+    const double nu = nu_, eta2 = eta2_;
+    with_dimension(block.dimension, [&](auto dim) {
+      add_antisymmetric<decltype(dim)::value>(block, block.dv, 1.0, a_, vector_shares(block, a_), [&](std::uint32_t k) {
+        const double density = morris ? (rho_i[k] * rho_j[k]) / (rho_i[k] + rho_j[k]) : 0.25 * (rho_i[k] + rho_j[k]);
+        const double g = nu * F[k] * r2[k] / ((r2[k] + eta2) * density);
+        return PairWeights{mass_j[k] * g, mass_i[k] * g};
+      });
+    });
+  }
   void accumulate(const PairBlock& block) const override {
     const double *rho = fields_.rho, *mass = fields_.mass, *r2 = block.r2, *F = block.F;
     const std::uint32_t* jj = block.j;

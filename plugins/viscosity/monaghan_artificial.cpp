@@ -21,6 +21,30 @@ class MonaghanArtificial : public PairTerm {
     a_ = view.particles.vector_field(ParticleSet::acceleration_names());
     correction_.prepare(view.particles);
   }
+  bool accumulates_pairs_once() const override { return !correction_.enabled; }
+  std::vector<std::string> shared_fields(int dimension) const override {
+    return component_names(ParticleSet::acceleration_names(), dimension);
+  }
+  /// j's share by Newton's third law (Pi_ij = Pi_ji, grad_j W_ji = -grad_i W_ij).
+  void accumulate_once(const PairOnceBlock& block) const override {
+    const PairFields& f = fields_;
+    const double eta2 = 0.01 * h_ * h_, h = h_, alpha = alpha_, beta = beta_;
+    const double *r2 = block.r2, *F = block.F;
+    const double *mass_i = block.at_rows(f.mass), *rho_i = block.at_rows(f.rho), *c_i = block.at_rows(c_);
+    const double *mass_j = block.at_neighbours(f.mass), *rho_j = block.at_neighbours(f.rho),
+                 *c_j = block.at_neighbours(c_);
+    with_dimension(block.dimension, [&](auto dim) {
+      constexpr int D = decltype(dim)::value;
+      add_antisymmetric<D>(block, block.dx, -1.0, a_, vector_shares(block, a_), [&](std::uint32_t k) {
+        const double v_dot_x = pair_dot<D>(block.dv, block.dx, k);
+        const double q2 = r2[k] + eta2, hv = h * v_dot_x;
+        const double pi_ij =
+            hv * (-alpha * 0.5 * (c_i[k] + c_j[k]) * q2 + beta * hv) / (q2 * q2 * 0.5 * (rho_i[k] + rho_j[k]));
+        const double g = v_dot_x < 0 ? pi_ij * F[k] : 0.0;  // approaching pairs only
+        return PairWeights{mass_j[k] * g, mass_i[k] * g};
+      });
+    });
+  }
   void accumulate(const PairBlock& block) const override {
     const PairFields& f = fields_;
     const double eta2 = 0.01 * h_ * h_, h = h_, alpha = alpha_, beta = beta_;

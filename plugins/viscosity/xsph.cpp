@@ -19,6 +19,35 @@ class Xsph : public PositionCorrectionTerm {
     fields_ = PairFields(view.particles);
     correction_ = view.particles.vector_field(ParticleSet::position_correction_names());
   }
+  bool accumulates_pairs_once() const override { return true; }
+  std::vector<std::string> shared_fields(int dimension) const override {
+    return component_names(ParticleSet::position_correction_names(), dimension);
+  }
+  std::vector<std::string> pairs_once_neighbour_fields() const override {
+    return pair_mean_ ? std::vector<std::string>{"mass", "rho"} : std::vector<std::string>{"volume"};
+  }
+  /// j's share by symmetry (v_ji = -v_ij, W_ji = W_ij).
+  void accumulate_once(const PairOnceBlock& block) const override {
+    const PairFields& f = fields_;
+    const double* W = block.W;
+    const std::array<double*, 3> shares = vector_shares(block, correction_);
+    with_dimension(block.dimension, [&](auto dim) {
+      constexpr int D = decltype(dim)::value;
+      if (pair_mean_) {
+        const double *mass_i = block.at_rows(f.mass), *rho_i = block.at_rows(f.rho);
+        const double *mass_j = block.at_neighbours(f.mass), *rho_j = block.at_neighbours(f.rho);
+        add_antisymmetric<D>(block, block.dv, -epsilon_, correction_, shares, [&](std::uint32_t k) {
+          const double g = W[k] / (0.5 * (rho_i[k] + rho_j[k]));
+          return PairWeights{mass_j[k] * g, mass_i[k] * g};
+        });
+      } else {
+        const double *volume_i = block.at_rows(f.volume), *volume_j = block.at_neighbours(f.volume);
+        add_antisymmetric<D>(block, block.dv, -epsilon_, correction_, shares, [&](std::uint32_t k) {
+          return PairWeights{volume_j[k] * W[k], volume_i[k] * W[k]};
+        });
+      }
+    });
+  }
   void accumulate(const PairBlock& block) const override {
     const PairFields& f = fields_;
     const bool pair_mean = pair_mean_;

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -143,6 +144,26 @@ class PairTerm : public Plugin {
   virtual void prepare(const SweepView& view) = 0;
   /// Adds the term for the block's particles; writes only their rows.
   virtual void accumulate(const PairBlock& block) const = 0;
+
+  // Each pair once (run.pair_sweep): a term whose pair contribution to j follows from the one
+  // to i (a symmetric pair value, or grad_j W_ji = -grad_i W_ij) may offer a second form that
+  // sees each pair once and adds to both particles.
+  /// Whether accumulate_once() serves this term as configured (false where the term's pair
+  /// value is not symmetric, a corrected gradient L_i grad W_ij, say).
+  virtual bool accumulates_pairs_once() const { return false; }
+  /// The fields at j the once form reads (neighbour_fields() unless it reads more).
+  virtual std::vector<std::string> pairs_once_neighbour_fields() const { return neighbour_fields(); }
+  /// The fields the once form adds j's shares to (PairOnceBlock::shares_of).
+  virtual std::vector<std::string> shared_fields(int dimension) const {
+    (void)dimension;
+    return {};
+  }
+  /// Adds, for every pair of the block, the term's contribution to the row of i (the row's
+  /// particle) and j's to shares_of(field). Called only where accumulates_pairs_once().
+  virtual void accumulate_once(const PairOnceBlock& block) const {
+    (void)block;
+    throw std::logic_error("PairTerm::accumulate_once called on a term without accumulates_pairs_once()");
+  }
 };
 
 /// What a boundary model needs of wall particles: none (ghost or force walls), or layers of

@@ -94,6 +94,14 @@ class CellGrid {
   std::array<std::vector<double>, 3> sorted_x_;
 };
 
+/// The per-pair values gathered[s] of the field sources[s] == field (a sweep's gathered fields).
+inline const double* gathered_values(const double* const* sources, const double* const* gathered, std::size_t count,
+                                     const double* field) {
+  for (std::size_t s = 0; s < count; ++s)
+    if (sources[s] == field) return gathered[s];
+  throw std::logic_error("at_neighbours: a field the sweep did not gather (see PairTerm::neighbour_fields())");
+}
+
 /// The in-support neighbours of the particles [first, last), in compressed rows:
 /// pairs [begin(i), end(i)) belong to particle i. Per pair k: j[k] (never i), x_ij = x_i -
 /// x_j in dx[d][k], r2[k] = |x_ij|^2, W[k] = W(r_ij, h), F[k] = (dW/dr)/r, so that
@@ -127,9 +135,7 @@ struct PairBlock {
   /// without gathers); `field` must be one the sweep was asked to gather
   /// (PairTerm::neighbour_fields()).
   const double* at_neighbours(const double* field) const {
-    for (std::size_t s = 0; s < gathered_count; ++s)
-      if (sources[s] == field) return gathered[s];
-    throw std::logic_error("PairBlock::at_neighbours: a field the sweep did not gather (see neighbour_fields())");
+    return gathered_values(sources, gathered, gathered_count, field);
   }
 };
 
@@ -154,8 +160,12 @@ struct SweepScratch {
     ScratchArray<std::uint32_t> kept;   ///< the scalar compaction's (compaction_lanes 1)
     ScratchArray<double> candidate_r2;  ///< the same
     std::array<ScratchArray<double>, 3> dx, dv;
-    ScratchArray<double> r2, W, F, work;
+    ScratchArray<double> r2, W, F, work, work_j;
     std::vector<ScratchArray<double>> gathered;
+    std::vector<ScratchArray<double>> shares;  ///< sweep_pairs_once's j shares
+    ScratchArray<double*> share_pointers;
+    std::vector<ScratchArray<double>> at_i;  ///< sweep_pairs_once's gathered fields at each pair's i
+    ScratchArray<double*> at_i_pointers;
     /// Where each gathered value goes: v_ij's components (when asked for), then the fields.
     ScratchArray<double*> value_targets;
   };
@@ -164,6 +174,9 @@ struct SweepScratch {
   /// 4 or 8 doubles per particle (v's components when v_ij is asked for, then the gathered
   /// fields), rebuilt by each sweep that gathers from records.
   ScratchArray<double> records;
+  /// sweep_pairs_once's sums of j's shares, one record of 4 or 8 doubles per particle (one
+  /// cache line per j instead of one per shared field), added to the fields after the sweep.
+  ScratchArray<double> share_records;
   /// The blocks [front, back) a thread has still to take, packed front | back << 32 (one
   /// cache line each): sweep_pairs' work sharing.
   struct alignas(kCacheLineBytes) BlockRange {
@@ -219,19 +232,49 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
                  std::span<const double* const> gathered_fields = {});
 
 /// A block of sweep_pairs_once(): consecutive particles of the cell order, each with the pairs
-/// it is the first of. Pairs [offsets[b], offsets[b + 1]) belong to particles[b]; per pair k
-/// as in a PairBlock: j[k], x_ij in dx, r2, W and F (kPairPadding readable entries past the
-/// last pair). Valid only during the call it is passed to.
+/// it is the first of. Pairs [begin(b), end(b)) belong to particles[b] (its "row" b); per
+/// pair k as in a PairBlock: j[k], x_ij in dx, r2, W and F, v_ij in dv when asked for, the
+/// gathered fields at j (at_neighbours) and at i (at_rows: the row's value at each of its
+/// pairs, so that a loop over all the block's pairs reads both unit-stride), kPairPadding
+/// readable entries past the last pair.
+/// j's shares: shares_of(field)[k] starts at 0 for every pair; after the block's call the
+/// sweep adds it to field[j[k]], pair after pair. Valid only during the call it is passed to.
 struct PairOnceBlock {
   int dimension = 2;
   std::size_t count = 0;
   const std::uint32_t* particles = nullptr;
-  const std::uint32_t* offsets = nullptr;
+  const std::uint32_t* offsets = nullptr;  ///< count + 1 entries, offsets[0] = 0
   const std::uint32_t* j = nullptr;
   std::array<const double*, 3> dx{};
+  std::array<const double*, 3> dv{};  ///< null unless the sweep was asked for v_ij
   const double* r2 = nullptr;
   const double* W = nullptr;
   const double* F = nullptr;
+  /// Two values per pair free for a term during its call (i's and j's per-pair weights).
+  double* work = nullptr;
+  double* work_j = nullptr;
+  const double* const* sources = nullptr;  ///< the gathered fields (as PairBlock's)
+  const double* const* gathered = nullptr;
+  const double* const* at_i = nullptr;  ///< at_i[s][k] = sources[s][i] for pair k of row i
+  std::size_t gathered_count = 0;
+  double* const* share_targets = nullptr;  ///< the fields j's shares go to
+  double* const* shares = nullptr;         ///< shares[s][k]: pair k's share of share_targets[s]
+  std::size_t share_count = 0;
+  std::uint32_t begin(std::size_t b) const { return offsets[b]; }
+  std::uint32_t end(std::size_t b) const { return offsets[b + 1]; }
+  const double* at_neighbours(const double* field) const {
+    return gathered_values(sources, gathered, gathered_count, field);
+  }
+  /// field[i] of each pair's row particle i, per pair (a gathered field).
+  const double* at_rows(const double* field) const { return gathered_values(sources, at_i, gathered_count, field); }
+  /// j's shares of `field`, one per pair (add to them for the block's pairs only); `field`
+  /// must be one the sweep was given to share.
+  double* shares_of(const double* field) const {
+    for (std::size_t s = 0; s < share_count; ++s)
+      if (share_targets[s] == field) return shares[s];
+    throw std::logic_error(
+        "PairOnceBlock::shares_of: a field the sweep does not share (see PairTerm::shared_fields())");
+  }
 };
 
 /// Every pair of binned particles closer than `radius` once, except pairs of two particles
@@ -245,7 +288,12 @@ struct PairOnceBlock {
 /// j), and every particle sees the blocks that hold it in one order whatever the thread
 /// count: on_block may add to the rows of i and of j. `radius`: at most the one the grid was
 /// configured with (its stencil reaches no farther), as for sweep_pairs.
-void sweep_pairs_once(const CellGrid& grid, double radius, std::size_t first_halo, const Kernel& kernel,
-                      SweepScratch& scratch, const std::function<void(const PairOnceBlock&)>& on_block);
+/// With `relative_velocity`, dv is filled; each of `gathered_fields` is gathered per pair (as
+/// by sweep_pairs); each of `shared_fields` gets a share array per block, added to it at j
+/// after on_block (rows of halos included).
+void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double radius, std::size_t first_halo,
+                      const Kernel& kernel, bool relative_velocity, SweepScratch& scratch,
+                      const std::function<void(const PairOnceBlock&)>& on_block,
+                      std::span<const double* const> gathered_fields = {}, std::span<double* const> shared_fields = {});
 
 }  // namespace sphlab

@@ -166,6 +166,73 @@ double weighted_total(const PairBlock& block, std::uint32_t begin, std::uint32_t
   return lane_total(begin, end, pair_weights(block, begin, end, weight));
 }
 
+/// What pair k of a PairOnceBlock adds, weighted, to its row's particle i and to j.
+struct PairWeights {
+  double i, j;
+};
+
+/// Each pair once, a term sum_j w c_ij of a pair vector that changes sign with the pair (x_ij,
+/// v_ij: c_ji = -c_ij) in `components`, (w_i, w_j) = weight(k): adds scale sum_k w_i(k) c_k
+/// to the row of each row particle i of `target`, and scale w_j(k) c_ji to j's `shares`
+/// (PairOnceBlock::shares_of the target's components). The weights in one loop over all the
+/// block's pairs (weight reads the block's per-pair arrays only: at_rows for i's values),
+/// rounded up to whole groups of four (the padding), then i's sums row by row as
+/// weighted_sum's (lane_sum).
+template <int D, class Weight>
+void add_antisymmetric(const PairOnceBlock& block, const std::array<const double*, 3>& components, double scale,
+                       const std::array<double*, 3>& target, const std::array<double*, 3>& shares, Weight&& weight) {
+  double* __restrict wi = block.work;
+  std::array<double*, D> share;
+  std::array<const double*, D> c;
+  for (int d = 0; d < D; ++d) {
+    share[d] = shares[d];
+    c[d] = components[d];
+  }
+  const std::uint32_t pairs = lane_groups_end(0, block.end(block.count - 1));
+#pragma omp simd
+  for (std::uint32_t k = 0; k < pairs; ++k) {
+    const PairWeights w = weight(k);
+    wi[k] = w.i;
+    for (int d = 0; d < D; ++d) share[d][k] -= scale * w.j * c[d][k];
+  }
+  for (std::size_t b = 0; b < block.count; ++b)
+    add_to_row<D>(target, block.particles[b], scale * lane_sum<D>(components, block.begin(b), block.end(b), wi));
+}
+
+/// Each pair once, a term sum_j w of a pair value that is the same seen from both particles,
+/// (w_i, w_j) = weight(k): adds row_factor[k at the row] sum_k w_i(k) to target[i] for each
+/// row particle i (row_factor null: 1), and w_j(k) to j's `shares`; loops as add_antisymmetric.
+template <class Weight>
+void add_symmetric(const PairOnceBlock& block, const double* row_factor, double* target, double* shares,
+                   Weight&& weight) {
+  double* __restrict wi = block.work;
+  double* __restrict share = shares;
+  const std::uint32_t pairs = lane_groups_end(0, block.end(block.count - 1));
+#pragma omp simd
+  for (std::uint32_t k = 0; k < pairs; ++k) {
+    const PairWeights w = weight(k);
+    wi[k] = w.i;
+    share[k] += w.j;
+  }
+  for (std::size_t b = 0; b < block.count; ++b) {
+    const std::size_t i = block.particles[b];
+    const double total = lane_total(block.begin(b), block.end(b), wi);
+    target[i] += row_factor != nullptr ? row_factor[i] * total : total;
+  }
+}
+
+/// The first `dimension` of a vector field's component names (ParticleSet::acceleration_names()).
+inline std::vector<std::string> component_names(const std::array<std::string, 3>& names, int dimension) {
+  return {names.begin(), names.begin() + dimension};
+}
+
+/// shares_of() of each component of a vector field.
+inline std::array<double*, 3> vector_shares(const PairOnceBlock& block, const std::array<double*, 3>& field) {
+  std::array<double*, 3> shares{};
+  for (int d = 0; d < block.dimension; ++d) shares[d] = block.shares_of(field[d]);
+  return shares;
+}
+
 /// Option of the terms that can use the kernel gradient correction (plugin
 /// kernel_gradient_correction): grad W_ij replaced by L_i grad W_ij.
 inline ParamSpec corrected_gradient_param() {

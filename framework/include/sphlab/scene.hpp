@@ -49,6 +49,8 @@ struct Scene {
   std::vector<FluidBlock> fluid;
   double t_end = 0;              ///< [s]
   bool flush_subnormals = true;  ///< run.flush_subnormals (set_flush_subnormals)
+  /// run.pair_sweep: "auto", "each_pair_once" or "per_particle" (Simulation::pairs_once()).
+  std::string pair_sweep = "auto";
   MonitorSettings monitor;
   std::optional<std::string> output_folder;  ///< output.folder (null: results/NAME)
   double checkpoint_every = 0;               ///< [s]; 0: at the end and on signals only

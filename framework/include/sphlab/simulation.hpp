@@ -105,6 +105,11 @@ class Simulation : private Stepper {
   /// Runs the given terms: prepare() each, then one neighbour sweep per persistent kind with
   /// the terms that act on it.
   void sweep(const std::vector<PairTerm*>& terms);
+  /// Runs the given terms as sweep() does, each pair once (sweep_pairs_once: every particle
+  /// binned, the terms' once forms, j's shares scattered).
+  void sweep_once(const std::vector<PairTerm*>& terms);
+  /// Why the terms of `stage` cannot run each pair once in this run; empty when they can.
+  std::string pairs_once_obstacle(int stage) const;
   /// The rate terms of one stage (sweep()), then their provided fields copied to the halos.
   void run_stage(SweepStage stage);
   /// One neighbour sweep over `kind`'s particles with the (prepared) terms acting on it; with
@@ -174,6 +179,11 @@ class Simulation : private Stepper {
 
   /// The composed solver: each slot's plugin and parameters, and the derived values.
   json composition() const;
+  /// Whether the rate terms' sweep (SweepStage::rates) evaluates each pair once
+  /// (run.pair_sweep; docs/architecture.md).
+  bool pairs_once() const { return once_stages_[static_cast<int>(SweepStage::rates)]; }
+  /// "each_pair_once", or "per_particle" with the reason where the scene asked for auto.
+  std::string pair_sweep_description() const;
 
  private:
   // Stepper: what the integrator sees.
@@ -239,6 +249,14 @@ class Simulation : private Stepper {
   std::vector<const PairTerm*> acting_terms_;   ///< scratch of sweep(): the terms acting on one kind
   std::vector<const double*> gathered_fields_;  ///< scratch of sweep(): the fields its terms read at j
   std::map<const PairTerm*, std::vector<std::string>> neighbour_field_names_;  ///< PairTerm::neighbour_fields()
+  /// Per stage: whether its sweep evaluates each pair once (run.pair_sweep).
+  std::array<bool, kSweepStages> once_stages_{};
+  /// The once forms' neighbour and shared fields of each term (asked once per term).
+  struct OnceFieldNames {
+    std::vector<std::string> neighbours, shared;
+  };
+  std::map<const PairTerm*, OnceFieldNames> once_field_names_;
+  std::vector<double*> shared_fields_;  ///< scratch of sweep_once(): the fields j's shares go to
   std::unique_ptr<Boundary> boundary_;
   std::vector<std::unique_ptr<Shape>> solids_;
   std::vector<std::unique_ptr<Shape>> fluid_regions_;  ///< per fluid block, null where it has none

@@ -1,0 +1,152 @@
+// run.pair_sweep: the rate terms evaluated each pair once (sweep_pairs_once, the terms' once
+// forms, j's shares scattered) against every particle summing all its pairs, on the same
+// state; each pair once bit-identical on 1 and 2 threads; where it cannot run, auto falls back
+// and each_pair_once is refused naming /run/pair_sweep.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "helpers.hpp"
+#include "sphlab/diagnostics.hpp"
+
+using namespace sphlab;
+
+namespace {
+
+std::unique_ptr<Simulation> make_simulation(json raw, const std::string& pair_sweep) {
+  raw["run"]["pair_sweep"] = pair_sweep;
+  auto simulation = std::make_unique<Simulation>(resolve_scene(raw));
+  simulation->initialise();
+  return simulation;
+}
+
+json shipped_scene(const std::string& name) {
+  return json::parse(test::read_text(std::filesystem::path(SPHLAB_SOURCE_DIR) / "scenes" / name));
+}
+
+/// The fields the rate terms write, by name, on the persistent particles.
+std::vector<std::string> rate_field_names(const ParticleSet& p) {
+  std::vector<std::string> names = {"drho"};
+  for (int d = 0; d < p.dimension(); ++d) {
+    names.push_back(ParticleSet::acceleration_names()[d]);
+    if (p.has_field(ParticleSet::position_correction_names()[d]))
+      names.push_back(ParticleSet::position_correction_names()[d]);
+  }
+  return names;
+}
+
+/// Advances a per-particle run `steps` steps (so that the flow moves), copies its particles into
+/// an each-pair-once run of the same scene, evaluates the rates in both and returns, per rate
+/// field, the largest difference over the field's largest magnitude.
+std::map<std::string, double> once_against_per_particle(const json& raw, int steps) {
+  auto per_particle = make_simulation(raw, "per_particle");
+  auto once = make_simulation(raw, "each_pair_once");
+  REQUIRE(!per_particle->pairs_once());
+  REQUIRE(once->pairs_once());
+  for (int k = 0; k < steps; ++k) per_particle->advance();
+  const ParticleSet& from = per_particle->particles();
+  ParticleSet& to = once->particles();
+  REQUIRE(to.persistent_count() == from.persistent_count());
+  for (const std::string& name : from.field_names())
+    std::copy_n(from.field(name), from.persistent_count(), to.field(name));
+  std::map<std::string, double> differences;
+  for (Simulation* s : {per_particle.get(), once.get()}) {
+    s->refresh();
+    s->compute_rates();
+  }
+  for (const std::string& name : rate_field_names(from)) {
+    const double *expected = per_particle->particles().field(name), *actual = once->particles().field(name);
+    double largest = 0, difference = 0;
+    for (std::size_t i = 0; i < from.fluid_count(); ++i) {
+      largest = std::max(largest, std::abs(expected[i]));
+      difference = std::max(difference, std::abs(actual[i] - expected[i]));
+    }
+    INFO(name);
+    REQUIRE(largest > 0);  // the comparison is not of zeros
+    differences[name] = difference / largest;
+  }
+  return differences;
+}
+
+void check_agreement(const json& raw, int steps) {
+  for (const auto& [name, difference] : once_against_per_particle(raw, steps)) {
+    INFO(name << ": " << difference);
+    CHECK(difference <= 1e-12);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("each pair once gives the per-particle rates of the paper's dam break (ghost walls, XSPH)") {
+  check_agreement(shipped_scene("dam_break_paper_800_alpha0.06.json"), 300);
+}
+
+TEST_CASE("each pair once gives the per-particle rates with Monaghan's beta term and XSPH's pair mean density") {
+  json raw = shipped_scene("dam_break_paper_800_alpha0.06.json");
+  raw["models"]["viscosity"] = json::parse(
+      R"([{"type": "monaghan_artificial", "alpha": 0.1, "beta": 0.2}, {"type": "xsph", "density": "pair_mean"}])");
+  check_agreement(raw, 300);
+}
+
+TEST_CASE("each pair once gives the per-particle rates in 3D") {
+  const json raw = json::parse(R"({
+    "name": "once_3d", "dimension": 3,
+    "domain": {"min": [0, 0, 0], "max": [0.6, 0.5, 0.3], "walls": ["left", "right", "bottom", "back", "front"]},
+    "fluid": [{"min": [0, 0, 0], "max": [0.2, 0.3, 0.3], "spacing": 0.025}],
+    "models": {"viscosity": [{"type": "monaghan_artificial", "alpha": 0.06}, {"type": "xsph"}]},
+    "run": {"t_end": 1, "time_step": {"type": "fixed", "dt": 1e-4}}})");
+  check_agreement(raw, 200);
+}
+
+TEST_CASE("each pair once gives the per-particle rates with periodic images and laminar viscosity") {
+  for (const char* form : {"morris", "lo_shao"}) {
+    INFO(form);
+    json raw = shipped_scene("taylor_green_re100.json");
+    for (auto& model : raw["models"]["viscosity"])
+      if (model.is_object() && model["type"] == "laminar") model["form"] = form;
+    check_agreement(raw, 20);
+  }
+}
+
+TEST_CASE("each pair once is bit-identical on 1 and 2 threads", "[threads]") {
+  const json raw = shipped_scene("dam_break_paper_800_alpha0.06.json");
+  std::vector<std::vector<double>> fields[2];
+  for (int threads = 1; threads <= 2; ++threads) {
+    const test::ScopedThreads team(threads);
+    auto s = make_simulation(raw, "each_pair_once");
+    for (int k = 0; k < 200; ++k) s->advance();
+    const ParticleSet& p = s->particles();
+    for (const std::string& name : p.field_names())
+      fields[threads - 1].emplace_back(p.field(name), p.field(name) + p.persistent_count());
+  }
+  CHECK(fields[0] == fields[1]);
+}
+
+TEST_CASE("auto falls back to the per-particle sweep where each pair once cannot run, each_pair_once is refused") {
+  json walls = shipped_scene("dam_break_paper_800_alpha0.06.json");
+  walls["models"]["boundary"] = "dynamic_particles";
+  json corrected = shipped_scene("dam_break_paper_800_alpha0.06.json");
+  corrected["models"]["pressure_gradient"] = {{"type", "symmetric"}, {"corrected_gradient", true}};
+  corrected["models"]["corrections"] = json::array({"kernel_gradient_correction"});
+  const std::pair<json, std::string> cases[] = {{walls, "has wall particles"},
+                                                {corrected, "the term at /models/pressure_gradient"}};
+  for (const auto& [raw, reason] : cases) {
+    INFO(reason);
+    json scene = raw;
+    scene["run"]["pair_sweep"] = "auto";
+    const Simulation fallback(resolve_scene(scene));
+    CHECK(!fallback.pairs_once());
+    CHECK_THAT(fallback.pair_sweep_description(), Catch::StartsWith("per_particle (") && Catch::Contains(reason));
+    scene["run"]["pair_sweep"] = "each_pair_once";
+    try {
+      Simulation refused(resolve_scene(scene));
+      FAIL("accepted");
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      CHECK(what.find("/run/pair_sweep") != std::string::npos);
+      CHECK(what.find(reason) != std::string::npos);
+    }
+  }
+  json paper = shipped_scene("dam_break_paper_800_alpha0.06.json");
+  paper["run"]["pair_sweep"] = "per_particle";
+  CHECK(Simulation(resolve_scene(paper)).pair_sweep_description() == "per_particle");
+}
