@@ -220,114 +220,115 @@ void pairs_once_paper_rates(Simulation& s, double alpha, double epsilon) {
     std::fill_n(&sums[static_cast<std::size_t>(i) * kSums], kSums, 0.0);
   }
   static SweepScratch scratch;
-  sweep_pairs_once(s.grid(), p, c.support_radius, p.persistent_count(), s.kernel(), false, scratch, [&](const PairOnceBlock& b) {
-    for (std::size_t particle = 0; particle < b.count; ++particle) {
-      const std::size_t i = b.particles[particle];
-      const double* vi = &values[i * kValues];
-      double sum_i[kSums] = {};
-      std::uint32_t q = b.offsets[particle];
-      const std::uint32_t end = b.offsets[particle + 1];
+  sweep_pairs_once(
+      s.grid(), p, c.support_radius, p.persistent_count(), s.kernel(), false, scratch, [&](const PairOnceBlock& b) {
+        for (std::size_t particle = 0; particle < b.count; ++particle) {
+          const std::size_t i = b.particles[particle];
+          const double* vi = &values[i * kValues];
+          double sum_i[kSums] = {};
+          std::uint32_t q = b.offsets[particle];
+          const std::uint32_t end = b.offsets[particle + 1];
 #if defined(__AVX2__)
-      // Four pairs at a time: j's records transposed in registers (two 4 x 4 transposes), the
-      // weights and i's sums in 4-lane registers, j's shares transposed back and added to j's
-      // record of sums (the four j of a group differ).
-      {
-        const auto all = [](double value) { return _mm256_set1_pd(value); };
-        // Rows 0-3 of a 4 x 4 block of doubles become its columns.
-        const auto transpose = [](const __m256d in[4], __m256d out[4]) {
-          const __m256d t0 = _mm256_unpacklo_pd(in[0], in[1]), t1 = _mm256_unpackhi_pd(in[0], in[1]),
-                        t2 = _mm256_unpacklo_pd(in[2], in[3]), t3 = _mm256_unpackhi_pd(in[2], in[3]);
-          out[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
-          out[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
-          out[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
-          out[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
-        };
-        __m256d vi4[D];
-        for (int d = 0; d < D; ++d) vi4[d] = all(vi[d]);
-        const __m256d ci = all(vi[kC]), rhoi = all(vi[kRho]), pi_term = all(vi[kPOverRho2]), mi = all(vi[kMass]),
-                      voli = all(vi[kVolume]);
-        const __m256d h4 = all(h), eta4 = all(eta2), half = all(0.5), minus_alpha = all(-alpha), zero = all(0.0);
-        __m256d acc[kSums];
-        for (auto& a : acc) a = zero;
-        for (; q + 4 <= end; q += 4) {
-          double* to_j[4];
-          __m256d lo[4], hi[4], j_values[8];
-          for (int k = 0; k < 4; ++k) {
-            const double* record = &values[std::size_t{b.j[q + k]} * kValues];
-            to_j[k] = &sums[std::size_t{b.j[q + k]} * kSums];
-            lo[k] = _mm256_load_pd(record);
-            hi[k] = _mm256_load_pd(record + 4);
+          // Four pairs at a time: j's records transposed in registers (two 4 x 4 transposes), the
+          // weights and i's sums in 4-lane registers, j's shares transposed back and added to j's
+          // record of sums (the four j of a group differ).
+          {
+            const auto all = [](double value) { return _mm256_set1_pd(value); };
+            // Rows 0-3 of a 4 x 4 block of doubles become its columns.
+            const auto transpose = [](const __m256d in[4], __m256d out[4]) {
+              const __m256d t0 = _mm256_unpacklo_pd(in[0], in[1]), t1 = _mm256_unpackhi_pd(in[0], in[1]),
+                            t2 = _mm256_unpacklo_pd(in[2], in[3]), t3 = _mm256_unpackhi_pd(in[2], in[3]);
+              out[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
+              out[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
+              out[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
+              out[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+            };
+            __m256d vi4[D];
+            for (int d = 0; d < D; ++d) vi4[d] = all(vi[d]);
+            const __m256d ci = all(vi[kC]), rhoi = all(vi[kRho]), pi_term = all(vi[kPOverRho2]), mi = all(vi[kMass]),
+                          voli = all(vi[kVolume]);
+            const __m256d h4 = all(h), eta4 = all(eta2), half = all(0.5), minus_alpha = all(-alpha), zero = all(0.0);
+            __m256d acc[kSums];
+            for (auto& a : acc) a = zero;
+            for (; q + 4 <= end; q += 4) {
+              double* to_j[4];
+              __m256d lo[4], hi[4], j_values[8];
+              for (int k = 0; k < 4; ++k) {
+                const double* record = &values[std::size_t{b.j[q + k]} * kValues];
+                to_j[k] = &sums[std::size_t{b.j[q + k]} * kSums];
+                lo[k] = _mm256_load_pd(record);
+                hi[k] = _mm256_load_pd(record + 4);
+              }
+              transpose(lo, j_values);
+              transpose(hi, j_values + 4);
+              __m256d dx[D], dv[D];
+              __m256d v_dot_x = zero;
+              for (int d = 0; d < D; ++d) {
+                dx[d] = _mm256_loadu_pd(b.dx[d] + q);
+                dv[d] = _mm256_sub_pd(vi4[d], j_values[d]);
+                v_dot_x = d == 0 ? _mm256_mul_pd(dv[d], dx[d]) : _mm256_add_pd(v_dot_x, _mm256_mul_pd(dv[d], dx[d]));
+              }
+              const __m256d r2 = _mm256_loadu_pd(b.r2 + q), W = _mm256_loadu_pd(b.W + q), F = _mm256_loadu_pd(b.F + q);
+              const __m256d phi = _mm256_div_pd(_mm256_mul_pd(h4, v_dot_x), _mm256_add_pd(r2, eta4));
+              const __m256d viscous_value = _mm256_div_pd(
+                  _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(minus_alpha, half), _mm256_add_pd(ci, j_values[kC])), phi),
+                  _mm256_mul_pd(half, _mm256_add_pd(rhoi, j_values[kRho])));
+              const __m256d viscous = _mm256_and_pd(_mm256_cmp_pd(v_dot_x, zero, _CMP_LT_OQ), viscous_value);
+              const __m256d wr = _mm256_mul_pd(v_dot_x, F);
+              const __m256d wa = _mm256_mul_pd(_mm256_add_pd(_mm256_add_pd(pi_term, j_values[kPOverRho2]), viscous), F);
+              const __m256d m_j = j_values[kMass], vol_j = j_values[kVolume];
+              // i's sums, and j's shares signed as they are added: + continuity, - the rest
+              __m256d share[kSums];
+              for (auto& x : share) x = zero;
+              acc[kSumRho] = _mm256_add_pd(acc[kSumRho], _mm256_mul_pd(vol_j, wr));
+              share[kSumRho] = _mm256_mul_pd(voli, wr);
+              for (int d = 0; d < D; ++d) {
+                const __m256d wxd = _mm256_mul_pd(W, dv[d]);
+                acc[kSumA + d] = _mm256_add_pd(acc[kSumA + d], _mm256_mul_pd(_mm256_mul_pd(m_j, wa), dx[d]));
+                acc[kSumX + d] = _mm256_add_pd(acc[kSumX + d], _mm256_mul_pd(vol_j, wxd));
+                share[kSumA + d] = _mm256_sub_pd(zero, _mm256_mul_pd(_mm256_mul_pd(mi, wa), dx[d]));
+                share[kSumX + d] = _mm256_sub_pd(zero, _mm256_mul_pd(voli, wxd));
+              }
+              __m256d rows_lo[4], rows_hi[4];
+              transpose(share, rows_lo);
+              transpose(share + 4, rows_hi);
+              for (int k = 0; k < 4; ++k) {
+                _mm256_store_pd(to_j[k], _mm256_add_pd(_mm256_load_pd(to_j[k]), rows_lo[k]));
+                _mm256_store_pd(to_j[k] + 4, _mm256_add_pd(_mm256_load_pd(to_j[k] + 4), rows_hi[k]));
+              }
+            }
+            for (int f = 0; f < kSums; ++f) {
+              alignas(32) double lanes[4];
+              _mm256_store_pd(lanes, acc[f]);
+              sum_i[f] = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+            }
           }
-          transpose(lo, j_values);
-          transpose(hi, j_values + 4);
-          __m256d dx[D], dv[D];
-          __m256d v_dot_x = zero;
-          for (int d = 0; d < D; ++d) {
-            dx[d] = _mm256_loadu_pd(b.dx[d] + q);
-            dv[d] = _mm256_sub_pd(vi4[d], j_values[d]);
-            v_dot_x = d == 0 ? _mm256_mul_pd(dv[d], dx[d]) : _mm256_add_pd(v_dot_x, _mm256_mul_pd(dv[d], dx[d]));
-          }
-          const __m256d r2 = _mm256_loadu_pd(b.r2 + q), W = _mm256_loadu_pd(b.W + q), F = _mm256_loadu_pd(b.F + q);
-          const __m256d phi = _mm256_div_pd(_mm256_mul_pd(h4, v_dot_x), _mm256_add_pd(r2, eta4));
-          const __m256d viscous_value = _mm256_div_pd(
-              _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(minus_alpha, half), _mm256_add_pd(ci, j_values[kC])), phi),
-              _mm256_mul_pd(half, _mm256_add_pd(rhoi, j_values[kRho])));
-          const __m256d viscous = _mm256_and_pd(_mm256_cmp_pd(v_dot_x, zero, _CMP_LT_OQ), viscous_value);
-          const __m256d wr = _mm256_mul_pd(v_dot_x, F);
-          const __m256d wa = _mm256_mul_pd(_mm256_add_pd(_mm256_add_pd(pi_term, j_values[kPOverRho2]), viscous), F);
-          const __m256d m_j = j_values[kMass], vol_j = j_values[kVolume];
-          // i's sums, and j's shares signed as they are added: + continuity, - the rest
-          __m256d share[kSums];
-          for (auto& x : share) x = zero;
-          acc[kSumRho] = _mm256_add_pd(acc[kSumRho], _mm256_mul_pd(vol_j, wr));
-          share[kSumRho] = _mm256_mul_pd(voli, wr);
-          for (int d = 0; d < D; ++d) {
-            const __m256d wxd = _mm256_mul_pd(W, dv[d]);
-            acc[kSumA + d] = _mm256_add_pd(acc[kSumA + d], _mm256_mul_pd(_mm256_mul_pd(m_j, wa), dx[d]));
-            acc[kSumX + d] = _mm256_add_pd(acc[kSumX + d], _mm256_mul_pd(vol_j, wxd));
-            share[kSumA + d] = _mm256_sub_pd(zero, _mm256_mul_pd(_mm256_mul_pd(mi, wa), dx[d]));
-            share[kSumX + d] = _mm256_sub_pd(zero, _mm256_mul_pd(voli, wxd));
-          }
-          __m256d rows_lo[4], rows_hi[4];
-          transpose(share, rows_lo);
-          transpose(share + 4, rows_hi);
-          for (int k = 0; k < 4; ++k) {
-            _mm256_store_pd(to_j[k], _mm256_add_pd(_mm256_load_pd(to_j[k]), rows_lo[k]));
-            _mm256_store_pd(to_j[k] + 4, _mm256_add_pd(_mm256_load_pd(to_j[k] + 4), rows_hi[k]));
-          }
-        }
-        for (int f = 0; f < kSums; ++f) {
-          alignas(32) double lanes[4];
-          _mm256_store_pd(lanes, acc[f]);
-          sum_i[f] = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
-        }
-      }
 #endif
-      for (; q < end; ++q) {
-        const double* vj = &values[std::size_t{b.j[q]} * kValues];
-        double* to_j = &sums[std::size_t{b.j[q]} * kSums];
-        double dv[D], v_dot_x = 0;
-        for (int d = 0; d < D; ++d) {
-          dv[d] = vi[d] - vj[d];
-          v_dot_x += dv[d] * b.dx[d][q];
+          for (; q < end; ++q) {
+            const double* vj = &values[std::size_t{b.j[q]} * kValues];
+            double* to_j = &sums[std::size_t{b.j[q]} * kSums];
+            double dv[D], v_dot_x = 0;
+            for (int d = 0; d < D; ++d) {
+              dv[d] = vi[d] - vj[d];
+              v_dot_x += dv[d] * b.dx[d][q];
+            }
+            const double phi = h * v_dot_x / (b.r2[q] + eta2);
+            const double viscous =
+                v_dot_x < 0 ? -alpha * 0.5 * (vi[kC] + vj[kC]) * phi / (0.5 * (vi[kRho] + vj[kRho])) : 0.0;
+            const double wr = v_dot_x * b.F[q], wa = (vi[kPOverRho2] + vj[kPOverRho2] + viscous) * b.F[q];
+            sum_i[kSumRho] += vj[kVolume] * wr;
+            to_j[kSumRho] += vi[kVolume] * wr;
+            for (int d = 0; d < D; ++d) {
+              sum_i[kSumA + d] += vj[kMass] * wa * b.dx[d][q];
+              sum_i[kSumX + d] += vj[kVolume] * b.W[q] * dv[d];
+              to_j[kSumA + d] -= vi[kMass] * wa * b.dx[d][q];
+              to_j[kSumX + d] -= vi[kVolume] * b.W[q] * dv[d];
+            }
+          }
+          double* to_i = &sums[i * kSums];
+          for (int f = 0; f < kSums; ++f) to_i[f] += sum_i[f];
         }
-        const double phi = h * v_dot_x / (b.r2[q] + eta2);
-        const double viscous =
-            v_dot_x < 0 ? -alpha * 0.5 * (vi[kC] + vj[kC]) * phi / (0.5 * (vi[kRho] + vj[kRho])) : 0.0;
-        const double wr = v_dot_x * b.F[q], wa = (vi[kPOverRho2] + vj[kPOverRho2] + viscous) * b.F[q];
-        sum_i[kSumRho] += vj[kVolume] * wr;
-        to_j[kSumRho] += vi[kVolume] * wr;
-        for (int d = 0; d < D; ++d) {
-          sum_i[kSumA + d] += vj[kMass] * wa * b.dx[d][q];
-          sum_i[kSumX + d] += vj[kVolume] * b.W[q] * dv[d];
-          to_j[kSumA + d] -= vi[kMass] * wa * b.dx[d][q];
-          to_j[kSumX + d] -= vi[kVolume] * b.W[q] * dv[d];
-        }
-      }
-      double* to_i = &sums[i * kSums];
-      for (int f = 0; f < kSums; ++f) to_i[f] += sum_i[f];
-    }
-  });
+      });
   const auto a = p.vector_field(ParticleSet::acceleration_names());
   const auto correction = p.vector_field(ParticleSet::position_correction_names());
   double* drho = p.field("drho");
@@ -406,9 +407,17 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
   // Warm-up: the sweep's scratch grows to its size, pages are touched.
   for (int k = 0; k < 2; ++k) simulation.advance();
 
-  std::vector<double> wall, cpu, per_phase[7];
+  std::vector<double> wall, cpu, per_phase[7], per_particle_wall;
+  const bool once = simulation.pairs_once();  // the scene's sweep (run.pair_sweep auto)
   const HostCpuTimes host_before = host_cpu_times();
   for (int r = 0; r < reps; ++r) {
+    if (once) {  // the same steps with the per-particle sweep, alternated with the scene's
+      simulation.select_pair_sweep(false);
+      const double w0 = wall_seconds();
+      for (std::size_t k = 0; k < steps; ++k) simulation.advance();
+      per_particle_wall.push_back(wall_seconds() - w0);
+      simulation.select_pair_sweep(true);
+    }
     const PhaseTimes before = simulation.phase_times();
     const double w0 = wall_seconds(), c0 = process_cpu_seconds();
     for (std::size_t k = 0; k < steps; ++k) simulation.advance();
@@ -466,17 +475,28 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
   neighbours /= static_cast<double>(n);
   candidates /= static_cast<double>(n);
 
-  // Composed against hand-fused (2D) and pairs-once rate evaluations on the same state.
+  // Composed (per particle and each pair once) against hand-fused (2D, per particle) and
+  // hand-written pairs-once rate evaluations on the same state.
   double composed_eval = 0, fused_eval = 0, fused_difference = -1, pairs_once_eval = 0, pairs_once_difference = -1;
+  double composed_once_eval = 0, composed_once_difference = -1;
   if (variant != "paper_no_xsph") {
-    std::vector<double> composed_times, fused_times, pairs_once_times;
+    std::vector<double> composed_times, fused_times, pairs_once_times, composed_once_times;
     const int evaluations = std::max(3, static_cast<int>(2'000'000 / n));
     std::vector<std::vector<double>> composed_rates, fused_rates;
     for (int k = 0; k < evaluations; ++k) {
+      simulation.select_pair_sweep(false);
       double t = wall_seconds();
       simulation.compute_rates();
       composed_times.push_back(wall_seconds() - t);
       if (k == 0) composed_rates = rate_fields(simulation.particles());
+      if (once) {
+        simulation.select_pair_sweep(true);
+        if (k == 0) poison_rates(simulation.particles());
+        t = wall_seconds();
+        simulation.compute_rates();
+        composed_once_times.push_back(wall_seconds() - t);
+        if (k == 0) composed_once_difference = relative_difference(composed_rates, rate_fields(simulation.particles()));
+      }
       if (dimension == 2) {
         if (k == 0) poison_rates(simulation.particles());
         t = wall_seconds();
@@ -495,6 +515,8 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
     }
     composed_eval = median(composed_times);
     pairs_once_eval = median(pairs_once_times);
+    if (once) composed_once_eval = median(composed_once_times);
+    simulation.select_pair_sweep(once);
     if (dimension == 2) {
       fused_eval = median(fused_times);
       fused_difference = relative_difference(composed_rates, fused_rates);
@@ -527,6 +549,10 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
       {"other_busy_cores", host.valid ? json(other_cores) : json(nullptr)},
       // With observers, the rate of the whole run (observers, trackers and monitor included).
       {"particle_steps_per_s", static_cast<double>(n * steps) / (variant.rfind("solver", 0) == 0 ? w : run_wall)},
+      {"pairs_once", once},
+      // The solver's steps with the per-particle sweep (where the case runs each pair once).
+      {"per_particle_sweep_steps_per_s",
+       once ? json(static_cast<double>(n * steps) / median(per_particle_wall)) : json(nullptr)},
       {"ns_per_pair", 1e9 * phase(1) / pairs_per_step},
       {"binning_s", phase(0)},
       {"pair_sweep_s", phase(1)},
@@ -540,6 +566,8 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
       {"composed_eval_s", composed_eval},
       {"fused_eval_s", fused_eval},
       {"fused_relative_difference", fused_difference},
+      {"composed_once_eval_s", composed_once_eval},
+      {"composed_once_relative_difference", composed_once_difference},
       {"pairs_once_eval_s", pairs_once_eval},
       {"pairs_once_relative_difference", pairs_once_difference},
       {"memory_bytes_per_particle", static_cast<double>(simulation.memory_bytes()) / static_cast<double>(n)},
@@ -653,6 +681,8 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
                                             "candidates_per_particle",
                                             "ns_per_pair",
                                             "particle_steps_per_s",
+                                            "pairs_once",
+                                            "per_particle_sweep_steps_per_s",
                                             "particle_steps_per_s_2_threads",
                                             "speedup_2_threads",
                                             "wall_per_step_s",
@@ -671,6 +701,8 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
                                             "composed_eval_s",
                                             "fused_eval_s",
                                             "fused_relative_difference",
+                                            "composed_once_eval_s",
+                                            "composed_once_relative_difference",
                                             "pairs_once_eval_s",
                                             "pairs_once_relative_difference",
                                             "memory_bytes_per_particle",
@@ -695,38 +727,51 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
   };
   std::string md = fmt::format("Machine: {}. {} repetitions per case, medians.\n\n", machine_line(), reps);
   md +=
-      "| case | particles | neighbours / candidates | ns per pair | M particle-steps/s, 1 thread | 2 threads | "
-      "speed-up | bytes per particle | peak RSS MB | host steal %, 1 / 2 threads |\n"
-      "|---|---|---|---|---|---|---|---|---|---|\n";
+      "| case | particles | pair sweep | neighbours / candidates | ns per pair | M particle-steps/s, 1 thread | "
+      "per-particle sweep | once / per particle | 2 threads | speed-up | bytes per particle | peak RSS MB | host "
+      "steal %, 1 / 2 threads |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows) {
-    md += fmt::format("| {}D {} | {} | {:.1f} / {:.1f} | {:.2f} | {} | {} | {} | {:.0f} | {:.0f} | {} / {} |\n",
-                      r["dimension"].get<int>(), r["variant"].get<std::string>(), r["particles"].get<std::size_t>(),
-                      r["neighbours_per_particle"].get<double>(), r["candidates_per_particle"].get<double>(),
-                      r["ns_per_pair"].get<double>(), mega(r["particle_steps_per_s"]),
-                      mega(r["particle_steps_per_s_2_threads"]),
-                      r["speedup_2_threads"].is_null() ? std::string("-")
-                                                       : fmt::format("{:.2f}", r["speedup_2_threads"].get<double>()),
-                      r["memory_bytes_per_particle"].get<double>(), r["peak_rss_bytes"].get<double>() / 1e6,
-                      percent(r["host_steal_fraction"]), percent(r["host_steal_fraction_2_threads"]));
+    const json& per_particle = r["per_particle_sweep_steps_per_s"];
+    md += fmt::format(
+        "| {}D {} | {} | {} | {:.1f} / {:.1f} | {:.2f} | {} | {} | {} | {} | {} | {:.0f} | {:.0f} | {} / {} |\n",
+        r["dimension"].get<int>(), r["variant"].get<std::string>(), r["particles"].get<std::size_t>(),
+        r["pairs_once"].get<bool>() ? "each pair once" : "per particle", r["neighbours_per_particle"].get<double>(),
+        r["candidates_per_particle"].get<double>(), r["ns_per_pair"].get<double>(), mega(r["particle_steps_per_s"]),
+        mega(per_particle),
+        per_particle.is_null()
+            ? std::string("-")
+            : fmt::format("{:.2f}", r["particle_steps_per_s"].get<double>() / per_particle.get<double>()),
+        mega(r["particle_steps_per_s_2_threads"]),
+        r["speedup_2_threads"].is_null() ? std::string("-")
+                                         : fmt::format("{:.2f}", r["speedup_2_threads"].get<double>()),
+        r["memory_bytes_per_particle"].get<double>(), r["peak_rss_bytes"].get<double>() / 1e6,
+        percent(r["host_steal_fraction"]), percent(r["host_steal_fraction_2_threads"]));
   }
   md +=
       "\nPer step, 1 thread, milliseconds (observers: those of the case, run every 10 steps, with the "
       "free-surface tracker they trigger):\n\n| case | particles | binning | pair sweep | ghosts | EOS+volumes | "
-      "reorder | integration | observers | monitor | composed rates | hand-fused rates | fused/composed | max rel. "
-      "difference | pairs once | once/composed | max rel. difference |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+      "reorder | integration | observers | monitor | composed rates, per particle | hand-fused, per particle | "
+      "fused/composed | max rel. difference | composed, each pair once | once / per particle | max rel. difference "
+      "| hand-written, each pair once | hand-written / composed once | max rel. difference |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows) {
     const bool fused = r["fused_eval_s"].get<double>() > 0, once = r["pairs_once_eval_s"].get<double>() > 0;
+    const bool composed_once = r["composed_once_eval_s"].get<double>() > 0;
+    const double once_reference = composed_once ? r["composed_once_eval_s"].get<double>() : 0.0;
     md += fmt::format(
-        "| {}D {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+        "| {}D {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
         r["dimension"].get<int>(), r["variant"].get<std::string>(), r["particles"].get<std::size_t>(),
         ms(r["binning_s"]), ms(r["pair_sweep_s"]), ms(r["ghosts_s"]), ms(r["eos_s"]), ms(r["reorder_s"]),
         ms(r["integration_s"]), ms(r["observers_s"]), ms(r["monitor_s"]), once ? ms(r["composed_eval_s"]) : "-",
         fused ? ms(r["fused_eval_s"]) : "-",
         fused ? fmt::format("{:.2f}", r["fused_eval_s"].get<double>() / r["composed_eval_s"].get<double>()) : "-",
         fused ? fmt::format("{:.1e}", r["fused_relative_difference"].get<double>()) : "-",
+        composed_once ? ms(r["composed_once_eval_s"]) : "-",
+        composed_once ? fmt::format("{:.2f}", once_reference / r["composed_eval_s"].get<double>()) : "-",
+        composed_once ? fmt::format("{:.1e}", r["composed_once_relative_difference"].get<double>()) : "-",
         once ? ms(r["pairs_once_eval_s"]) : "-",
-        once ? fmt::format("{:.2f}", r["pairs_once_eval_s"].get<double>() / r["composed_eval_s"].get<double>()) : "-",
+        once && composed_once ? fmt::format("{:.2f}", r["pairs_once_eval_s"].get<double>() / once_reference) : "-",
         once ? fmt::format("{:.1e}", r["pairs_once_relative_difference"].get<double>()) : "-");
   }
   md += fmt::format(

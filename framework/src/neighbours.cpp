@@ -466,24 +466,31 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
   a.offsets.resize(last - first + 1);
   a.offsets[0] = 0;
   std::size_t n = 0;
+  // The rows of stencil cells first, so that the arrays grow (and their pointers are loaded)
+  // once per particle, not once per row; kept while the particles are of one cell (after a
+  // reordering by cell, most of a cell's particles come one after another).
+  std::array<std::uint32_t, kMaxStencilRows<D>> row_begin, row_end;
+  std::size_t rows = 0, candidates = 0;
+  std::uint32_t current_cell = UINT32_MAX;
   for (std::size_t i = first; i < last; ++i) {
     const std::uint32_t cell = grid.cell_of(i);
-    const int cx = static_cast<int>(cell % nx), cy = static_cast<int>(cell / nx % ny),
-              cz = static_cast<int>(cell / nx / ny);
-    const int x_lo = std::max(cx - reach, 0), x_hi = std::min(cx + reach, nx - 1);
+    if (cell != current_cell) {
+      current_cell = cell;
+      const int cx = static_cast<int>(cell % nx), cy = static_cast<int>(cell / nx % ny),
+                cz = static_cast<int>(cell / nx / ny);
+      const int x_lo = std::max(cx - reach, 0), x_hi = std::min(cx + reach, nx - 1);
+      rows = 0;
+      candidates = 0;
+      for (int z = (D == 3 ? std::max(cz - reach, 0) : 0); z <= (D == 3 ? std::min(cz + reach, nz - 1) : 0); ++z)
+        for (int y = std::max(cy - reach, 0); y <= std::min(cy + reach, ny - 1); ++y, ++rows) {
+          const std::size_t cells_before = (static_cast<std::size_t>(z) * ny + y) * nx;
+          row_begin[rows] = start[cells_before + x_lo];
+          row_end[rows] = start[cells_before + x_hi + 1];
+          candidates += row_end[rows] - row_begin[rows];
+        }
+    }
     double xi[3];
     for (int d = 0; d < D; ++d) xi[d] = x[d][i];
-    // The rows of stencil cells first, so that the arrays grow (and their pointers are
-    // loaded) once per particle, not once per row.
-    std::array<std::uint32_t, kMaxStencilRows<D>> row_begin, row_end;
-    std::size_t rows = 0, candidates = 0;
-    for (int z = (D == 3 ? std::max(cz - reach, 0) : 0); z <= (D == 3 ? std::min(cz + reach, nz - 1) : 0); ++z)
-      for (int y = std::max(cy - reach, 0); y <= std::min(cy + reach, ny - 1); ++y, ++rows) {
-        const std::size_t cells_before = (static_cast<std::size_t>(z) * ny + y) * nx;
-        row_begin[rows] = start[cells_before + x_lo];
-        row_end[rows] = start[cells_before + x_hi + 1];
-        candidates += row_end[rows] - row_begin[rows];
-      }
     n = keep_rows_in_support<D, Filtered, Lanes>(order, {row_begin.data(), rows}, {row_end.data(), rows}, candidates,
                                                  xi, grid.rank_of(i), radius_sq, a, n, labels, wanted);
     a.offsets[i - first + 1] = static_cast<std::uint32_t>(n);
@@ -504,29 +511,38 @@ std::size_t gather_forward_block(const CellGrid& grid, std::uint32_t first, std:
   a.offsets.resize(last - first + 1);
   a.offsets[0] = 0;
   std::size_t n = 0;
+  // The stencil rows of the current cell (the particles of a cell come one after another):
+  // the rest of i's row of cells, then the rows after it: in its plane (3D) the next rows
+  // along y, then the next planes' rows.
+  std::array<std::uint32_t, kMaxStencilRows<D>> row_begin, row_end;
+  std::size_t rows = 0, later_candidates = 0;  // later: in the rows after i's
+  std::uint32_t current_cell = UINT32_MAX;
   for (std::uint32_t k = first; k < last; ++k) {
     const std::uint32_t i = sorted[k], cell = grid.cell_of(i);
-    const int cx = static_cast<int>(cell % nx), cy = static_cast<int>(cell / nx % ny),
-              cz = static_cast<int>(cell / nx / ny);
-    const int x_lo = std::max(cx - reach, 0), x_hi = std::min(cx + reach, nx - 1);
+    if (cell != current_cell) {
+      current_cell = cell;
+      const int cx = static_cast<int>(cell % nx), cy = static_cast<int>(cell / nx % ny),
+                cz = static_cast<int>(cell / nx / ny);
+      const int x_lo = std::max(cx - reach, 0), x_hi = std::min(cx + reach, nx - 1);
+      rows = 0;
+      later_candidates = 0;
+      const auto add_row = [&](int y, int z) {
+        const std::size_t cells_before = (static_cast<std::size_t>(z) * ny + y) * nx;
+        row_begin[rows] = start[cells_before + x_lo];
+        row_end[rows] = start[cells_before + x_hi + 1];
+        if (rows > 0) later_candidates += row_end[rows] - row_begin[rows];
+        ++rows;
+      };
+      add_row(cy, cz);
+      for (int y = cy + 1; y <= std::min(cy + reach, ny - 1); ++y) add_row(y, cz);
+      if constexpr (D == 3)
+        for (int z = cz + 1; z <= std::min(cz + reach, nz - 1); ++z)
+          for (int y = std::max(cy - reach, 0); y <= std::min(cy + reach, ny - 1); ++y) add_row(y, z);
+    }
+    row_begin[0] = k + 1;  // i's row from the particle after i (the row starts at or before i)
+    const std::size_t candidates = later_candidates + (row_end[0] - row_begin[0]);
     double xi[3];
     for (int d = 0; d < D; ++d) xi[d] = order.x[d][k];
-    // The rest of i's row of cells, then the rows after it: in its plane (3D) the next rows
-    // along y, then the next planes' rows.
-    std::array<std::uint32_t, kMaxStencilRows<D>> row_begin, row_end;
-    std::size_t rows = 0, candidates = 0;
-    const auto add_row = [&](int y, int z, std::uint32_t from) {
-      const std::size_t cells_before = (static_cast<std::size_t>(z) * ny + y) * nx;
-      row_begin[rows] = std::max(from, start[cells_before + x_lo]);
-      row_end[rows] = start[cells_before + x_hi + 1];
-      candidates += row_end[rows] - row_begin[rows];
-      ++rows;
-    };
-    add_row(cy, cz, k + 1);
-    for (int y = cy + 1; y <= std::min(cy + reach, ny - 1); ++y) add_row(y, cz, 0);
-    if constexpr (D == 3)
-      for (int z = cz + 1; z <= std::min(cz + reach, nz - 1); ++z)
-        for (int y = std::max(cy - reach, 0); y <= std::min(cy + reach, ny - 1); ++y) add_row(y, z, 0);
     const std::size_t particle_first = n;
     // i is in none of the rows (they start after it): its position k never matches.
     n = keep_rows_in_support<D, false, Lanes>(order, {row_begin.data(), rows}, {row_end.data(), rows}, candidates, xi,
@@ -687,19 +703,22 @@ inline void transpose_records(const double* records, std::size_t width, const st
 /// gather_values from the records (one record of 4 or 8 doubles per particle: with
 /// Velocity, v_j first, then the fields; Values of them): per particle i, its pairs in
 /// groups of four transposed from four records, v_ij = v_i - v_j. A group that runs past the
-/// particle's pairs writes entries the next particle (or the padding) then holds.
-template <int D, bool Velocity, std::size_t Values>
+/// particle's pairs writes entries the next particle (or the padding) then holds. With AtRows,
+/// also at_i[c][k] = field c at i for each pair (sweep_pairs_once's PairOnceBlock::at_rows).
+template <int D, bool Velocity, std::size_t Values, bool AtRows>
 void gather_records(const double* records, const std::array<const double*, 3>& v, const BlockRows& block,
-                    double* const* targets) {
-  constexpr std::size_t width = Values <= 4 ? 4 : 8;
+                    double* const* targets, double* const* at_i) {
+  constexpr std::size_t width = Values <= 4 ? 4 : 8, velocities = Velocity ? D : 0;
   std::array<double*, Values> out;
   for (std::size_t c = 0; c < Values; ++c) out[c] = targets[c];
   for (std::size_t b = 0; b < block.count; ++b) {
+    const std::size_t i = block.particle(b);
     __m256d vi[D] = {};
-    if constexpr (Velocity) {
-      const std::size_t i = block.particle(b);
+    if constexpr (Velocity)
       for (int d = 0; d < D; ++d) vi[d] = _mm256_set1_pd(v[d][i]);
-    }
+    __m256d own[Values] = {};  // i's fields (AtRows)
+    if constexpr (AtRows)
+      for (std::size_t c = velocities; c < Values; ++c) own[c] = _mm256_broadcast_sd(records + i * width + c);
     const std::uint32_t k_end = block.offsets[b + 1];
     for (std::uint32_t k = block.offsets[b]; k < k_end; k += 4) {
       __m256d q[4];
@@ -710,31 +729,44 @@ void gather_records(const double* records, const std::array<const double*, 3>& v
         transpose_records(records, width, block.j + k, 1, q);
         for (std::size_t c = 4; c < Values; ++c) _mm256_storeu_pd(out[c] + k, q[c - 4]);
       }
+      if constexpr (AtRows)
+        for (std::size_t c = velocities; c < Values; ++c) _mm256_storeu_pd(at_i[c - velocities] + k, own[c]);
     }
   }
 }
 
-using GatherRecords = void (*)(const double*, const std::array<const double*, 3>&, const BlockRows&, double* const*);
+using GatherRecords = void (*)(const double*, const std::array<const double*, 3>&, const BlockRows&, double* const*,
+                               double* const*);
 
-template <int D, bool Velocity, std::size_t... Values>
+template <int D, bool Velocity, bool AtRows, std::size_t... Values>
 constexpr std::array<GatherRecords, sizeof...(Values)> gather_records_table(std::index_sequence<Values...>) {
-  return {gather_records<D, Velocity, Values + 1>...};
+  return {gather_records<D, Velocity, Values + 1, AtRows>...};
 }
 
-/// gather_records for 1 to 8 values, by dimension and velocity.
-GatherRecords select_gather_records(int dimension, bool velocity, std::size_t values) {
-  static constexpr std::array<std::array<std::array<GatherRecords, 8>, 2>, 2> kTable{
-      {{gather_records_table<2, false>(std::make_index_sequence<8>{}),
-        gather_records_table<2, true>(std::make_index_sequence<8>{})},
-       {gather_records_table<3, false>(std::make_index_sequence<8>{}),
-        gather_records_table<3, true>(std::make_index_sequence<8>{})}}};
-  return kTable[dimension == 3][velocity][values - 1];
+/// gather_records for 1 to 8 values, by dimension, velocity and whether i's values are
+/// written per pair too.
+GatherRecords select_gather_records(int dimension, bool velocity, std::size_t values, bool at_rows) {
+  using Table = std::array<GatherRecords, 8>;
+  const auto tables = [](auto dim, auto rows) {
+    constexpr int D = decltype(dim)::value;
+    constexpr bool R = decltype(rows)::value;
+    return std::array<Table, 2>{gather_records_table<D, false, R>(std::make_index_sequence<8>{}),
+                                gather_records_table<D, true, R>(std::make_index_sequence<8>{})};
+  };
+  static const std::array<std::array<std::array<Table, 2>, 2>, 2> kTable{
+      {{tables(std::integral_constant<int, 2>{}, std::false_type{}),
+        tables(std::integral_constant<int, 2>{}, std::true_type{})},
+       {tables(std::integral_constant<int, 3>{}, std::false_type{}),
+        tables(std::integral_constant<int, 3>{}, std::true_type{})}}};
+  return kTable[dimension == 3][at_rows][velocity][values - 1];
 }
 #endif
 
 /// Per pair k of [0, pairs), record(j[k])[s] += shares[s][k] for the S fields' shares, pair
-/// after pair (records of `width` doubles): sweep_pairs_once's j shares. With AVX2, four pairs
-/// at a time, their shares transposed into four records' rows in registers.
+/// after pair (records of `width` doubles): sweep_pairs_once's j shares. Leaves the shares
+/// zero up to whole groups of four pairs (what the terms write), ready for the next block.
+/// With AVX2, four pairs at a time, their shares transposed into four records' rows in
+/// registers.
 template <std::size_t S>
 void scatter_shares(const std::uint32_t* __restrict j, std::uint32_t pairs, double* const* shares, double* records,
                     std::size_t width) {
@@ -743,8 +775,10 @@ void scatter_shares(const std::uint32_t* __restrict j, std::uint32_t pairs, doub
   constexpr std::size_t kQuads = (S + 3) / 4;
   for (; k < pairs; k += 4) {
     __m256d lanes[4 * kQuads];
-    for (std::size_t s = 0; s < 4 * kQuads; ++s)
+    for (std::size_t s = 0; s < 4 * kQuads; ++s) {
       lanes[s] = s < S ? _mm256_loadu_pd(shares[s] + k) : _mm256_setzero_pd();
+      if (s < S) _mm256_storeu_pd(shares[s] + k, _mm256_setzero_pd());
+    }
     __m256d rows[kQuads][4];
     for (std::size_t q = 0; q < kQuads; ++q) transpose_lanes(lanes + 4 * q, rows[q]);
     const std::uint32_t group = std::min<std::uint32_t>(4, pairs - k);
@@ -757,8 +791,13 @@ void scatter_shares(const std::uint32_t* __restrict j, std::uint32_t pairs, doub
 #endif
   for (; k < pairs; ++k) {
     double* record = records + std::size_t{j[k]} * width;
-    for (std::size_t s = 0; s < S; ++s) record[s] += shares[s][k];
+    for (std::size_t s = 0; s < S; ++s) {
+      record[s] += shares[s][k];
+      shares[s][k] = 0;
+    }
   }
+  for (; k < ((pairs + 3) & ~3u); ++k)
+    for (std::size_t s = 0; s < S; ++s) shares[s][k] = 0;
 }
 
 /// scatter_shares for 1 to 8 fields.
@@ -906,8 +945,8 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
       const std::array<double*, 3> dv = size_value_arrays(a, D, relative_velocity, gathered_fields.size(), pairs);
 #if defined(SPHLAB_HAVE_AVX2)
       if (width > 0)
-        select_gather_records(D, relative_velocity, values)(scratch.records.data(), v, rows_of(block),
-                                                            a.value_targets.data());
+        select_gather_records(D, relative_velocity, values, false)(scratch.records.data(), v, rows_of(block),
+                                                                   a.value_targets.data(), nullptr);
 #endif
       if (width == 0) {
         double* const* fields_out = a.value_targets.data() + velocities;
@@ -1027,10 +1066,16 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
         block.offsets = a.offsets.data();
         block.j = a.j.data();
         const std::array<double*, 3> dv = size_value_arrays(a, D, relative_velocity, gathered_fields.size(), pairs);
+        const std::size_t padded = pairs + kPairPadding;
+        for (std::size_t f = 0; f < gathered_fields.size(); ++f) {
+          ScratchArray<double>& at_i = a.at_i[f];
+          if (at_i.size() < padded) at_i.resize(std::max(padded, 2 * at_i.size()));
+          a.at_i_pointers[f] = at_i.data();
+        }
 #if defined(SPHLAB_HAVE_AVX2)
         if (width > 0)
-          select_gather_records(D, relative_velocity, values)(scratch.records.data(), v, rows_of(block),
-                                                              a.value_targets.data());
+          select_gather_records(D, relative_velocity, values, true)(scratch.records.data(), v, rows_of(block),
+                                                                    a.value_targets.data(), a.at_i_pointers.data());
 #endif
         if (width == 0) {
           double* const* fields_out = a.value_targets.data() + velocities;
@@ -1038,6 +1083,9 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
             gather_values<2>(v, relative_velocity, gathered_fields, rows_of(block), fields_out, dv);
           else
             gather_values<3>(v, relative_velocity, gathered_fields, rows_of(block), fields_out, dv);
+          for (std::size_t f = 0; f < gathered_fields.size(); f += kFillRows.size())
+            kFillRows[std::min(gathered_fields.size() - f, kFillRows.size()) - 1](gathered_fields.data() + f, block,
+                                                                                  a.at_i_pointers.data() + f);
         }
         for (int d = 0; d < D; ++d) {
           block.dx[d] = a.dx[d].data();
@@ -1046,27 +1094,18 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
         block.r2 = a.r2.data();
         block.W = a.W.data();
         block.F = a.F.data();
-        const std::size_t padded = pairs + kPairPadding;
         for (ScratchArray<double>* array : {&a.work, &a.work_j})
           if (array->size() < padded) array->resize(std::max(padded, 2 * array->size()));
         block.work = a.work.data();
         block.work_j = a.work_j.data();
         block.sources = gathered_fields.data();
         block.gathered = a.value_targets.data() + velocities;
-        block.gathered_count = gathered_fields.size();
-        for (std::size_t f = 0; f < gathered_fields.size(); ++f) {
-          ScratchArray<double>& at_i = a.at_i[f];
-          if (at_i.size() < padded) at_i.resize(std::max(padded, 2 * at_i.size()));
-          a.at_i_pointers[f] = at_i.data();
-        }
-        for (std::size_t f = 0; f < gathered_fields.size(); f += kFillRows.size())
-          kFillRows[std::min(gathered_fields.size() - f, kFillRows.size()) - 1](gathered_fields.data() + f, block,
-                                                                                a.at_i_pointers.data() + f);
         block.at_i = a.at_i_pointers.data();
+        block.gathered_count = gathered_fields.size();
+        // Zero as scatter_shares leaves them (new entries are value-initialised).
         for (std::size_t f = 0; f < shared_fields.size(); ++f) {
           ScratchArray<double>& share = a.shares[f];
           if (share.size() < padded) share.resize(std::max(padded, 2 * share.size()));
-          std::fill_n(share.data(), pairs, 0.0);
           a.share_pointers[f] = share.data();
         }
         block.share_targets = shared_fields.data();

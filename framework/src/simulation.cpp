@@ -351,9 +351,18 @@ std::string Simulation::pairs_once_obstacle(int stage) const {
 
 std::string Simulation::pair_sweep_description() const {
   if (pairs_once()) return "each_pair_once";
-  if (scene_.pair_sweep == "per_particle" || rate_stages_[static_cast<int>(SweepStage::rates)].empty())
+  const std::string obstacle = pairs_once_obstacle(static_cast<int>(SweepStage::rates));
+  if (scene_.pair_sweep == "per_particle" || rate_stages_[static_cast<int>(SweepStage::rates)].empty() ||
+      obstacle.empty())
     return "per_particle";
-  return "per_particle (" + pairs_once_obstacle(static_cast<int>(SweepStage::rates)) + ")";
+  return "per_particle (" + obstacle + ")";
+}
+
+void Simulation::select_pair_sweep(bool once) {
+  const std::string obstacle = pairs_once_obstacle(static_cast<int>(SweepStage::rates));
+  if (once && !obstacle.empty()) throw std::logic_error("select_pair_sweep: " + obstacle);
+  for (int stage = 0; stage < kSweepStages; ++stage)
+    once_stages_[stage] = once && !rate_stages_[stage].empty() && pairs_once_obstacle(stage).empty();
 }
 
 void Simulation::sweep_once(const std::vector<PairTerm*>& terms) {

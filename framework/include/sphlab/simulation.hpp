@@ -184,6 +184,9 @@ class Simulation : private Stepper {
   bool pairs_once() const { return once_stages_[static_cast<int>(SweepStage::rates)]; }
   /// "each_pair_once", or "per_particle" with the reason where the scene asked for auto.
   std::string pair_sweep_description() const;
+  /// For benchmarks: every sweep per particle (false), or each pair once where it can run
+  /// (true; std::logic_error where the rates' sweep cannot), whatever run.pair_sweep says.
+  void select_pair_sweep(bool once);
 
  private:
   // Stepper: what the integrator sees.
