@@ -659,12 +659,17 @@ std::size_t record_width(std::size_t values, bool enabled) {
 }
 
 /// records[i * width + c] = value c of particle i for every binned particle (v_i's
-/// components first, then the fields; zero past them): the persistent particles [0,
-/// persistent) and the halos [persistent, binned) each split over the team as a static loop
-/// (called by every thread of a parallel region; returns after the team's barrier).
+/// components first, then the fields; zero past them), unless width is 0, and with `sums`
+/// the records of sums[i * sums_width, (i + 1) * sums_width) zeroed (sweep_pairs_once's j
+/// shares): the persistent particles [0, persistent) and the halos [persistent, binned) each
+/// split over the team as a static loop (called by every thread of a parallel region; returns
+/// after the team's barrier).
 void build_records(double* records, std::size_t width, std::size_t persistent, std::size_t binned,
-                   std::span<const double* const> velocity, std::span<const double* const> fields) {
+                   std::span<const double* const> velocity, std::span<const double* const> fields,
+                   double* sums = nullptr, std::size_t sums_width = 0) {
   const auto write = [&](std::size_t i) {
+    if (sums != nullptr) std::fill_n(sums + i * sums_width, sums_width, 0.0);
+    if (width == 0) return;
     double* record = records + i * width;
     std::size_t c = 0;
     for (const double* component : velocity) record[c++] = component[i];
@@ -1023,29 +1028,25 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
   const std::size_t share_width = shared_fields.size() <= 4 ? 4 : 8;
   if (!shared_fields.empty()) scratch.share_records.resize(binned * share_width);
   const std::size_t share_rows = std::min(first_halo, binned);  // halos' shares are nobody's
-  // Strips of reach() cells along the last axis; strip s holds the cell-order positions
-  // [start of its first cell, start of the next strip's first cell).
-  const int last_axis = D - 1, reach = grid.reach();
+  // Strips of one layer of cells along the last axis, strip s the cell-order positions [start
+  // of layer s, start of layer s + 1); its pairs reach into the next reach() strips, so strips
+  // reach() + 1 apart share no particle: colour s % (reach() + 1).
+  const int last_axis = D - 1, colours = grid.reach() + 1;
   const int layers = grid.cells(last_axis);
   const std::size_t cells_per_layer = (grid.cell_start().size() - 1) / static_cast<std::size_t>(layers);
-  const auto strips = static_cast<std::ptrdiff_t>((layers + reach - 1) / reach);
+  const auto strips = static_cast<std::ptrdiff_t>(layers);
   const std::uint32_t* start = grid.cell_start().data();
   const auto strip_start = [&](std::ptrdiff_t s) {
-    const auto layer = std::min(static_cast<std::size_t>(s) * reach, static_cast<std::size_t>(layers));
-    return start[layer * cells_per_layer];
+    return start[std::min(static_cast<std::size_t>(s), static_cast<std::size_t>(layers)) * cells_per_layer];
   };
   const std::uint32_t* sorted = grid.sorted().data();
 #pragma omp parallel
   {
     SweepScratch::Arrays& a = scratch.per_thread[static_cast<std::size_t>(omp_get_thread_num())];
-    if (width > 0)
+    if (width > 0 || !shared_fields.empty())
       build_records(scratch.records.data(), width, std::min(particles.persistent_count(), binned), binned,
-                    std::span<const double* const>(v.data(), velocities), gathered_fields);
-    if (!shared_fields.empty()) {
-#pragma omp for schedule(static)
-      for (std::size_t i = 0; i < binned; ++i)
-        std::fill_n(scratch.share_records.data() + i * share_width, share_width, 0.0);
-    }
+                    std::span<const double* const>(v.data(), velocities), gathered_fields,
+                    shared_fields.empty() ? nullptr : scratch.share_records.data(), share_width);
     a.gathered.resize(std::max(a.gathered.size(), gathered_fields.size()));
     a.shares.resize(std::max(a.shares.size(), shared_fields.size()));
     a.at_i.resize(std::max(a.at_i.size(), gathered_fields.size()));
@@ -1119,8 +1120,8 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
       }
     };
     // Each thread the strips that start in its share of the cell order, [binned t / T,
-    // binned (t + 1) / T), in both colours: the rows a strip adds to in the first colour are
-    // mostly the next strip's, which the same thread runs in the second.
+    // binned (t + 1) / T), in every colour: the rows a strip adds to are mostly the next
+    // strips', which the same thread runs in the next colours.
     const auto thread = static_cast<std::size_t>(omp_get_thread_num());
     const auto threads = static_cast<std::size_t>(omp_get_num_threads());
     const auto first_strip_from = [&](std::size_t k) {  // the first strip that starts at k or after
@@ -1130,9 +1131,9 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
     };
     const std::ptrdiff_t mine_first = thread == 0 ? 0 : first_strip_from(binned * thread / threads);
     const std::ptrdiff_t mine_last = thread + 1 == threads ? strips : first_strip_from(binned * (thread + 1) / threads);
-    for (std::ptrdiff_t colour = 0; colour < 2; ++colour) {
+    for (std::ptrdiff_t colour = 0; colour < colours; ++colour) {
       for (std::ptrdiff_t s = mine_first; s < mine_last; ++s)
-        if (s % 2 == colour) run_strip(s);
+        if (s % colours == colour) run_strip(s);
 #pragma omp barrier
     }
     if (!shared_fields.empty()) {  // j's shares to their fields, after each particle's own sums

@@ -280,17 +280,16 @@ struct PairOnceBlock {
 /// Every pair of binned particles closer than `radius` once, except pairs of two particles
 /// from first_halo on (halos): with i the one of the two that comes first in the grid's cell
 /// order, found in the half of i's stencil after it (the rest of its row of cells, the rows
-/// after it). The cell order is cut into strips of grid.reach() cells along the last axis
-/// (y in 2D, z in 3D), so that a strip's pairs reach only into the next strip; the even
-/// strips run first, then the odd ones, each strip by one thread, block after block (thread t
-/// the strips that start in its share [n t / T, n (t + 1) / T) of the n binned particles'
-/// cell order). So two blocks that run at the same time never share a particle (as i or as
-/// j), and every particle sees the blocks that hold it in one order whatever the thread
-/// count: on_block may add to the rows of i and of j. `radius`: at most the one the grid was
-/// configured with (its stencil reaches no farther), as for sweep_pairs.
-/// With `relative_velocity`, dv is filled; each of `gathered_fields` is gathered per pair (as
-/// by sweep_pairs); each of `shared_fields` gets a share array per block, added to it at j
-/// after on_block (rows of halos included).
+/// after it). The cell order is cut into strips of one layer of cells along the last axis (y
+/// in 2D, z in 3D), whose pairs reach into the next grid.reach() strips; strips run in
+/// reach() + 1 colours (strip s in colour s % (reach() + 1)), one colour after another, each
+/// strip by one thread, block after block (thread t the strips that start in its share [n t /
+/// T, n (t + 1) / T) of the n binned particles' cell order). So two blocks that run at the same time never share a
+/// particle (as i or as j), and every particle sees the blocks that hold it in one order whatever the thread count:
+/// on_block may add to the rows of i and of j. `radius`: at most the one the grid was configured with (its stencil
+/// reaches no farther), as for sweep_pairs. With `relative_velocity`, dv is filled; each of `gathered_fields` is
+/// gathered per pair (as by sweep_pairs); each of `shared_fields` gets a share array per block, added to it at j after
+/// on_block (rows of halos included).
 void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double radius, std::size_t first_halo,
                       const Kernel& kernel, bool relative_velocity, SweepScratch& scratch,
                       const std::function<void(const PairOnceBlock&)>& on_block,
