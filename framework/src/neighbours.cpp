@@ -430,6 +430,18 @@ struct CellOrder {
   }
 };
 
+/// A cell's coordinates and the first and last cell along x of its stencil rows (within the
+/// grid): three integer divisions, so the gathers ask once per cell, not once per particle.
+struct StencilCell {
+  int cx, cy, cz, x_lo, x_hi;
+};
+inline StencilCell stencil_of(const CellGrid& grid, std::uint32_t cell) {
+  const int nx = grid.cells(0), ny = grid.cells(1), reach = grid.reach();
+  const int cx = static_cast<int>(cell % nx), cy = static_cast<int>(cell / nx % ny),
+            cz = static_cast<int>(cell / nx / ny);
+  return {cx, cy, cz, std::max(cx - reach, 0), std::min(cx + reach, nx - 1)};
+}
+
 /// Appends the in-support candidates of the rows [row_begin[r], row_end[r]) of the cell order
 /// (`candidates` in all) at pair n of `a`, grown for them first; `self`, the position of
 /// particle i (at xi) in the cell order, is never kept. Returns the new pair count. Inlined
@@ -476,9 +488,8 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
     const std::uint32_t cell = grid.cell_of(i);
     if (cell != current_cell) {
       current_cell = cell;
-      const int cx = static_cast<int>(cell % nx), cy = static_cast<int>(cell / nx % ny),
-                cz = static_cast<int>(cell / nx / ny);
-      const int x_lo = std::max(cx - reach, 0), x_hi = std::min(cx + reach, nx - 1);
+      const StencilCell c = stencil_of(grid, cell);
+      const int cy = c.cy, cz = c.cz, x_lo = c.x_lo, x_hi = c.x_hi;
       rows = 0;
       candidates = 0;
       for (int z = (D == 3 ? std::max(cz - reach, 0) : 0); z <= (D == 3 ? std::min(cz + reach, nz - 1) : 0); ++z)
@@ -521,9 +532,8 @@ std::size_t gather_forward_block(const CellGrid& grid, std::uint32_t first, std:
     const std::uint32_t i = sorted[k], cell = grid.cell_of(i);
     if (cell != current_cell) {
       current_cell = cell;
-      const int cx = static_cast<int>(cell % nx), cy = static_cast<int>(cell / nx % ny),
-                cz = static_cast<int>(cell / nx / ny);
-      const int x_lo = std::max(cx - reach, 0), x_hi = std::min(cx + reach, nx - 1);
+      const StencilCell c = stencil_of(grid, cell);
+      const int cy = c.cy, cz = c.cz, x_lo = c.x_lo, x_hi = c.x_hi;
       rows = 0;
       later_candidates = 0;
       const auto add_row = [&](int y, int z) {
