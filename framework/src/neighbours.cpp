@@ -819,15 +819,15 @@ void scatter_shares(const std::uint32_t* __restrict j, std::uint32_t pairs, doub
 constexpr std::array kScatterShares{scatter_shares<1>, scatter_shares<2>, scatter_shares<3>, scatter_shares<4>,
                                     scatter_shares<5>, scatter_shares<6>, scatter_shares<7>, scatter_shares<8>};
 
-/// Per row b of the block and pair k of it, values[s][k] = fields[s][particles[b]] for the S
-/// fields, in groups of four from the row's first pair (a group past the row's end writes
-/// entries of the next row, filled after it, or the padding).
+/// Per row b of the block and pair k of it, values[s][k] = fields[s][particle of row b] for
+/// the S fields, in groups of four from the row's first pair (a group past the row's end
+/// writes entries of the next row, filled after it, or the padding).
 template <std::size_t S>
-void fill_rows(const double* const* fields, const PairOnceBlock& block, double* const* values) {
+void fill_rows(const double* const* fields, const BlockRows& block, double* const* values) {
   for (std::size_t b = 0; b < block.count; ++b) {
-    const std::uint32_t begin = block.begin(b), groups_end = begin + ((block.end(b) - begin + 3) & ~3u);
+    const std::uint32_t begin = block.offsets[b], groups_end = begin + ((block.offsets[b + 1] - begin + 3) & ~3u);
     for (std::size_t s = 0; s < S; ++s) {
-      const double value = fields[s][block.particles[b]];
+      const double value = fields[s][block.particle(b)];
       double* __restrict out = values[s];
 #pragma omp simd
       for (std::uint32_t k = begin; k < groups_end; ++k) out[k] = value;
@@ -838,6 +838,33 @@ void fill_rows(const double* const* fields, const PairOnceBlock& block, double* 
 /// fill_rows for 1 to 8 fields.
 constexpr std::array kFillRows{fill_rows<1>, fill_rows<2>, fill_rows<3>, fill_rows<4>,
                                fill_rows<5>, fill_rows<6>, fill_rows<7>, fill_rows<8>};
+
+/// The values a block's pairs read, into a.value_targets (as size_value_arrays lists them):
+/// v_ij and the gathered fields at j, and with at_i the fields at each pair's row particle
+/// too; from the records where the sweep built them (width > 0), else field by field.
+void gather_pair_values(const BlockRows& rows, int dimension, const std::array<const double*, 3>& v,
+                        bool relative_velocity, std::span<const double* const> fields, const double* records,
+                        std::size_t width, SweepScratch::Arrays& a, const std::array<double*, 3>& dv,
+                        double* const* at_i) {
+  const std::size_t velocities = relative_velocity ? static_cast<std::size_t>(dimension) : 0;
+#if defined(SPHLAB_HAVE_AVX2)
+  if (width > 0) {
+    select_gather_records(dimension, relative_velocity, velocities + fields.size(), at_i != nullptr)(
+        records, v, rows, a.value_targets.data(), at_i);
+    return;
+  }
+#endif
+  (void)records;
+  (void)width;
+  double* const* fields_out = a.value_targets.data() + velocities;
+  if (dimension == 2)
+    gather_values<2>(v, relative_velocity, fields, rows, fields_out, dv);
+  else
+    gather_values<3>(v, relative_velocity, fields, rows, fields_out, dv);
+  if (at_i != nullptr)
+    for (std::size_t f = 0; f < fields.size(); f += kFillRows.size())
+      kFillRows[std::min(fields.size() - f, kFillRows.size()) - 1](fields.data() + f, rows, at_i + f);
+}
 
 using GatherBlock = std::size_t (*)(const CellGrid&, const std::array<const double*, 3>&, std::size_t, std::size_t,
                                     double, SweepScratch::Arrays&, const std::uint8_t*, std::uint8_t);
@@ -958,18 +985,8 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
       block.offsets = a.offsets.data();
       block.j = a.j.data();
       const std::array<double*, 3> dv = size_value_arrays(a, D, relative_velocity, gathered_fields.size(), pairs);
-#if defined(SPHLAB_HAVE_AVX2)
-      if (width > 0)
-        select_gather_records(D, relative_velocity, values, false)(scratch.records.data(), v, rows_of(block),
-                                                                   a.value_targets.data(), nullptr);
-#endif
-      if (width == 0) {
-        double* const* fields_out = a.value_targets.data() + velocities;
-        if (D == 2)
-          gather_values<2>(v, relative_velocity, gathered_fields, rows_of(block), fields_out, dv);
-        else
-          gather_values<3>(v, relative_velocity, gathered_fields, rows_of(block), fields_out, dv);
-      }
+      gather_pair_values(rows_of(block), D, v, relative_velocity, gathered_fields, scratch.records.data(), width, a, dv,
+                         nullptr);
       for (int d = 0; d < D; ++d) {
         block.dx[d] = a.dx[d].data();
         block.dv[d] = dv[d];
@@ -1083,21 +1100,8 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
           if (at_i.size() < padded) at_i.resize(std::max(padded, 2 * at_i.size()));
           a.at_i_pointers[f] = at_i.data();
         }
-#if defined(SPHLAB_HAVE_AVX2)
-        if (width > 0)
-          select_gather_records(D, relative_velocity, values, true)(scratch.records.data(), v, rows_of(block),
-                                                                    a.value_targets.data(), a.at_i_pointers.data());
-#endif
-        if (width == 0) {
-          double* const* fields_out = a.value_targets.data() + velocities;
-          if (D == 2)
-            gather_values<2>(v, relative_velocity, gathered_fields, rows_of(block), fields_out, dv);
-          else
-            gather_values<3>(v, relative_velocity, gathered_fields, rows_of(block), fields_out, dv);
-          for (std::size_t f = 0; f < gathered_fields.size(); f += kFillRows.size())
-            kFillRows[std::min(gathered_fields.size() - f, kFillRows.size()) - 1](gathered_fields.data() + f, block,
-                                                                                  a.at_i_pointers.data() + f);
-        }
+        gather_pair_values(rows_of(block), D, v, relative_velocity, gathered_fields, scratch.records.data(), width, a,
+                           dv, a.at_i_pointers.data());
         for (int d = 0; d < D; ++d) {
           block.dx[d] = a.dx[d].data();
           block.dv[d] = dv[d];
