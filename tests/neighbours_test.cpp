@@ -697,9 +697,9 @@ TEST_CASE("blocks of the pairs-once sweep that run at the same time share no par
   // What makes adding to the rows of i and j race-free: each block marks its particles and
   // their neighbours as in use while it runs; a mark found set is a particle two running
   // blocks share. The first block of each thread but the one that starts the cell order runs
-  // long, so that the thread before it reaches the strips next to it meanwhile (in the other
-  // colour only, if the strips are coloured right).
-  // Every subdivision (strips of 1-4 cell layers; the last strip shorter).
+  // long, so that the thread before it reaches the strips next to it meanwhile (in other
+  // colours only, if the strips are coloured right).
+  // Every subdivision (reach 1-4 cells: 2-5 colours of one-layer strips).
   for (int dimension : {2, 3}) {
     const std::size_t n = dimension == 2 ? 6000 : 4000;
     const auto p = make_particles(dimension, random_points(n, dimension, 0, 1, 9));

@@ -36,7 +36,8 @@ std::vector<std::string> rate_field_names(const ParticleSet& p) {
 
 /// Advances a per-particle run `steps` steps (so that the flow moves), copies its particles into
 /// an each-pair-once run of the same scene, evaluates the rates in both and returns, per rate
-/// field, the largest difference over the field's largest magnitude.
+/// field, the largest difference over the field's largest magnitude. The halos' rows, which no
+/// term writes, must be the same in both.
 std::map<std::string, double> once_against_per_particle(const json& raw, int steps) {
   auto per_particle = make_simulation(raw, "per_particle");
   auto once = make_simulation(raw, "each_pair_once");
@@ -63,6 +64,10 @@ std::map<std::string, double> once_against_per_particle(const json& raw, int ste
     INFO(name);
     REQUIRE(largest > 0);  // the comparison is not of zeros
     differences[name] = difference / largest;
+    const std::size_t first_halo = from.persistent_count(), total = once->particles().total_count();
+    REQUIRE(per_particle->particles().total_count() == total);
+    REQUIRE(total > first_halo);
+    CHECK(std::equal(expected + first_halo, expected + total, actual + first_halo));
   }
   return differences;
 }

@@ -211,16 +211,14 @@ std::size_t SweepScratch::memory_bytes() const {
   std::size_t bytes = 0;
   for (const auto& a : per_thread) {
     bytes += (a.offsets.capacity() + a.j.capacity() + a.kept.capacity()) * 4 +
-             (a.candidate_r2.capacity() + a.r2.capacity() + a.W.capacity() + a.F.capacity() + a.work.capacity() +
-              a.work_j.capacity()) *
-                 8;
+             (a.candidate_r2.capacity() + a.r2.capacity() + a.W.capacity() + a.F.capacity() + a.work.capacity()) * 8;
     for (const auto& d : a.dx) bytes += d.capacity() * 8;
     for (const auto& share : a.shares) bytes += share.capacity() * 8;
     for (const auto& values : a.at_i) bytes += values.capacity() * 8;
     for (const auto& d : a.dv) bytes += d.capacity() * 8;
     for (const auto& g : a.gathered) bytes += g.capacity() * 8;
   }
-  bytes += records.capacity() * sizeof(double);
+  bytes += (records.capacity() + share_records.capacity()) * sizeof(double);
   return bytes;
 }
 
@@ -695,8 +693,6 @@ void build_records(double* records, std::size_t width, std::size_t persistent, s
 }
 
 #if defined(SPHLAB_HAVE_AVX2)
-/// Doubles [4 quad, 4 quad + 4) of the records of the pairs' neighbours j[0..3], transposed:
-/// out[c][lane] = record(j[lane])[4 quad + c].
 /// A 4 x 4 block of doubles in four registers, transposed: out[c][r] = in[r][c].
 inline void transpose_lanes(const __m256d in[4], __m256d out[4]) {
   const __m256d t0 = _mm256_unpacklo_pd(in[0], in[1]), t1 = _mm256_unpackhi_pd(in[0], in[1]);
@@ -707,6 +703,8 @@ inline void transpose_lanes(const __m256d in[4], __m256d out[4]) {
   out[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
 }
 
+/// Doubles [4 quad, 4 quad + 4) of the records of the pairs' neighbours j[0..3], transposed:
+/// out[c][lane] = record(j[lane])[4 quad + c].
 inline void transpose_records(const double* records, std::size_t width, const std::uint32_t* j, std::size_t quad,
                               __m256d out[4]) {
   const double* base = records + 4 * quad;
@@ -1050,8 +1048,9 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
   const std::size_t width = record_width(values, scratch.gather_from_records);
   const std::size_t binned = grid.sorted().size();
   if (width > 0) scratch.records.resize(binned * width);
-  if (shared_fields.size() > kScatterShares.size())
-    throw std::invalid_argument("sweep_pairs_once: more than 8 shared fields");
+  static_assert(kScatterShares.size() == kMaxSharedFields);
+  if (shared_fields.size() > kMaxSharedFields)
+    throw std::invalid_argument("sweep_pairs_once: more than kMaxSharedFields shared fields");
   const std::size_t share_width = shared_fields.size() <= 4 ? 4 : 8;
   if (!shared_fields.empty()) scratch.share_records.resize(binned * share_width);
   const std::size_t share_rows = std::min(first_halo, binned);  // halos' shares are nobody's
@@ -1109,10 +1108,9 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
         block.r2 = a.r2.data();
         block.W = a.W.data();
         block.F = a.F.data();
-        for (ScratchArray<double>* array : {&a.work, &a.work_j})
-          if (array->size() < padded) array->resize(std::max(padded, 2 * array->size()));
+        if (a.work.size() < padded) a.work.resize(std::max(padded, 2 * a.work.size()));
         block.work = a.work.data();
-        block.work_j = a.work_j.data();
+        block.first_halo = first_halo;
         block.sources = gathered_fields.data();
         block.gathered = a.value_targets.data() + velocities;
         block.at_i = a.at_i_pointers.data();

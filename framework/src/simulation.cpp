@@ -335,9 +335,12 @@ std::string Simulation::pairs_once_obstacle(int stage) const {
            " ranks (the sums over halos would come in another order on another rank count)";
   if (boundary_ && boundary_->wall_particles().layers > 0)
     return "boundary '" + scene_.model("boundary").type + "' has wall particles (terms act on them too)";
+  std::vector<std::string> shared;
   for (std::size_t t = 0; t < rate_terms_.size(); ++t) {
     const PairTerm& term = *rate_terms_[t];
     if (static_cast<int>(term.stage()) != stage) continue;
+    for (const auto& name : term.shared_fields(scene_.context.dimension))
+      if (std::find(shared.begin(), shared.end(), name) == shared.end()) shared.push_back(name);
     if (!term.accumulates_pairs_once())
       return "the term at " + rate_term_slots_[t] +
              " has no each-pair-once form, or its options rule it out (a corrected gradient L_i grad W_ij is not "
@@ -346,6 +349,9 @@ std::string Simulation::pairs_once_obstacle(int stage) const {
       if (!term.reads_from(static_cast<Kind>(k)))
         return "the term at " + rate_term_slots_[t] + " reads some kinds of neighbours only";
   }
+  if (shared.size() > kMaxSharedFields)
+    return std::to_string(shared.size()) + " fields take shares of j, more than the sweep's " +
+           std::to_string(kMaxSharedFields);
   return {};
 }
 

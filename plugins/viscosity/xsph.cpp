@@ -20,12 +20,7 @@ class Xsph : public PositionCorrectionTerm {
     correction_ = view.particles.vector_field(ParticleSet::position_correction_names());
   }
   bool accumulates_pairs_once() const override { return true; }
-  std::vector<std::string> shared_fields(int dimension) const override {
-    return component_names(ParticleSet::position_correction_names(), dimension);
-  }
-  std::vector<std::string> pairs_once_neighbour_fields() const override {
-    return pair_mean_ ? std::vector<std::string>{"mass", "rho"} : std::vector<std::string>{"volume"};
-  }
+  std::vector<std::string> shared_fields(int dimension) const override { return accumulated_fields(dimension); }
   /// j's share by symmetry (v_ji = -v_ij, W_ji = W_ij).
   void accumulate_once(const PairOnceBlock& block) const override {
     const PairFields& f = fields_;

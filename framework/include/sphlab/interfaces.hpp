@@ -149,7 +149,8 @@ class PairTerm : public Plugin {
   // to i (a symmetric pair value, or grad_j W_ji = -grad_i W_ij) may offer a second form that
   // sees each pair once and adds to both particles.
   /// Whether accumulate_once() serves this term as configured (false where the term's pair
-  /// value is not symmetric, a corrected gradient L_i grad W_ij, say).
+  /// value is not symmetric, a corrected gradient L_i grad W_ij, say). A once form acts on
+  /// every fluid particle (the sweep runs where all persistent particles are fluid).
   virtual bool accumulates_pairs_once() const { return false; }
   /// The fields at j the once form reads (neighbour_fields() unless it reads more).
   virtual std::vector<std::string> pairs_once_neighbour_fields() const { return neighbour_fields(); }

@@ -160,7 +160,7 @@ struct SweepScratch {
     ScratchArray<std::uint32_t> kept;   ///< the scalar compaction's (compaction_lanes 1)
     ScratchArray<double> candidate_r2;  ///< the same
     std::array<ScratchArray<double>, 3> dx, dv;
-    ScratchArray<double> r2, W, F, work, work_j;
+    ScratchArray<double> r2, W, F, work;
     std::vector<ScratchArray<double>> gathered;
     std::vector<ScratchArray<double>> shares;  ///< sweep_pairs_once's j shares
     ScratchArray<double*> share_pointers;
@@ -238,7 +238,9 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
 /// pairs, so that a loop over all the block's pairs reads both unit-stride), kPairPadding
 /// readable entries past the last pair.
 /// j's shares: shares_of(field)[k] starts at 0 for every pair; after the block's call the
-/// sweep adds it to field[j[k]], pair after pair. Valid only during the call it is passed to.
+/// sweep adds them, pair after pair, to j's record of sums, and after the sweep the records to
+/// the fields (a halo's are dropped). A term writes i's own sums to the rows of the row
+/// particles before first_halo only (owns_row). Valid only during the call it is passed to.
 struct PairOnceBlock {
   int dimension = 2;
   std::size_t count = 0;
@@ -250,9 +252,9 @@ struct PairOnceBlock {
   const double* r2 = nullptr;
   const double* W = nullptr;
   const double* F = nullptr;
-  /// Two values per pair free for a term during its call (i's and j's per-pair weights).
+  /// One value per pair free for a term during its call (i's per-pair weights).
   double* work = nullptr;
-  double* work_j = nullptr;
+  std::size_t first_halo = 0;              ///< particles from here on are halos, whose rows no term writes
   const double* const* sources = nullptr;  ///< the gathered fields (as PairBlock's)
   const double* const* gathered = nullptr;
   const double* const* at_i = nullptr;  ///< at_i[s][k] = sources[s][i] for pair k of row i
@@ -262,6 +264,8 @@ struct PairOnceBlock {
   std::size_t share_count = 0;
   std::uint32_t begin(std::size_t b) const { return offsets[b]; }
   std::uint32_t end(std::size_t b) const { return offsets[b + 1]; }
+  /// Whether row b's particle is not a halo (a term adds i's sums to its rows).
+  bool owns_row(std::size_t b) const { return particles[b] < first_halo; }
   const double* at_neighbours(const double* field) const {
     return gathered_values(sources, gathered, gathered_count, field);
   }
@@ -288,8 +292,11 @@ struct PairOnceBlock {
 /// particle (as i or as j), and every particle sees the blocks that hold it in one order whatever the thread count:
 /// on_block may add to the rows of i and of j. `radius`: at most the one the grid was configured with (its stencil
 /// reaches no farther), as for sweep_pairs. With `relative_velocity`, dv is filled; each of `gathered_fields` is
-/// gathered per pair (as by sweep_pairs); each of `shared_fields` gets a share array per block, added to it at j after
-/// on_block (rows of halos included).
+/// gathered per pair (as by sweep_pairs); each of `shared_fields` (at most 8) gets a share array per block, added to
+/// it at j, except at halos, after the sweep (PairOnceBlock).
+/// The most shared fields of sweep_pairs_once (one record of 8 sums per particle).
+inline constexpr std::size_t kMaxSharedFields = 8;
+
 void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double radius, std::size_t first_halo,
                       const Kernel& kernel, bool relative_velocity, SweepScratch& scratch,
                       const std::function<void(const PairOnceBlock&)>& on_block,

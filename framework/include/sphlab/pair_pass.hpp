@@ -173,7 +173,7 @@ struct PairWeights {
 
 /// Each pair once, a term sum_j w c_ij of a pair vector that changes sign with the pair (x_ij,
 /// v_ij: c_ji = -c_ij) in `components`, (w_i, w_j) = weight(k): adds scale sum_k w_i(k) c_k
-/// to the row of each row particle i of `target`, and scale w_j(k) c_ji to j's `shares`
+/// to the row of each row particle i of `target` but halos, and scale w_j(k) c_ji to j's `shares`
 /// (PairOnceBlock::shares_of the target's components). The weights in one loop over all the
 /// block's pairs (weight reads the block's per-pair arrays only: at_rows for i's values),
 /// rounded up to whole groups of four (the padding), then i's sums row by row as
@@ -196,12 +196,14 @@ void add_antisymmetric(const PairOnceBlock& block, const std::array<const double
     for (int d = 0; d < D; ++d) share[d][k] -= scale * w.j * c[d][k];
   }
   for (std::size_t b = 0; b < block.count; ++b)
-    add_to_row<D>(target, block.particles[b], scale * lane_sum<D>(components, block.begin(b), block.end(b), wi));
+    if (block.owns_row(b))
+      add_to_row<D>(target, block.particles[b], scale * lane_sum<D>(components, block.begin(b), block.end(b), wi));
 }
 
 /// Each pair once, a term sum_j w of a pair value that is the same seen from both particles,
-/// (w_i, w_j) = weight(k): adds row_factor[k at the row] sum_k w_i(k) to target[i] for each
-/// row particle i (row_factor null: 1), and w_j(k) to j's `shares`; loops as add_antisymmetric.
+/// (w_i, w_j) = weight(k): adds row_factor[i] sum_k w_i(k) to target[i] for each row particle
+/// i but halos (row_factor: a per-particle field, or null for 1), and w_j(k) to j's `shares`;
+/// loops as add_antisymmetric.
 template <class Weight>
 void add_symmetric(const PairOnceBlock& block, const double* row_factor, double* target, double* shares,
                    Weight&& weight) {
@@ -215,6 +217,7 @@ void add_symmetric(const PairOnceBlock& block, const double* row_factor, double*
     share[k] += w.j;
   }
   for (std::size_t b = 0; b < block.count; ++b) {
+    if (!block.owns_row(b)) continue;
     const std::size_t i = block.particles[b];
     const double total = lane_total(block.begin(b), block.end(b), wi);
     target[i] += row_factor != nullptr ? row_factor[i] * total : total;
