@@ -95,15 +95,13 @@ Simulation::Simulation(Scene scene)
                    "snapshots, surge_front, pressure_probe, wave_gauge, body_force, boundary_force, "
                    "wall_pressure_integral)");
   }
-  for (int stage = 0; stage < kSweepStages; ++stage) {
-    if (rate_stages_[stage].empty() || scene_.pair_sweep == "per_particle") continue;
-    const std::string obstacle = pairs_once_obstacle(stage);
-    once_stages_[stage] = obstacle.empty();
-    if (!obstacle.empty() && scene_.pair_sweep == "each_pair_once")
-      issues.add("/run/pair_sweep", "each_pair_once is not possible here: " + obstacle,
-                 "set run.pair_sweep to auto or per_particle, or change what is named");
-  }
+  if (scene_.pair_sweep == "each_pair_once")
+    for (int stage = 0; stage < kSweepStages; ++stage)
+      if (const std::string obstacle = pairs_once_obstacle(stage); !rate_stages_[stage].empty() && !obstacle.empty())
+        issues.add("/run/pair_sweep", "each_pair_once is not possible here: " + obstacle,
+                   "set run.pair_sweep to auto or per_particle, or change what is named");
   issues.throw_if_any();
+  choose_pair_sweeps(scene_.pair_sweep != "per_particle");
   // The whole process's threads, for every simulation after this one too (run.flush_subnormals).
   set_flush_subnormals(scene_.flush_subnormals);
 
@@ -364,11 +362,15 @@ std::string Simulation::pair_sweep_description() const {
   return "per_particle (" + obstacle + ")";
 }
 
+void Simulation::choose_pair_sweeps(bool once) {
+  for (int stage = 0; stage < kSweepStages; ++stage)
+    once_stages_[stage] = once && !rate_stages_[stage].empty() && pairs_once_obstacle(stage).empty();
+}
+
 void Simulation::select_pair_sweep(bool once) {
   const std::string obstacle = pairs_once_obstacle(static_cast<int>(SweepStage::rates));
   if (once && !obstacle.empty()) throw std::logic_error("select_pair_sweep: " + obstacle);
-  for (int stage = 0; stage < kSweepStages; ++stage)
-    once_stages_[stage] = once && !rate_stages_[stage].empty() && pairs_once_obstacle(stage).empty();
+  choose_pair_sweeps(once);
 }
 
 void Simulation::sweep_once(const std::vector<PairTerm*>& terms) {

@@ -110,6 +110,8 @@ class Simulation : private Stepper {
   void sweep_once(const std::vector<PairTerm*>& terms);
   /// Why the terms of `stage` cannot run each pair once in this run; empty when they can.
   std::string pairs_once_obstacle(int stage) const;
+  /// Each stage's sweep each pair once where it can run (once), else per particle.
+  void choose_pair_sweeps(bool once);
   /// The rate terms of one stage (sweep()), then their provided fields copied to the halos.
   void run_stage(SweepStage stage);
   /// One neighbour sweep over `kind`'s particles with the (prepared) terms acting on it; with
