@@ -207,7 +207,11 @@ int command_run(const Arguments& a) {
     }
   }
   if (ranks.is_root()) log_to_file(out / "run.log");
-  ThreadChoice threads = choose_thread_count(a.threads);
+  const json derived = run.composition()["derived"];
+  // Each rank's share of the particles (about; the slabs follow the particles).
+  const std::size_t particles_per_rank =
+      derived["fluid_particles"].get<std::size_t>() / static_cast<std::size_t>(ranks.size());
+  ThreadChoice threads = choose_thread_count(a.threads, std::max<std::size_t>(particles_per_rank, 1));
   if (ranks.distributed() && a.threads <= 0 && std::getenv("OMP_NUM_THREADS") == nullptr) {
     // The idle cores are shared by the ranks on this machine.
     const char* local = std::getenv("OMPI_COMM_WORLD_LOCAL_SIZE");
@@ -216,7 +220,6 @@ int command_run(const Arguments& a) {
                fmt::format("{}, shared by {} ranks on this machine", threads.reason, per_machine)};
   }
   omp_set_num_threads(threads.threads);
-  const json derived = run.composition()["derived"];
   spdlog::info("scene {}: {} fluid particles, h = {:.4g} m, c0 = {:.4g} m/s, dt = {:.3g} s, {} threads ({}; {}) -> {}",
                run.scene().name, derived["fluid_particles"].get<std::size_t>(),
                derived["smoothing_length_h"].get<double>(), derived["c0"].get<double>(), derived["dt"].get<double>(),

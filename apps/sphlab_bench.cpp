@@ -386,8 +386,9 @@ void poison_rates(ParticleSet& p) {
 }
 
 int run_case(std::size_t particles, int dimension, const std::string& variant, int requested_threads, int reps) {
-  // 0: the thread count sphlab run would choose (the cores other processes leave idle).
-  const int threads = choose_thread_count(requested_threads, 0.5).threads;
+  // 0: the thread count sphlab run would choose (the cores other processes leave idle, one
+  // per kParticlesPerThread particles).
+  const int threads = choose_thread_count(requested_threads, particles, 0.5).threads;
   omp_set_num_threads(threads);
   spdlog::set_level(spdlog::level::warn);
   const json raw = bench_scene(particles, dimension, variant);

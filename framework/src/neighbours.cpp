@@ -1066,9 +1066,37 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
     return start[std::min(static_cast<std::size_t>(s), static_cast<std::size_t>(layers)) * cells_per_layer];
   };
   const std::uint32_t* sorted = grid.sorted().data();
+  // Thread t's share: the strips that start in [binned t / T, binned (t + 1) / T) of the cell
+  // order (the rows a strip adds to are mostly the next strips', which the same thread runs in
+  // the next colours); per colour, its strips of that colour as indices m of strip colour + m
+  // colours. Two strips of one colour share no particle, so whichever thread runs a strip, every
+  // particle sees the blocks that hold it in one order.
+  const std::size_t threads = scratch.per_thread.size();
+  if (scratch.strip_ranges.size() != threads * static_cast<std::size_t>(colours))
+    scratch.strip_ranges = std::vector<SweepScratch::BlockRange>(threads * static_cast<std::size_t>(colours));
+  {
+    const auto first_strip_from = [&](std::size_t k) {  // the first strip that starts at k or after
+      std::ptrdiff_t s = 0;
+      while (s < strips && strip_start(s) < k) ++s;
+      return s;
+    };
+    const auto of_colour_before = [&](std::ptrdiff_t s, std::ptrdiff_t colour) {  // strips of the colour in [0, s)
+      return static_cast<std::uint64_t>((s + colours - 1 - colour) / colours);
+    };
+    std::ptrdiff_t share_first = 0;
+    for (std::size_t t = 0; t < threads; ++t) {
+      const std::ptrdiff_t share_last = t + 1 == threads ? strips : first_strip_from(binned * (t + 1) / threads);
+      for (std::ptrdiff_t colour = 0; colour < colours; ++colour)
+        scratch.strip_ranges[static_cast<std::size_t>(colour) * threads + t].bounds.store(
+            of_colour_before(share_first, colour) | of_colour_before(share_last, colour) << 32,
+            std::memory_order_relaxed);
+      share_first = share_last;
+    }
+  }
 #pragma omp parallel
   {
-    SweepScratch::Arrays& a = scratch.per_thread[static_cast<std::size_t>(omp_get_thread_num())];
+    const auto thread = static_cast<std::size_t>(omp_get_thread_num());
+    SweepScratch::Arrays& a = scratch.per_thread[thread];
     if (width > 0 || !shared_fields.empty())
       build_records(scratch.records.data(), width, std::min(particles.persistent_count(), binned), binned,
                     std::span<const double* const>(v.data(), velocities), gathered_fields,
@@ -1131,21 +1159,16 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
         first = last;
       }
     };
-    // Each thread the strips that start in its share of the cell order, [binned t / T,
-    // binned (t + 1) / T), in every colour: the rows a strip adds to are mostly the next
-    // strips', which the same thread runs in the next colours.
-    const auto thread = static_cast<std::size_t>(omp_get_thread_num());
-    const auto threads = static_cast<std::size_t>(omp_get_num_threads());
-    const auto first_strip_from = [&](std::size_t k) {  // the first strip that starts at k or after
-      std::ptrdiff_t s = 0;
-      while (s < strips && strip_start(s) < k) ++s;
-      return s;
-    };
-    const std::ptrdiff_t mine_first = thread == 0 ? 0 : first_strip_from(binned * thread / threads);
-    const std::ptrdiff_t mine_last = thread + 1 == threads ? strips : first_strip_from(binned * (thread + 1) / threads);
+    // Colour after colour, each thread takes the strips of the colour from the front of its
+    // share, then what is left of the others' shares from their back.
+    SweepScratch::BlockRange* ranges = scratch.strip_ranges.data();
     for (std::ptrdiff_t colour = 0; colour < colours; ++colour) {
-      for (std::ptrdiff_t s = mine_first; s < mine_last; ++s)
-        if (s % colours == colour) run_strip(s);
+      SweepScratch::BlockRange* colour_ranges = ranges + colour * static_cast<std::ptrdiff_t>(threads);
+      std::uint32_t m;
+      while (take_block(colour_ranges[thread], true, m)) run_strip(colour + colours * static_cast<std::ptrdiff_t>(m));
+      for (std::size_t k = 1; k < threads; ++k)
+        while (take_block(colour_ranges[(thread + k) % threads], false, m))
+          run_strip(colour + colours * static_cast<std::ptrdiff_t>(m));
 #pragma omp barrier
     }
     if (!shared_fields.empty()) {  // j's shares to their fields, after each particle's own sums

@@ -183,6 +183,8 @@ struct SweepScratch {
     std::atomic<std::uint64_t> bounds{0};
   };
   std::vector<BlockRange> ranges;
+  /// sweep_pairs_once's strips of each colour a thread has still to take (as ranges).
+  std::vector<BlockRange> strip_ranges;
   /// The candidate compaction of the sweeps (available_compaction_lanes()): 0 for the widest
   /// of this build; tests set each one in turn.
   int compaction_lanes = 0;

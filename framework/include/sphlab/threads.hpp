@@ -3,6 +3,7 @@
 // their floating-point mode for subnormals. Results do not depend on the thread count (the sums are ordered),
 // only the speed does: on a shared machine more threads than free cores make every barrier wait for a
 // descheduled thread, and a run slows down several times.
+#include <cstddef>
 #include <string>
 
 namespace sphlab {
@@ -12,9 +13,16 @@ struct ThreadChoice {
   std::string reason;  ///< why this count, for the log
 };
 
+/// Particles per thread below which a default thread count stops growing: a step's parallel
+/// regions and barriers cost the same at any size, and on the benchmark's host 2 threads ran
+/// 2000 particles 0.86x as fast as 1 thread (1000: 0.61x), 4000 about 1.9x
+/// (docs/benchmarks.md, "Threads for small scenes").
+inline constexpr std::size_t kParticlesPerThread = 2000;
+
 /// `requested` if positive (--threads), else OMP_NUM_THREADS if set, else the cores that
-/// other processes leave idle (sampled from /proc/stat over `sample_seconds`), at least 1.
-ThreadChoice choose_thread_count(int requested, double sample_seconds = 0.2);
+/// other processes leave idle (sampled from /proc/stat over `sample_seconds`), at least 1,
+/// and at most one per kParticlesPerThread of `particles` (0: no limit).
+ThreadChoice choose_thread_count(int requested, std::size_t particles = 0, double sample_seconds = 0.2);
 
 /// The machine's cumulative CPU time from /proc/stat (all cores, in its clock ticks).
 struct HostCpuTimes {
