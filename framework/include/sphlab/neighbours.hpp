@@ -289,9 +289,10 @@ struct PairOnceBlock {
 /// after it). The cell order is cut into strips of one layer of cells along the last axis (y
 /// in 2D, z in 3D), whose pairs reach into the next grid.reach() strips; strips run in
 /// reach() + 1 colours (strip s in colour s % (reach() + 1)), one colour after another, each
-/// strip by one thread, block after block (thread t the strips that start in its share [n t /
-/// T, n (t + 1) / T) of the n binned particles' cell order). So two blocks that run at the same time never share a
-/// particle (as i or as j), and every particle sees the blocks that hold it in one order whatever the thread count:
+/// strip by one thread, block after block (thread t first the strips that start in its share [n
+/// t / T, n (t + 1) / T) of the n binned particles' cell order, then those the others have not
+/// begun, from the back). So two blocks that run at the same time never share a particle (as i
+/// or as j), and every particle sees the blocks that hold it in one order whatever the thread count:
 /// on_block may add to the rows of i and of j. `radius`: at most the one the grid was configured with (its stencil
 /// reaches no farther), as for sweep_pairs. With `relative_velocity`, dv is filled; each of `gathered_fields` is
 /// gathered per pair (as by sweep_pairs); each of `shared_fields` (at most 8) gets a share array per block, added to
