@@ -12,6 +12,7 @@
 #include <random>
 #include <set>
 #include <span>
+#include <stdexcept>
 #include <thread>
 
 #include "helpers.hpp"
@@ -734,4 +735,56 @@ TEST_CASE("blocks of the pairs-once sweep that run at the same time share no par
       }
     }
   }
+}
+
+TEST_CASE("what a block throws inside a sweep reaches the caller, on 1 and 2 threads", "[threads]") {
+  // An exception leaving an OpenMP region would terminate the process instead.
+  const auto p = make_particles(2, random_points(3000, 2, 0, 1, 11));
+  CellGrid grid;
+  grid.configure(2, {0, 0, 0}, {1, 1, 1}, 0.05);
+  grid.build(p, p.total_count());
+  const DistanceKernel kernel;
+  for (int threads = 1; threads <= 2; ++threads) {
+    INFO("threads " << threads);
+    const test::ScopedThreads team(threads);
+    SweepScratch scratch;
+    std::atomic<int> blocks{0};
+    const auto throw_at_block_20 = [&] {
+      if (blocks.fetch_add(1) == 20) throw std::domain_error("a term refused its block");
+    };
+    CHECK_THROWS_AS(sweep_pairs(grid, p, 0, p.fluid_count(), 0.05, kernel, false, scratch,
+                                [&](const PairBlock&) { throw_at_block_20(); }),
+                    std::domain_error);
+    const int per_particle_blocks = blocks.exchange(0);
+    CHECK_THROWS_WITH(sweep_pairs_once(grid, p, 0.05, p.total_count(), kernel, false, scratch,
+                                       [&](const PairOnceBlock&) { throw_at_block_20(); }),
+                      "a term refused its block");
+    // The sweeps stop taking work once a block threw (all of the 188 blocks would run otherwise).
+    const int total = static_cast<int>((p.fluid_count() + kPairBlockSize - 1) / kPairBlockSize);
+    CHECK(per_particle_blocks < total);
+    CHECK(blocks.load() < total);
+    // The scratch serves the next sweep.
+    std::atomic<std::size_t> pairs{0};
+    sweep_pairs_once(grid, p, 0.05, p.total_count(), kernel, false, scratch,
+                     [&](const PairOnceBlock& block) { pairs += block.offsets[block.count]; });
+    CHECK(pairs.load() == brute_force(p, 0.05).size() / 2);
+  }
+}
+
+TEST_CASE("a slow thread's strips of the pairs-once sweep are taken by the other thread", "[threads]") {
+  const auto p = make_particles(2, random_points(6000, 2, 0, 1, 13));
+  CellGrid grid;
+  grid.configure(2, {0, 0, 0}, {1, 1, 1}, 0.03);
+  grid.build(p, p.total_count());
+  const test::ScopedThreads team(2);
+  SweepScratch scratch;
+  const std::size_t half = grid.sorted().size() / 2;  // thread 0's share: the strips that start before
+  std::atomic<int> taken{0}, team_size{0};
+  std::atomic<bool> slept{false};
+  sweep_pairs_once(grid, p, 0.03, p.total_count(), DistanceKernel{}, false, scratch, [&](const PairOnceBlock& block) {
+    team_size = std::max(team_size.load(), omp_get_num_threads());
+    if (omp_get_thread_num() == 0 && !slept.exchange(true)) std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    if (omp_get_thread_num() == 1 && grid.rank_of(block.particles[0]) < half) ++taken;
+  });
+  if (team_size == 2) CHECK(taken > 0);  // (a team of one where the runtime limits threads)
 }

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <exception>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -891,6 +892,35 @@ GatherBlock select_gather_block(int dimension, bool filtered, int lanes) {
   }
 }
 
+/// What a sweep's on_block threw inside the sweep's parallel region, rethrown after it (an
+/// exception that leaves an OpenMP region terminates the process): the first exception
+/// caught is kept; once one is, the threads begin no more work (blocks or strips) and go on to
+/// the region's end, passing its barriers.
+class SweepFailure {
+ public:
+  template <class Work>
+  void run(Work&& work) {
+    if (failed_.load(std::memory_order_relaxed)) return;
+    try {
+      work();
+    } catch (...) {
+      keep(std::current_exception());
+    }
+  }
+  void rethrow() const {
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  void keep(std::exception_ptr error) {
+#pragma omp critical(sphlab_sweep_failure)
+    if (!error_) error_ = std::move(error);
+    failed_.store(true, std::memory_order_relaxed);
+  }
+  std::atomic<bool> failed_{false};
+  std::exception_ptr error_;
+};
+
 /// Takes one block of `range` (its front or its back); false when none is left.
 bool take_block(SweepScratch::BlockRange& range, bool front, std::uint32_t& block) {
   std::uint64_t bounds = range.bounds.load(std::memory_order_relaxed);
@@ -958,6 +988,7 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
   const std::size_t width = record_width(values, scratch.gather_from_records);
   const std::size_t binned = grid.sorted().size();
   if (width > 0) scratch.records.resize(binned * width);
+  SweepFailure failure;
 #pragma omp parallel
   {
     const auto thread = static_cast<std::size_t>(omp_get_thread_num());
@@ -999,11 +1030,12 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
       on_block(block);
     };
     std::uint32_t b;
-    while (take_block(scratch.ranges[thread], true, b)) run_block(b);
+    while (take_block(scratch.ranges[thread], true, b)) failure.run([&] { run_block(b); });
     // Then the others' shares (also those of threads a smaller team than the maximum lacks).
     for (std::size_t k = 1; k < threads; ++k)
-      while (take_block(scratch.ranges[(thread + k) % threads], false, b)) run_block(b);
+      while (take_block(scratch.ranges[(thread + k) % threads], false, b)) failure.run([&] { run_block(b); });
   }
+  failure.rethrow();
 }
 
 using GatherForwardBlock = std::size_t (*)(const CellGrid&, std::uint32_t, std::uint32_t, double, std::size_t,
@@ -1093,6 +1125,7 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
       share_first = share_last;
     }
   }
+  SweepFailure failure;
 #pragma omp parallel
   {
     const auto thread = static_cast<std::size_t>(omp_get_thread_num());
@@ -1165,10 +1198,10 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
     for (std::ptrdiff_t colour = 0; colour < colours; ++colour) {
       SweepScratch::BlockRange* colour_ranges = ranges + colour * static_cast<std::ptrdiff_t>(threads);
       std::uint32_t m;
-      while (take_block(colour_ranges[thread], true, m)) run_strip(colour + colours * static_cast<std::ptrdiff_t>(m));
+      const auto run = [&] { failure.run([&] { run_strip(colour + colours * static_cast<std::ptrdiff_t>(m)); }); };
+      while (take_block(colour_ranges[thread], true, m)) run();
       for (std::size_t k = 1; k < threads; ++k)
-        while (take_block(colour_ranges[(thread + k) % threads], false, m))
-          run_strip(colour + colours * static_cast<std::ptrdiff_t>(m));
+        while (take_block(colour_ranges[(thread + k) % threads], false, m)) run();
 #pragma omp barrier
     }
     if (!shared_fields.empty()) {  // j's shares to their fields, after each particle's own sums
@@ -1179,6 +1212,7 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
       }
     }
   }
+  failure.rethrow();
 }
 
 }  // namespace sphlab

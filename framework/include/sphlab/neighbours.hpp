@@ -227,7 +227,8 @@ struct SourceFilter {
 /// (all of them, whatever their kind, by default).
 /// `kernel` fills W and F; with `relative_velocity`, dv is filled too; each field of
 /// `gathered_fields` (one value per particle) is gathered per pair. on_block must only write
-/// to the rows of its block's particles.
+/// to the rows of its block's particles. An exception thrown by on_block is rethrown after the
+/// sweep (the first one; blocks not yet begun then are skipped, so the rows are incomplete).
 void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t first, std::size_t last, double radius,
                  const Kernel& kernel, bool relative_velocity, SweepScratch& scratch,
                  const std::function<void(const PairBlock&)>& on_block, SourceFilter source = {},
@@ -296,7 +297,8 @@ struct PairOnceBlock {
 /// on_block may add to the rows of i and of j. `radius`: at most the one the grid was configured with (its stencil
 /// reaches no farther), as for sweep_pairs. With `relative_velocity`, dv is filled; each of `gathered_fields` is
 /// gathered per pair (as by sweep_pairs); each of `shared_fields` (at most 8) gets a share array per block, added to
-/// it at j, except at halos, after the sweep (PairOnceBlock).
+/// it at j, except at halos, after the sweep (PairOnceBlock). An exception thrown by on_block
+/// is rethrown after the sweep, as by sweep_pairs.
 /// The most shared fields of sweep_pairs_once (one record of 8 sums per particle).
 inline constexpr std::size_t kMaxSharedFields = 8;
 
