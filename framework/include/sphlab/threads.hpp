@@ -14,10 +14,10 @@ struct ThreadChoice {
 };
 
 /// Particles per thread below which a default thread count stops growing: a step's parallel
-/// regions and barriers cost the same at any size, and on the benchmark's host 2 threads ran
-/// 2000 particles 0.86x as fast as 1 thread (1000: 0.61x), 4000 about 1.9x
+/// regions and barriers cost the same at any size. On the benchmark's host, 2 threads against
+/// 1 (alternated runs): 0.58x at 1000 particles, 0.78x at 2000, 1.03x at 3000, 1.15x at 4000
 /// (docs/benchmarks.md, "Threads for small scenes").
-inline constexpr std::size_t kParticlesPerThread = 2000;
+inline constexpr std::size_t kParticlesPerThread = 1500;
 
 /// `requested` if positive (--threads), else OMP_NUM_THREADS if set, else the cores that
 /// other processes leave idle (sampled from /proc/stat over `sample_seconds`), at least 1,
