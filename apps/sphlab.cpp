@@ -207,18 +207,18 @@ int command_run(const Arguments& a) {
     }
   }
   if (ranks.is_root()) log_to_file(out / "run.log");
-  const json derived = run.composition()["derived"];
-  // Each rank's share of the particles (about; the slabs follow the particles).
-  const std::size_t particles_per_rank =
-      derived["fluid_particles"].get<std::size_t>() / static_cast<std::size_t>(ranks.size());
-  ThreadChoice threads = choose_thread_count(a.threads, std::max<std::size_t>(particles_per_rank, 1));
-  if (ranks.distributed() && a.threads <= 0 && std::getenv("OMP_NUM_THREADS") == nullptr) {
+  ThreadChoice threads = choose_thread_count(a.threads);
+  if (ranks.distributed() && threads.chosen) {
     // The idle cores are shared by the ranks on this machine.
     const char* local = std::getenv("OMPI_COMM_WORLD_LOCAL_SIZE");
     const int per_machine = local != nullptr ? std::max(1, std::atoi(local)) : ranks.size();
     threads = {std::max(1, threads.threads / per_machine),
-               fmt::format("{}, shared by {} ranks on this machine", threads.reason, per_machine)};
+               fmt::format("{}, shared by {} ranks on this machine", threads.reason, per_machine), true};
   }
+  const json derived = run.composition()["derived"];
+  // Each rank's share of the fluid particles (about; the slabs follow the particles).
+  threads = limit_to_particles(threads,
+                               derived["fluid_particles"].get<std::size_t>() / static_cast<std::size_t>(ranks.size()));
   omp_set_num_threads(threads.threads);
   spdlog::info("scene {}: {} fluid particles, h = {:.4g} m, c0 = {:.4g} m/s, dt = {:.3g} s, {} threads ({}; {}) -> {}",
                run.scene().name, derived["fluid_particles"].get<std::size_t>(),

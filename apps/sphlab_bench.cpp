@@ -386,10 +386,6 @@ void poison_rates(ParticleSet& p) {
 }
 
 int run_case(std::size_t particles, int dimension, const std::string& variant, int requested_threads, int reps) {
-  // 0: the thread count sphlab run would choose (the cores other processes leave idle, one
-  // per kParticlesPerThread particles).
-  const int threads = choose_thread_count(requested_threads, particles, 0.5).threads;
-  omp_set_num_threads(threads);
   spdlog::set_level(spdlog::level::warn);
   const json raw = bench_scene(particles, dimension, variant);
   const fs::path dir = fs::temp_directory_path() / fmt::format("sphlab_bench_{}", getpid());
@@ -398,6 +394,10 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
   scene.context.output_dir = dir;
   const double dt = raw["run"]["time_step"]["dt"];
   const std::size_t n = scene.context.fluid_count;
+  // 0: the thread count sphlab run would choose (the cores other processes leave idle, one
+  // per kParticlesPerThread fluid particles).
+  const int threads = limit_to_particles(choose_thread_count(requested_threads, 0.5), n).threads;
+  omp_set_num_threads(threads);
   // About 4 million particle-steps per repetition (at least 4 steps); 2 warm-up steps.
   const std::size_t steps = std::max<std::size_t>(4, 4'000'000 / n);
   Simulation simulation(scene);

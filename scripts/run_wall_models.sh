@@ -3,8 +3,8 @@
 #   hydrostatic tank (scenes/hydrostatic_tank.json) to t = 10 s, and
 #   the paper's 5000-particle dam break (scenes/dam_break_paper_5000.json) to t = 2 s,
 # each with ghost_mirror (the paper's, and with the hydrostatic ghost pressure),
-# repulsive_force, dynamic_particles, modified_dynamic and generalised_wall. About 20 minutes
-# on 1 thread.
+# repulsive_force, dynamic_particles, modified_dynamic and generalised_wall. About 6 minutes
+# on 2 cores (20 on 1 thread, in an earlier stop's measurement).
 # usage: bash scripts/run_wall_models.sh [RESULTS_DIR [MODEL...]]   (default results/wall_models, all)
 set -euo pipefail
 if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then sed -n '2,/^[^#]/s/^# \{0,1\}//p' "$0"; exit 0; fi

@@ -763,11 +763,28 @@ TEST_CASE("what a block throws inside a sweep reaches the caller, on 1 and 2 thr
     const int total = static_cast<int>((p.fluid_count() + kPairBlockSize - 1) / kPairBlockSize);
     CHECK(per_particle_blocks < total);
     CHECK(blocks.load() < total);
-    // The scratch serves the next sweep.
-    std::atomic<std::size_t> pairs{0};
-    sweep_pairs_once(grid, p, 0.05, p.total_count(), kernel, false, scratch,
-                     [&](const PairOnceBlock& block) { pairs += block.offsets[block.count]; });
-    CHECK(pairs.load() == brute_force(p, 0.05).size() / 2);
+    // The scratch serves the next sweep: one that throws after writing j's shares leaves none
+    // of them behind for the next (each pair adds 1 to j's count of neighbours before it).
+    std::vector<double> shared(p.total_count(), 0.0);
+    double* const target[] = {shared.data()};
+    const auto count_neighbours_before = [&](const PairOnceBlock& block) {
+      double* share = block.shares_of(shared.data());
+      for (std::uint32_t k = 0; k < block.offsets[block.count]; ++k) share[k] += 1;
+    };
+    blocks = 0;
+    CHECK_THROWS_AS(sweep_pairs_once(
+                        grid, p, 0.05, p.total_count(), kernel, false, scratch,
+                        [&](const PairOnceBlock& block) {
+                          count_neighbours_before(block);
+                          throw_at_block_20();
+                        },
+                        {}, target),
+                    std::domain_error);
+    std::fill(shared.begin(), shared.end(), 0.0);
+    sweep_pairs_once(grid, p, 0.05, p.total_count(), kernel, false, scratch, count_neighbours_before, {}, target);
+    double neighbours_before = 0;
+    for (const double count : shared) neighbours_before += count;
+    CHECK(neighbours_before == static_cast<double>(brute_force(p, 0.05).size() / 2));
   }
 }
 

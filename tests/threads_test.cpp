@@ -38,7 +38,7 @@ TEST_CASE("without a request the default leaves out the cores another process ke
   const std::string saved = previous ? previous : "";
   unsetenv("OMP_NUM_THREADS");
   const double measured = busy_cores(0.3);
-  const ThreadChoice choice = choose_thread_count(0, 0, 0.3);
+  const ThreadChoice choice = choose_thread_count(0, 0.3);
   if (previous != nullptr) setenv("OMP_NUM_THREADS", saved.c_str(), 1);
   stop = true;
   busy.join();
@@ -48,20 +48,22 @@ TEST_CASE("without a request the default leaves out the cores another process ke
   CHECK(measured <= cores + 0.05);
   CHECK(choice.threads >= 1);
   CHECK(choice.threads <= std::max(1, cores - 1));
+  CHECK(choice.chosen);
 }
 
-TEST_CASE("without a request a small scene gets one thread per kParticlesPerThread particles") {
-  const char* previous = std::getenv("OMP_NUM_THREADS");
-  const std::string saved = previous ? previous : "";
-  unsetenv("OMP_NUM_THREADS");
-  const ThreadChoice small = choose_thread_count(0, kParticlesPerThread - 1, 0.05);
-  const ThreadChoice unlimited = choose_thread_count(0, 0, 0.05);
-  const ThreadChoice requested = choose_thread_count(2, 10);
-  if (previous != nullptr) setenv("OMP_NUM_THREADS", saved.c_str(), 1);
-  INFO(small.reason);
-  CHECK(small.threads == 1);
-  if (unlimited.threads > 1) CHECK(small.reason.find("particles keep 1 busy") != std::string::npos);
-  CHECK(requested.threads == 2);  // an explicit count is not second-guessed
+TEST_CASE("a chosen thread count is limited to one per kParticlesPerThread particles, an asked one is not") {
+  const ThreadChoice idle{4, "4 of 4 cores idle", true};
+  CHECK(limit_to_particles(idle, kParticlesPerThread - 1).threads == 1);
+  CHECK(limit_to_particles(idle, 0).threads == 1);
+  CHECK(limit_to_particles(idle, 2 * kParticlesPerThread).threads == 2);
+  CHECK(limit_to_particles(idle, 3 * kParticlesPerThread + 1).threads == 3);
+  CHECK(limit_to_particles(idle, 10 * kParticlesPerThread).threads == 4);  // never above the idle cores
+  CHECK(limit_to_particles(idle, 10 * kParticlesPerThread).reason == idle.reason);
+  const ThreadChoice limited = limit_to_particles(idle, 2 * kParticlesPerThread);
+  CHECK(limited.reason.find("particles keep 2 busy") != std::string::npos);
+  CHECK(limited.chosen);
+  CHECK(limit_to_particles(choose_thread_count(3), 10).threads == 3);  // --threads
+  CHECK_FALSE(choose_thread_count(3).chosen);
 }
 
 TEST_CASE("host_load: stolen time and busy cores between two readings of /proc/stat") {

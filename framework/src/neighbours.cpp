@@ -1185,7 +1185,12 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
         block.share_targets = shared_fields.data();
         block.shares = a.share_pointers.data();
         block.share_count = shared_fields.size();
-        on_block(block);
+        try {
+          on_block(block);
+        } catch (...) {  // the shares stay zero for the scratch's next sweep, as scatter_shares leaves them
+          for (std::size_t f = 0; f < shared_fields.size(); ++f) std::fill_n(a.share_pointers[f], padded, 0.0);
+          throw;
+        }
         if (!shared_fields.empty())
           kScatterShares[shared_fields.size() - 1](block.j, static_cast<std::uint32_t>(pairs), a.share_pointers.data(),
                                                    scratch.share_records.data(), share_width);

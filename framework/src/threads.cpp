@@ -123,21 +123,25 @@ std::string openmp_wait_description() {
   return "waits as the OpenMP runtime's default";
 }
 
-ThreadChoice choose_thread_count(int requested, std::size_t particles, double sample_seconds) {
+ThreadChoice choose_thread_count(int requested, double sample_seconds) {
   if (requested > 0) return {requested, "--threads"};
   if (const char* env = std::getenv("OMP_NUM_THREADS"); env != nullptr && std::atoi(env) > 0)
     return {omp_get_max_threads(), "OMP_NUM_THREADS"};
   const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   const double busy = busy_cores(sample_seconds);
-  const int idle = busy < 0 ? cores : std::clamp(cores - static_cast<int>(std::lround(busy)), 1, cores);
-  const std::string reason =
-      busy < 0 ? fmt::format("all {} cores (load unknown)", cores)
-               : fmt::format("{} of {} cores idle (other processes keep {:.1f} busy)", idle, cores, busy);
-  const auto useful = static_cast<int>(std::clamp<std::size_t>(particles / kParticlesPerThread, 1, cores));
-  if (particles > 0 && useful < idle)
-    return {useful,
-            fmt::format("{}; {} particles keep {} busy (one per {})", reason, particles, useful, kParticlesPerThread)};
-  return {idle, reason};
+  if (busy < 0) return {cores, fmt::format("all {} cores (load unknown)", cores), true};
+  const int free_cores = std::clamp(cores - static_cast<int>(std::lround(busy)), 1, cores);
+  return {free_cores, fmt::format("{} of {} cores idle (other processes keep {:.1f} busy)", free_cores, cores, busy),
+          true};
+}
+
+ThreadChoice limit_to_particles(const ThreadChoice& choice, std::size_t particles) {
+  const std::size_t useful = std::max<std::size_t>(particles / kParticlesPerThread, 1);
+  if (!choice.chosen || useful >= static_cast<std::size_t>(choice.threads)) return choice;
+  return {
+      static_cast<int>(useful),
+      fmt::format("{}; {} particles keep {} busy (one per {})", choice.reason, particles, useful, kParticlesPerThread),
+      true};
 }
 
 }  // namespace sphlab

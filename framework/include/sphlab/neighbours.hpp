@@ -298,7 +298,8 @@ struct PairOnceBlock {
 /// reaches no farther), as for sweep_pairs. With `relative_velocity`, dv is filled; each of `gathered_fields` is
 /// gathered per pair (as by sweep_pairs); each of `shared_fields` (at most 8) gets a share array per block, added to
 /// it at j, except at halos, after the sweep (PairOnceBlock). An exception thrown by on_block
-/// is rethrown after the sweep, as by sweep_pairs.
+/// is rethrown after the sweep, as by sweep_pairs (the shared fields then hold part of the
+/// shares; the scratch serves the next sweep).
 /// The most shared fields of sweep_pairs_once (one record of 8 sums per particle).
 inline constexpr std::size_t kMaxSharedFields = 8;
 

@@ -10,7 +10,8 @@ namespace sphlab {
 
 struct ThreadChoice {
   int threads = 1;
-  std::string reason;  ///< why this count, for the log
+  std::string reason;   ///< why this count, for the log
+  bool chosen = false;  ///< from the machine's load, not asked for (--threads, OMP_NUM_THREADS)
 };
 
 /// Particles per thread below which a default thread count stops growing: a step's parallel
@@ -20,9 +21,12 @@ struct ThreadChoice {
 inline constexpr std::size_t kParticlesPerThread = 1500;
 
 /// `requested` if positive (--threads), else OMP_NUM_THREADS if set, else the cores that
-/// other processes leave idle (sampled from /proc/stat over `sample_seconds`), at least 1,
-/// and at most one per kParticlesPerThread of `particles` (0: no limit).
-ThreadChoice choose_thread_count(int requested, std::size_t particles = 0, double sample_seconds = 0.2);
+/// other processes leave idle (sampled from /proc/stat over `sample_seconds`), at least 1.
+ThreadChoice choose_thread_count(int requested, double sample_seconds = 0.2);
+
+/// A chosen count (not one asked for) lowered to one thread per kParticlesPerThread of
+/// `particles` (the fluid particles a process computes), at least 1; the reason says so.
+ThreadChoice limit_to_particles(const ThreadChoice& choice, std::size_t particles);
 
 /// The machine's cumulative CPU time from /proc/stat (all cores, in its clock ticks).
 struct HostCpuTimes {
