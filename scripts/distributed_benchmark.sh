@@ -4,7 +4,7 @@
 # particles) on 1 rank x 1 thread, 1 rank x 2 threads and 2 ranks x 1 thread, the solver alone
 # (no observers). Each run's run_summary.json gives the time per step, the halo bytes per step
 # and the time in communication; scripts/distributed_model.py turns them into the tables and
-# the model of a cluster run in docs/distributed.md. Under a minute on 2 cores (23 s in stop 38; 6 minutes in earlier stops); run on a
+# the model of a cluster run in docs/distributed.md. Under a minute on 2 cores (23 s in stop 38); run on a
 # quiet machine.
 # Usage: bash scripts/distributed_benchmark.sh [BUILD_DIR]   (default build)
 set -euo pipefail
