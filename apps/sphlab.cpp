@@ -347,8 +347,9 @@ int main(int argc, char** argv) {
   add_set_option(run, a);
   run->add_flag("--overwrite", a.overwrite, "allow a non-empty output folder (same-named files are replaced)");
   run->add_option("--threads", a.threads,
-                  "OpenMP threads (default: OMP_NUM_THREADS, else the cores other processes leave idle, at most one "
-                  "per 1500 fluid particles)")
+                  fmt::format("OpenMP threads (default: OMP_NUM_THREADS, else the cores other processes leave "
+                              "idle, at most one per {} fluid particles)",
+                              kParticlesPerThread))
       ->check(CLI::PositiveNumber);
   run->add_flag("--no-progress", a.no_progress, "no progress lines");
   run->add_option("--resume", a.resume,

@@ -832,8 +832,10 @@ int main(int argc, char** argv) {
   one->add_option("--particles", particles, "fluid particles")->check(CLI::Range(100L, 50'000'000L));
   one->add_option("--dimension", dimension, "2 or 3")->check(CLI::IsMember({2, 3}));
   one->add_option("--variant", variant, "solver, solver_verlet, solver_dynamic_particles, ... (see the source)");
-  one->add_option("--threads", threads,
-                  "OpenMP threads (0: the cores other processes leave idle, at most one per 1500 fluid particles)")
+  one->add_option(
+         "--threads", threads,
+         fmt::format("OpenMP threads (0: the cores other processes leave idle, at most one per {} fluid particles)",
+                     kParticlesPerThread))
       ->check(CLI::NonNegativeNumber);
   one->add_option("--reps", reps, "repetitions")->check(CLI::Range(1, 1000));
   try {
