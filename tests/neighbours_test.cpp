@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <numeric>
 #include <random>
 #include <set>
 #include <span>
@@ -592,12 +593,16 @@ TEST_CASE("every per-pair array of a sweep block starts on a cache line") {
 
 namespace {
 
+/// sweep_pairs_once's bands of several strips always (0) and never (SIZE_MAX).
+constexpr std::size_t kBandings[] = {0, SIZE_MAX};
+
 /// The pairs of sweep_pairs_once, each as (smaller index, larger index), and how many times
 /// they came (a set counts each once); checks x_ij, r^2 and W per pair as sweep_rows does.
 std::pair<PairSet, std::size_t> pairs_once(const ParticleSet& p, const CellGrid& grid, double radius,
-                                           std::size_t first_halo, int lanes) {
+                                           std::size_t first_halo, int lanes, std::size_t banded_from) {
   SweepScratch scratch;
   scratch.compaction_lanes = lanes;
+  scratch.banded_from = banded_from;
   const DistanceKernel kernel;
   PairSet pairs;
   std::size_t count = 0, bad_values = 0;
@@ -636,14 +641,15 @@ TEST_CASE("the pairs-once sweep finds every pair within the radius once, but non
       grid.configure(dimension, {0, 0, 0}, {1, 1, 1}, radius, subdivisions);
       grid.build(p, p.total_count());
       for (const int lanes : available_compaction_lanes())
-        for (int threads = 1; threads <= 3; ++threads) {
-          INFO("dimension " << dimension << ", subdivisions " << subdivisions << ", lanes " << lanes << ", threads "
-                            << threads);
-          const test::ScopedThreads team(threads);
-          const auto [pairs, count] = pairs_once(p, grid, radius, first_halo, lanes);
-          CHECK(count == pairs.size());  // no pair twice
-          CHECK(pairs == expected);
-        }
+        for (const std::size_t banded_from : kBandings)
+          for (int threads = 1; threads <= 3; ++threads) {
+            INFO("dimension " << dimension << ", subdivisions " << subdivisions << ", lanes " << lanes
+                              << ", banded from " << banded_from << ", threads " << threads);
+            const test::ScopedThreads team(threads);
+            const auto [pairs, count] = pairs_once(p, grid, radius, first_halo, lanes, banded_from);
+            CHECK(count == pairs.size());  // no pair twice
+            CHECK(pairs == expected);
+          }
     }
   }
 }
@@ -659,9 +665,10 @@ TEST_CASE("sums over the pairs-once sweep, added to i and j, are the same on 1, 
     grid.configure(dimension, {0, 0, 0}, {1, 1, 1}, radius);
     grid.build(p, p.total_count());
     const DistanceKernel kernel;
-    const auto sums_on = [&](int threads) {
+    const auto sums_on = [&](int threads, std::size_t banded_from) {
       const test::ScopedThreads team(threads);
       SweepScratch scratch;
+      scratch.banded_from = banded_from;
       std::vector<double> sum(n, 0.0);
       sweep_pairs_once(grid, p, radius, n, kernel, false, scratch, [&](const PairOnceBlock& block) {
         for (std::size_t b = 0; b < block.count; ++b) {
@@ -674,9 +681,12 @@ TEST_CASE("sums over the pairs-once sweep, added to i and j, are the same on 1, 
       });
       return sum;
     };
-    const auto one = sums_on(1);
-    CHECK(sums_on(2) == one);
-    CHECK(sums_on(3) == one);
+    const auto one = sums_on(1, SIZE_MAX);
+    CHECK(sums_on(2, SIZE_MAX) == one);
+    CHECK(sums_on(3, SIZE_MAX) == one);
+    const auto banded = sums_on(1, 0);
+    CHECK(sums_on(2, 0) == banded);
+    CHECK(sums_on(3, 0) == banded);
     // and they are the sums over every neighbour, in another order
     const auto x = p.vector_field(ParticleSet::position_names());
     std::vector<double> direct(n, 0.0);
@@ -687,7 +697,7 @@ TEST_CASE("sums over the pairs-once sweep, added to i and j, are the same on 1, 
     }
     double worst = 0, scale = 0;
     for (std::size_t i = 0; i < n; ++i) {
-      worst = std::max(worst, std::abs(one[i] - direct[i]));
+      worst = std::max({worst, std::abs(one[i] - direct[i]), std::abs(banded[i] - direct[i])});
       scale = std::max(scale, std::abs(direct[i]));
     }
     CHECK(worst < 1e-12 * scale);
@@ -698,9 +708,9 @@ TEST_CASE("blocks of the pairs-once sweep that run at the same time share no par
   // What makes adding to the rows of i and j race-free: each block marks its particles and
   // their neighbours as in use while it runs; a mark found set is a particle two running
   // blocks share. The first block of each thread but the one that starts the cell order runs
-  // long, so that the thread before it reaches the strips next to it meanwhile (in other
-  // colours only, if the strips are coloured right).
-  // Every subdivision (reach 1-4 cells: 2-5 colours of one-layer strips).
+  // long, so that the thread before it reaches the bands next to it meanwhile (in other
+  // colours only, if the bands are coloured right). Every subdivision (reach 1-4 cells), with
+  // one-strip bands (2-5 colours) and bands of several strips (2 colours).
   for (int dimension : {2, 3}) {
     const std::size_t n = dimension == 2 ? 6000 : 4000;
     const auto p = make_particles(dimension, random_points(n, dimension, 0, 1, 9));
@@ -709,30 +719,33 @@ TEST_CASE("blocks of the pairs-once sweep that run at the same time share no par
       CellGrid grid;
       grid.configure(dimension, {0, 0, 0}, {1, 1, 1}, radius, subdivisions);
       grid.build(p, p.total_count());
-      for (int threads = 2; threads <= 3; ++threads) {
-        INFO("dimension " << dimension << ", subdivisions " << subdivisions << ", threads " << threads);
-        const test::ScopedThreads team(threads);
-        const DistanceKernel kernel;
-        SweepScratch scratch;
-        std::vector<std::atomic<int>> in_use(n);
-        std::vector<std::atomic<int>> started(static_cast<std::size_t>(threads));
-        std::atomic<std::size_t> shared{0}, blocks{0};
-        sweep_pairs_once(grid, p, radius, n, kernel, false, scratch, [&](const PairOnceBlock& block) {
-          std::vector<std::uint32_t> touched(block.particles, block.particles + block.count);
-          touched.insert(touched.end(), block.j, block.j + block.offsets[block.count]);
-          std::sort(touched.begin(), touched.end());
-          touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
-          for (const std::uint32_t k : touched)
-            if (in_use[k].exchange(1) != 0) ++shared;
-          const bool first = started[static_cast<std::size_t>(omp_get_thread_num())].exchange(1) == 0;
-          const bool long_block = first && grid.rank_of(block.particles[0]) > 0;
-          std::this_thread::sleep_for(std::chrono::microseconds(long_block ? 30000 : 10));
-          for (const std::uint32_t k : touched) in_use[k].store(0);
-          ++blocks;
-        });
-        CHECK(blocks > 50);
-        CHECK(shared == 0);
-      }
+      for (const std::size_t banded_from : kBandings)
+        for (int threads = 2; threads <= 3; ++threads) {
+          INFO("dimension " << dimension << ", subdivisions " << subdivisions << ", banded from " << banded_from
+                            << ", threads " << threads);
+          const test::ScopedThreads team(threads);
+          const DistanceKernel kernel;
+          SweepScratch scratch;
+          scratch.banded_from = banded_from;
+          std::vector<std::atomic<int>> in_use(n);
+          std::vector<std::atomic<int>> started(static_cast<std::size_t>(threads));
+          std::atomic<std::size_t> shared{0}, blocks{0};
+          sweep_pairs_once(grid, p, radius, n, kernel, false, scratch, [&](const PairOnceBlock& block) {
+            std::vector<std::uint32_t> touched(block.particles, block.particles + block.count);
+            touched.insert(touched.end(), block.j, block.j + block.offsets[block.count]);
+            std::sort(touched.begin(), touched.end());
+            touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+            for (const std::uint32_t k : touched)
+              if (in_use[k].exchange(1) != 0) ++shared;
+            const bool first = started[static_cast<std::size_t>(omp_get_thread_num())].exchange(1) == 0;
+            const bool long_block = first && grid.rank_of(block.particles[0]) > 0;
+            std::this_thread::sleep_for(std::chrono::microseconds(long_block ? 30000 : 10));
+            for (const std::uint32_t k : touched) in_use[k].store(0);
+            ++blocks;
+          });
+          CHECK(blocks > 50);
+          CHECK(shared == 0);
+        }
     }
   }
 }
@@ -788,20 +801,65 @@ TEST_CASE("what a block throws inside a sweep reaches the caller, on 1 and 2 thr
   }
 }
 
-TEST_CASE("a slow thread's strips of the pairs-once sweep are taken by the other thread", "[threads]") {
+TEST_CASE("a slow thread's bands of the pairs-once sweep are taken by the other thread", "[threads]") {
   const auto p = make_particles(2, random_points(6000, 2, 0, 1, 13));
   CellGrid grid;
   grid.configure(2, {0, 0, 0}, {1, 1, 1}, 0.03);
   grid.build(p, p.total_count());
   const test::ScopedThreads team(2);
-  SweepScratch scratch;
-  const std::size_t half = grid.sorted().size() / 2;  // thread 0's share: the strips that start before
-  std::atomic<int> taken{0}, team_size{0};
-  std::atomic<bool> slept{false};
-  sweep_pairs_once(grid, p, 0.03, p.total_count(), DistanceKernel{}, false, scratch, [&](const PairOnceBlock& block) {
-    team_size = std::max(team_size.load(), omp_get_num_threads());
-    if (omp_get_thread_num() == 0 && !slept.exchange(true)) std::this_thread::sleep_for(std::chrono::milliseconds(300));
-    if (omp_get_thread_num() == 1 && grid.rank_of(block.particles[0]) < half) ++taken;
-  });
-  if (team_size == 2) CHECK(taken > 0);  // (a team of one where the runtime limits threads)
+  for (const std::size_t banded_from : kBandings) {
+    INFO("banded from " << banded_from);
+    SweepScratch scratch;
+    scratch.banded_from = banded_from;
+    const std::size_t half = grid.sorted().size() / 2;  // thread 0's share: the bands that start before
+    std::atomic<int> taken{0}, team_size{0};
+    std::atomic<bool> slept{false};
+    sweep_pairs_once(grid, p, 0.03, p.total_count(), DistanceKernel{}, false, scratch, [&](const PairOnceBlock& block) {
+      team_size = std::max(team_size.load(), omp_get_num_threads());
+      if (omp_get_thread_num() == 0 && !slept.exchange(true))
+        std::this_thread::sleep_for(std::chrono::milliseconds(300));
+      if (omp_get_thread_num() == 1 && grid.rank_of(block.particles[0]) < half) ++taken;
+    });
+    if (team_size == 2) CHECK(taken > 0);  // (a team of one where the runtime limits threads)
+  }
+}
+
+TEST_CASE("bands of the pairs-once sweep: consecutive strips, apart by their colours, cut by particle count") {
+  for (int dimension : {2, 3}) {
+    const std::size_t n = dimension == 2 ? 20000 : 12000;
+    const auto p = make_particles(dimension, random_points(n, dimension, 0, 1, 17));
+    for (int subdivisions = 1; subdivisions <= CellGrid::kMaxSubdivisions; ++subdivisions) {
+      CellGrid grid;
+      // In 2D, strips of fewer particles than a band's target: bands of more than reach strips.
+      grid.configure(dimension, {0, 0, 0}, {1, 1, 1}, dimension == 2 ? 0.004 : 0.06, subdivisions);
+      grid.build(p, p.total_count());
+      const std::uint32_t strips = static_cast<std::uint32_t>(grid.cells(dimension - 1));
+      const std::size_t per_layer = (grid.cell_start().size() - 1) / strips;
+      const auto strip_start = [&](std::uint32_t s) { return grid.cell_start()[s * per_layer]; };
+      const auto reach = static_cast<std::uint32_t>(grid.reach());
+      INFO("dimension " << dimension << ", subdivisions " << subdivisions << ", strips " << strips);
+      std::vector<std::uint32_t> bands;
+      // Below the threshold: every strip a band, reach + 1 colours.
+      CHECK(sweep_bands(grid, bands, n + 1) == static_cast<int>(reach) + 1);
+      std::vector<std::uint32_t> each_strip(strips + 1);
+      std::iota(each_strip.begin(), each_strip.end(), 0u);
+      CHECK(bands == each_strip);
+      // From it on: 2 colours, so that each band but the last holds at least reach strips (its
+      // pairs reach no farther than the next band), cut at the first strip that brings it to
+      // the target count of particles.
+      REQUIRE(sweep_bands(grid, bands, n) == 2);
+      const std::size_t target = (n + kSweepBands - 1) / kSweepBands;
+      REQUIRE(bands.size() > 4);
+      CHECK(bands.front() == 0);
+      CHECK(bands.back() == strips);
+      for (std::size_t b = 0; b + 1 < bands.size(); ++b) {
+        const std::uint32_t first = bands[b], last = bands[b + 1];
+        CHECK(last - first >= reach);
+        if (b + 2 < bands.size()) {  // the last band takes what is left
+          CHECK(strip_start(last) - strip_start(first) >= target);
+          if (last - first > reach) CHECK(strip_start(last - 1) - strip_start(first) < target);
+        }
+      }
+    }
+  }
 }

@@ -1064,6 +1064,28 @@ GatherForwardBlock select_gather_forward_block(int dimension, int lanes) {
   }
 }
 
+int sweep_bands(const CellGrid& grid, std::vector<std::uint32_t>& first_strips, std::size_t banded_from) {
+  const int layers = grid.cells(grid.dimension() - 1);
+  const std::size_t cells_per_layer = (grid.cell_start().size() - 1) / static_cast<std::size_t>(layers);
+  const auto strips = static_cast<std::uint32_t>(layers);
+  const std::size_t binned = grid.sorted().size();
+  const bool banded = binned >= banded_from;
+  const std::uint32_t reach = static_cast<std::uint32_t>(grid.reach()), least = banded ? reach : 1;
+  const std::size_t target = banded ? (binned + kSweepBands - 1) / kSweepBands : 0;
+  const std::uint32_t* start = grid.cell_start().data();
+  first_strips.clear();
+  first_strips.push_back(0);
+  for (std::uint32_t s = 1; s < strips; ++s) {  // cut before strip s?
+    const std::uint32_t first = first_strips.back();
+    if (s - first >= least && start[s * cells_per_layer] - start[first * cells_per_layer] >= target)
+      first_strips.push_back(s);
+  }
+  if (first_strips.size() > 1 && strips - first_strips.back() < least) first_strips.pop_back();
+  first_strips.push_back(strips);
+  const auto bands = static_cast<int>(first_strips.size() - 1);
+  return std::min(bands, banded ? 2 : grid.reach() + 1);
+}
+
 void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double radius, std::size_t first_halo,
                       const Kernel& kernel, bool relative_velocity, SweepScratch& scratch,
                       const std::function<void(const PairOnceBlock&)>& on_block,
@@ -1086,40 +1108,42 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
   const std::size_t share_width = shared_fields.size() <= 4 ? 4 : 8;
   if (!shared_fields.empty()) scratch.share_records.resize(binned * share_width);
   const std::size_t share_rows = std::min(first_halo, binned);  // halos' shares are nobody's
-  // Strips of one layer of cells along the last axis, strip s the cell-order positions [start
-  // of layer s, start of layer s + 1); its pairs reach into the next reach() strips, so strips
-  // reach() + 1 apart share no particle: colour s % (reach() + 1).
-  const int last_axis = D - 1, colours = grid.reach() + 1;
+  // Strip s: the cell-order positions [start of layer s, start of layer s + 1) of the layers
+  // of cells along the last axis; band b: the strips [bands[b], bands[b + 1]).
+  const int last_axis = D - 1;
   const int layers = grid.cells(last_axis);
   const std::size_t cells_per_layer = (grid.cell_start().size() - 1) / static_cast<std::size_t>(layers);
-  const auto strips = static_cast<std::ptrdiff_t>(layers);
   const std::uint32_t* start = grid.cell_start().data();
-  const auto strip_start = [&](std::ptrdiff_t s) {
-    return start[std::min(static_cast<std::size_t>(s), static_cast<std::size_t>(layers)) * cells_per_layer];
+  const auto strip_start = [&](std::size_t s) {
+    return start[std::min(s, static_cast<std::size_t>(layers)) * cells_per_layer];
   };
+  const std::ptrdiff_t colours = sweep_bands(grid, scratch.band_first_strips, scratch.banded_from);
+  const std::uint32_t* band_strips = scratch.band_first_strips.data();
+  const auto bands = static_cast<std::ptrdiff_t>(scratch.band_first_strips.size() - 1);
+  const auto band_start = [&](std::ptrdiff_t b) { return strip_start(band_strips[b]); };
   const std::uint32_t* sorted = grid.sorted().data();
-  // Thread t's share: the strips that start in [binned t / T, binned (t + 1) / T) of the cell
-  // order (the rows a strip adds to are mostly the next strips', which the same thread runs in
-  // the next colours); per colour, its strips of that colour as indices m of strip colour + m
-  // colours. Two strips of one colour share no particle, so whichever thread runs a strip, every
-  // particle sees the blocks that hold it in one order.
+  // Thread t's share: the bands that start in [binned t / T, binned (t + 1) / T) of the cell
+  // order (the rows a band adds to are mostly its own, and the first strips of the next band,
+  // which the same thread mostly runs in the other colour); per colour, its bands of that
+  // colour as indices m of band colour + 2 m. Two bands of one colour share no particle, so
+  // whichever thread runs a band, every particle sees the blocks that hold it in one order.
   const std::size_t threads = scratch.per_thread.size();
-  if (scratch.strip_ranges.size() != threads * static_cast<std::size_t>(colours))
-    scratch.strip_ranges = std::vector<SweepScratch::BlockRange>(threads * static_cast<std::size_t>(colours));
+  if (scratch.band_ranges.size() != threads * static_cast<std::size_t>(colours))
+    scratch.band_ranges = std::vector<SweepScratch::BlockRange>(threads * static_cast<std::size_t>(colours));
   {
-    const auto first_strip_from = [&](std::size_t k) {  // the first strip that starts at k or after
-      std::ptrdiff_t s = 0;
-      while (s < strips && strip_start(s) < k) ++s;
-      return s;
+    const auto first_band_from = [&](std::size_t k) {  // the first band that starts at k or after
+      std::ptrdiff_t b = 0;
+      while (b < bands && band_start(b) < k) ++b;
+      return b;
     };
-    const auto of_colour_before = [&](std::ptrdiff_t s, std::ptrdiff_t colour) {  // strips of the colour in [0, s)
-      return static_cast<std::uint64_t>((s + colours - 1 - colour) / colours);
+    const auto of_colour_before = [&](std::ptrdiff_t b, std::ptrdiff_t colour) {  // bands of the colour in [0, b)
+      return static_cast<std::uint64_t>((b + colours - 1 - colour) / colours);
     };
     std::ptrdiff_t share_first = 0;
     for (std::size_t t = 0; t < threads; ++t) {
-      const std::ptrdiff_t share_last = t + 1 == threads ? strips : first_strip_from(binned * (t + 1) / threads);
+      const std::ptrdiff_t share_last = t + 1 == threads ? bands : first_band_from(binned * (t + 1) / threads);
       for (std::ptrdiff_t colour = 0; colour < colours; ++colour)
-        scratch.strip_ranges[static_cast<std::size_t>(colour) * threads + t].bounds.store(
+        scratch.band_ranges[static_cast<std::size_t>(colour) * threads + t].bounds.store(
             of_colour_before(share_first, colour) | of_colour_before(share_last, colour) << 32,
             std::memory_order_relaxed);
       share_first = share_last;
@@ -1139,10 +1163,10 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
     a.at_i.resize(std::max(a.at_i.size(), gathered_fields.size()));
     a.at_i_pointers.resize(gathered_fields.size());
     a.share_pointers.resize(shared_fields.size());
-    const auto run_strip = [&](std::ptrdiff_t s) {
-      const std::uint32_t strip_end = strip_start(s + 1);
-      for (std::uint32_t first = strip_start(s); first < strip_end;) {
-        const auto last = static_cast<std::uint32_t>(std::min<std::size_t>(strip_end, first + kPairBlockSize));
+    const auto run_band = [&](std::ptrdiff_t band) {  // block after block: its strips in order
+      const std::uint32_t band_end = band_start(band + 1);
+      for (std::uint32_t first = band_start(band); first < band_end;) {
+        const auto last = static_cast<std::uint32_t>(std::min<std::size_t>(band_end, first + kPairBlockSize));
         const std::size_t pairs = gather(grid, first, last, radius_sq, first_halo, a);
         if (a.j.size() < pairs + kPairPadding) grow(a, D, pairs + kPairPadding);
         std::fill_n(a.j.data() + pairs, kPairPadding, sorted[first]);
@@ -1197,13 +1221,13 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
         first = last;
       }
     };
-    // Colour after colour, each thread takes the strips of the colour from the front of its
+    // Colour after colour, each thread takes the bands of the colour from the front of its
     // share, then what is left of the others' shares from their back.
-    SweepScratch::BlockRange* ranges = scratch.strip_ranges.data();
+    SweepScratch::BlockRange* ranges = scratch.band_ranges.data();
     for (std::ptrdiff_t colour = 0; colour < colours; ++colour) {
       SweepScratch::BlockRange* colour_ranges = ranges + colour * static_cast<std::ptrdiff_t>(threads);
       std::uint32_t m;
-      const auto run = [&] { failure.run([&] { run_strip(colour + colours * static_cast<std::ptrdiff_t>(m)); }); };
+      const auto run = [&] { failure.run([&] { run_band(colour + colours * static_cast<std::ptrdiff_t>(m)); }); };
       while (take_block(colour_ranges[thread], true, m)) run();
       for (std::size_t k = 1; k < threads; ++k)
         while (take_block(colour_ranges[(thread + k) % threads], false, m)) run();

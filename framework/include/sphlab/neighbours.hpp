@@ -148,6 +148,14 @@ class Kernel;
 template <class T>
 using ScratchArray = std::vector<T, CacheLineAllocator<T>>;
 
+/// sweep_pairs_once's bands (sweep_bands): from this many binned particles on, runs of strips
+/// of about 1 / kSweepBands of them each; below it, each strip its own band. Measured on the
+/// 2D dam break (docs/benchmarks.md, "Bands of strips"): one thread ran 1.07x at 1e5 fluid
+/// particles and 1.2x at 1e6, 2 threads 1.17x at 1e6; at 3e4 and 1e4 the strips alone were
+/// 1-3 % (one thread) and 10-14 % (2 threads) faster.
+inline constexpr std::size_t kBandedFromParticles = 65536;
+inline constexpr std::size_t kSweepBands = 128;
+
 /// Per-thread scratch of sweep_pairs() and sweep_pairs_once(), kept between sweeps so that a
 /// step allocates nothing once the arrays have grown to the largest block.
 struct SweepScratch {
@@ -183,8 +191,12 @@ struct SweepScratch {
     std::atomic<std::uint64_t> bounds{0};
   };
   std::vector<BlockRange> ranges;
-  /// sweep_pairs_once's strips of each colour a thread has still to take (as ranges).
-  std::vector<BlockRange> strip_ranges;
+  /// sweep_pairs_once's bands of each colour a thread has still to take (as ranges).
+  std::vector<BlockRange> band_ranges;
+  /// sweep_pairs_once's bands (sweep_bands), and from how many binned particles on they hold
+  /// several strips: kBandedFromParticles; tests set 0 (always) and SIZE_MAX (never) in turn.
+  std::vector<std::uint32_t> band_first_strips;
+  std::size_t banded_from = kBandedFromParticles;
   /// The candidate compaction of the sweeps (available_compaction_lanes()): 0 for the widest
   /// of this build; tests set each one in turn.
   int compaction_lanes = 0;
@@ -284,25 +296,39 @@ struct PairOnceBlock {
   }
 };
 
-/// Every pair of binned particles closer than `radius` once, except pairs of two particles
-/// from first_halo on (halos): with i the one of the two that comes first in the grid's cell
-/// order, found in the half of i's stencil after it (the rest of its row of cells, the rows
-/// after it). The cell order is cut into strips of one layer of cells along the last axis (y
-/// in 2D, z in 3D), whose pairs reach into the next grid.reach() strips; strips run in
-/// reach() + 1 colours (strip s in colour s % (reach() + 1)), one colour after another, each
-/// strip by one thread, block after block (thread t first the strips that start in its share [n
-/// t / T, n (t + 1) / T) of the n binned particles' cell order, then those the others have not
-/// begun, from the back). So two blocks that run at the same time never share a particle (as i
-/// or as j), and every particle sees the blocks that hold it in one order whatever the thread count:
-/// on_block may add to the rows of i and of j. `radius`: at most the one the grid was configured with (its stencil
-/// reaches no farther), as for sweep_pairs. With `relative_velocity`, dv is filled; each of `gathered_fields` is
-/// gathered per pair (as by sweep_pairs); each of `shared_fields` (at most 8) gets a share array per block, added to
-/// it at j, except at halos, after the sweep (PairOnceBlock). An exception thrown by on_block
-/// is rethrown after the sweep, as by sweep_pairs (the shared fields then hold part of the
-/// shares; the scratch serves the next sweep).
 /// The most shared fields of sweep_pairs_once (one record of 8 sums per particle).
 inline constexpr std::size_t kMaxSharedFields = 8;
 
+/// sweep_pairs_once's bands of `grid`'s strips (a strip: the cell-order positions of one layer
+/// of cells along the last axis, y in 2D, z in 3D, whose pairs reach into the next
+/// grid.reach() strips). Below `banded_from` binned particles, each strip is a band,
+/// and bands reach() + 1 apart share no particle. From it on, a band is cut after its first
+/// strip that brings it to at least reach() strips and ceil(binned / kSweepBands) particles
+/// (a last run of fewer than reach() strips joins the band before it), and bands 2 apart share
+/// no particle. Writes the first strip of each band into `first_strips`, then the strip count
+/// (band b: the strips [first_strips[b], first_strips[b + 1])), and returns the colours: band
+/// b in colour b % colours, so that bands of one colour share no particle. Depends on the grid
+/// alone, never on the thread count.
+int sweep_bands(const CellGrid& grid, std::vector<std::uint32_t>& first_strips,
+                std::size_t banded_from = kBandedFromParticles);
+
+/// Every pair of binned particles closer than `radius` once, except pairs of two particles
+/// from first_halo on (halos): with i the one of the two that comes first in the grid's cell
+/// order, found in the half of i's stencil after it (the rest of its row of cells, the rows
+/// after it), in the bands of sweep_bands: one colour after the other, each band by one
+/// thread, block after block in the cell order (so that in a band of several strips the
+/// records a strip's pairs read and add to are still in cache for the next strips, which read
+/// most of them again). Thread t first takes the bands
+/// that start in its share [n t / T, n (t + 1) / T) of the n binned particles' cell order, then
+/// those the others have not begun, from the back. So two blocks that run at the same time
+/// never share a particle (as i or as j), and every particle sees the blocks that hold it in
+/// one order whatever the thread count: on_block may add to the rows of i and of j. `radius`:
+/// at most the one the grid was configured with (its stencil reaches no farther), as for
+/// sweep_pairs. With `relative_velocity`, dv is filled; each of `gathered_fields` is gathered
+/// per pair (as by sweep_pairs); each of `shared_fields` (at most kMaxSharedFields) gets a
+/// share array per block, added to it at j, except at halos, after the sweep (PairOnceBlock).
+/// An exception thrown by on_block is rethrown after the sweep, as by sweep_pairs (the shared
+/// fields then hold part of the shares; the scratch serves the next sweep).
 void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double radius, std::size_t first_halo,
                       const Kernel& kernel, bool relative_velocity, SweepScratch& scratch,
                       const std::function<void(const PairOnceBlock&)>& on_block,
