@@ -150,9 +150,9 @@ using ScratchArray = std::vector<T, CacheLineAllocator<T>>;
 
 /// sweep_pairs_once's bands (sweep_bands): from this many binned particles on, runs of strips
 /// of about 1 / kSweepBands of them each; below it, each strip its own band. Measured on the
-/// 2D dam break (docs/benchmarks.md, "Bands of strips"): one thread ran 1.07x at 1e5 fluid
-/// particles and 1.2x at 1e6, 2 threads 1.17x at 1e6; at 3e4 and 1e4 the strips alone were
-/// 1-3 % (one thread) and 10-14 % (2 threads) faster.
+/// dam break (docs/benchmarks.md, "Bands of strips"), bands against strips: 1.03 / 1.11 at
+/// 1e5 / 1e6 fluid particles in 2D on one thread, 1.02 / 1.09 on two, 0.99 in 3D (46 656); at
+/// 3e4 0.96-0.99 and at 1e4 on 2 threads 0.86-0.90, hence strips alone there.
 inline constexpr std::size_t kBandedFromParticles = 65536;
 inline constexpr std::size_t kSweepBands = 128;
 
