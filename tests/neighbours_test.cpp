@@ -593,8 +593,25 @@ TEST_CASE("every per-pair array of a sweep block starts on a cache line") {
 
 namespace {
 
-/// sweep_pairs_once's bands of several strips always (0) and never (SIZE_MAX).
+/// sweep_pairs_once's bands of several strips wherever the strips are thin enough (0) and
+/// never (SIZE_MAX).
 constexpr std::size_t kBandings[] = {0, SIZE_MAX};
+
+/// The box of the pairs-once tests' points: in 2D a channel 0.1 wide and 1 tall, so that with
+/// the radii of 0.007 below (fewer than 1 / 128) its strips are thin enough for bands of
+/// several strips (sweep_bands), at every subdivision; in 3D the unit cube (one-strip bands).
+std::array<double, 3> once_box(int dimension) {
+  return dimension == 2 ? std::array<double, 3>{0.1, 1, 1} : std::array<double, 3>{1, 1, 1};
+}
+
+/// random_points scaled into once_box.
+std::vector<std::array<double, 3>> once_points(std::size_t n, int dimension, double lo, double hi, unsigned seed) {
+  auto points = random_points(n, dimension, lo, hi, seed);
+  const auto box = once_box(dimension);
+  for (auto& point : points)
+    for (int d = 0; d < dimension; ++d) point[d] *= box[d];
+  return points;
+}
 
 /// The pairs of sweep_pairs_once, each as (smaller index, larger index), and how many times
 /// they came (a set counts each once); checks x_ij, r^2 and W per pair as sweep_rows does.
@@ -628,17 +645,17 @@ std::pair<PairSet, std::size_t> pairs_once(const ParticleSet& p, const CellGrid&
 
 TEST_CASE("the pairs-once sweep finds every pair within the radius once, but none of two halos", "[threads]") {
   for (int dimension : {2, 3}) {
-    const std::size_t n = dimension == 2 ? 900 : 700, first_halo = n * 3 / 4;
+    const std::size_t n = dimension == 2 ? 3000 : 700, first_halo = n * 3 / 4;
     // points beyond the grid too (clamped into its border cells)
-    const auto p = make_particles(dimension, random_points(n, dimension, -0.05, 1.05, 21));
-    const double radius = dimension == 2 ? 0.09 : 0.15;
+    const auto p = make_particles(dimension, once_points(n, dimension, -0.05, 1.05, 21));
+    const double radius = dimension == 2 ? 0.007 : 0.15;
     PairSet expected;
     for (const auto& [i, j] : brute_force(p, radius))
       if (i < j && (i < first_halo || j < first_halo)) expected.insert({i, j});
     REQUIRE(expected.size() > 1000);
     for (int subdivisions = 1; subdivisions <= CellGrid::kMaxSubdivisions; ++subdivisions) {
       CellGrid grid;
-      grid.configure(dimension, {0, 0, 0}, {1, 1, 1}, radius, subdivisions);
+      grid.configure(dimension, {0, 0, 0}, once_box(dimension), radius, subdivisions);
       grid.build(p, p.total_count());
       for (const int lanes : available_compaction_lanes())
         for (const std::size_t banded_from : kBandings)
@@ -658,11 +675,11 @@ TEST_CASE("sums over the pairs-once sweep, added to i and j, are the same on 1, 
   // Blocks that run at the same time never share a particle, and each particle sees its
   // blocks in one order: adding to both rows is race-free and thread-count independent.
   for (int dimension : {2, 3}) {
-    const std::size_t n = dimension == 2 ? 4000 : 3000;
-    const auto p = make_particles(dimension, random_points(n, dimension, 0, 1, 5));
-    const double radius = dimension == 2 ? 0.04 : 0.1;
+    const std::size_t n = dimension == 2 ? 6000 : 3000;
+    const auto p = make_particles(dimension, once_points(n, dimension, 0, 1, 5));
+    const double radius = dimension == 2 ? 0.007 : 0.1;
     CellGrid grid;
-    grid.configure(dimension, {0, 0, 0}, {1, 1, 1}, radius);
+    grid.configure(dimension, {0, 0, 0}, once_box(dimension), radius);
     grid.build(p, p.total_count());
     const DistanceKernel kernel;
     const auto sums_on = [&](int threads, std::size_t banded_from) {
@@ -710,14 +727,14 @@ TEST_CASE("blocks of the pairs-once sweep that run at the same time share no par
   // blocks share. The first block of each thread but the one that starts the cell order runs
   // long, so that the thread before it reaches the bands next to it meanwhile (in other
   // colours only, if the bands are coloured right). Every subdivision (reach 1-4 cells), with
-  // one-strip bands (2-5 colours) and bands of several strips (2 colours).
+  // one-strip bands (2-5 colours) and, in 2D, bands of several strips (2 colours).
   for (int dimension : {2, 3}) {
     const std::size_t n = dimension == 2 ? 6000 : 4000;
-    const auto p = make_particles(dimension, random_points(n, dimension, 0, 1, 9));
-    const double radius = dimension == 2 ? 0.03 : 0.08;
+    const auto p = make_particles(dimension, once_points(n, dimension, 0, 1, 9));
+    const double radius = dimension == 2 ? 0.007 : 0.08;
     for (int subdivisions = 1; subdivisions <= CellGrid::kMaxSubdivisions; ++subdivisions) {
       CellGrid grid;
-      grid.configure(dimension, {0, 0, 0}, {1, 1, 1}, radius, subdivisions);
+      grid.configure(dimension, {0, 0, 0}, once_box(dimension), radius, subdivisions);
       grid.build(p, p.total_count());
       for (const std::size_t banded_from : kBandings)
         for (int threads = 2; threads <= 3; ++threads) {
@@ -802,9 +819,9 @@ TEST_CASE("what a block throws inside a sweep reaches the caller, on 1 and 2 thr
 }
 
 TEST_CASE("a slow thread's bands of the pairs-once sweep are taken by the other thread", "[threads]") {
-  const auto p = make_particles(2, random_points(6000, 2, 0, 1, 13));
+  const auto p = make_particles(2, once_points(6000, 2, 0, 1, 13));
   CellGrid grid;
-  grid.configure(2, {0, 0, 0}, {1, 1, 1}, 0.03);
+  grid.configure(2, {0, 0, 0}, once_box(2), 0.007);
   grid.build(p, p.total_count());
   const test::ScopedThreads team(2);
   for (const std::size_t banded_from : kBandings) {
@@ -814,12 +831,13 @@ TEST_CASE("a slow thread's bands of the pairs-once sweep are taken by the other 
     const std::size_t half = grid.sorted().size() / 2;  // thread 0's share: the bands that start before
     std::atomic<int> taken{0}, team_size{0};
     std::atomic<bool> slept{false};
-    sweep_pairs_once(grid, p, 0.03, p.total_count(), DistanceKernel{}, false, scratch, [&](const PairOnceBlock& block) {
-      team_size = std::max(team_size.load(), omp_get_num_threads());
-      if (omp_get_thread_num() == 0 && !slept.exchange(true))
-        std::this_thread::sleep_for(std::chrono::milliseconds(300));
-      if (omp_get_thread_num() == 1 && grid.rank_of(block.particles[0]) < half) ++taken;
-    });
+    sweep_pairs_once(grid, p, 0.007, p.total_count(), DistanceKernel{}, false, scratch,
+                     [&](const PairOnceBlock& block) {
+                       team_size = std::max(team_size.load(), omp_get_num_threads());
+                       if (omp_get_thread_num() == 0 && !slept.exchange(true))
+                         std::this_thread::sleep_for(std::chrono::milliseconds(300));
+                       if (omp_get_thread_num() == 1 && grid.rank_of(block.particles[0]) < half) ++taken;
+                     });
     if (team_size == 2) CHECK(taken > 0);  // (a team of one where the runtime limits threads)
   }
 }
@@ -827,39 +845,82 @@ TEST_CASE("a slow thread's bands of the pairs-once sweep are taken by the other 
 TEST_CASE("bands of the pairs-once sweep: consecutive strips, apart by their colours, cut by particle count") {
   for (int dimension : {2, 3}) {
     const std::size_t n = dimension == 2 ? 20000 : 12000;
-    const auto p = make_particles(dimension, random_points(n, dimension, 0, 1, 17));
+    const auto p = make_particles(dimension, once_points(n, dimension, 0, 1, 17));
     for (int subdivisions = 1; subdivisions <= CellGrid::kMaxSubdivisions; ++subdivisions) {
       CellGrid grid;
-      // In 2D, strips of fewer particles than a band's target: bands of more than reach strips.
-      grid.configure(dimension, {0, 0, 0}, {1, 1, 1}, dimension == 2 ? 0.004 : 0.06, subdivisions);
+      // 2D: thin strips (more than reach x kSweepBands), each of fewer particles than a band's
+      // target, so bands of more than reach strips; 3D: 17 x reach strips, too few for bands.
+      grid.configure(dimension, {0, 0, 0}, once_box(dimension), dimension == 2 ? 0.004 : 0.06, subdivisions);
       grid.build(p, p.total_count());
-      const std::uint32_t strips = static_cast<std::uint32_t>(grid.cells(dimension - 1));
+      const auto strips = static_cast<std::uint32_t>(grid.cells(dimension - 1));
       const std::size_t per_layer = (grid.cell_start().size() - 1) / strips;
       const auto strip_start = [&](std::uint32_t s) { return grid.cell_start()[s * per_layer]; };
       const auto reach = static_cast<std::uint32_t>(grid.reach());
       INFO("dimension " << dimension << ", subdivisions " << subdivisions << ", strips " << strips);
-      std::vector<std::uint32_t> bands;
-      // Below the threshold: every strip a band, reach + 1 colours.
-      CHECK(sweep_bands(grid, bands, n + 1) == static_cast<int>(reach) + 1);
-      std::vector<std::uint32_t> each_strip(strips + 1);
+      std::vector<std::uint32_t> each_strip(strips + 1), each_start(strips + 1);
       std::iota(each_strip.begin(), each_strip.end(), 0u);
-      CHECK(bands == each_strip);
-      // From it on: 2 colours, so that each band but the last holds at least reach strips (its
-      // pairs reach no farther than the next band), cut at the first strip that brings it to
-      // the target count of particles.
-      REQUIRE(sweep_bands(grid, bands, n) == 2);
+      for (std::uint32_t s = 0; s <= strips; ++s) each_start[s] = strip_start(s);
+      SweepBands bands;
+      // Below the particle threshold, and in 3D at any count: every strip a band, reach + 1 colours.
+      for (const std::size_t banded_from : {n + 1, dimension == 2 ? SIZE_MAX : n}) {
+        sweep_bands(grid, bands, banded_from);
+        CHECK(bands.colours == static_cast<int>(reach) + 1);
+        CHECK(bands.first_strips == each_strip);
+        CHECK(bands.starts == each_start);
+      }
+      if (dimension == 3) continue;
+      // From it on: 2 colours, so each band but the last holds at least reach strips (its pairs
+      // reach no farther than the next band), cut at the first strip that brings it to the
+      // target count of particles.
+      REQUIRE(strips > reach * kSweepBands);
+      sweep_bands(grid, bands, n);
+      CHECK(bands.colours == 2);
+      const std::vector<std::uint32_t>& first = bands.first_strips;
       const std::size_t target = (n + kSweepBands - 1) / kSweepBands;
-      REQUIRE(bands.size() > 4);
-      CHECK(bands.front() == 0);
-      CHECK(bands.back() == strips);
-      for (std::size_t b = 0; b + 1 < bands.size(); ++b) {
-        const std::uint32_t first = bands[b], last = bands[b + 1];
-        CHECK(last - first >= reach);
-        if (b + 2 < bands.size()) {  // the last band takes what is left
-          CHECK(strip_start(last) - strip_start(first) >= target);
-          if (last - first > reach) CHECK(strip_start(last - 1) - strip_start(first) < target);
+      REQUIRE(first.size() > 50);
+      CHECK(first.front() == 0);
+      CHECK(first.back() == strips);
+      std::size_t longer = 0;  // bands of more than reach strips
+      for (std::size_t b = 0; b + 1 < first.size(); ++b) {
+        CHECK(bands.starts[b] == strip_start(first[b]));
+        CHECK(first[b + 1] - first[b] >= reach);
+        longer += first[b + 1] - first[b] > reach;
+        if (b + 2 < first.size()) {  // the last band takes what is left
+          CHECK(strip_start(first[b + 1]) - strip_start(first[b]) >= target);
+          if (first[b + 1] - first[b] > reach) CHECK(strip_start(first[b + 1] - 1) - strip_start(first[b]) < target);
         }
       }
+      CHECK(longer > first.size() / 2);
     }
+  }
+}
+
+TEST_CASE("the last run of strips too short for a band of its own joins the band before it") {
+  // One particle in each of 301 strips (cells of 1 / 300.5, reach 2): a band's target is
+  // ceil(301 / 128) = 3 particles, so 100 bands of 3 strips and one strip left, which alone
+  // would be nearer than reach strips to the band two before it.
+  const double cell = 1.0 / 300.5;
+  std::vector<std::array<double, 3>> points;
+  for (int s = 0; s < 301; ++s) points.push_back({0.5, (s + 0.5) * cell, 0});
+  const auto p = make_particles(2, points);
+  CellGrid grid;
+  grid.configure(2, {0, 0, 0}, {1, 1, 1}, 2 * cell, 2);
+  grid.build(p, p.total_count());
+  REQUIRE(grid.cells(1) == 301);
+  SweepBands bands;
+  sweep_bands(grid, bands, 0);
+  REQUIRE(bands.first_strips.size() == 101);
+  CHECK(bands.colours == 2);
+  CHECK(bands.first_strips[99] == 297);
+  CHECK(bands.first_strips[100] == 301);  // the last band: strips 297-300
+  // One layer of cells: one band, one colour, whatever the threshold.
+  CellGrid flat;
+  flat.configure(2, {0, 0, 0}, {1, 0.001, 1}, 0.01, 4);
+  flat.build(p, p.total_count());
+  REQUIRE(flat.cells(1) == 1);
+  for (const std::size_t banded_from : kBandings) {
+    sweep_bands(flat, bands, banded_from);
+    CHECK(bands.first_strips == std::vector<std::uint32_t>{0, 1});
+    CHECK(bands.colours == 1);
   }
 }

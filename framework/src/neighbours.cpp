@@ -1064,26 +1064,25 @@ GatherForwardBlock select_gather_forward_block(int dimension, int lanes) {
   }
 }
 
-int sweep_bands(const CellGrid& grid, std::vector<std::uint32_t>& first_strips, std::size_t banded_from) {
-  const int layers = grid.cells(grid.dimension() - 1);
-  const std::size_t cells_per_layer = (grid.cell_start().size() - 1) / static_cast<std::size_t>(layers);
-  const auto strips = static_cast<std::uint32_t>(layers);
+void sweep_bands(const CellGrid& grid, SweepBands& bands, std::size_t banded_from) {
+  const auto strips = static_cast<std::uint32_t>(grid.cells(grid.dimension() - 1));
+  const std::size_t cells_per_layer = (grid.cell_start().size() - 1) / strips;
   const std::size_t binned = grid.sorted().size();
-  const bool banded = binned >= banded_from;
-  const std::uint32_t reach = static_cast<std::uint32_t>(grid.reach()), least = banded ? reach : 1;
+  const auto reach = static_cast<std::uint32_t>(grid.reach());
+  const bool banded = binned >= banded_from && strips > std::size_t{reach} * kSweepBands;
+  const std::uint32_t least = banded ? reach : 1;
   const std::size_t target = banded ? (binned + kSweepBands - 1) / kSweepBands : 0;
   const std::uint32_t* start = grid.cell_start().data();
-  first_strips.clear();
-  first_strips.push_back(0);
-  for (std::uint32_t s = 1; s < strips; ++s) {  // cut before strip s?
-    const std::uint32_t first = first_strips.back();
-    if (s - first >= least && start[s * cells_per_layer] - start[first * cells_per_layer] >= target)
-      first_strips.push_back(s);
-  }
-  if (first_strips.size() > 1 && strips - first_strips.back() < least) first_strips.pop_back();
-  first_strips.push_back(strips);
-  const auto bands = static_cast<int>(first_strips.size() - 1);
-  return std::min(bands, banded ? 2 : grid.reach() + 1);
+  std::vector<std::uint32_t>& first = bands.first_strips;
+  first.assign(1, 0);
+  for (std::uint32_t s = 1; s < strips; ++s)  // cut before strip s?
+    if (s - first.back() >= least && start[s * cells_per_layer] - start[first.back() * cells_per_layer] >= target)
+      first.push_back(s);
+  if (first.size() > 1 && strips - first.back() < least) first.pop_back();
+  first.push_back(strips);
+  bands.starts.resize(first.size());
+  for (std::size_t b = 0; b < first.size(); ++b) bands.starts[b] = start[first[b] * cells_per_layer];
+  bands.colours = static_cast<int>(std::min<std::size_t>(first.size() - 1, banded ? 2 : reach + 1));
 }
 
 void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double radius, std::size_t first_halo,
@@ -1108,32 +1107,24 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
   const std::size_t share_width = shared_fields.size() <= 4 ? 4 : 8;
   if (!shared_fields.empty()) scratch.share_records.resize(binned * share_width);
   const std::size_t share_rows = std::min(first_halo, binned);  // halos' shares are nobody's
-  // Strip s: the cell-order positions [start of layer s, start of layer s + 1) of the layers
-  // of cells along the last axis; band b: the strips [bands[b], bands[b + 1]).
-  const int last_axis = D - 1;
-  const int layers = grid.cells(last_axis);
-  const std::size_t cells_per_layer = (grid.cell_start().size() - 1) / static_cast<std::size_t>(layers);
-  const std::uint32_t* start = grid.cell_start().data();
-  const auto strip_start = [&](std::size_t s) {
-    return start[std::min(s, static_cast<std::size_t>(layers)) * cells_per_layer];
-  };
-  const std::ptrdiff_t colours = sweep_bands(grid, scratch.band_first_strips, scratch.banded_from);
-  const std::uint32_t* band_strips = scratch.band_first_strips.data();
-  const auto bands = static_cast<std::ptrdiff_t>(scratch.band_first_strips.size() - 1);
-  const auto band_start = [&](std::ptrdiff_t b) { return strip_start(band_strips[b]); };
+  sweep_bands(grid, scratch.bands, scratch.banded_from);
+  const std::uint32_t* band_starts = scratch.bands.starts.data();
+  const auto bands = static_cast<std::ptrdiff_t>(scratch.bands.starts.size() - 1);
+  const std::ptrdiff_t colours = scratch.bands.colours;
   const std::uint32_t* sorted = grid.sorted().data();
   // Thread t's share: the bands that start in [binned t / T, binned (t + 1) / T) of the cell
-  // order (the rows a band adds to are mostly its own, and the first strips of the next band,
-  // which the same thread mostly runs in the other colour); per colour, its bands of that
-  // colour as indices m of band colour + 2 m. Two bands of one colour share no particle, so
+  // order (the rows a band adds to are mostly its own, and those of the next bands, which the
+  // same thread mostly runs in the other colours); per colour, its bands of that colour as
+  // indices m of band colour + colours m. Two bands of one colour share no particle, so
   // whichever thread runs a band, every particle sees the blocks that hold it in one order.
   const std::size_t threads = scratch.per_thread.size();
-  if (scratch.band_ranges.size() != threads * static_cast<std::size_t>(colours))
-    scratch.band_ranges = std::vector<SweepScratch::BlockRange>(threads * static_cast<std::size_t>(colours));
+  const std::size_t most_ranges = threads * (CellGrid::kMaxSubdivisions + 1);  // the most colours
+  if (scratch.band_ranges.size() < most_ranges)
+    scratch.band_ranges = std::vector<SweepScratch::BlockRange>(most_ranges);
   {
     const auto first_band_from = [&](std::size_t k) {  // the first band that starts at k or after
       std::ptrdiff_t b = 0;
-      while (b < bands && band_start(b) < k) ++b;
+      while (b < bands && band_starts[b] < k) ++b;
       return b;
     };
     const auto of_colour_before = [&](std::ptrdiff_t b, std::ptrdiff_t colour) {  // bands of the colour in [0, b)
@@ -1164,8 +1155,8 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
     a.at_i_pointers.resize(gathered_fields.size());
     a.share_pointers.resize(shared_fields.size());
     const auto run_band = [&](std::ptrdiff_t band) {  // block after block: its strips in order
-      const std::uint32_t band_end = band_start(band + 1);
-      for (std::uint32_t first = band_start(band); first < band_end;) {
+      const std::uint32_t band_end = band_starts[band + 1];
+      for (std::uint32_t first = band_starts[band]; first < band_end;) {
         const auto last = static_cast<std::uint32_t>(std::min<std::size_t>(band_end, first + kPairBlockSize));
         const std::size_t pairs = gather(grid, first, last, radius_sq, first_halo, a);
         if (a.j.size() < pairs + kPairPadding) grow(a, D, pairs + kPairPadding);

@@ -148,13 +148,23 @@ class Kernel;
 template <class T>
 using ScratchArray = std::vector<T, CacheLineAllocator<T>>;
 
-/// sweep_pairs_once's bands (sweep_bands): from this many binned particles on, runs of strips
-/// of about 1 / kSweepBands of them each; below it, each strip its own band. Measured on the
-/// dam break (docs/benchmarks.md, "Bands of strips"), bands against strips: 1.03 / 1.11 at
-/// 1e5 / 1e6 fluid particles in 2D on one thread, 1.02 / 1.09 on two, 0.99 in 3D (46 656); at
-/// 3e4 0.96-0.99 and at 1e4 on 2 threads 0.86-0.90, hence strips alone there.
+/// sweep_pairs_once's bands (sweep_bands): from this many binned particles on, and where the
+/// strips are thin (more than reach() x kSweepBands of them), runs of strips of about 1 /
+/// kSweepBands of the particles each; else each strip its own band. Measured on the dam break
+/// (docs/benchmarks.md, "Bands of strips"), bands against strips: 1.03 / 1.11 at 1e5 / 1e6
+/// fluid particles in 2D on one thread, 1.02 / 1.09 on two; 0.99 in 3D (46 656 particles in 18
+/// strips, so bands of 2 strips, the least), at 3e4 0.96-0.99, and at 1e4 on 2 threads
+/// 0.86-0.90: strips alone there.
 inline constexpr std::size_t kBandedFromParticles = 65536;
 inline constexpr std::size_t kSweepBands = 128;
+
+/// The bands of sweep_pairs_once (sweep_bands): band b is the strips [first_strips[b],
+/// first_strips[b + 1]) and the cell-order positions [starts[b], starts[b + 1]), in colour b %
+/// colours.
+struct SweepBands {
+  std::vector<std::uint32_t> first_strips, starts;
+  int colours = 1;
+};
 
 /// Per-thread scratch of sweep_pairs() and sweep_pairs_once(), kept between sweeps so that a
 /// step allocates nothing once the arrays have grown to the largest block.
@@ -191,11 +201,12 @@ struct SweepScratch {
     std::atomic<std::uint64_t> bounds{0};
   };
   std::vector<BlockRange> ranges;
-  /// sweep_pairs_once's bands of each colour a thread has still to take (as ranges).
+  /// sweep_pairs_once's bands of each colour a thread has still to take (as ranges; sized for
+  /// the most colours, CellGrid::kMaxSubdivisions + 1).
   std::vector<BlockRange> band_ranges;
-  /// sweep_pairs_once's bands (sweep_bands), and from how many binned particles on they hold
-  /// several strips: kBandedFromParticles; tests set 0 (always) and SIZE_MAX (never) in turn.
-  std::vector<std::uint32_t> band_first_strips;
+  /// sweep_pairs_once's bands (sweep_bands), and from how many binned particles on they may
+  /// hold several strips: kBandedFromParticles; tests set 0 and SIZE_MAX (never) in turn.
+  SweepBands bands;
   std::size_t banded_from = kBandedFromParticles;
   /// The candidate compaction of the sweeps (available_compaction_lanes()): 0 for the widest
   /// of this build; tests set each one in turn.
@@ -299,18 +310,16 @@ struct PairOnceBlock {
 /// The most shared fields of sweep_pairs_once (one record of 8 sums per particle).
 inline constexpr std::size_t kMaxSharedFields = 8;
 
-/// sweep_pairs_once's bands of `grid`'s strips (a strip: the cell-order positions of one layer
-/// of cells along the last axis, y in 2D, z in 3D, whose pairs reach into the next
-/// grid.reach() strips). Below `banded_from` binned particles, each strip is a band,
-/// and bands reach() + 1 apart share no particle. From it on, a band is cut after its first
-/// strip that brings it to at least reach() strips and ceil(binned / kSweepBands) particles
-/// (a last run of fewer than reach() strips joins the band before it), and bands 2 apart share
-/// no particle. Writes the first strip of each band into `first_strips`, then the strip count
-/// (band b: the strips [first_strips[b], first_strips[b + 1])), and returns the colours: band
-/// b in colour b % colours, so that bands of one colour share no particle. Depends on the grid
-/// alone, never on the thread count.
-int sweep_bands(const CellGrid& grid, std::vector<std::uint32_t>& first_strips,
-                std::size_t banded_from = kBandedFromParticles);
+/// sweep_pairs_once's bands of `grid`'s strips into `bands` (a strip: the cell-order
+/// positions of one layer of cells along the last axis, y in 2D, z in 3D, whose pairs reach
+/// into the next grid.reach() strips). With `banded_from` binned particles or more and more
+/// than reach() x kSweepBands strips, a band is cut after its first strip that brings it to at
+/// least reach() strips and ceil(binned / kSweepBands) particles (a last run of fewer than
+/// reach() strips joins the band before it), in 2 colours: bands 2 apart share no particle.
+/// Else each strip is a band, in reach() + 1 colours. Fewer bands than that: one colour each.
+/// So bands of one colour share no particle. Depends on the grid alone, never on the thread
+/// count.
+void sweep_bands(const CellGrid& grid, SweepBands& bands, std::size_t banded_from = kBandedFromParticles);
 
 /// Every pair of binned particles closer than `radius` once, except pairs of two particles
 /// from first_halo on (halos): with i the one of the two that comes first in the grid's cell
