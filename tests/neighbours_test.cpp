@@ -604,6 +604,14 @@ std::array<double, 3> once_box(int dimension) {
   return dimension == 2 ? std::array<double, 3>{0.1, 1, 1} : std::array<double, 3>{1, 1, 1};
 }
 
+/// Whether `bands` ran in two colours with a band of more than reach strips (the banded layout).
+bool bands_of_several_strips(const SweepBands& bands, int reach) {
+  bool longer = false;
+  for (std::size_t b = 0; b + 1 < bands.first_strips.size(); ++b)
+    longer |= bands.first_strips[b + 1] - bands.first_strips[b] > static_cast<std::uint32_t>(reach);
+  return bands.colours == 2 && longer;
+}
+
 /// random_points scaled into once_box.
 std::vector<std::array<double, 3>> once_points(std::size_t n, int dimension, double lo, double hi, unsigned seed) {
   auto points = random_points(n, dimension, lo, hi, seed);
@@ -696,6 +704,7 @@ TEST_CASE("sums over the pairs-once sweep, added to i and j, are the same on 1, 
           }
         }
       });
+      if (dimension == 2 && banded_from == 0) CHECK(bands_of_several_strips(scratch.bands, grid.reach()));
       return sum;
     };
     const auto one = sums_on(1, SIZE_MAX);
@@ -761,6 +770,7 @@ TEST_CASE("blocks of the pairs-once sweep that run at the same time share no par
             ++blocks;
           });
           CHECK(blocks > 50);
+          if (dimension == 2 && banded_from == 0) CHECK(bands_of_several_strips(scratch.bands, grid.reach()));
           CHECK(shared == 0);
         }
     }
@@ -849,7 +859,7 @@ TEST_CASE("bands of the pairs-once sweep: consecutive strips, apart by their col
     for (int subdivisions = 1; subdivisions <= CellGrid::kMaxSubdivisions; ++subdivisions) {
       CellGrid grid;
       // 2D: thin strips (more than reach x kSweepBands), each of fewer particles than a band's
-      // target, so bands of more than reach strips; 3D: 17 x reach strips, too few for bands.
+      // target, so bands of more than reach strips; 3D: at most 17 x reach strips, too few for bands.
       grid.configure(dimension, {0, 0, 0}, once_box(dimension), dimension == 2 ? 0.004 : 0.06, subdivisions);
       grid.build(p, p.total_count());
       const auto strips = static_cast<std::uint32_t>(grid.cells(dimension - 1));

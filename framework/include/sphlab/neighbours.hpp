@@ -154,7 +154,7 @@ using ScratchArray = std::vector<T, CacheLineAllocator<T>>;
 /// (docs/benchmarks.md, "Bands of strips"), bands against strips: 1.03 / 1.11 at 1e5 / 1e6
 /// fluid particles in 2D on one thread, 1.02 / 1.09 on two; 0.99 in 3D (46 656 particles in 18
 /// strips, so bands of 2 strips, the least), at 3e4 0.96-0.99, and at 1e4 on 2 threads
-/// 0.86-0.90: strips alone there.
+/// 0.85-0.90: strips alone there.
 inline constexpr std::size_t kBandedFromParticles = 65536;
 inline constexpr std::size_t kSweepBands = 128;
 
