@@ -327,9 +327,9 @@ void sweep_bands(const CellGrid& grid, SweepBands& bands, std::size_t banded_fro
 /// after it), in the bands of sweep_bands: one colour after the other, each band by one
 /// thread, block after block in the cell order (so that in a band of several strips the
 /// records a strip's pairs read and add to are still in cache for the next strips, which read
-/// most of them again). Thread t first takes the bands
-/// that start in its share [n t / T, n (t + 1) / T) of the n binned particles' cell order, then
-/// those the others have not begun, from the back. So two blocks that run at the same time
+/// most of them again). Thread t first takes the bands that start in its share [n t / T, n (t +
+/// 1) / T) of the n binned particles' cell order, then those the others have not begun, from
+/// the back. So two blocks that run at the same time
 /// never share a particle (as i or as j), and every particle sees the blocks that hold it in
 /// one order whatever the thread count: on_block may add to the rows of i and of j. `radius`:
 /// at most the one the grid was configured with (its stencil reaches no farther), as for
