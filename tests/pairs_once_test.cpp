@@ -37,10 +37,11 @@ std::vector<std::string> rate_field_names(const ParticleSet& p) {
 /// Advances a per-particle run `steps` steps (so that the flow moves), copies its particles into
 /// an each-pair-once run of the same scene, evaluates the rates in both and returns, per rate
 /// field, the largest difference over the field's largest magnitude. The halos' rows, which no
-/// term writes, must be the same in both.
-std::map<std::string, double> once_against_per_particle(const json& raw, int steps) {
+/// term writes, must be the same in both. `once` (each_pair_once, or auto where the stages
+/// before the rates have no once form) must run the rates each pair once.
+std::map<std::string, double> once_against_per_particle(const json& raw, int steps, const std::string& once_sweep) {
   auto per_particle = make_simulation(raw, "per_particle");
-  auto once = make_simulation(raw, "each_pair_once");
+  auto once = make_simulation(raw, once_sweep);
   REQUIRE(!per_particle->pairs_once());
   REQUIRE(once->pairs_once());
   for (int k = 0; k < steps; ++k) per_particle->advance();
@@ -72,8 +73,8 @@ std::map<std::string, double> once_against_per_particle(const json& raw, int ste
   return differences;
 }
 
-void check_agreement(const json& raw, int steps) {
-  for (const auto& [name, difference] : once_against_per_particle(raw, steps)) {
+void check_agreement(const json& raw, int steps, const std::string& once_sweep = "each_pair_once") {
+  for (const auto& [name, difference] : once_against_per_particle(raw, steps, once_sweep)) {
     INFO(name << ": " << difference);
     CHECK(difference <= 1e-12);
   }
@@ -90,6 +91,19 @@ TEST_CASE("each pair once gives the per-particle rates with Monaghan's beta term
   raw["models"]["viscosity"] = json::parse(
       R"([{"type": "monaghan_artificial", "alpha": 0.1, "beta": 0.2}, {"type": "xsph", "density": "pair_mean"}])");
   check_agreement(raw, 300);
+}
+
+TEST_CASE("each pair once gives the per-particle rates with delta-SPH in each of its forms") {
+  for (const char* form : {"molteni_colagrossi", "fourtakas", "antuono"}) {
+    INFO(form);
+    json raw = shipped_scene("dam_break_paper_800_alpha0.06.json");
+    raw["models"]["viscosity"] = json::array({{{"type", "monaghan_artificial"}, {"alpha", 0.01}}});
+    raw["models"]["density_diffusion"] = json::array({{{"type", "delta_sph"}, {"delta", 0.1}, {"form", form}}});
+    const bool antuono = std::string(form) == "antuono";  // its gradient's sweeps run per particle
+    if (antuono)
+      raw["models"]["corrections"] = json::array({"kernel_gradient_correction", "renormalised_density_gradient"});
+    check_agreement(raw, 300, antuono ? "auto" : "each_pair_once");
+  }
 }
 
 TEST_CASE("each pair once gives the per-particle rates in 3D") {

@@ -343,9 +343,6 @@ std::string Simulation::pairs_once_obstacle(int stage) const {
       return "the term at " + rate_term_slots_[t] +
              " has no each-pair-once form, or its options rule it out (a corrected gradient L_i grad W_ij is not "
              "symmetric)";
-    for (int k = 0; k < kPersistentKinds; ++k)
-      if (!term.reads_from(static_cast<Kind>(k)))
-        return "the term at " + rate_term_slots_[t] + " reads some kinds of neighbours only";
   }
   if (shared.size() > kMaxSharedFields)
     return std::to_string(shared.size()) + " fields take shares of j, more than the sweep's " +

@@ -11,6 +11,10 @@
 //                       2010, eq. 7): zero for a linear density field, every neighbour (mirror
 //                       ghosts carry their source's gradient, unmirrored)
 // The hydrostatic correction removes the diffusion's flux against gravity in a tank at rest.
+// Each pair once: every form's pair value changes sign with the pair (rho_i - rho_j, x_ji), so
+// with g_ij = delta h c0 psi_ij . grad_i W_ij, i gets g_ij V_j and j gets -g_ij V_i. That sweep
+// sees every pair, mirror ghosts (role wall) included: Fourtakas' pairs carry the factor
+// fluid_i fluid_j of the field fluid_role (1 for the fluid role, else 0).
 #include <utility>
 
 #include "sphlab/pair_pass.hpp"
@@ -23,6 +27,7 @@ class DeltaSph : public PairTerm {
   DeltaSph(const Params& params, const SceneContext& context)
       : coefficient_(2.0 * params.number("delta") * context.h * context.c0),
         eta2_(0.01 * context.h * context.h),
+        dimension_(context.dimension),
         fourtakas_(params.string("form") == "fourtakas"),
         antuono_(params.string("form") == "antuono"),
         hydrostatic_{-context.rho0 * context.gravity[0] / (context.c0 * context.c0),
@@ -32,12 +37,72 @@ class DeltaSph : public PairTerm {
   std::vector<std::string> reads() const override {
     return antuono_ ? std::vector<std::string>{"grad_rho"} : std::vector<std::string>{};
   }
+  void add_fields(ParticleSet& particles) const override {
+    if (fourtakas_) particles.add_field("fluid_role");
+  }
   void prepare(const SweepView& view) override {
     fields_ = PairFields(view.particles);
     drho_ = view.particles.field("drho");
     kind_ = view.particles.kind();
+    if (fourtakas_) {
+      double* fluid = view.particles.field("fluid_role");
+      const auto n = static_cast<std::ptrdiff_t>(view.particles.total_count());
+#pragma omp parallel for schedule(static)
+      for (std::ptrdiff_t i = 0; i < n; ++i) fluid[i] = kind_[i] == static_cast<std::uint8_t>(Kind::fluid) ? 1.0 : 0.0;
+      fluid_ = fluid;
+    }
     if (antuono_)
       gradient_ = std::as_const(view.particles).vector_field(ParticleSet::vector_component_names("grad_rho"));
+  }
+  bool accumulates_pairs_once() const override { return true; }
+  std::vector<std::string> pairs_once_neighbour_fields() const override {
+    std::vector<std::string> names{"rho", "volume"};
+    if (fourtakas_) names.push_back("fluid_role");
+    if (antuono_)
+      for (const auto& name : component_names(ParticleSet::vector_component_names("grad_rho"), dimension_))
+        names.push_back(name);
+    return names;
+  }
+  std::vector<std::string> shared_fields(int) const override { return {"drho"}; }
+  void accumulate_once(const PairOnceBlock& block) const override {
+    const double *rho_i = block.at_rows(fields_.rho), *rho_j = block.at_neighbours(fields_.rho),
+                 *volume_i = block.at_rows(fields_.volume), *volume_j = block.at_neighbours(fields_.volume),
+                 *r2 = block.r2, *F = block.F;
+    const double coefficient = coefficient_, eta2 = eta2_;
+    double* shares = block.shares_of(drho_);
+    with_dimension(block.dimension, [&](auto dim) {
+      constexpr int D = decltype(dim)::value;
+      const auto dx = block.dx;
+      if (antuono_) {  // g = -2 delta h c0 F [(rho_j - rho_i) + (g_i + g_j) . x_ij / 2]
+        std::array<const double*, D> gradient_i, gradient_j;
+        for (int d = 0; d < D; ++d) {
+          gradient_i[d] = block.at_rows(gradient_[d]);
+          gradient_j[d] = block.at_neighbours(gradient_[d]);
+        }
+        add_symmetric(block, nullptr, drho_, shares, [&](std::uint32_t k) {
+          double mean_gradient = 0;
+          for (int d = 0; d < D; ++d) mean_gradient += (gradient_i[d][k] + gradient_j[d][k]) * dx[d][k];
+          const double g = -coefficient * (rho_j[k] - rho_i[k] + 0.5 * mean_gradient) * F[k];
+          return PairWeights{g * volume_j[k], -g * volume_i[k]};
+        });
+        return;
+      }
+      if (fourtakas_) {
+        const double *fluid_i = block.at_rows(fluid_), *fluid_j = block.at_neighbours(fluid_);
+        const double* hydrostatic = hydrostatic_;
+        add_symmetric(block, nullptr, drho_, shares, [&](std::uint32_t k) {
+          double difference = rho_j[k] - rho_i[k];
+          for (int d = 0; d < D; ++d) difference -= hydrostatic[d] * dx[d][k];
+          const double g = -coefficient * fluid_i[k] * fluid_j[k] * difference * F[k] * r2[k] / (r2[k] + eta2);
+          return PairWeights{g * volume_j[k], -g * volume_i[k]};
+        });
+        return;
+      }
+      add_symmetric(block, nullptr, drho_, shares, [&](std::uint32_t k) {
+        const double g = -coefficient * (rho_j[k] - rho_i[k]) * F[k] * r2[k] / (r2[k] + eta2);
+        return PairWeights{g * volume_j[k], -g * volume_i[k]};
+      });
+    });
   }
   void accumulate(const PairBlock& block) const override {
     const double *rho = fields_.rho, *volume = fields_.volume, *r2 = block.r2, *F = block.F;
@@ -76,11 +141,13 @@ class DeltaSph : public PairTerm {
  private:
   double coefficient_;  ///< 2 delta h c0
   double eta2_;
+  int dimension_;
   bool fourtakas_, antuono_;
   double hydrostatic_[3];  ///< -rho0 g / c0^2: rho_j^H - rho_i^H = hydrostatic_ . x_ij
   PairFields fields_;
   double* drho_ = nullptr;
   const std::uint8_t* kind_ = nullptr;       ///< role of every particle
+  const double* fluid_ = nullptr;            ///< fluid_role (form fourtakas)
   std::array<const double*, 3> gradient_{};  ///< <grad rho> (form antuono)
 };
 
