@@ -624,14 +624,14 @@ std::vector<std::array<double, 3>> once_points(std::size_t n, int dimension, dou
 /// The pairs of sweep_pairs_once, each as (smaller index, larger index), and how many times
 /// they came (a set counts each once); checks x_ij, r^2 and W per pair as sweep_rows does.
 std::pair<PairSet, std::size_t> pairs_once(const ParticleSet& p, const CellGrid& grid, double radius,
-                                           std::size_t first_halo, int lanes, std::size_t banded_from) {
+                                           std::size_t first_passive, int lanes, std::size_t banded_from) {
   SweepScratch scratch;
   scratch.compaction_lanes = lanes;
   scratch.banded_from = banded_from;
   const DistanceKernel kernel;
   PairSet pairs;
   std::size_t count = 0, bad_values = 0;
-  sweep_pairs_once(grid, p, radius, first_halo, kernel, false, scratch, [&](const PairOnceBlock& block) {
+  sweep_pairs_once(grid, p, radius, first_passive, kernel, false, scratch, [&](const PairOnceBlock& block) {
 #pragma omp critical(pairs_once_test)
     for (std::size_t b = 0; b < block.count; ++b) {
       const std::uint32_t i = block.particles[b];
@@ -653,13 +653,13 @@ std::pair<PairSet, std::size_t> pairs_once(const ParticleSet& p, const CellGrid&
 
 TEST_CASE("the pairs-once sweep finds every pair within the radius once, but none of two halos", "[threads]") {
   for (int dimension : {2, 3}) {
-    const std::size_t n = dimension == 2 ? 3000 : 700, first_halo = n * 3 / 4;
+    const std::size_t n = dimension == 2 ? 3000 : 700, first_passive = n * 3 / 4;
     // points beyond the grid too (clamped into its border cells)
     const auto p = make_particles(dimension, once_points(n, dimension, -0.05, 1.05, 21));
     const double radius = dimension == 2 ? 0.007 : 0.15;
     PairSet expected;
     for (const auto& [i, j] : brute_force(p, radius))
-      if (i < j && (i < first_halo || j < first_halo)) expected.insert({i, j});
+      if (i < j && (i < first_passive || j < first_passive)) expected.insert({i, j});
     REQUIRE(expected.size() > 1000);
     for (int subdivisions = 1; subdivisions <= CellGrid::kMaxSubdivisions; ++subdivisions) {
       CellGrid grid;
@@ -671,7 +671,7 @@ TEST_CASE("the pairs-once sweep finds every pair within the radius once, but non
             INFO("dimension " << dimension << ", subdivisions " << subdivisions << ", lanes " << lanes
                               << ", banded from " << banded_from << ", threads " << threads);
             const test::ScopedThreads team(threads);
-            const auto [pairs, count] = pairs_once(p, grid, radius, first_halo, lanes, banded_from);
+            const auto [pairs, count] = pairs_once(p, grid, radius, first_passive, lanes, banded_from);
             CHECK(count == pairs.size());  // no pair twice
             CHECK(pairs == expected);
           }

@@ -36,8 +36,9 @@ std::vector<std::string> rate_field_names(const ParticleSet& p) {
 
 /// Advances a per-particle run `steps` steps (so that the flow moves), copies its particles into
 /// an each-pair-once run of the same scene, evaluates the rates in both and returns, per rate
-/// field, the largest difference over the field's largest magnitude. The halos' rows, which no
-/// term writes, must be the same in both. `once` (each_pair_once, or auto where the stages
+/// field, the largest difference over the field's largest magnitude on the persistent particles
+/// (fluid, and wall particles, which only some terms write). The halos' rows, which no term
+/// writes, must be the same in both. `once` (each_pair_once, or auto where the stages
 /// before the rates have no once form) must run the rates each pair once.
 std::map<std::string, double> once_against_per_particle(const json& raw, int steps, const std::string& once_sweep) {
   auto per_particle = make_simulation(raw, "per_particle");
@@ -58,7 +59,7 @@ std::map<std::string, double> once_against_per_particle(const json& raw, int ste
   for (const std::string& name : rate_field_names(from)) {
     const double *expected = per_particle->particles().field(name), *actual = once->particles().field(name);
     double largest = 0, difference = 0;
-    for (std::size_t i = 0; i < from.fluid_count(); ++i) {
+    for (std::size_t i = 0; i < from.persistent_count(); ++i) {
       largest = std::max(largest, std::abs(expected[i]));
       difference = std::max(difference, std::abs(actual[i] - expected[i]));
     }
@@ -66,8 +67,7 @@ std::map<std::string, double> once_against_per_particle(const json& raw, int ste
     REQUIRE(largest > 0);  // the comparison is not of zeros
     differences[name] = difference / largest;
     const std::size_t first_halo = from.persistent_count(), total = once->particles().total_count();
-    REQUIRE(per_particle->particles().total_count() == total);
-    REQUIRE(total > first_halo);
+    REQUIRE(per_particle->particles().total_count() == total);  // halos: none in a tank of wall particles
     CHECK(std::equal(expected + first_halo, expected + total, actual + first_halo));
   }
   return differences;
@@ -106,6 +106,24 @@ TEST_CASE("each pair once gives the per-particle rates with delta-SPH in each of
   }
 }
 
+TEST_CASE("each pair once gives the per-particle rates with wall particles (DBC, mDBC, generalised wall)") {
+  // DBC's continuity acts on the wall particles too: they are rows of the sweep for it only.
+  for (const char* boundary : {"dynamic_particles", "modified_dynamic", "generalised_wall"}) {
+    INFO(boundary);
+    json raw = shipped_scene("dam_break_paper_800_alpha0.06.json");
+    raw["models"]["boundary"] = boundary;
+    check_agreement(raw, 300, "auto");  // mDBC's and the generalised wall's wall state: per particle
+  }
+}
+
+TEST_CASE("each pair once gives the per-particle rates with Fourtakas' delta-SPH beside mDBC's wall particles") {
+  json raw = shipped_scene("dam_break_paper_800_alpha0.06.json");
+  raw["models"]["boundary"] = "modified_dynamic";
+  raw["models"]["viscosity"] = json::array({{{"type", "monaghan_artificial"}, {"alpha", 0.01}}});
+  raw["models"]["density_diffusion"] = json::array({{{"type", "delta_sph"}, {"form", "fourtakas"}}});
+  check_agreement(raw, 300, "auto");
+}
+
 TEST_CASE("each pair once gives the per-particle rates in 3D") {
   const json raw = json::parse(R"({
     "name": "once_3d", "dimension": 3,
@@ -141,13 +159,15 @@ TEST_CASE("each pair once is bit-identical on 1 and 2 threads", "[threads]") {
 }
 
 TEST_CASE("auto falls back to the per-particle sweep where each pair once cannot run, each_pair_once is refused") {
-  json walls = shipped_scene("dam_break_paper_800_alpha0.06.json");
+  json walls = shipped_scene("dam_break_paper_800_alpha0.06.json");  // drho: on walls by DBC, not by delta-SPH
   walls["models"]["boundary"] = "dynamic_particles";
+  walls["models"]["density_diffusion"] = json::array({"delta_sph"});
   json corrected = shipped_scene("dam_break_paper_800_alpha0.06.json");
   corrected["models"]["pressure_gradient"] = {{"type", "symmetric"}, {"corrected_gradient", true}};
   corrected["models"]["corrections"] = json::array({"kernel_gradient_correction"});
-  const std::pair<json, std::string> cases[] = {{walls, "has wall particles"},
-                                                {corrected, "the term at /models/pressure_gradient"}};
+  const std::pair<json, std::string> cases[] = {
+      {walls, "both add to 'drho', but only one of them acts on the wall particles of boundary 'dynamic_particles'"},
+      {corrected, "the term at /models/pressure_gradient"}};
   for (const auto& [raw, reason] : cases) {
     INFO(reason);
     json scene = raw;

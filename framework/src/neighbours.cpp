@@ -510,10 +510,10 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
 
 /// Gathers the pairs of the particles at positions [first, last) of the cell order with the
 /// candidates after them (sweep_pairs_once's half stencil) into `a`; returns the pair count.
-/// Pairs of two halos (indices from first_halo on) are dropped.
+/// Pairs of two passive particles (indices from first_passive on) are dropped.
 template <int D, int Lanes>
 std::size_t gather_forward_block(const CellGrid& grid, std::uint32_t first, std::uint32_t last, double radius_sq,
-                                 std::size_t first_halo, SweepScratch::Arrays& a) {
+                                 std::size_t first_passive, SweepScratch::Arrays& a) {
   const std::uint32_t* start = grid.cell_start().data();
   const CellOrder<D> order(grid);
   const std::uint32_t* sorted = order.sorted;
@@ -556,10 +556,10 @@ std::size_t gather_forward_block(const CellGrid& grid, std::uint32_t first, std:
     // i is in none of the rows (they start after it): its position k never matches.
     n = keep_rows_in_support<D, false, Lanes>(order, {row_begin.data(), rows}, {row_end.data(), rows}, candidates, xi,
                                               k, radius_sq, a, n, nullptr, 0);
-    if (i >= first_halo) {  // a halo's pairs with other halos are nobody's
+    if (i >= first_passive) {  // pairs of two passive particles are nobody's
       std::size_t kept = particle_first;
       for (std::size_t q = particle_first; q < n; ++q) {
-        const bool keep = a.j[q] < first_halo;
+        const bool keep = a.j[q] < first_passive;
         a.j[kept] = a.j[q];
         for (int d = 0; d < D; ++d) a.dx[d][kept] = a.dx[d][q];
         a.r2[kept] = a.r2[q];
@@ -1085,10 +1085,11 @@ void sweep_bands(const CellGrid& grid, SweepBands& bands, std::size_t banded_fro
   bands.colours = static_cast<int>(std::min<std::size_t>(first.size() - 1, banded ? 2 : reach + 1));
 }
 
-void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double radius, std::size_t first_halo,
+void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double radius, std::size_t first_passive,
                       const Kernel& kernel, bool relative_velocity, SweepScratch& scratch,
                       const std::function<void(const PairOnceBlock&)>& on_block,
-                      std::span<const double* const> gathered_fields, std::span<double* const> shared_fields) {
+                      std::span<const double* const> gathered_fields, std::span<double* const> shared_fields,
+                      std::span<const std::size_t> share_rows) {
   const int D = grid.dimension();
   const double radius_sq = radius * radius;
   scratch.per_thread.resize(static_cast<std::size_t>(omp_get_max_threads()));
@@ -1106,7 +1107,15 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
     throw std::invalid_argument("sweep_pairs_once: more than kMaxSharedFields shared fields");
   const std::size_t share_width = shared_fields.size() <= 4 ? 4 : 8;
   if (!shared_fields.empty()) scratch.share_records.resize(binned * share_width);
-  const std::size_t share_rows = std::min(first_halo, binned);  // halos' shares are nobody's
+  if (!share_rows.empty() && share_rows.size() != shared_fields.size())
+    throw std::invalid_argument("sweep_pairs_once: share_rows needs one entry per shared field");
+  // Passive particles' shares are nobody's; share_rows_of[f]: the rows of field f that take them.
+  std::array<std::size_t, kMaxSharedFields> share_rows_of{};
+  std::size_t most_share_rows = 0;
+  for (std::size_t f = 0; f < shared_fields.size(); ++f) {
+    share_rows_of[f] = std::min({share_rows.empty() ? first_passive : share_rows[f], first_passive, binned});
+    most_share_rows = std::max(most_share_rows, share_rows_of[f]);
+  }
   sweep_bands(grid, scratch.bands, scratch.banded_from);
   const std::uint32_t* band_starts = scratch.bands.starts.data();
   const auto bands = static_cast<std::ptrdiff_t>(scratch.bands.starts.size() - 1);
@@ -1158,7 +1167,7 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
       const std::uint32_t band_end = band_starts[band + 1];
       for (std::uint32_t first = band_starts[band]; first < band_end;) {
         const auto last = static_cast<std::uint32_t>(std::min<std::size_t>(band_end, first + kPairBlockSize));
-        const std::size_t pairs = gather(grid, first, last, radius_sq, first_halo, a);
+        const std::size_t pairs = gather(grid, first, last, radius_sq, first_passive, a);
         if (a.j.size() < pairs + kPairPadding) grow(a, D, pairs + kPairPadding);
         std::fill_n(a.j.data() + pairs, kPairPadding, sorted[first]);
         kernel.evaluate(a.r2.data(), a.W.data(), a.F.data(), pairs);
@@ -1186,7 +1195,7 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
         block.F = a.F.data();
         if (a.work.size() < padded) a.work.resize(std::max(padded, 2 * a.work.size()));
         block.work = a.work.data();
-        block.first_halo = first_halo;
+        block.first_passive = first_passive;
         block.sources = gathered_fields.data();
         block.gathered = a.value_targets.data() + velocities;
         block.at_i = a.at_i_pointers.data();
@@ -1226,9 +1235,10 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
     }
     if (!shared_fields.empty()) {  // j's shares to their fields, after each particle's own sums
 #pragma omp for schedule(static)
-      for (std::size_t i = 0; i < share_rows; ++i) {
+      for (std::size_t i = 0; i < most_share_rows; ++i) {
         const double* record = scratch.share_records.data() + i * share_width;
-        for (std::size_t f = 0; f < shared_fields.size(); ++f) shared_fields[f][i] += record[f];
+        for (std::size_t f = 0; f < shared_fields.size(); ++f)
+          if (i < share_rows_of[f]) shared_fields[f][i] += record[f];
       }
     }
   }

@@ -95,6 +95,7 @@ Simulation::Simulation(Scene scene)
                    "snapshots, surge_front, pressure_probe, wave_gauge, body_force, boundary_force, "
                    "wall_pressure_integral)");
   }
+  if (boundary_) declare_state();  // which kinds integrate what: the pair sweeps depend on it
   if (scene_.pair_sweep == "each_pair_once")
     for (int stage = 0; stage < kSweepStages; ++stage)
       if (const std::string obstacle = pairs_once_obstacle(stage); !rate_stages_[stage].empty() && !obstacle.empty())
@@ -163,7 +164,6 @@ void Simulation::initialise() {
         for (const auto& field : p.stored_fields(name)) provided_fields_[stage].push_back(field);
   }
   if (needs_sound_speed_) p.add_field("c");
-  declare_state();
   integrator_->add_fields(p, layout_);
   accumulated_fields_ = {"drho"};
   const auto& acceleration = ParticleSet::acceleration_names();
@@ -327,22 +327,34 @@ void Simulation::sweep(const std::vector<PairTerm*>& terms) {
   for (int k = 0; k < kPersistentKinds; ++k) sweep_kind(static_cast<Kind>(k), terms, {});
 }
 
+bool Simulation::acts_on_walls(const PairTerm& term) const {
+  return boundary_ && boundary_->wall_particles().layers > 0 && term.acts_on(Kind::wall, layout_);
+}
+
 std::string Simulation::pairs_once_obstacle(int stage) const {
   if (communicator_.distributed())
     return "the run is on " + std::to_string(communicator_.size()) +
            " ranks (the sums over halos would come in another order on another rank count)";
-  if (boundary_ && boundary_->wall_particles().layers > 0)
-    return "boundary '" + scene_.model("boundary").type + "' has wall particles (terms act on them too)";
   std::vector<std::string> shared;
+  std::vector<std::size_t> shared_by;  // per shared field, the first term sharing it
   for (std::size_t t = 0; t < rate_terms_.size(); ++t) {
     const PairTerm& term = *rate_terms_[t];
     if (static_cast<int>(term.stage()) != stage) continue;
-    for (const auto& name : term.shared_fields(scene_.context.dimension))
-      if (std::find(shared.begin(), shared.end(), name) == shared.end()) shared.push_back(name);
     if (!term.accumulates_pairs_once())
       return "the term at " + rate_term_slots_[t] +
              " has no each-pair-once form, or its options rule it out (a corrected gradient L_i grad W_ij is not "
              "symmetric)";
+    for (const auto& name : term.shared_fields(scene_.context.dimension)) {
+      const auto found = std::find(shared.begin(), shared.end(), name);
+      if (found == shared.end()) {
+        shared.push_back(name);
+        shared_by.push_back(t);
+      } else if (const std::size_t first = shared_by[static_cast<std::size_t>(found - shared.begin())];
+                 acts_on_walls(*rate_terms_[first]) != acts_on_walls(term)) {
+        return "the terms at " + rate_term_slots_[first] + " and " + rate_term_slots_[t] + " both add to '" + name +
+               "', but only one of them acts on the wall particles of boundary '" + scene_.model("boundary").type + "'";
+      }
+    }
   }
   if (shared.size() > kMaxSharedFields)
     return std::to_string(shared.size()) + " fields take shares of j, more than the sweep's " +
@@ -376,32 +388,53 @@ void Simulation::sweep_once(const std::vector<PairTerm*>& terms) {
   bool relative_velocity = false;
   std::vector<const double*>& gathered = gathered_fields_;  // each field once, whichever terms read it
   std::vector<double*>& shared = shared_fields_;
+  std::vector<std::size_t>& share_rows = share_rows_;
   gathered.clear();
   shared.clear();
+  share_rows.clear();
+  std::vector<char>& on_walls_of = term_acts_on_walls_;
+  on_walls_of.clear();
+  // Wall particles are rows of the sweep where a term acts on them (DBC's continuity); the
+  // other terms see them as neighbours only, as halos, and the fields those terms alone add
+  // to take no shares at walls (pairs_once_obstacle: no field has terms of both sorts).
+  const std::size_t fluid = particles_.fluid_count();
+  std::size_t first_passive = fluid;
   for (const PairTerm* term : terms) {
     relative_velocity |= term->needs_relative_velocity();
     auto names = once_field_names_.find(term);  // asked once per term: no allocation per step
     if (names == once_field_names_.end())
       names = once_field_names_
                   .emplace(term, OnceFieldNames{term->pairs_once_neighbour_fields(),
-                                                term->shared_fields(particles_.dimension())})
+                                                term->shared_fields(particles_.dimension()), acts_on_walls(*term)})
                   .first;
+    const bool on_walls = names->second.acts_on_walls;
+    on_walls_of.push_back(on_walls);
+    if (on_walls) first_passive = particles_.persistent_count();
     for (const auto& name : names->second.neighbours) {
       const double* field = particles_.field(name);
       if (std::find(gathered.begin(), gathered.end(), field) == gathered.end()) gathered.push_back(field);
     }
     for (const auto& name : names->second.shared) {
       double* field = particles_.field(name);
-      if (std::find(shared.begin(), shared.end(), field) == shared.end()) shared.push_back(field);
+      if (std::find(shared.begin(), shared.end(), field) != shared.end()) continue;
+      shared.push_back(field);
+      share_rows.push_back(on_walls ? particles_.persistent_count() : fluid);
     }
   }
   sweep_pairs_once(
-      grid_, particles_, scene_.context.support_radius, particles_.persistent_count(), *kernel_, relative_velocity,
-      sweep_scratch_,
+      grid_, particles_, scene_.context.support_radius, first_passive, *kernel_, relative_velocity, sweep_scratch_,
       [&](const PairOnceBlock& block) {
-        for (const PairTerm* term : terms) term->accumulate_once(block);
+        for (std::size_t t = 0; t < terms.size(); ++t) {
+          if (first_passive == fluid || on_walls_of[t]) {
+            terms[t]->accumulate_once(block);
+            continue;
+          }
+          PairOnceBlock fluid_rows = block;  // the walls' rows are not this term's
+          fluid_rows.first_passive = fluid;
+          terms[t]->accumulate_once(fluid_rows);
+        }
       },
-      gathered, shared);
+      gathered, shared, share_rows);
 }
 
 void Simulation::sweep_kind(Kind kind, const std::vector<PairTerm*>& terms, SourceFilter source) {

@@ -265,8 +265,8 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
 /// readable entries past the last pair.
 /// j's shares: shares_of(field)[k] starts at 0 for every pair; after the block's call the
 /// sweep adds them, pair after pair, to j's record of sums, and after the sweep the records to
-/// the fields (a halo's are dropped). A term writes i's own sums to the rows of the row
-/// particles before first_halo only (owns_row). Valid only during the call it is passed to.
+/// the fields (a passive particle's are dropped). A term writes i's own sums to the rows of the row
+/// particles before first_passive only (owns_row). Valid only during the call it is passed to.
 struct PairOnceBlock {
   int dimension = 2;
   std::size_t count = 0;
@@ -280,7 +280,9 @@ struct PairOnceBlock {
   const double* F = nullptr;
   /// One value per pair free for a term during its call (i's per-pair weights).
   double* work = nullptr;
-  std::size_t first_halo = 0;              ///< particles from here on are halos, whose rows no term writes
+  /// Particles from here on (wall particles, then halos) are neighbours only: no term writes
+  /// their rows, their shares are dropped.
+  std::size_t first_passive = 0;
   const double* const* sources = nullptr;  ///< the gathered fields (as PairBlock's)
   const double* const* gathered = nullptr;
   const double* const* at_i = nullptr;  ///< at_i[s][k] = sources[s][i] for pair k of row i
@@ -290,8 +292,8 @@ struct PairOnceBlock {
   std::size_t share_count = 0;
   std::uint32_t begin(std::size_t b) const { return offsets[b]; }
   std::uint32_t end(std::size_t b) const { return offsets[b + 1]; }
-  /// Whether row b's particle is not a halo (a term adds i's sums to its rows).
-  bool owns_row(std::size_t b) const { return particles[b] < first_halo; }
+  /// Whether row b's particle is not passive (a term adds i's sums to its rows).
+  bool owns_row(std::size_t b) const { return particles[b] < first_passive; }
   const double* at_neighbours(const double* field) const {
     return gathered_values(sources, gathered, gathered_count, field);
   }
@@ -322,8 +324,8 @@ inline constexpr std::size_t kMaxSharedFields = 8;
 void sweep_bands(const CellGrid& grid, SweepBands& bands, std::size_t banded_from = kBandedFromParticles);
 
 /// Every pair of binned particles closer than `radius` once, except pairs of two particles
-/// from first_halo on (halos): with i the one of the two that comes first in the grid's cell
-/// order, found in the half of i's stencil after it (the rest of its row of cells, the rows
+/// from first_passive on (passive: wall particles the terms do not act on, halos): with i the one of the two that comes
+/// first in the grid's cell order, found in the half of i's stencil after it (the rest of its row of cells, the rows
 /// after it), in the bands of sweep_bands: one colour after the other, each band by one
 /// thread, block after block in the cell order (so that in a band of several strips the
 /// records a strip's pairs read and add to are still in cache for the next strips, which read
@@ -335,12 +337,15 @@ void sweep_bands(const CellGrid& grid, SweepBands& bands, std::size_t banded_fro
 /// at most the one the grid was configured with (its stencil reaches no farther), as for
 /// sweep_pairs. With `relative_velocity`, dv is filled; each of `gathered_fields` is gathered
 /// per pair (as by sweep_pairs); each of `shared_fields` (at most kMaxSharedFields) gets a
-/// share array per block, added to it at j, except at halos, after the sweep (PairOnceBlock).
+/// share array per block, added to it at j after the sweep (PairOnceBlock), in its rows [0,
+/// share_rows[f]) (share_rows: one entry per shared field, each at most first_passive; empty:
+/// first_passive for all).
 /// An exception thrown by on_block is rethrown after the sweep, as by sweep_pairs (the shared
 /// fields then hold part of the shares; the scratch serves the next sweep).
-void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double radius, std::size_t first_halo,
+void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double radius, std::size_t first_passive,
                       const Kernel& kernel, bool relative_velocity, SweepScratch& scratch,
                       const std::function<void(const PairOnceBlock&)>& on_block,
-                      std::span<const double* const> gathered_fields = {}, std::span<double* const> shared_fields = {});
+                      std::span<const double* const> gathered_fields = {}, std::span<double* const> shared_fields = {},
+                      std::span<const std::size_t> share_rows = {});
 
 }  // namespace sphlab

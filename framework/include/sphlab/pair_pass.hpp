@@ -173,7 +173,7 @@ struct PairWeights {
 
 /// Each pair once, a term sum_j w c_ij of a pair vector that changes sign with the pair (x_ij,
 /// v_ij: c_ji = -c_ij) in `components`, (w_i, w_j) = weight(k): adds scale sum_k w_i(k) c_k
-/// to the row of each row particle i of `target` but halos, and scale w_j(k) c_ji to j's `shares`
+/// to the row of each row particle i of `target` but passive ones (owns_row), and scale w_j(k) c_ji to j's `shares`
 /// (PairOnceBlock::shares_of the target's components). The weights in one loop over all the
 /// block's pairs (weight reads the block's per-pair arrays only: at_rows for i's values),
 /// rounded up to whole groups of four (the padding), then i's sums row by row as
@@ -202,7 +202,7 @@ void add_antisymmetric(const PairOnceBlock& block, const std::array<const double
 
 /// Each pair once, a term sum_j w of a pair value that is the same seen from both particles,
 /// (w_i, w_j) = weight(k): adds row_factor[i] sum_k w_i(k) to target[i] for each row particle
-/// i but halos (row_factor: a per-particle field, or null for 1), and w_j(k) to j's `shares`;
+/// i but passive ones (row_factor: a per-particle field, or null for 1), and w_j(k) to j's `shares`;
 /// loops as add_antisymmetric.
 template <class Weight>
 void add_symmetric(const PairOnceBlock& block, const double* row_factor, double* target, double* shares,
