@@ -116,12 +116,17 @@ TEST_CASE("each pair once gives the per-particle rates with wall particles (DBC,
   }
 }
 
-TEST_CASE("each pair once gives the per-particle rates with Fourtakas' delta-SPH beside mDBC's wall particles") {
-  json raw = shipped_scene("dam_break_paper_800_alpha0.06.json");
-  raw["models"]["boundary"] = "modified_dynamic";
-  raw["models"]["viscosity"] = json::array({{{"type", "monaghan_artificial"}, {"alpha", 0.01}}});
-  raw["models"]["density_diffusion"] = json::array({{{"type", "delta_sph"}, {"form", "fourtakas"}}});
-  check_agreement(raw, 300, "auto");
+TEST_CASE("each pair once gives the per-particle rates with delta-SPH beside wall particles (DBC, mDBC)") {
+  // With DBC, continuity adds to the walls' drho and delta-SPH must not: its shares to walls are dropped.
+  for (const char* boundary : {"dynamic_particles", "modified_dynamic"})
+    for (const char* form : {"molteni_colagrossi", "fourtakas"}) {
+      INFO(boundary << ", " << form);
+      json raw = shipped_scene("dam_break_paper_800_alpha0.06.json");
+      raw["models"]["boundary"] = boundary;
+      raw["models"]["viscosity"] = json::array({{{"type", "monaghan_artificial"}, {"alpha", 0.01}}});
+      raw["models"]["density_diffusion"] = json::array({{{"type", "delta_sph"}, {"form", form}}});
+      check_agreement(raw, 300, "auto");
+    }
 }
 
 TEST_CASE("each pair once gives the per-particle rates in 3D") {
@@ -159,15 +164,10 @@ TEST_CASE("each pair once is bit-identical on 1 and 2 threads", "[threads]") {
 }
 
 TEST_CASE("auto falls back to the per-particle sweep where each pair once cannot run, each_pair_once is refused") {
-  json walls = shipped_scene("dam_break_paper_800_alpha0.06.json");  // drho: on walls by DBC, not by delta-SPH
-  walls["models"]["boundary"] = "dynamic_particles";
-  walls["models"]["density_diffusion"] = json::array({"delta_sph"});
   json corrected = shipped_scene("dam_break_paper_800_alpha0.06.json");
   corrected["models"]["pressure_gradient"] = {{"type", "symmetric"}, {"corrected_gradient", true}};
   corrected["models"]["corrections"] = json::array({"kernel_gradient_correction"});
-  const std::pair<json, std::string> cases[] = {
-      {walls, "both add to 'drho', but only one of them acts on the wall particles of boundary 'dynamic_particles'"},
-      {corrected, "the term at /models/pressure_gradient"}};
+  const std::pair<json, std::string> cases[] = {{corrected, "the term at /models/pressure_gradient"}};
   for (const auto& [raw, reason] : cases) {
     INFO(reason);
     json scene = raw;

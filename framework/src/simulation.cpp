@@ -336,7 +336,6 @@ std::string Simulation::pairs_once_obstacle(int stage) const {
     return "the run is on " + std::to_string(communicator_.size()) +
            " ranks (the sums over halos would come in another order on another rank count)";
   std::vector<std::string> shared;
-  std::vector<std::size_t> shared_by;  // per shared field, the first term sharing it
   for (std::size_t t = 0; t < rate_terms_.size(); ++t) {
     const PairTerm& term = *rate_terms_[t];
     if (static_cast<int>(term.stage()) != stage) continue;
@@ -344,17 +343,8 @@ std::string Simulation::pairs_once_obstacle(int stage) const {
       return "the term at " + rate_term_slots_[t] +
              " has no each-pair-once form, or its options rule it out (a corrected gradient L_i grad W_ij is not "
              "symmetric)";
-    for (const auto& name : term.shared_fields(scene_.context.dimension)) {
-      const auto found = std::find(shared.begin(), shared.end(), name);
-      if (found == shared.end()) {
-        shared.push_back(name);
-        shared_by.push_back(t);
-      } else if (const std::size_t first = shared_by[static_cast<std::size_t>(found - shared.begin())];
-                 acts_on_walls(*rate_terms_[first]) != acts_on_walls(term)) {
-        return "the terms at " + rate_term_slots_[first] + " and " + rate_term_slots_[t] + " both add to '" + name +
-               "', but only one of them acts on the wall particles of boundary '" + scene_.model("boundary").type + "'";
-      }
-    }
+    for (const auto& name : term.shared_fields(scene_.context.dimension))
+      if (std::find(shared.begin(), shared.end(), name) == shared.end()) shared.push_back(name);
   }
   if (shared.size() > kMaxSharedFields)
     return std::to_string(shared.size()) + " fields take shares of j, more than the sweep's " +
@@ -388,15 +378,12 @@ void Simulation::sweep_once(const std::vector<PairTerm*>& terms) {
   bool relative_velocity = false;
   std::vector<const double*>& gathered = gathered_fields_;  // each field once, whichever terms read it
   std::vector<double*>& shared = shared_fields_;
-  std::vector<std::size_t>& share_rows = share_rows_;
   gathered.clear();
   shared.clear();
-  share_rows.clear();
   std::vector<char>& on_walls_of = term_acts_on_walls_;
   on_walls_of.clear();
   // Wall particles are rows of the sweep where a term acts on them (DBC's continuity); the
-  // other terms see them as neighbours only, as halos, and the fields those terms alone add
-  // to take no shares at walls (pairs_once_obstacle: no field has terms of both sorts).
+  // other terms see them as neighbours only, as halos: no rows of theirs, no shares to them.
   const std::size_t fluid = particles_.fluid_count();
   std::size_t first_passive = fluid;
   for (const PairTerm* term : terms) {
@@ -416,9 +403,7 @@ void Simulation::sweep_once(const std::vector<PairTerm*>& terms) {
     }
     for (const auto& name : names->second.shared) {
       double* field = particles_.field(name);
-      if (std::find(shared.begin(), shared.end(), field) != shared.end()) continue;
-      shared.push_back(field);
-      share_rows.push_back(on_walls ? particles_.persistent_count() : fluid);
+      if (std::find(shared.begin(), shared.end(), field) == shared.end()) shared.push_back(field);
     }
   }
   sweep_pairs_once(
@@ -431,10 +416,11 @@ void Simulation::sweep_once(const std::vector<PairTerm*>& terms) {
           }
           PairOnceBlock fluid_rows = block;  // the walls' rows are not this term's
           fluid_rows.first_passive = fluid;
+          fluid_rows.drop_passive_shares = true;
           terms[t]->accumulate_once(fluid_rows);
         }
       },
-      gathered, shared, share_rows);
+      gathered, shared);
 }
 
 void Simulation::sweep_kind(Kind kind, const std::vector<PairTerm*>& terms, SourceFilter source) {

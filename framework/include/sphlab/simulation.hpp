@@ -265,7 +265,6 @@ class Simulation : private Stepper {
   };
   std::map<const PairTerm*, OnceFieldNames> once_field_names_;
   std::vector<double*> shared_fields_;    ///< scratch of sweep_once(): the fields j's shares go to
-  std::vector<std::size_t> share_rows_;   ///< scratch of sweep_once(): the rows of each that take shares
   std::vector<char> term_acts_on_walls_;  ///< scratch of sweep_once(): per term, acts_on_walls()
   std::unique_ptr<Boundary> boundary_;
   std::vector<std::unique_ptr<Shape>> solids_;
