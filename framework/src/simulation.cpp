@@ -378,13 +378,17 @@ void Simulation::sweep_once(const std::vector<PairTerm*>& terms) {
   bool relative_velocity = false;
   std::vector<const double*>& gathered = gathered_fields_;  // each field once, whichever terms read it
   std::vector<double*>& shared = shared_fields_;
+  std::vector<std::size_t>& share_rows = share_rows_;
+  std::vector<const OnceFieldNames*>& names_of = once_names_of_;
   gathered.clear();
   shared.clear();
-  std::vector<char>& on_walls_of = term_acts_on_walls_;
-  on_walls_of.clear();
+  share_rows.clear();
+  names_of.clear();
   // Wall particles are rows of the sweep where a term acts on them (DBC's continuity); the
-  // other terms see them as neighbours only, as halos: no rows of theirs, no shares to them.
-  const std::size_t fluid = particles_.fluid_count();
+  // other terms see them as neighbours only, as halos: no rows of theirs, and no shares to
+  // them, dropped after the sweep where only such terms add to a field (share_rows) and by
+  // each such term itself where a term acting on walls adds to the field too.
+  const std::size_t fluid = particles_.fluid_count(), persistent = particles_.persistent_count();
   std::size_t first_passive = fluid;
   for (const PairTerm* term : terms) {
     relative_velocity |= term->needs_relative_velocity();
@@ -394,33 +398,50 @@ void Simulation::sweep_once(const std::vector<PairTerm*>& terms) {
                   .emplace(term, OnceFieldNames{term->pairs_once_neighbour_fields(),
                                                 term->shared_fields(particles_.dimension()), acts_on_walls(*term)})
                   .first;
-    const bool on_walls = names->second.acts_on_walls;
-    on_walls_of.push_back(on_walls);
-    if (on_walls) first_passive = particles_.persistent_count();
+    names_of.push_back(&names->second);
+    if (names->second.acts_on_walls) first_passive = persistent;
     for (const auto& name : names->second.neighbours) {
       const double* field = particles_.field(name);
       if (std::find(gathered.begin(), gathered.end(), field) == gathered.end()) gathered.push_back(field);
     }
     for (const auto& name : names->second.shared) {
       double* field = particles_.field(name);
-      if (std::find(shared.begin(), shared.end(), field) == shared.end()) shared.push_back(field);
+      const auto found = std::find(shared.begin(), shared.end(), field);
+      const std::size_t rows = names->second.acts_on_walls ? persistent : fluid;
+      if (found == shared.end()) {
+        shared.push_back(field);
+        share_rows.push_back(rows);
+      } else {
+        std::size_t& field_rows = share_rows[static_cast<std::size_t>(found - shared.begin())];
+        field_rows = std::max(field_rows, rows);
+      }
     }
   }
+  std::vector<char>& drops_of = term_drops_wall_shares_;  // per term: its own shares to walls dropped by itself
+  drops_of.assign(terms.size(), 0);
+  if (first_passive != fluid)
+    for (std::size_t t = 0; t < terms.size(); ++t)
+      for (const auto& name : names_of[t]->shared)
+        if (!names_of[t]->acts_on_walls) {
+          const auto f = static_cast<std::size_t>(std::find(shared.begin(), shared.end(), particles_.field(name)) -
+                                                  shared.begin());
+          drops_of[t] |= share_rows[f] > fluid;
+        }
   sweep_pairs_once(
       grid_, particles_, scene_.context.support_radius, first_passive, *kernel_, relative_velocity, sweep_scratch_,
       [&](const PairOnceBlock& block) {
         for (std::size_t t = 0; t < terms.size(); ++t) {
-          if (first_passive == fluid || on_walls_of[t]) {
+          if (first_passive == fluid || names_of[t]->acts_on_walls) {
             terms[t]->accumulate_once(block);
             continue;
           }
           PairOnceBlock fluid_rows = block;  // the walls' rows are not this term's
           fluid_rows.first_passive = fluid;
-          fluid_rows.drop_passive_shares = true;
+          fluid_rows.drop_passive_shares = drops_of[t] != 0;
           terms[t]->accumulate_once(fluid_rows);
         }
       },
-      gathered, shared);
+      gathered, shared, share_rows);
 }
 
 void Simulation::sweep_kind(Kind kind, const std::vector<PairTerm*>& terms, SourceFilter source) {

@@ -284,9 +284,9 @@ struct PairOnceBlock {
   /// their rows, their shares are dropped.
   std::size_t first_passive = 0;
   /// Whether the term must drop j's shares at particles from first_passive on itself, because
-  /// the sweep adds shares there (DBC: the sweep's rows are the fluid and the wall particles,
-  /// for continuity, while delta-SPH acts on the fluid alone). add_symmetric and
-  /// add_antisymmetric do so.
+  /// the sweep adds shares of one of its fields there (DBC: continuity adds to the wall
+  /// particles' drho, delta-SPH adds to the fluid's only). add_symmetric and add_antisymmetric
+  /// do so.
   bool drop_passive_shares = false;
   const double* const* sources = nullptr;  ///< the gathered fields (as PairBlock's)
   const double* const* gathered = nullptr;
@@ -342,12 +342,15 @@ void sweep_bands(const CellGrid& grid, SweepBands& bands, std::size_t banded_fro
 /// at most the one the grid was configured with (its stencil reaches no farther), as for
 /// sweep_pairs. With `relative_velocity`, dv is filled; each of `gathered_fields` is gathered
 /// per pair (as by sweep_pairs); each of `shared_fields` (at most kMaxSharedFields) gets a
-/// share array per block, added to it at j, except at passive particles, after the sweep (PairOnceBlock).
+/// share array per block, added to it at j after the sweep (PairOnceBlock), in its rows [0,
+/// share_rows[f]) (share_rows: one entry per shared field, each at most first_passive; empty:
+/// first_passive for all).
 /// An exception thrown by on_block is rethrown after the sweep, as by sweep_pairs (the shared
 /// fields then hold part of the shares; the scratch serves the next sweep).
 void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double radius, std::size_t first_passive,
                       const Kernel& kernel, bool relative_velocity, SweepScratch& scratch,
                       const std::function<void(const PairOnceBlock&)>& on_block,
-                      std::span<const double* const> gathered_fields = {}, std::span<double* const> shared_fields = {});
+                      std::span<const double* const> gathered_fields = {}, std::span<double* const> shared_fields = {},
+                      std::span<const std::size_t> share_rows = {});
 
 }  // namespace sphlab

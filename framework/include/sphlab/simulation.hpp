@@ -264,8 +264,12 @@ class Simulation : private Stepper {
     bool acts_on_walls = false;
   };
   std::map<const PairTerm*, OnceFieldNames> once_field_names_;
-  std::vector<double*> shared_fields_;    ///< scratch of sweep_once(): the fields j's shares go to
-  std::vector<char> term_acts_on_walls_;  ///< scratch of sweep_once(): per term, acts_on_walls()
+  std::vector<double*> shared_fields_;  ///< scratch of sweep_once(): the fields j's shares go to
+  // Scratch of sweep_once(): per shared field, the rows that take shares; per term, its
+  // OnceFieldNames and whether it drops its shares to wall particles itself.
+  std::vector<std::size_t> share_rows_;
+  std::vector<const OnceFieldNames*> once_names_of_;
+  std::vector<char> term_drops_wall_shares_;
   std::unique_ptr<Boundary> boundary_;
   std::vector<std::unique_ptr<Shape>> solids_;
   std::vector<std::unique_ptr<Shape>> fluid_regions_;  ///< per fluid block, null where it has none
