@@ -107,7 +107,7 @@ TEST_CASE("each pair once gives the per-particle rates with delta-SPH in each of
 }
 
 TEST_CASE("each pair once gives the per-particle rates with wall particles (DBC, mDBC, generalised wall)") {
-  // DBC's continuity acts on the wall particles too: their rows are summed per particle after the once sweep.
+  // DBC's continuity acts on the wall particles too: they are rows of the sweep for it only.
   for (const char* boundary : {"dynamic_particles", "modified_dynamic", "generalised_wall"}) {
     INFO(boundary);
     json raw = shipped_scene("dam_break_paper_800_alpha0.06.json");
@@ -117,7 +117,7 @@ TEST_CASE("each pair once gives the per-particle rates with wall particles (DBC,
 }
 
 TEST_CASE("each pair once gives the per-particle rates with delta-SPH beside wall particles (DBC, mDBC)") {
-  // With DBC, continuity adds to the walls' drho (per particle, after the once sweep) and delta-SPH must not.
+  // With DBC, continuity adds to the walls' drho and delta-SPH must not: its shares to walls are dropped.
   for (const char* boundary : {"dynamic_particles", "modified_dynamic"})
     for (const char* form : {"molteni_colagrossi", "fourtakas"}) {
       INFO(boundary << ", " << form);

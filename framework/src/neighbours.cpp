@@ -1088,7 +1088,8 @@ void sweep_bands(const CellGrid& grid, SweepBands& bands, std::size_t banded_fro
 void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double radius, std::size_t first_passive,
                       const Kernel& kernel, bool relative_velocity, SweepScratch& scratch,
                       const std::function<void(const PairOnceBlock&)>& on_block,
-                      std::span<const double* const> gathered_fields, std::span<double* const> shared_fields) {
+                      std::span<const double* const> gathered_fields, std::span<double* const> shared_fields,
+                      std::span<const std::size_t> share_rows) {
   const int D = grid.dimension();
   const double radius_sq = radius * radius;
   scratch.per_thread.resize(static_cast<std::size_t>(omp_get_max_threads()));
@@ -1106,7 +1107,15 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
     throw std::invalid_argument("sweep_pairs_once: more than kMaxSharedFields shared fields");
   const std::size_t share_width = shared_fields.size() <= 4 ? 4 : 8;
   if (!shared_fields.empty()) scratch.share_records.resize(binned * share_width);
-  const std::size_t share_rows = std::min(first_passive, binned);  // passive particles' shares are nobody's
+  if (!share_rows.empty() && share_rows.size() != shared_fields.size())
+    throw std::invalid_argument("sweep_pairs_once: share_rows needs one entry per shared field");
+  // Passive particles' shares are nobody's; share_rows_of[f]: the rows of field f that take them.
+  std::array<std::size_t, kMaxSharedFields> share_rows_of{};
+  std::size_t most_share_rows = 0;
+  for (std::size_t f = 0; f < shared_fields.size(); ++f) {
+    share_rows_of[f] = std::min({share_rows.empty() ? first_passive : share_rows[f], first_passive, binned});
+    most_share_rows = std::max(most_share_rows, share_rows_of[f]);
+  }
   sweep_bands(grid, scratch.bands, scratch.banded_from);
   const std::uint32_t* band_starts = scratch.bands.starts.data();
   const auto bands = static_cast<std::ptrdiff_t>(scratch.bands.starts.size() - 1);
@@ -1226,9 +1235,10 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
     }
     if (!shared_fields.empty()) {  // j's shares to their fields, after each particle's own sums
 #pragma omp for schedule(static)
-      for (std::size_t i = 0; i < share_rows; ++i) {
+      for (std::size_t i = 0; i < most_share_rows; ++i) {
         const double* record = scratch.share_records.data() + i * share_width;
-        for (std::size_t f = 0; f < shared_fields.size(); ++f) shared_fields[f][i] += record[f];
+        for (std::size_t f = 0; f < shared_fields.size(); ++f)
+          if (i < share_rows_of[f]) shared_fields[f][i] += record[f];
       }
     }
   }

@@ -95,6 +95,7 @@ Simulation::Simulation(Scene scene)
                    "snapshots, surge_front, pressure_probe, wave_gauge, body_force, boundary_force, "
                    "wall_pressure_integral)");
   }
+  if (boundary_) declare_state();  // which kinds integrate what: the pair sweeps depend on it
   if (scene_.pair_sweep == "each_pair_once")
     for (int stage = 0; stage < kSweepStages; ++stage)
       if (const std::string obstacle = pairs_once_obstacle(stage); !rate_stages_[stage].empty() && !obstacle.empty())
@@ -163,7 +164,6 @@ void Simulation::initialise() {
         for (const auto& field : p.stored_fields(name)) provided_fields_[stage].push_back(field);
   }
   if (needs_sound_speed_) p.add_field("c");
-  declare_state();
   integrator_->add_fields(p, layout_);
   accumulated_fields_ = {"drho"};
   const auto& acceleration = ParticleSet::acceleration_names();
@@ -327,6 +327,10 @@ void Simulation::sweep(const std::vector<PairTerm*>& terms) {
   for (int k = 0; k < kPersistentKinds; ++k) sweep_kind(static_cast<Kind>(k), terms, {});
 }
 
+bool Simulation::acts_on_walls(const PairTerm& term) const {
+  return boundary_ && boundary_->wall_particles().layers > 0 && term.acts_on(Kind::wall, layout_);
+}
+
 std::string Simulation::pairs_once_obstacle(int stage) const {
   if (communicator_.distributed())
     return "the run is on " + std::to_string(communicator_.size()) +
@@ -335,12 +339,12 @@ std::string Simulation::pairs_once_obstacle(int stage) const {
   for (std::size_t t = 0; t < rate_terms_.size(); ++t) {
     const PairTerm& term = *rate_terms_[t];
     if (static_cast<int>(term.stage()) != stage) continue;
-    for (const auto& name : term.shared_fields(scene_.context.dimension))
-      if (std::find(shared.begin(), shared.end(), name) == shared.end()) shared.push_back(name);
     if (!term.accumulates_pairs_once())
       return "the term at " + rate_term_slots_[t] +
              " has no each-pair-once form, or its options rule it out (a corrected gradient L_i grad W_ij is not "
              "symmetric)";
+    for (const auto& name : term.shared_fields(scene_.context.dimension))
+      if (std::find(shared.begin(), shared.end(), name) == shared.end()) shared.push_back(name);
   }
   if (shared.size() > kMaxSharedFields)
     return std::to_string(shared.size()) + " fields take shares of j, more than the sweep's " +
@@ -374,37 +378,70 @@ void Simulation::sweep_once(const std::vector<PairTerm*>& terms) {
   bool relative_velocity = false;
   std::vector<const double*>& gathered = gathered_fields_;  // each field once, whichever terms read it
   std::vector<double*>& shared = shared_fields_;
+  std::vector<std::size_t>& share_rows = share_rows_;
+  std::vector<const OnceFieldNames*>& names_of = once_names_of_;
   gathered.clear();
   shared.clear();
+  share_rows.clear();
+  names_of.clear();
+  // Wall particles are rows of the sweep where a term acts on them (DBC's continuity); the
+  // other terms see them as neighbours only, as halos: no rows of theirs, and no shares to
+  // them, dropped after the sweep where only such terms add to a field (share_rows) and by
+  // each such term itself where a term acting on walls adds to the field too.
+  const std::size_t fluid = particles_.fluid_count(), persistent = particles_.persistent_count();
+  std::size_t first_passive = fluid;
   for (const PairTerm* term : terms) {
     relative_velocity |= term->needs_relative_velocity();
     auto names = once_field_names_.find(term);  // asked once per term: no allocation per step
     if (names == once_field_names_.end())
       names = once_field_names_
                   .emplace(term, OnceFieldNames{term->pairs_once_neighbour_fields(),
-                                                term->shared_fields(particles_.dimension())})
+                                                term->shared_fields(particles_.dimension()), acts_on_walls(*term)})
                   .first;
+    names_of.push_back(&names->second);
+    if (names->second.acts_on_walls) first_passive = persistent;
     for (const auto& name : names->second.neighbours) {
       const double* field = particles_.field(name);
       if (std::find(gathered.begin(), gathered.end(), field) == gathered.end()) gathered.push_back(field);
     }
     for (const auto& name : names->second.shared) {
       double* field = particles_.field(name);
-      if (std::find(shared.begin(), shared.end(), field) == shared.end()) shared.push_back(field);
+      const auto found = std::find(shared.begin(), shared.end(), field);
+      const std::size_t rows = names->second.acts_on_walls ? persistent : fluid;
+      if (found == shared.end()) {
+        shared.push_back(field);
+        share_rows.push_back(rows);
+      } else {
+        std::size_t& field_rows = share_rows[static_cast<std::size_t>(found - shared.begin())];
+        field_rows = std::max(field_rows, rows);
+      }
     }
   }
-  // The fluid's rows each pair once; wall particles and halos are neighbours only there. The
-  // terms that act on wall particles too (DBC's continuity) then sum the walls' rows per
-  // particle, as the per-particle sweep does: a wall row's pairs with other walls would
-  // otherwise run every term of the stage (in 3D tanks most pairs are of two walls).
+  std::vector<char>& drops_of = term_drops_wall_shares_;  // per term: its own shares to walls dropped by itself
+  drops_of.assign(terms.size(), 0);
+  if (first_passive != fluid)
+    for (std::size_t t = 0; t < terms.size(); ++t)
+      for (const auto& name : names_of[t]->shared)
+        if (!names_of[t]->acts_on_walls) {
+          const auto f = static_cast<std::size_t>(std::find(shared.begin(), shared.end(), particles_.field(name)) -
+                                                  shared.begin());
+          drops_of[t] |= share_rows[f] > fluid;
+        }
   sweep_pairs_once(
-      grid_, particles_, scene_.context.support_radius, particles_.fluid_count(), *kernel_, relative_velocity,
-      sweep_scratch_,
+      grid_, particles_, scene_.context.support_radius, first_passive, *kernel_, relative_velocity, sweep_scratch_,
       [&](const PairOnceBlock& block) {
-        for (const PairTerm* term : terms) term->accumulate_once(block);
+        for (std::size_t t = 0; t < terms.size(); ++t) {
+          if (first_passive == fluid || names_of[t]->acts_on_walls) {
+            terms[t]->accumulate_once(block);
+            continue;
+          }
+          PairOnceBlock fluid_rows = block;  // the walls' rows are not this term's
+          fluid_rows.first_passive = fluid;
+          fluid_rows.drop_passive_shares = drops_of[t] != 0;
+          terms[t]->accumulate_once(fluid_rows);
+        }
       },
-      gathered, shared);
-  sweep_kind(Kind::wall, terms, {});
+      gathered, shared, share_rows);
 }
 
 void Simulation::sweep_kind(Kind kind, const std::vector<PairTerm*>& terms, SourceFilter source) {

@@ -149,10 +149,9 @@ class PairTerm : public Plugin {
   // to i (a symmetric pair value, or grad_j W_ji = -grad_i W_ij) may offer a second form that
   // sees each pair once and adds to both particles.
   /// Whether accumulate_once() serves this term as configured (false where the term's pair
-  /// value is not symmetric, a corrected gradient L_i grad W_ij, say). A once form writes the
-  /// fluid particles' rows (a term that acts on wall particles too sums theirs per particle,
-  /// with accumulate(), after the once sweep) and sees every pair of a fluid particle, mirror
-  /// ghosts and wall particles (role wall) included: one that reads_from() some kinds only
+  /// value is not symmetric, a corrected gradient L_i grad W_ij, say). A once form acts on
+  /// every fluid particle (the sweep runs where all persistent particles are fluid) and sees
+  /// every pair, mirror ghosts (role wall) included: one that reads_from() some kinds only
   /// tests the roles itself.
   virtual bool accumulates_pairs_once() const { return false; }
   /// The fields at j the once form reads (neighbour_fields() unless it reads more).

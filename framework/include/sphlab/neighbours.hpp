@@ -283,6 +283,11 @@ struct PairOnceBlock {
   /// Particles from here on (wall particles, then halos) are neighbours only: no term writes
   /// their rows, their shares are dropped.
   std::size_t first_passive = 0;
+  /// Whether the term must drop j's shares at particles from first_passive on itself, because
+  /// the sweep adds shares of one of its fields there (DBC: continuity adds to the wall
+  /// particles' drho, delta-SPH adds to the fluid's only). add_symmetric and add_antisymmetric
+  /// do so.
+  bool drop_passive_shares = false;
   const double* const* sources = nullptr;  ///< the gathered fields (as PairBlock's)
   const double* const* gathered = nullptr;
   const double* const* at_i = nullptr;  ///< at_i[s][k] = sources[s][i] for pair k of row i
@@ -324,22 +329,28 @@ inline constexpr std::size_t kMaxSharedFields = 8;
 void sweep_bands(const CellGrid& grid, SweepBands& bands, std::size_t banded_from = kBandedFromParticles);
 
 /// Every pair of binned particles closer than `radius` once, except pairs of two particles
-/// from first_passive on (passive: wall particles, halos): with i the one of the two that comes first in the grid's
-/// cell order, found in the half of i's stencil after it (the rest of its row of cells, the rows after it), in the
-/// bands of sweep_bands: one colour after the other, each band by one thread, block after block in the cell order (so
-/// that in a band of several strips the records a strip's pairs read and add to are still in cache for the next strips,
-/// which read most of them again). Thread t first takes the bands that start in its share [n t / T, n (t + 1) / T) of
-/// the n binned particles' cell order, then those the others have not begun, from the back. So two blocks that run at
-/// the same time never share a particle (as i or as j), and every particle sees the blocks that hold it in one order
-/// whatever the thread count: on_block may add to the rows of i and of j. `radius`: at most the one the grid was
-/// configured with (its stencil reaches no farther), as for sweep_pairs. With `relative_velocity`, dv is filled; each
-/// of `gathered_fields` is gathered per pair (as by sweep_pairs); each of `shared_fields` (at most kMaxSharedFields)
-/// gets a share array per block, added to it at j, except at passive particles, after the sweep (PairOnceBlock). An
-/// exception thrown by on_block is rethrown after the sweep, as by sweep_pairs (the shared fields then hold part of the
-/// shares; the scratch serves the next sweep).
+/// from first_passive on (passive: wall particles the terms do not act on, halos): with i the one of the two that comes
+/// first in the grid's cell order, found in the half of i's stencil after it (the rest of its row of cells, the rows
+/// after it), in the bands of sweep_bands: one colour after the other, each band by one
+/// thread, block after block in the cell order (so that in a band of several strips the
+/// records a strip's pairs read and add to are still in cache for the next strips, which read
+/// most of them again). Thread t first takes the bands that start in its share [n t / T, n (t +
+/// 1) / T) of the n binned particles' cell order, then those the others have not begun, from
+/// the back. So two blocks that run at the same time
+/// never share a particle (as i or as j), and every particle sees the blocks that hold it in
+/// one order whatever the thread count: on_block may add to the rows of i and of j. `radius`:
+/// at most the one the grid was configured with (its stencil reaches no farther), as for
+/// sweep_pairs. With `relative_velocity`, dv is filled; each of `gathered_fields` is gathered
+/// per pair (as by sweep_pairs); each of `shared_fields` (at most kMaxSharedFields) gets a
+/// share array per block, added to it at j after the sweep (PairOnceBlock), in its rows [0,
+/// share_rows[f]) (share_rows: one entry per shared field, each at most first_passive; empty:
+/// first_passive for all).
+/// An exception thrown by on_block is rethrown after the sweep, as by sweep_pairs (the shared
+/// fields then hold part of the shares; the scratch serves the next sweep).
 void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double radius, std::size_t first_passive,
                       const Kernel& kernel, bool relative_velocity, SweepScratch& scratch,
                       const std::function<void(const PairOnceBlock&)>& on_block,
-                      std::span<const double* const> gathered_fields = {}, std::span<double* const> shared_fields = {});
+                      std::span<const double* const> gathered_fields = {}, std::span<double* const> shared_fields = {},
+                      std::span<const std::size_t> share_rows = {});
 
 }  // namespace sphlab

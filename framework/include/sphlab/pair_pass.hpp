@@ -177,7 +177,8 @@ struct PairWeights {
 /// (PairOnceBlock::shares_of the target's components). The weights in one loop over all the
 /// block's pairs (weight reads the block's per-pair arrays only: at_rows for i's values),
 /// rounded up to whole groups of four (the padding), then i's sums row by row as
-/// weighted_sum's (lane_sum).
+/// weighted_sum's (lane_sum). Where the block says so (drop_passive_shares), no share goes to
+/// a passive j.
 template <int D, class Weight>
 void add_antisymmetric(const PairOnceBlock& block, const std::array<const double*, 3>& components, double scale,
                        const std::array<double*, 3>& target, const std::array<double*, 3>& shares, Weight&& weight) {
@@ -189,11 +190,23 @@ void add_antisymmetric(const PairOnceBlock& block, const std::array<const double
     c[d] = components[d];
   }
   const std::uint32_t pairs = lane_groups_end(0, block.end(block.count - 1));
+  if (block.drop_passive_shares) {
+    const std::uint32_t* j = block.j;
+    const auto first_passive = static_cast<std::uint32_t>(block.first_passive);
 #pragma omp simd
-  for (std::uint32_t k = 0; k < pairs; ++k) {
-    const PairWeights w = weight(k);
-    wi[k] = w.i;
-    for (int d = 0; d < D; ++d) share[d][k] -= scale * w.j * c[d][k];
+    for (std::uint32_t k = 0; k < pairs; ++k) {
+      const PairWeights w = weight(k);
+      wi[k] = w.i;
+      const double wj = j[k] < first_passive ? w.j : 0.0;
+      for (int d = 0; d < D; ++d) share[d][k] -= scale * wj * c[d][k];
+    }
+  } else {
+#pragma omp simd
+    for (std::uint32_t k = 0; k < pairs; ++k) {
+      const PairWeights w = weight(k);
+      wi[k] = w.i;
+      for (int d = 0; d < D; ++d) share[d][k] -= scale * w.j * c[d][k];
+    }
   }
   for (std::size_t b = 0; b < block.count; ++b)
     if (block.owns_row(b))
@@ -203,18 +216,29 @@ void add_antisymmetric(const PairOnceBlock& block, const std::array<const double
 /// Each pair once, a term sum_j w of a pair value that is the same seen from both particles,
 /// (w_i, w_j) = weight(k): adds row_factor[i] sum_k w_i(k) to target[i] for each row particle
 /// i but passive ones (row_factor: a per-particle field, or null for 1), and w_j(k) to j's `shares`;
-/// loops as add_antisymmetric.
+/// loops and passive shares as add_antisymmetric.
 template <class Weight>
 void add_symmetric(const PairOnceBlock& block, const double* row_factor, double* target, double* shares,
                    Weight&& weight) {
   double* __restrict wi = block.work;
   double* __restrict share = shares;
   const std::uint32_t pairs = lane_groups_end(0, block.end(block.count - 1));
+  if (block.drop_passive_shares) {
+    const std::uint32_t* j = block.j;
+    const auto first_passive = static_cast<std::uint32_t>(block.first_passive);
 #pragma omp simd
-  for (std::uint32_t k = 0; k < pairs; ++k) {
-    const PairWeights w = weight(k);
-    wi[k] = w.i;
-    share[k] += w.j;
+    for (std::uint32_t k = 0; k < pairs; ++k) {
+      const PairWeights w = weight(k);
+      wi[k] = w.i;
+      share[k] += j[k] < first_passive ? w.j : 0.0;
+    }
+  } else {
+#pragma omp simd
+    for (std::uint32_t k = 0; k < pairs; ++k) {
+      const PairWeights w = weight(k);
+      wi[k] = w.i;
+      share[k] += w.j;
+    }
   }
   for (std::size_t b = 0; b < block.count; ++b) {
     if (!block.owns_row(b)) continue;

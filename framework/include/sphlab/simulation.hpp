@@ -110,6 +110,8 @@ class Simulation : private Stepper {
   void sweep_once(const std::vector<PairTerm*>& terms);
   /// Why the terms of `stage` cannot run each pair once in this run; empty when they can.
   std::string pairs_once_obstacle(int stage) const;
+  /// Whether the scene has wall particles and `term` acts on them (writes their rows).
+  bool acts_on_walls(const PairTerm& term) const;
   /// Each stage's sweep each pair once where it can run (once), else per particle.
   void choose_pair_sweeps(bool once);
   /// The rate terms of one stage (sweep()), then their provided fields copied to the halos.
@@ -259,9 +261,15 @@ class Simulation : private Stepper {
   /// The once forms' neighbour and shared fields of each term (asked once per term).
   struct OnceFieldNames {
     std::vector<std::string> neighbours, shared;
+    bool acts_on_walls = false;
   };
   std::map<const PairTerm*, OnceFieldNames> once_field_names_;
   std::vector<double*> shared_fields_;  ///< scratch of sweep_once(): the fields j's shares go to
+  // Scratch of sweep_once(): per shared field, the rows that take shares; per term, its
+  // OnceFieldNames and whether it drops its shares to wall particles itself.
+  std::vector<std::size_t> share_rows_;
+  std::vector<const OnceFieldNames*> once_names_of_;
+  std::vector<char> term_drops_wall_shares_;
   std::unique_ptr<Boundary> boundary_;
   std::vector<std::unique_ptr<Shape>> solids_;
   std::vector<std::unique_ptr<Shape>> fluid_regions_;  ///< per fluid block, null where it has none
