@@ -651,7 +651,8 @@ std::pair<PairSet, std::size_t> pairs_once(const ParticleSet& p, const CellGrid&
 
 }  // namespace
 
-TEST_CASE("the pairs-once sweep finds every pair within the radius once, but none of two halos", "[threads]") {
+TEST_CASE("the pairs-once sweep finds every pair within the radius once, but none of two passive particles",
+          "[threads]") {
   for (int dimension : {2, 3}) {
     const std::size_t n = dimension == 2 ? 3000 : 700, first_passive = n * 3 / 4;
     // points beyond the grid too (clamped into its border cells)

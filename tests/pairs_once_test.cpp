@@ -38,9 +38,13 @@ std::vector<std::string> rate_field_names(const ParticleSet& p) {
 /// an each-pair-once run of the same scene, evaluates the rates in both and returns, per rate
 /// field, the largest difference over the field's largest magnitude on the persistent particles
 /// (fluid, and wall particles, which only some terms write). The halos' rows, which no term
-/// writes, must be the same in both. `once` (each_pair_once, or auto where the stages
-/// before the rates have no once form) must run the rates each pair once.
-std::map<std::string, double> once_against_per_particle(const json& raw, int steps, const std::string& once_sweep) {
+/// writes, must be the same in both (and exist where the scene has no wall particles).
+/// `once_sweep` (each_pair_once, or auto where the stages before the rates have no once form)
+/// must run the rates each pair once. With `wall_speed` > 0 the wall particles move (velocity
+/// components up to it, the same in both runs), so that pairs of two walls add to DBC's
+/// continuity.
+std::map<std::string, double> once_against_per_particle(const json& raw, int steps, const std::string& once_sweep,
+                                                        double wall_speed = 0) {
   auto per_particle = make_simulation(raw, "per_particle");
   auto once = make_simulation(raw, once_sweep);
   REQUIRE(!per_particle->pairs_once());
@@ -53,8 +57,17 @@ std::map<std::string, double> once_against_per_particle(const json& raw, int ste
     std::copy_n(from.field(name), from.persistent_count(), to.field(name));
   std::map<std::string, double> differences;
   for (Simulation* s : {per_particle.get(), once.get()}) {
+    ParticleSet& p = s->particles();
+    for (std::size_t i = p.first(Kind::wall); i < p.persistent_count() && wall_speed > 0; ++i)
+      for (int d = 0; d < p.dimension(); ++d)
+        p.field(ParticleSet::velocity_names()[d])[i] = wall_speed * std::sin(0.7 * static_cast<double>(i) + d);
     s->refresh();
     s->compute_rates();
+  }
+  if (wall_speed > 0) {  // the walls still move after the refresh
+    const ParticleSet& p = once->particles();
+    REQUIRE(p.count(Kind::wall) > 0);
+    CHECK(std::abs(p.field("vx")[p.first(Kind::wall)]) > 0);
   }
   for (const std::string& name : rate_field_names(from)) {
     const double *expected = per_particle->particles().field(name), *actual = once->particles().field(name);
@@ -67,14 +80,16 @@ std::map<std::string, double> once_against_per_particle(const json& raw, int ste
     REQUIRE(largest > 0);  // the comparison is not of zeros
     differences[name] = difference / largest;
     const std::size_t first_halo = from.persistent_count(), total = once->particles().total_count();
-    REQUIRE(per_particle->particles().total_count() == total);  // halos: none in a tank of wall particles
+    REQUIRE(per_particle->particles().total_count() == total);
+    if (from.count(Kind::wall) == 0) REQUIRE(total > first_halo);  // ghost and periodic scenes: halos compared
     CHECK(std::equal(expected + first_halo, expected + total, actual + first_halo));
   }
   return differences;
 }
 
-void check_agreement(const json& raw, int steps, const std::string& once_sweep = "each_pair_once") {
-  for (const auto& [name, difference] : once_against_per_particle(raw, steps, once_sweep)) {
+void check_agreement(const json& raw, int steps, const std::string& once_sweep = "each_pair_once",
+                     double wall_speed = 0) {
+  for (const auto& [name, difference] : once_against_per_particle(raw, steps, once_sweep, wall_speed)) {
     INFO(name << ": " << difference);
     CHECK(difference <= 1e-12);
   }
@@ -116,6 +131,18 @@ TEST_CASE("each pair once gives the per-particle rates with wall particles (DBC,
   }
 }
 
+TEST_CASE("each pair once gives the per-particle rates of DBC's moving walls, and of walls beside periodic images") {
+  // Moving walls: pairs of two wall particles add to their continuity (at rest they add 0).
+  json raw = shipped_scene("dam_break_paper_800_alpha0.06.json");
+  raw["models"]["boundary"] = "dynamic_particles";
+  raw["models"]["density_diffusion"] = json::array({{{"type", "delta_sph"}, {"form", "fourtakas"}}});
+  check_agreement(raw, 300, "auto", 0.05);
+  // The channel's plates of wall particles, periodic along x: the walls' images are halos.
+  json channel = shipped_scene("poiseuille_startup.json");
+  channel["models"]["boundary"] = "dynamic_particles";
+  check_agreement(channel, 50, "auto");
+}
+
 TEST_CASE("each pair once gives the per-particle rates with delta-SPH beside wall particles (DBC, mDBC)") {
   // With DBC, continuity adds to the walls' drho and delta-SPH must not: its shares to walls are dropped.
   for (const char* boundary : {"dynamic_particles", "modified_dynamic"})
@@ -150,17 +177,22 @@ TEST_CASE("each pair once gives the per-particle rates with periodic images and 
 }
 
 TEST_CASE("each pair once is bit-identical on 1 and 2 threads", "[threads]") {
-  const json raw = shipped_scene("dam_break_paper_800_alpha0.06.json");
-  std::vector<std::vector<double>> fields[2];
-  for (int threads = 1; threads <= 2; ++threads) {
-    const test::ScopedThreads team(threads);
-    auto s = make_simulation(raw, "each_pair_once");
-    for (int k = 0; k < 200; ++k) s->advance();
-    const ParticleSet& p = s->particles();
-    for (const std::string& name : p.field_names())
-      fields[threads - 1].emplace_back(p.field(name), p.field(name) + p.persistent_count());
+  json walls = shipped_scene("dam_break_paper_800_alpha0.06.json");  // DBC: walls are rows for continuity only
+  walls["models"]["boundary"] = "dynamic_particles";
+  walls["models"]["density_diffusion"] = json::array({"delta_sph"});
+  for (const json& raw : {shipped_scene("dam_break_paper_800_alpha0.06.json"), walls}) {
+    INFO(raw["models"]["boundary"]);
+    std::vector<std::vector<double>> fields[2];
+    for (int threads = 1; threads <= 2; ++threads) {
+      const test::ScopedThreads team(threads);
+      auto s = make_simulation(raw, "each_pair_once");
+      for (int k = 0; k < 200; ++k) s->advance();
+      const ParticleSet& p = s->particles();
+      for (const std::string& name : p.field_names())
+        fields[threads - 1].emplace_back(p.field(name), p.field(name) + p.persistent_count());
+    }
+    CHECK(fields[0] == fields[1]);
   }
-  CHECK(fields[0] == fields[1]);
 }
 
 TEST_CASE("auto falls back to the per-particle sweep where each pair once cannot run, each_pair_once is refused") {

@@ -329,7 +329,7 @@ void SceneResolver::run() {
                                          "underflow"),
                       ParamSpec::choice("pair_sweep", "auto", {"auto", "each_pair_once", "per_particle"},
                                         "each_pair_once: every pair evaluated once, its share added to both particles "
-                                        "(fluid with ghost or periodic halos, one process, terms with a once form); "
+                                        "(one process, the stage's terms with a once form); "
                                         "per_particle: every particle sums all its pairs (the same on any rank count); "
                                         "auto: each pair once where the scene allows it")},
                      r, "/run", issues_, {"time_step", "monitor"});

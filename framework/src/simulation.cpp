@@ -95,7 +95,7 @@ Simulation::Simulation(Scene scene)
                    "snapshots, surge_front, pressure_probe, wave_gauge, body_force, boundary_force, "
                    "wall_pressure_integral)");
   }
-  if (boundary_) declare_state();  // which kinds integrate what: the pair sweeps depend on it
+  if (boundary_) declare_state();  // which kinds integrate what: the terms' acts_on() depend on it
   if (scene_.pair_sweep == "each_pair_once")
     for (int stage = 0; stage < kSweepStages; ++stage)
       if (const std::string obstacle = pairs_once_obstacle(stage); !rate_stages_[stage].empty() && !obstacle.empty())
@@ -343,6 +343,8 @@ std::string Simulation::pairs_once_obstacle(int stage) const {
       return "the term at " + rate_term_slots_[t] +
              " has no each-pair-once form, or its options rule it out (a corrected gradient L_i grad W_ij is not "
              "symmetric)";
+    if (!term.acts_on(Kind::fluid, layout_))  // the once sweep writes every fluid row
+      return "the term at " + rate_term_slots_[t] + " does not act on the fluid";
     for (const auto& name : term.shared_fields(scene_.context.dimension))
       if (std::find(shared.begin(), shared.end(), name) == shared.end()) shared.push_back(name);
   }

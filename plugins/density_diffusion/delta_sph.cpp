@@ -11,10 +11,11 @@
 //                       2010, eq. 7): zero for a linear density field, every neighbour (mirror
 //                       ghosts carry their source's gradient, unmirrored)
 // The hydrostatic correction removes the diffusion's flux against gravity in a tank at rest.
-// Each pair once: every form's pair value changes sign with the pair (rho_i - rho_j, x_ji), so
-// with g_ij = delta h c0 psi_ij . grad_i W_ij, i gets g_ij V_j and j gets -g_ij V_i. That sweep
-// sees every pair, mirror ghosts (role wall) included: Fourtakas' pairs carry the factor
-// fluid_i fluid_j of the field fluid_role (1 for the fluid role, else 0).
+// Each pair once: g_ij = delta h c0 psi_ij . grad_i W_ij changes sign with the pair (through
+// rho_j - rho_i, the hydrostatic x_ij and the gradients' (g_i + g_j) . x_ij; x . grad W does
+// not), so i gets g_ij V_j and j gets -g_ij V_i. That sweep sees every pair, mirror ghosts
+// (role wall) included: Fourtakas' pairs carry the factor fluid_i fluid_j of the field
+// fluid_role (1 for the fluid role, else 0).
 #include <utility>
 
 #include "sphlab/pair_pass.hpp"

@@ -150,9 +150,11 @@ class PairTerm : public Plugin {
   // sees each pair once and adds to both particles.
   /// Whether accumulate_once() serves this term as configured (false where the term's pair
   /// value is not symmetric, a corrected gradient L_i grad W_ij, say). A once form acts on
-  /// every fluid particle (the sweep runs where all persistent particles are fluid) and sees
-  /// every pair, mirror ghosts (role wall) included: one that reads_from() some kinds only
-  /// tests the roles itself.
+  /// the fluid, and on the wall particles where acts_on(Kind::wall); to the other terms the
+  /// walls are neighbours only. It sees every pair of the sweep, mirror ghosts and wall
+  /// particles (role wall) included: one that reads_from() some kinds only tests the roles
+  /// itself. It writes i's sums only to rows it owns (PairOnceBlock::owns_row) and no share
+  /// where the block says drop_passive_shares (add_symmetric and add_antisymmetric do both).
   virtual bool accumulates_pairs_once() const { return false; }
   /// The fields at j the once form reads (neighbour_fields() unless it reads more).
   virtual std::vector<std::string> pairs_once_neighbour_fields() const { return neighbour_fields(); }
