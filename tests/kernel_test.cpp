@@ -109,19 +109,19 @@ TEST_CASE("every kernel: compact support at kappa h (2h, 2h, 3h)") {
 
 TEST_CASE("every kernel: gradient matches finite differences of W") {
   for (const char* name : kKernels)
-    for (int dimension : {2, 3}) {
-      const double h = 0.1;
-      auto kernel = make_kernel(name, dimension, h);
-      for (double q : {0.05, 0.3, 0.7, 0.99, 1.01, 1.4, 1.9, 2.5}) {
-        if (q >= kernel->support_factor()) continue;
-        INFO(name);
-        const double r = q * h, e = 1e-7 * h;
-        const double numeric = (kernel->value(r + e) - kernel->value(r - e)) / (2 * e);
-        INFO("q = " << q);
-        CHECK(kernel->gradient_factor(r) * r == Approx(numeric).epsilon(1e-6));
-      }
-      CHECK(kernel->gradient_factor(0.0) == 0.0);
+  for (int dimension : {2, 3}) {
+    const double h = 0.1;
+    auto kernel = make_kernel(name, dimension, h);
+    for (double q : {0.05, 0.3, 0.7, 0.99, 1.01, 1.4, 1.9, 2.5}) {
+      if (q >= kernel->support_factor()) continue;
+      INFO(name);
+      const double r = q * h, e = 1e-7 * h;
+      const double numeric = (kernel->value(r + e) - kernel->value(r - e)) / (2 * e);
+      INFO("q = " << q);
+      CHECK(kernel->gradient_factor(r) * r == Approx(numeric).epsilon(1e-6));
     }
+    CHECK(kernel->gradient_factor(0.0) == 0.0);
+  }
 }
 
 TEST_CASE("cubic spline: pair gradients are antisymmetric and W symmetric") {

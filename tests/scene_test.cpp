@@ -142,7 +142,11 @@ TEST_CASE("bad scenes: each error names its JSON pointer and the gist of the pro
          s["material"] = {{"gravity", {0, 0}}};
        },
        "/material/c0", "cannot derive c0"},
-      {"wall on a periodic axis", [](json& s) { s["domain"]["periodic"] = {"x"}; }, "/domain/walls", "periodic axis x"},
+      {"wall on a periodic axis",
+       [](json& s) {
+         s["domain"]["periodic"] = {"x"};
+       },
+       "/domain/walls", "periodic axis x"},
       {"unknown periodic axis", [](json& s) { s["domain"]["periodic"] = {"w"}; }, "/domain/periodic/0", "one of"},
       {"period shorter than two supports",
        [](json& s) {
@@ -150,7 +154,8 @@ TEST_CASE("bad scenes: each error names its JSON pointer and the gist of the pro
          s["fluid"][0]["max"] = {0.06, 0.2};
        },
        "/domain/periodic", "shorter than two kernel supports"},
-      {"Taylor-Green start without periodic axes", [](json& s) { s["fluid"][0]["taylor_green_amplitude"] = 1.0; },
+      {"Taylor-Green start without periodic axes",
+       [](json& s) { s["fluid"][0]["taylor_green_amplitude"] = 1.0; },
        "/fluid/0/taylor_green_amplitude", "periodic along x and y"},
       {"absurd particle count",
        [](json& s) {

@@ -67,7 +67,7 @@ TEST_CASE("a study runs every combination of its axes, tabulates them and skips 
     CHECK(m["fluid_particles"] == 100);
     CHECK(m["end_time"].get<double>() == Approx(0.02));
     CHECK(m["wall_time"].get<double>() > 0);
-    CHECK(m["cpu_time"].get<double>() > 0);                           // the cost the Pareto plot uses
+    CHECK(m["cpu_time"].get<double>() > 0);  // the cost the Pareto plot uses
     CHECK(m["particle_steps"].get<double>() == Approx(100.0 * 200));  // 100 particles, 200 steps of 1e-4 s
     CHECK(m["front_rms"].is_number());
     CHECK(m["mean_density_variation"].get<double>() >= 0);

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <type_traits>
 
 #include "sphlab/dimension.hpp"
 #include "sphlab/interfaces.hpp"
@@ -171,10 +172,22 @@ struct PairWeights {
   double i, j;
 };
 
+/// Calls loop(drop, j, first_passive) with drop a compile-time bool: whether the shares to j
+/// from first_passive on are to be dropped (PairOnceBlock::drop_passive_shares), so that the
+/// share loops of add_antisymmetric and add_symmetric test j only where they must.
+template <class Loop>
+void for_share_mask(const PairOnceBlock& block, Loop&& loop) {
+  const auto first_passive = static_cast<std::uint32_t>(block.first_passive);
+  if (block.drop_passive_shares)
+    loop(std::true_type{}, block.j, first_passive);
+  else
+    loop(std::false_type{}, block.j, first_passive);
+}
+
 /// Each pair once, a term sum_j w c_ij of a pair vector that changes sign with the pair (x_ij,
 /// v_ij: c_ji = -c_ij) in `components`, (w_i, w_j) = weight(k): adds scale sum_k w_i(k) c_k
-/// to the row of each row particle i of `target` but passive ones (owns_row), and scale w_j(k) c_ji to j's `shares`
-/// (PairOnceBlock::shares_of the target's components). The weights in one loop over all the
+/// to the row of each row particle i of `target` but passive ones (owns_row), and scale w_j(k)
+/// c_ji to j's `shares` (PairOnceBlock::shares_of the target's components). The weights in one loop over all the
 /// block's pairs (weight reads the block's per-pair arrays only: at_rows for i's values),
 /// rounded up to whole groups of four (the padding), then i's sums row by row as
 /// weighted_sum's (lane_sum). Where the block says so (drop_passive_shares), no share goes to
@@ -190,24 +203,15 @@ void add_antisymmetric(const PairOnceBlock& block, const std::array<const double
     c[d] = components[d];
   }
   const std::uint32_t pairs = lane_groups_end(0, block.end(block.count - 1));
-  if (block.drop_passive_shares) {
-    const std::uint32_t* j = block.j;
-    const auto first_passive = static_cast<std::uint32_t>(block.first_passive);
+  for_share_mask(block, [&](auto drop, const std::uint32_t* j, std::uint32_t first_passive) {
 #pragma omp simd
     for (std::uint32_t k = 0; k < pairs; ++k) {
       const PairWeights w = weight(k);
       wi[k] = w.i;
-      const double wj = j[k] < first_passive ? w.j : 0.0;
+      const double wj = drop && j[k] >= first_passive ? 0.0 : w.j;
       for (int d = 0; d < D; ++d) share[d][k] -= scale * wj * c[d][k];
     }
-  } else {
-#pragma omp simd
-    for (std::uint32_t k = 0; k < pairs; ++k) {
-      const PairWeights w = weight(k);
-      wi[k] = w.i;
-      for (int d = 0; d < D; ++d) share[d][k] -= scale * w.j * c[d][k];
-    }
-  }
+  });
   for (std::size_t b = 0; b < block.count; ++b)
     if (block.owns_row(b))
       add_to_row<D>(target, block.particles[b], scale * lane_sum<D>(components, block.begin(b), block.end(b), wi));
@@ -215,31 +219,22 @@ void add_antisymmetric(const PairOnceBlock& block, const std::array<const double
 
 /// Each pair once, a term sum_j w of a pair value that is the same seen from both particles,
 /// (w_i, w_j) = weight(k): adds row_factor[i] sum_k w_i(k) to target[i] for each row particle
-/// i but passive ones (row_factor: a per-particle field, or null for 1), and w_j(k) to j's `shares`;
-/// loops and passive shares as add_antisymmetric.
+/// i but passive ones (row_factor: a per-particle field, or null for 1), and w_j(k) to j's
+/// `shares`; loops and passive shares as add_antisymmetric.
 template <class Weight>
 void add_symmetric(const PairOnceBlock& block, const double* row_factor, double* target, double* shares,
                    Weight&& weight) {
   double* __restrict wi = block.work;
   double* __restrict share = shares;
   const std::uint32_t pairs = lane_groups_end(0, block.end(block.count - 1));
-  if (block.drop_passive_shares) {
-    const std::uint32_t* j = block.j;
-    const auto first_passive = static_cast<std::uint32_t>(block.first_passive);
+  for_share_mask(block, [&](auto drop, const std::uint32_t* j, std::uint32_t first_passive) {
 #pragma omp simd
     for (std::uint32_t k = 0; k < pairs; ++k) {
       const PairWeights w = weight(k);
       wi[k] = w.i;
-      share[k] += j[k] < first_passive ? w.j : 0.0;
+      share[k] += drop && j[k] >= first_passive ? 0.0 : w.j;
     }
-  } else {
-#pragma omp simd
-    for (std::uint32_t k = 0; k < pairs; ++k) {
-      const PairWeights w = weight(k);
-      wi[k] = w.i;
-      share[k] += w.j;
-    }
-  }
+  });
   for (std::size_t b = 0; b < block.count; ++b) {
     if (!block.owns_row(b)) continue;
     const std::size_t i = block.particles[b];
