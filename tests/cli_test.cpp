@@ -306,6 +306,35 @@ TEST_CASE("run --resume continues bit-identically to the uninterrupted run") {
   CHECK(test::read_text(parts / "energy.csv") == energy_before);
 }
 
+TEST_CASE("a checkpoint of another build resumes with a warning, and the summary names both builds") {
+  json scene = observed_scene();
+  scene["run"]["t_end"] = 0.02;
+  scene["output"]["checkpoint_every"] = 0.01;
+  const fs::path path = test::write_scene("resume_build", scene);
+  const fs::path out = test::fresh_folder("resume_build");
+  REQUIRE(test::run_sphlab("run " + path.string() + " --out " + out.string() + " --set run.t_end=0.01 -q").exit_code ==
+          0);
+  const json composition = json::parse(test::read_text(out / "composition.json"));
+  const std::string this_build = composition["build"];
+  CHECK(json::parse(test::read_text(out / "run_summary.json"))["builds"] == json::array({this_build}));
+  // The same build resumes without a word.
+  const auto same = test::run_sphlab("run --resume " + out.string() + " --set run.t_end=0.015");
+  REQUIRE(same.exit_code == 0);
+  CHECK_THAT(same.output, !Catch::Contains("another build"));
+  // The checkpoint as another build would have written it: only its header's builds differ.
+  const std::string checkpoint = test::read_text(out / "checkpoint.bin");
+  const std::size_t line_end = checkpoint.find('\n');
+  json header = json::parse(checkpoint.substr(0, line_end));
+  REQUIRE(header["builds"] == json::array({this_build}));
+  header["builds"] = {"0123456789abcdef"};
+  std::ofstream(out / "checkpoint.bin", std::ios::binary) << header.dump() << checkpoint.substr(line_end);
+  const auto other = test::run_sphlab("run --resume " + out.string() + " --set run.t_end=0.02");
+  REQUIRE(other.exit_code == 0);
+  CHECK_THAT(other.output, Catch::Contains("begun by another build of sphlab (0123456789abcdef)"));
+  CHECK(json::parse(test::read_text(out / "run_summary.json"))["builds"] ==
+        json::array({"0123456789abcdef", this_build}));
+}
+
 TEST_CASE("SIGINT finishes the step and writes a checkpoint and the resumed run matches") {
   json scene = observed_scene();
   scene["run"]["t_end"] = 2.5;  // a few seconds of wall time

@@ -85,6 +85,18 @@ TEST_CASE("a study runs every combination of its axes, tabulates them and skips 
   CHECK(second.exit_code == 0);
   CHECK_THAT(second.output, Catch::Contains("4 done already"));
   CHECK(test::read_text(out / "runs" / "alpha_0.3__wendland" / "run_summary.json") == summary);
+  // A run another build made (its record says so) runs again, and only that one: a table
+  // must not mix builds.
+  const fs::path record = out / "runs" / "alpha_0.3__wendland" / "study_run.json";
+  json recorded = json::parse(test::read_text(record));
+  CHECK(recorded["build"] == results["build"]);
+  recorded["build"] = "0123456789abcdef";
+  test::write_text(record, recorded.dump(2) + "\n");
+  const auto rebuilt = test::run_sphlab("study " + file.string() + " --out " + out.string() + " --no-plots");
+  CHECK(rebuilt.exit_code == 0);
+  CHECK_THAT(rebuilt.output, Catch::Contains("3 done already"));
+  CHECK_THAT(rebuilt.output, Catch::Contains("1 run was made by another build"));
+  CHECK(json::parse(test::read_text(record))["build"] == results["build"]);
   // A change to the base scene alone (not to the study) reruns every run it reaches.
   json changed = test::small_scene();
   changed["material"] = {{"rho0", 1010.0}};

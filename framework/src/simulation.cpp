@@ -6,6 +6,7 @@
 #include <algorithm>
 
 #include "simulation_monitor.hpp"
+#include "sphlab/build_identity.hpp"
 #include "sphlab/initial_conditions.hpp"
 #include "sphlab/threads.hpp"
 #include "sphlab/wall_geometry.hpp"
@@ -30,7 +31,10 @@ std::unique_ptr<Interface> make_plugin(const ModelSelection& selection, const Sc
 }  // namespace
 
 Simulation::Simulation(Scene scene)
-    : scene_(std::move(scene)), particles_(scene_.context.dimension), communicator_(world()) {
+    : scene_(std::move(scene)),
+      particles_(scene_.context.dimension),
+      communicator_(world()),
+      builds_{build_identity()} {  // the scene's plugin libraries are loaded by now
   const SceneContext& c = scene_.context;
   IssueList issues;
   // Every category of the table, in its order (the rate terms' order is the table's).

@@ -1,5 +1,6 @@
 // Checkpoints: writing, reading and checking them, and the escaped-particle records they carry.
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <fstream>
 
@@ -24,6 +25,7 @@ void Simulation::write_checkpoint() const {
   for (const auto& o : observers_) observers.push_back(o->save_state());
   const json header = {{"format", "sphlab-checkpoint"},
                        {"version", kVersion},
+                       {"builds", builds_},
                        {"dimension", p.dimension()},
                        {"fluid_count", p.fluid_count()},
                        {"wall_count", p.wall_count()},
@@ -106,6 +108,19 @@ json Simulation::read_checkpoint() {
   next_observation_ = header["next_observation"].get<std::vector<double>>();
   monitor_->restore(header["monitor"]);
   wall_corrections_ = header["wall_corrections"];
+  // A checkpoint of another build resumes (the format is the version's), but the run is then
+  // not one build's: said here and in run_summary.json's "builds".
+  const std::string this_build = builds_.back();
+  builds_ = header.contains("builds") && header["builds"].is_array() ? header["builds"].get<std::vector<std::string>>()
+                                                                     : std::vector<std::string>{"unrecorded"};
+  if (builds_.empty() || builds_.back() != this_build) {
+    if (communicator_.rank() == 0)
+      spdlog::warn(
+          "this run was begun by another build of sphlab ({}); this build ({}) continues it, so its results "
+          "are not one build's (run_summary.json: builds)",
+          builds_.empty() ? "unrecorded" : builds_.back(), this_build);
+    builds_.push_back(this_build);
+  }
   if (decomposition_) decomposition_->set_cuts(header["cuts"].get<std::vector<int>>());
   escapes_.clear();
   escaped_total_ = 0;

@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "simulation_monitor.hpp"
+#include "sphlab/build_identity.hpp"
 #include "sphlab/output.hpp"
 #include "sphlab/simulation.hpp"
 #include "sphlab/threads.hpp"
@@ -212,6 +213,7 @@ RunSummary Simulation::run(const RunOptions& options) {
   if (escaped_total_ > 0)
     spdlog::warn("{} fluid particles left the domain and were removed (escaped_particles.csv)", escaped_total_);
   stability["pair_sweep"] = pair_sweep_description();
+  stability["builds"] = builds_;
   stability["steps"] = steps_;
   stability["time"] = time_;
   stability["wall_seconds"] = summary.wall_seconds;
@@ -263,11 +265,8 @@ json Simulation::composition() const {
                   {"stable_dt_force_0.25sqrt_h_over_g", std::isfinite(dt_force) ? json(dt_force) : json(nullptr)},
                   {"memory_estimate_bytes", estimate_memory_bytes(c)},
                   {"pair_sweep", pair_sweep_description()}};
-  return {{"sphlab_version", kVersion},
-          {"scene", scene_.name},
-          {"source", scene_.source},
-          {"slots", slots},
-          {"derived", derived}};
+  return {{"sphlab_version", kVersion}, {"build", builds_.back()}, {"scene", scene_.name},
+          {"source", scene_.source},    {"slots", slots},          {"derived", derived}};
 }
 
 }  // namespace sphlab

@@ -16,6 +16,7 @@
 #include <sstream>
 #include <thread>
 
+#include "sphlab/build_identity.hpp"
 #include "sphlab/diagnostics.hpp"
 #include "sphlab/output.hpp"
 #include "sphlab/scene.hpp"
@@ -350,29 +351,49 @@ int run_study(const Study& study, const fs::path& output, const std::string& sph
   fs::create_directories(output / "runs");
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   const int threads = std::max(1, static_cast<int>(cores) / study.jobs);
-  // A run is done when it has its summary and was made by this version from the same fully
-  // resolved scene: a change to the study, to its base scene or to a model's defaults reruns it.
-  auto overrides_text = [&](const StudyRun& run) {
+  // A run is done when it has its summary and was made by this version and build from the
+  // same fully resolved scene: a change to the study, to its base scene or to a model's
+  // defaults reruns it, and so does a rebuild (its tables would mix builds, and a resumed run
+  // would be two builds' run).
+  const std::string build = build_identity();
+  auto run_record = [&](const StudyRun& run) {
     return json{{"sphlab", kVersion},
+                {"build", build},
                 {"base", study.base_scene.string()},
                 {"overrides", run.overrides},
-                {"scene", run.resolved_scene}}
-               .dump(2) +
-           "\n";
+                {"scene", run.resolved_scene}};
   };
+  auto record_text = [&](const StudyRun& run) { return run_record(run).dump(2) + "\n"; };
   auto read = [](const fs::path& path) {
     std::ifstream in(path);
     return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   };
+  // Whether `text`, a run's record, differs from this one by the build alone (records from
+  // before builds were recorded have none).
+  auto only_build_differs = [&](const std::string& text, const StudyRun& run) {
+    json recorded = json::parse(text, nullptr, false), mine = run_record(run);
+    if (!recorded.is_object()) return false;
+    recorded.erase("build");
+    mine.erase("build");
+    return recorded == mine;
+  };
   std::vector<std::size_t> pending;
   std::vector<bool> changed(study.runs.size(), false);
+  std::size_t other_build = 0;
   for (std::size_t k = 0; k < study.runs.size(); ++k) {
     const StudyRun& run = study.runs[k];
-    changed[k] = fs::exists(run.folder) && read(run.folder / "study_run.json") != overrides_text(run);
+    if (fs::exists(run.folder)) {
+      const std::string recorded = read(run.folder / "study_run.json");
+      changed[k] = recorded != record_text(run);
+      if (changed[k] && only_build_differs(recorded, run)) ++other_build;
+    }
     if (changed[k] || !fs::exists(run.folder / "run_summary.json")) pending.push_back(k);
   }
   spdlog::info("study {}: {} runs, {} done already, {} at a time with {} threads each", study.name, study.runs.size(),
                study.runs.size() - pending.size(), study.jobs, threads);
+  if (other_build > 0)
+    spdlog::info("{} made by another build of sphlab (this one: {}): run again",
+                 other_build == 1 ? std::string("1 run was") : fmt::format("{} runs were", other_build), build);
   std::map<pid_t, std::size_t> running;
   std::vector<int> exit_codes(study.runs.size(), 0);
   std::size_t next = 0, finished = 0;
@@ -395,7 +416,7 @@ int run_study(const Study& study, const fs::path& output, const std::string& sph
       args.insert(args.end(), {"--no-progress", "-q", "--threads", std::to_string(threads)});
       spdlog::info("{} {}", resume ? "resuming" : "running", join(run.labels));
       fs::create_directories(run.folder);
-      write_file_atomic(run.folder / "study_run.json", overrides_text(run));
+      write_file_atomic(run.folder / "study_run.json", record_text(run));
       const std::string log = (run.folder / "sphlab.log").string();
       const pid_t pid = fork();
       if (pid == 0) {
@@ -494,11 +515,13 @@ int run_study(const Study& study, const fs::path& output, const std::string& sph
   }
   write_file_atomic(output / "results.csv", csv);
   write_file_atomic(output / "results.md", md);
-  write_file_atomic(
-      output / "results.json",
-      json{{"study", study.name}, {"axes", study.axis_names}, {"experiment", study.experiment.string()}, {"runs", rows}}
-              .dump(2) +
-          "\n");
+  write_file_atomic(output / "results.json", json{{"study", study.name},
+                                                  {"build", build},
+                                                  {"axes", study.axis_names},
+                                                  {"experiment", study.experiment.string()},
+                                                  {"runs", rows}}
+                                                     .dump(2) +
+                                                 "\n");
   int failures = 0;
   for (std::size_t k = 0; k < study.runs.size(); ++k)
     if (exit_codes[k] != 0 && exit_codes[k] != kExitUnstable) {

@@ -295,6 +295,9 @@ class Simulation : private Stepper {
   double dt_ = 0;
   std::size_t steps_ = 0;
   std::size_t wall_corrections_ = 0;
+  /// The builds of sphlab that made this run (build_identity()), in order: one, or more where
+  /// a checkpoint of another build was resumed.
+  std::vector<std::string> builds_;
   std::vector<std::vector<double>> last_good_;  ///< persistent particles' fields before the current step
   std::array<std::size_t, kPersistentKinds> last_good_counts_{0, 0};
   std::vector<EscapeRecord> last_good_escapes_;
