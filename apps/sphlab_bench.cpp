@@ -385,7 +385,9 @@ void poison_rates(ParticleSet& p) {
     std::fill_n(field, p.fluid_count(), std::numeric_limits<double>::quiet_NaN());
 }
 
-int run_case(std::size_t particles, int dimension, const std::string& variant, int requested_threads, int reps) {
+/// steps_per_rep: the steps of each repetition; 0 for about 4 million particle-steps (at least 4).
+int run_case(std::size_t particles, int dimension, const std::string& variant, int requested_threads, int reps,
+             std::size_t steps_per_rep) {
   spdlog::set_level(spdlog::level::warn);
   const json raw = bench_scene(particles, dimension, variant);
   const fs::path dir = fs::temp_directory_path() / fmt::format("sphlab_bench_{}", getpid());
@@ -398,8 +400,8 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
   // per kParticlesPerThread fluid particles).
   const int threads = limit_to_particles(choose_thread_count(requested_threads, 0.5), n).threads;
   omp_set_num_threads(threads);
-  // About 4 million particle-steps per repetition (at least 4 steps); 2 warm-up steps.
-  const std::size_t steps = std::max<std::size_t>(4, 4'000'000 / n);
+  // About 4 million particle-steps per repetition (at least 4 steps) unless given; 2 warm-up steps.
+  const std::size_t steps = steps_per_rep > 0 ? steps_per_rep : std::max<std::size_t>(4, 4'000'000 / n);
   Simulation simulation(scene);
   simulation.initialise();
   RunOptions options;
@@ -838,6 +840,11 @@ int main(int argc, char** argv) {
                      kParticlesPerThread))
       ->check(CLI::NonNegativeNumber);
   one->add_option("--reps", reps, "repetitions")->check(CLI::Range(1, 1000));
+  long steps = 0;
+  one->add_option("--steps", steps,
+                  "steps per repetition (0: about 4 million particle-steps, at least 4; the flow moves on "
+                  "with them, and with it the neighbour count)")
+      ->check(CLI::Range(0L, 100'000'000L));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -846,7 +853,9 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   }
   try {
-    if (one->parsed()) return run_case(static_cast<std::size_t>(particles), dimension, variant, threads, reps);
+    if (one->parsed())
+      return run_case(static_cast<std::size_t>(particles), dimension, variant, threads, reps,
+                      static_cast<std::size_t>(steps));
     return run_driver(fs::read_symlink("/proc/self/exe").string(), quick, reps, csv_path, markdown_path);
   } catch (const InputError& e) {
     std::cerr << e.what() << "\n";
