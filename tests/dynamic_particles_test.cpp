@@ -71,6 +71,52 @@ TEST_CASE("DBC wall density rate is the continuity sum over the wall particle's 
   CHECK(checked > 10);  // walls under the falling block are being compressed
 }
 
+TEST_CASE("DBC's wall rows leave out pairs within one body: the continuity sum over all pairs, bodies moving") {
+  // The tank and an obstacle on its floor, each translating rigidly at its own velocity: a
+  // pair within one body adds v_ij . grad W_ij = 0 (both sweeps leave it out), a pair of the
+  // two bodies does not (kept).
+  json scene = dbc_scene();
+  scene["fluid"][0] = {{"min", {0.2, 0.0}}, {"max", {0.4, 0.1}}, {"spacing", 0.02}};
+  scene["solids"] = json::array({{{"type", "box"}, {"min", {0.7, 0.0}}, {"max", {0.8, 0.1}}}});
+  scene["models"]["boundary"] = {{"type", "dynamic_particles"}, {"initial_density", "reference"}};
+  for (const char* pair_sweep : {"per_particle", "each_pair_once"}) {
+    INFO(pair_sweep);
+    scene["run"]["pair_sweep"] = pair_sweep;
+    auto s = test::make_simulation(scene);
+    ParticleSet& p = s->particles();
+    double *vx = p.field("vx"), *vy = p.field("vy");
+    const double* body = p.field("body");
+    for (std::size_t i = 0; i < p.persistent_count(); ++i) {
+      const bool wall = i >= p.first(Kind::wall), obstacle = wall && body[i] == 1;
+      vx[i] = !wall ? 0.2 * std::cos(5.0 * p.field("y")[i]) : obstacle ? -0.3 : 0.1;
+      vy[i] = !wall ? -0.5 - 0.3 * std::sin(7.0 * p.field("x")[i]) : obstacle ? 0.25 : -0.05;
+    }
+    s->refresh();
+    s->compute_rates();
+    const double *x = p.field("x"), *y = p.field("y"), *rho = p.field("rho"), *mass = p.field("mass");
+    const double* drho = p.field("drho");
+    const double R = s->context().support_radius;
+    std::size_t checked = 0, by_the_other_body_only = 0;
+    for (std::size_t w = p.first(Kind::wall); w < p.persistent_count(); ++w) {
+      double sum = 0;
+      bool fluid_near = false, other_body_near = false;
+      for (std::size_t j = 0; j < p.total_count(); ++j) {  // every pair, those within one body too
+        const double dx = x[w] - x[j], dy = y[w] - y[j], r = std::hypot(dx, dy);
+        if (j == w || r >= R) continue;
+        fluid_near |= j < p.fluid_count();
+        other_body_near |= j >= p.fluid_count() && body[j] != body[w];
+        sum += mass[j] / rho[j] * ((vx[w] - vx[j]) * dx + (vy[w] - vy[j]) * dy) * s->kernel().gradient_factor(r);
+      }
+      const double expected = rho[w] * sum;  // paper eq. 18
+      CHECK(drho[w] == Approx(expected).margin(1e-12 * std::abs(expected) + 1e-12));
+      checked += std::abs(expected) > 1e-6;
+      by_the_other_body_only += other_body_near && !fluid_near && std::abs(expected) > 1e-6;
+    }
+    CHECK(checked > 20);
+    CHECK(by_the_other_body_only > 5);  // floor and obstacle press on each other: pairs of two bodies kept
+  }
+}
+
 TEST_CASE("DBC keeps wall density at or above rho0") {
   auto s = test::make_simulation(dbc_scene());
   ParticleSet& p = s->particles();

@@ -624,27 +624,31 @@ std::vector<std::array<double, 3>> once_points(std::size_t n, int dimension, dou
 /// The pairs of sweep_pairs_once, each as (smaller index, larger index), and how many times
 /// they came (a set counts each once); checks x_ij, r^2 and W per pair as sweep_rows does.
 std::pair<PairSet, std::size_t> pairs_once(const ParticleSet& p, const CellGrid& grid, double radius,
-                                           std::size_t first_passive, int lanes, std::size_t banded_from) {
+                                           std::size_t first_passive, int lanes, std::size_t banded_from,
+                                           const std::uint8_t* rigid_body = nullptr) {
   SweepScratch scratch;
   scratch.compaction_lanes = lanes;
   scratch.banded_from = banded_from;
   const DistanceKernel kernel;
   PairSet pairs;
   std::size_t count = 0, bad_values = 0;
-  sweep_pairs_once(grid, p, radius, first_passive, kernel, false, scratch, [&](const PairOnceBlock& block) {
+  sweep_pairs_once(
+      grid, p, radius, first_passive, kernel, false, scratch,
+      [&](const PairOnceBlock& block) {
 #pragma omp critical(pairs_once_test)
-    for (std::size_t b = 0; b < block.count; ++b) {
-      const std::uint32_t i = block.particles[b];
-      for (std::uint32_t k = block.offsets[b]; k < block.offsets[b + 1]; ++k) {
-        const std::uint32_t j = block.j[k];
-        pairs.insert({std::min(i, j), std::max(i, j)});
-        ++count;
-        // i comes before j in the cell order
-        if (grid.rank_of(i) >= grid.rank_of(j)) ++bad_values;
-        bad_values += pair_values_wrong(p, block, k, i, j);
-      }
-    }
-  });
+        for (std::size_t b = 0; b < block.count; ++b) {
+          const std::uint32_t i = block.particles[b];
+          for (std::uint32_t k = block.offsets[b]; k < block.offsets[b + 1]; ++k) {
+            const std::uint32_t j = block.j[k];
+            pairs.insert({std::min(i, j), std::max(i, j)});
+            ++count;
+            // i comes before j in the cell order
+            if (grid.rank_of(i) >= grid.rank_of(j)) ++bad_values;
+            bad_values += pair_values_wrong(p, block, k, i, j);
+          }
+        }
+      },
+      {}, {}, {}, rigid_body);
   CHECK(bad_values == 0);
   return {pairs, count};
 }
@@ -676,6 +680,59 @@ TEST_CASE("the pairs-once sweep finds every pair within the radius once, but non
             CHECK(count == pairs.size());  // no pair twice
             CHECK(pairs == expected);
           }
+    }
+  }
+}
+
+TEST_CASE("both sweeps leave out the pairs within one rigid body and keep every other pair") {
+  for (int dimension : {2, 3}) {
+    INFO("dimension " << dimension);
+    const std::size_t n = dimension == 2 ? 3000 : 700, first_passive = n * 3 / 4;
+    const auto p = make_particles(dimension, once_points(n, dimension, 0, 1, 17));
+    const double radius = dimension == 2 ? 0.007 : 0.15;
+    const auto bodies = random_labels(p.total_count(), 3, 11);  // 0: of no rigid body
+    const auto apart = [&](std::uint32_t i, std::uint32_t j) { return bodies[i] == 0 || bodies[i] != bodies[j]; };
+    PairSet per_particle, once;
+    std::size_t left_out = 0;
+    for (const auto& [i, j] : brute_force(p, radius)) {
+      left_out += !apart(i, j);
+      if (i < p.fluid_count() && apart(i, j)) per_particle.insert({i, j});
+      if (i < j && apart(i, j) && (i < first_passive || j < first_passive)) once.insert({i, j});
+    }
+    REQUIRE(left_out > 1000);  // labels shared by neighbours: the filter has work
+    CellGrid grid;
+    grid.configure(dimension, {0, 0, 0}, once_box(dimension), radius);
+    grid.build(p, p.total_count());
+    for (const int lanes : available_compaction_lanes()) {
+      INFO("lanes " << lanes);
+      const auto [pairs, count] = pairs_once(p, grid, radius, first_passive, lanes, 0, bodies.data());
+      CHECK(count == pairs.size());
+      CHECK(pairs == once);
+      SweepScratch scratch;
+      scratch.compaction_lanes = lanes;
+      const DistanceKernel kernel;
+      PairSet found;
+      std::size_t wrong_distance = 0;
+      const auto x = p.vector_field(ParticleSet::position_names());
+      sweep_pairs(
+          grid, p, 0, p.fluid_count(), radius, kernel, false, scratch,
+          [&](const PairBlock& block) {
+#pragma omp critical(rigid_sweep_test)
+            for (std::size_t i = block.first; i < block.last; ++i)
+              for (std::uint32_t k = block.begin(i); k < block.end(i); ++k) {
+                const std::uint32_t j = block.j[k];
+                found.insert({static_cast<std::uint32_t>(i), j});
+                double r2 = 0;  // the compaction moved x_ij and r^2 with j
+                for (int d = 0; d < dimension; ++d) {
+                  wrong_distance += block.dx[d][k] != x[d][i] - x[d][j];
+                  r2 += block.dx[d][k] * block.dx[d][k];
+                }
+                wrong_distance += std::abs(block.r2[k] - r2) > 1e-15;
+              }
+          },
+          {}, {}, bodies.data());
+      CHECK(found == per_particle);
+      CHECK(wrong_distance == 0);
     }
   }
 }

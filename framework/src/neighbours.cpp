@@ -465,12 +465,28 @@ template <int D, bool Filtered, int Lanes>
   return n;
 }
 
+/// Keeps those of the pairs [from, n) of `a` whose j passes keep(j), in their order (j, x_ij
+/// and r^2 moved down); returns the new pair count.
+template <int D, class Keep>
+std::size_t keep_pairs(SweepScratch::Arrays& a, std::size_t from, std::size_t n, Keep&& keep) {
+  std::size_t kept = from;
+  for (std::size_t q = from; q < n; ++q) {
+    const bool kept_q = keep(a.j[q]);
+    a.j[kept] = a.j[q];
+    for (int d = 0; d < D; ++d) a.dx[d][kept] = a.dx[d][q];
+    a.r2[kept] = a.r2[q];
+    kept += kept_q;
+  }
+  return kept;
+}
+
 /// Gathers the neighbours of particles [first, last) into `a`; returns the pair count. When
-/// Filtered, only neighbours j with labels[j] == wanted are kept.
+/// Filtered, only neighbours j with labels[j] == wanted are kept. With rigid_body, a particle
+/// with a nonzero label keeps no neighbour of its own label (sweep_pairs).
 template <int D, bool Filtered, int Lanes>
 std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3>& x, std::size_t first,
                          std::size_t last, double radius_sq, SweepScratch::Arrays& a, const std::uint8_t* labels,
-                         std::uint8_t wanted) {
+                         std::uint8_t wanted, const std::uint8_t* rigid_body) {
   const std::uint32_t* start = grid.cell_start().data();
   const CellOrder<D> order(grid);
   const int nx = grid.cells(0), ny = grid.cells(1), nz = grid.cells(2), reach = grid.reach();
@@ -501,8 +517,12 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
     }
     double xi[3];
     for (int d = 0; d < D; ++d) xi[d] = x[d][i];
+    const std::size_t particle_first = n;
     n = keep_rows_in_support<D, Filtered, Lanes>(order, {row_begin.data(), rows}, {row_end.data(), rows}, candidates,
                                                  xi, grid.rank_of(i), radius_sq, a, n, labels, wanted);
+    if (rigid_body != nullptr && rigid_body[i] != 0)
+      n = keep_pairs<D>(a, particle_first, n,
+                        [rigid_body, body = rigid_body[i]](std::uint32_t j) { return rigid_body[j] != body; });
     a.offsets[i - first + 1] = static_cast<std::uint32_t>(n);
   }
   return n;
@@ -510,10 +530,11 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
 
 /// Gathers the pairs of the particles at positions [first, last) of the cell order with the
 /// candidates after them (sweep_pairs_once's half stencil) into `a`; returns the pair count.
-/// Pairs of two passive particles (indices from first_passive on) are dropped.
+/// Pairs of two passive particles (indices from first_passive on) are dropped, and with
+/// rigid_body those of two particles with one nonzero label.
 template <int D, int Lanes>
 std::size_t gather_forward_block(const CellGrid& grid, std::uint32_t first, std::uint32_t last, double radius_sq,
-                                 std::size_t first_passive, SweepScratch::Arrays& a) {
+                                 std::size_t first_passive, const std::uint8_t* rigid_body, SweepScratch::Arrays& a) {
   const std::uint32_t* start = grid.cell_start().data();
   const CellOrder<D> order(grid);
   const std::uint32_t* sorted = order.sorted;
@@ -556,17 +577,13 @@ std::size_t gather_forward_block(const CellGrid& grid, std::uint32_t first, std:
     // i is in none of the rows (they start after it): its position k never matches.
     n = keep_rows_in_support<D, false, Lanes>(order, {row_begin.data(), rows}, {row_end.data(), rows}, candidates, xi,
                                               k, radius_sq, a, n, nullptr, 0);
-    if (i >= first_passive) {  // pairs of two passive particles are nobody's
-      std::size_t kept = particle_first;
-      for (std::size_t q = particle_first; q < n; ++q) {
-        const bool keep = a.j[q] < first_passive;
-        a.j[kept] = a.j[q];
-        for (int d = 0; d < D; ++d) a.dx[d][kept] = a.dx[d][q];
-        a.r2[kept] = a.r2[q];
-        kept += keep;
-      }
-      n = kept;
-    }
+    // Pairs of two passive particles are nobody's; those of one rigid body add nothing.
+    const bool passive = i >= first_passive;
+    const std::uint8_t body = rigid_body != nullptr ? rigid_body[i] : 0;
+    if (passive || body != 0)
+      n = keep_pairs<D>(a, particle_first, n, [&](std::uint32_t j) {
+        return (!passive || j < first_passive) && (body == 0 || rigid_body[j] != body);
+      });
     a.offsets[k - first + 1] = static_cast<std::uint32_t>(n);
   }
   return n;
@@ -866,7 +883,8 @@ void gather_pair_values(const BlockRows& rows, int dimension, const std::array<c
 }
 
 using GatherBlock = std::size_t (*)(const CellGrid&, const std::array<const double*, 3>&, std::size_t, std::size_t,
-                                    double, SweepScratch::Arrays&, const std::uint8_t*, std::uint8_t);
+                                    double, SweepScratch::Arrays&, const std::uint8_t*, std::uint8_t,
+                                    const std::uint8_t*);
 
 template <int Lanes>
 GatherBlock gather_block_for(int dimension, bool filtered) {
@@ -961,7 +979,7 @@ std::span<const int> available_compaction_lanes() {
 void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t first_particle,
                  std::size_t last_particle, double radius, const Kernel& kernel, bool relative_velocity,
                  SweepScratch& scratch, const std::function<void(const PairBlock&)>& on_block, SourceFilter source,
-                 std::span<const double* const> gathered_fields) {
+                 std::span<const double* const> gathered_fields, const std::uint8_t* rigid_body) {
   const auto x = particles.vector_field(ParticleSet::position_names());
   std::array<const double*, 3> v{};
   if (relative_velocity) v = particles.vector_field(ParticleSet::velocity_names());
@@ -1001,7 +1019,7 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
       const std::size_t block_start = base + static_cast<std::size_t>(b) * kPairBlockSize;
       const std::size_t first = std::max(first_particle, block_start);
       const std::size_t last = std::min(last_particle, block_start + kPairBlockSize);
-      const std::size_t pairs = gather(grid, x, first, last, radius_sq, a, source.labels, source.wanted);
+      const std::size_t pairs = gather(grid, x, first, last, radius_sq, a, source.labels, source.wanted, rigid_body);
       // The padding of j holds a valid index (a term's last, partial group of four reads fields there).
       if (a.j.size() < pairs + kPairPadding) grow(a, D, pairs + kPairPadding);
       std::fill_n(a.j.data() + pairs, kPairPadding, static_cast<std::uint32_t>(first));
@@ -1039,7 +1057,7 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
 }
 
 using GatherForwardBlock = std::size_t (*)(const CellGrid&, std::uint32_t, std::uint32_t, double, std::size_t,
-                                           SweepScratch::Arrays&);
+                                           const std::uint8_t*, SweepScratch::Arrays&);
 
 template <int Lanes>
 GatherForwardBlock gather_forward_block_for(int dimension) {
@@ -1089,7 +1107,7 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
                       const Kernel& kernel, bool relative_velocity, SweepScratch& scratch,
                       const std::function<void(const PairOnceBlock&)>& on_block,
                       std::span<const double* const> gathered_fields, std::span<double* const> shared_fields,
-                      std::span<const std::size_t> share_rows) {
+                      std::span<const std::size_t> share_rows, const std::uint8_t* rigid_body) {
   const int D = grid.dimension();
   const double radius_sq = radius * radius;
   scratch.per_thread.resize(static_cast<std::size_t>(omp_get_max_threads()));
@@ -1167,7 +1185,7 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
       const std::uint32_t band_end = band_starts[band + 1];
       for (std::uint32_t first = band_starts[band]; first < band_end;) {
         const auto last = static_cast<std::uint32_t>(std::min<std::size_t>(band_end, first + kPairBlockSize));
-        const std::size_t pairs = gather(grid, first, last, radius_sq, first_passive, a);
+        const std::size_t pairs = gather(grid, first, last, radius_sq, first_passive, rigid_body, a);
         if (a.j.size() < pairs + kPairPadding) grow(a, D, pairs + kPairPadding);
         std::fill_n(a.j.data() + pairs, kPairPadding, sorted[first]);
         kernel.evaluate(a.r2.data(), a.W.data(), a.F.data(), pairs);

@@ -282,6 +282,7 @@ void Simulation::refresh() {
   grid_.build(p, p.total_count(), order_keys_.data());
   phase_times_.binning += seconds_since(t);
   state_changed_ = false;
+  rigid_body_labels_current_ = false;
 }
 
 IntegratedState Simulation::state() {
@@ -333,6 +334,28 @@ void Simulation::sweep(const std::vector<PairTerm*>& terms) {
 
 bool Simulation::acts_on_walls(const PairTerm& term) const {
   return boundary_ && boundary_->wall_particles().layers > 0 && term.acts_on(Kind::wall, layout_);
+}
+
+const std::uint8_t* Simulation::rigid_bodies(std::span<const PairTerm* const> wall_terms) {
+  if (wall_terms.empty() || particles_.wall_count() == 0 ||
+      !std::all_of(wall_terms.begin(), wall_terms.end(),
+                   [](const PairTerm* term) { return term->vanishes_within_rigid_bodies(); }))
+    return nullptr;
+  if (!rigid_body_labels_current_) {
+    const ParticleSet& p = particles_;
+    const std::size_t fluid = p.fluid_count(), persistent = p.persistent_count(), total = p.total_count();
+    const double* body = p.field("body");
+    const auto label = [&](std::size_t source) {
+      return source >= fluid && source < persistent ? static_cast<std::uint8_t>(1 + body[source]) : std::uint8_t{0};
+    };
+    rigid_body_labels_.resize(total);
+    for (std::size_t j = 0; j < persistent; ++j) rigid_body_labels_[j] = label(j);
+    // A halo is of its source's body (a periodic image of a wall particle); remote ones
+    // (kRemoteSource) and mirror ghosts (of fluid) of none.
+    for (std::size_t j = persistent; j < total; ++j) rigid_body_labels_[j] = label(p.halo_source()[j - persistent]);
+    rigid_body_labels_current_ = true;
+  }
+  return rigid_body_labels_.data();
 }
 
 std::string Simulation::pairs_once_obstacle(int stage) const {
@@ -425,6 +448,9 @@ void Simulation::sweep_once(const std::vector<PairTerm*>& terms) {
   }
   std::vector<char>& drops_of = term_drops_wall_shares_;  // per term: its own shares to walls dropped by itself
   drops_of.assign(terms.size(), 0);
+  wall_terms_.clear();
+  for (std::size_t t = 0; t < terms.size(); ++t)
+    if (names_of[t]->acts_on_walls) wall_terms_.push_back(terms[t]);
   if (first_passive != fluid)
     for (std::size_t t = 0; t < terms.size(); ++t)
       for (const auto& name : names_of[t]->shared)
@@ -447,7 +473,7 @@ void Simulation::sweep_once(const std::vector<PairTerm*>& terms) {
           terms[t]->accumulate_once(fluid_rows);
         }
       },
-      gathered, shared, share_rows);
+      gathered, shared, share_rows, rigid_bodies(wall_terms_));
 }
 
 void Simulation::sweep_kind(Kind kind, const std::vector<PairTerm*>& terms, SourceFilter source) {
@@ -489,7 +515,7 @@ void Simulation::sweep_kind(Kind kind, const std::vector<PairTerm*>& terms, Sour
       [&](const PairBlock& block) {
         for (const PairTerm* term : acting) term->accumulate(block);
       },
-      source, gathered);
+      source, gathered, kind == Kind::wall ? rigid_bodies(acting) : nullptr);
 }
 
 void Simulation::run_stage(SweepStage stage) {

@@ -14,6 +14,8 @@ class Continuity : public PairTerm {
   std::vector<std::string> neighbour_fields() const override { return {"volume"}; }
   /// Every kind that integrates its density: the fluid, and dynamic wall particles (DBC).
   bool acts_on(Kind kind, const StateLayout& layout) const override { return layout.integrates(kind, "rho"); }
+  /// v_ij . grad W_ij = F v_ij . x_ij is zero for a rigid pair (not so L_i grad W_ij).
+  bool vanishes_within_rigid_bodies() const override { return !correction_.enabled; }
   void prepare(const SweepView& view) override {
     fields_ = PairFields(view.particles);
     drho_ = view.particles.field("drho");

@@ -124,6 +124,12 @@ class PairTerm : public Plugin {
     (void)kind;
     return true;
   }
+  /// Whether the term's pair value vanishes for two wall particles of one body: a rigid body
+  /// (at rest, or moving rigidly) keeps their distance, v_ij . x_ij = 0. Where every term of
+  /// a sweep that acts on wall particles says so, the walls' rows leave those pairs out (DBC's
+  /// continuity: most of a wall particle's neighbours are walls of its own body). False
+  /// unless a term says otherwise.
+  virtual bool vanishes_within_rigid_bodies() const { return false; }
   /// Per-particle fields the term writes for terms of later stages to read ("kgc_L").
   virtual std::vector<std::string> provides() const { return {}; }
   /// Fields this term reads that a term of an earlier stage must provide; the composition

@@ -249,13 +249,16 @@ struct SourceFilter {
 /// `grid` within `radius` (at most the radius the grid was configured with) that pass `source`
 /// (all of them, whatever their kind, by default).
 /// `kernel` fills W and F; with `relative_velocity`, dv is filled too; each field of
-/// `gathered_fields` (one value per particle) is gathered per pair. on_block must only write
-/// to the rows of its block's particles. An exception thrown by on_block is rethrown after the
+/// `gathered_fields` (one value per particle) is gathered per pair. With `rigid_body` (one
+/// label per binned particle: 0, or its rigid body's), a particle with a nonzero label has no
+/// neighbour of its own label: pairs within one rigid body, whose distance never changes, are
+/// left out for terms whose pair value vanishes there (PairTerm::vanishes_within_rigid_bodies).
+/// on_block must only write to the rows of its block's particles. An exception thrown by on_block is rethrown after the
 /// sweep (the first one; blocks not yet begun then are skipped, so the rows are incomplete).
 void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t first, std::size_t last, double radius,
                  const Kernel& kernel, bool relative_velocity, SweepScratch& scratch,
                  const std::function<void(const PairBlock&)>& on_block, SourceFilter source = {},
-                 std::span<const double* const> gathered_fields = {});
+                 std::span<const double* const> gathered_fields = {}, const std::uint8_t* rigid_body = nullptr);
 
 /// A block of sweep_pairs_once(): consecutive particles of the cell order, each with the pairs
 /// it is the first of. Pairs [begin(b), end(b)) belong to particles[b] (its "row" b); per
@@ -344,13 +347,14 @@ void sweep_bands(const CellGrid& grid, SweepBands& bands, std::size_t banded_fro
 /// per pair (as by sweep_pairs); each of `shared_fields` (at most kMaxSharedFields) gets a
 /// share array per block, added to it at j after the sweep (PairOnceBlock), in its rows [0,
 /// share_rows[f]) (share_rows: one entry per shared field, each at most first_passive; empty:
-/// first_passive for all).
+/// first_passive for all). With `rigid_body`, pairs of two particles of one rigid body are left
+/// out too (as by sweep_pairs).
 /// An exception thrown by on_block is rethrown after the sweep, as by sweep_pairs (the shared
 /// fields then hold part of the shares; the scratch serves the next sweep).
 void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double radius, std::size_t first_passive,
                       const Kernel& kernel, bool relative_velocity, SweepScratch& scratch,
                       const std::function<void(const PairOnceBlock&)>& on_block,
                       std::span<const double* const> gathered_fields = {}, std::span<double* const> shared_fields = {},
-                      std::span<const std::size_t> share_rows = {});
+                      std::span<const std::size_t> share_rows = {}, const std::uint8_t* rigid_body = nullptr);
 
 }  // namespace sphlab
