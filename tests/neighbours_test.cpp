@@ -685,52 +685,60 @@ TEST_CASE("the pairs-once sweep finds every pair within the radius once, but non
 }
 
 TEST_CASE("both sweeps leave out the pairs within one rigid body and keep every other pair") {
-  for (int dimension : {2, 3}) {
-    INFO("dimension " << dimension);
-    const std::size_t n = dimension == 2 ? 3000 : 700, first_passive = n * 3 / 4;
-    const auto p = make_particles(dimension, once_points(n, dimension, 0, 1, 17));
-    const double radius = dimension == 2 ? 0.007 : 0.15;
-    const auto bodies = random_labels(p.total_count(), 3, 11);  // 0: of no rigid body
-    const auto apart = [&](std::uint32_t i, std::uint32_t j) { return bodies[i] == 0 || bodies[i] != bodies[j]; };
-    PairSet per_particle, once;
-    std::size_t left_out = 0;
-    for (const auto& [i, j] : brute_force(p, radius)) {
-      left_out += !apart(i, j);
-      if (i < p.fluid_count() && apart(i, j)) per_particle.insert({i, j});
-      if (i < j && apart(i, j) && (i < first_passive || j < first_passive)) once.insert({i, j});
-    }
-    REQUIRE(left_out > 1000);  // labels shared by neighbours: the filter has work
-    CellGrid grid;
-    grid.configure(dimension, {0, 0, 0}, once_box(dimension), radius);
-    grid.build(p, p.total_count());
-    for (const int lanes : available_compaction_lanes()) {
-      INFO("lanes " << lanes);
-      const auto [pairs, count] = pairs_once(p, grid, radius, first_passive, lanes, 0, bodies.data());
-      CHECK(count == pairs.size());
-      CHECK(pairs == once);
-      SweepScratch scratch;
-      scratch.compaction_lanes = lanes;
-      const DistanceKernel kernel;
-      PairSet found;
-      std::size_t wrong_distance = 0;
-      const auto x = p.vector_field(ParticleSet::position_names());
-      sweep_pairs(
-          grid, p, 0, p.fluid_count(), radius, kernel, false, scratch,
-          [&](const PairBlock& block) {
+  // Labels at random (neighbours of every sort everywhere), and by region along the last axis
+  // (body 1, body 2, none), whose insides have stencils of one body: their searches are skipped.
+  for (const bool regions : {false, true})
+    for (int dimension : {2, 3}) {
+      INFO("dimension " << dimension << (regions ? ", bodies by region" : ", bodies at random"));
+      const std::size_t n = dimension == 2 ? 3000 : 700, first_passive = n * 3 / 4;
+      const auto p = make_particles(dimension, once_points(n, dimension, 0, 1, 17));
+      const double radius = dimension == 2 ? 0.007 : 0.15;
+      auto bodies = random_labels(p.total_count(), 3, 11);  // 0: of no rigid body
+      if (regions) {
+        const double* last_axis = p.field(ParticleSet::position_names()[dimension - 1]);
+        for (std::size_t i = 0; i < p.total_count(); ++i)
+          bodies[i] = last_axis[i] < 0.35 ? 1 : last_axis[i] < 0.65 ? 2 : 0;
+      }
+      const auto apart = [&](std::uint32_t i, std::uint32_t j) { return bodies[i] == 0 || bodies[i] != bodies[j]; };
+      PairSet per_particle, once;
+      std::size_t left_out = 0;
+      for (const auto& [i, j] : brute_force(p, radius)) {
+        left_out += !apart(i, j);
+        if (i < p.fluid_count() && apart(i, j)) per_particle.insert({i, j});
+        if (i < j && apart(i, j) && (i < first_passive || j < first_passive)) once.insert({i, j});
+      }
+      REQUIRE(left_out > 1000);  // labels shared by neighbours: the filter has work
+      CellGrid grid;
+      grid.configure(dimension, {0, 0, 0}, once_box(dimension), radius);
+      grid.build(p, p.total_count());
+      for (const int lanes : available_compaction_lanes()) {
+        INFO("lanes " << lanes);
+        const auto [pairs, count] = pairs_once(p, grid, radius, first_passive, lanes, 0, bodies.data());
+        CHECK(count == pairs.size());
+        CHECK(pairs == once);
+        SweepScratch scratch;
+        scratch.compaction_lanes = lanes;
+        const DistanceKernel kernel;
+        PairSet found;
+        std::size_t wrong_distance = 0;
+        const auto x = p.vector_field(ParticleSet::position_names());
+        sweep_pairs(
+            grid, p, 0, p.fluid_count(), radius, kernel, false, scratch,
+            [&](const PairBlock& block) {
 #pragma omp critical(rigid_sweep_test)
-            for (std::size_t i = block.first; i < block.last; ++i)
-              for (std::uint32_t k = block.begin(i); k < block.end(i); ++k) {
-                const std::uint32_t j = block.j[k];
-                found.insert({static_cast<std::uint32_t>(i), j});
-                double r2 = 0;  // the compaction moved x_ij and r^2 with j
-                for (int d = 0; d < dimension; ++d) {
-                  wrong_distance += block.dx[d][k] != x[d][i] - x[d][j];
-                  r2 += block.dx[d][k] * block.dx[d][k];
+              for (std::size_t i = block.first; i < block.last; ++i)
+                for (std::uint32_t k = block.begin(i); k < block.end(i); ++k) {
+                  const std::uint32_t j = block.j[k];
+                  found.insert({static_cast<std::uint32_t>(i), j});
+                  double r2 = 0;  // the compaction moved x_ij and r^2 with j
+                  for (int d = 0; d < dimension; ++d) {
+                    wrong_distance += block.dx[d][k] != x[d][i] - x[d][j];
+                    r2 += block.dx[d][k] * block.dx[d][k];
+                  }
+                  wrong_distance += std::abs(block.r2[k] - r2) > 1e-15;
                 }
-                wrong_distance += std::abs(block.r2[k] - r2) > 1e-15;
-              }
-          },
-          {}, {}, bodies.data());
+            },
+            {}, {}, bodies.data());
       CHECK(found == per_particle);
       CHECK(wrong_distance == 0);
     }

@@ -480,6 +480,23 @@ std::size_t keep_pairs(SweepScratch::Arrays& a, std::size_t from, std::size_t n,
   return kept;
 }
 
+/// The rigid body (a nonzero rigid_body label) of every candidate in the rows [row_begin[r],
+/// row_end[r]) of the cell order, if they are all of one; else 0. A particle of that body whose
+/// stencil lies within these rows has no neighbour to keep, and its search is skipped (the
+/// inside of a wall, away from the fluid).
+inline std::uint8_t single_rigid_body(const std::uint32_t* sorted, const std::uint8_t* rigid_body,
+                                      std::span<const std::uint32_t> row_begin,
+                                      std::span<const std::uint32_t> row_end) {
+  std::uint8_t body = 0;
+  for (std::size_t r = 0; r < row_begin.size(); ++r)
+    for (std::uint32_t k = row_begin[r]; k < row_end[r]; ++k) {
+      const std::uint8_t label = rigid_body[sorted[k]];
+      if (label == 0 || (body != 0 && label != body)) return 0;
+      body = label;
+    }
+  return body;
+}
+
 /// Gathers the neighbours of particles [first, last) into `a`; returns the pair count. When
 /// Filtered, only neighbours j with labels[j] == wanted are kept. With rigid_body, a particle
 /// with a nonzero label keeps no neighbour of its own label (sweep_pairs).
@@ -499,10 +516,12 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
   std::array<std::uint32_t, kMaxStencilRows<D>> row_begin, row_end;
   std::size_t rows = 0, candidates = 0;
   std::uint32_t current_cell = UINT32_MAX;
+  int stencil_body = -1;  // single_rigid_body of the current cell's stencil, -1 until asked
   for (std::size_t i = first; i < last; ++i) {
     const std::uint32_t cell = grid.cell_of(i);
     if (cell != current_cell) {
       current_cell = cell;
+      stencil_body = -1;
       const StencilCell c = stencil_of(grid, cell);
       const int cy = c.cy, cz = c.cz, x_lo = c.x_lo, x_hi = c.x_hi;
       rows = 0;
@@ -514,6 +533,14 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
           row_end[rows] = start[cells_before + x_hi + 1];
           candidates += row_end[rows] - row_begin[rows];
         }
+    }
+    if (rigid_body != nullptr && rigid_body[i] != 0) {
+      if (stencil_body < 0)
+        stencil_body = single_rigid_body(order.sorted, rigid_body, {row_begin.data(), rows}, {row_end.data(), rows});
+      if (stencil_body == rigid_body[i]) {  // every candidate is of i's body
+        a.offsets[i - first + 1] = static_cast<std::uint32_t>(n);
+        continue;
+      }
     }
     double xi[3];
     for (int d = 0; d < D; ++d) xi[d] = x[d][i];
@@ -547,11 +574,13 @@ std::size_t gather_forward_block(const CellGrid& grid, std::uint32_t first, std:
   // along y, then the next planes' rows.
   std::array<std::uint32_t, kMaxStencilRows<D>> row_begin, row_end;
   std::size_t rows = 0, later_candidates = 0;  // later: in the rows after i's
-  std::uint32_t current_cell = UINT32_MAX;
+  std::uint32_t current_cell = UINT32_MAX, cell_row_begin = 0;  // where i's row of cells begins
+  int stencil_body = -1;  // single_rigid_body of the current cell's half stencil, -1 until asked
   for (std::uint32_t k = first; k < last; ++k) {
     const std::uint32_t i = sorted[k], cell = grid.cell_of(i);
     if (cell != current_cell) {
       current_cell = cell;
+      stencil_body = -1;
       const StencilCell c = stencil_of(grid, cell);
       const int cy = c.cy, cz = c.cz, x_lo = c.x_lo, x_hi = c.x_hi;
       rows = 0;
@@ -568,6 +597,17 @@ std::size_t gather_forward_block(const CellGrid& grid, std::uint32_t first, std:
       if constexpr (D == 3)
         for (int z = cz + 1; z <= std::min(cz + reach, nz - 1); ++z)
           for (int y = std::max(cy - reach, 0); y <= std::min(cy + reach, ny - 1); ++y) add_row(y, z);
+      cell_row_begin = row_begin[0];
+    }
+    if (rigid_body != nullptr && rigid_body[i] != 0) {
+      if (stencil_body < 0) {  // over i's whole row of cells: the cell's other particles' half stencils too
+        row_begin[0] = cell_row_begin;
+        stencil_body = single_rigid_body(sorted, rigid_body, {row_begin.data(), rows}, {row_end.data(), rows});
+      }
+      if (stencil_body == rigid_body[i]) {  // every candidate is of i's body
+        a.offsets[k - first + 1] = static_cast<std::uint32_t>(n);
+        continue;
+      }
     }
     row_begin[0] = k + 1;  // i's row from the particle after i (the row starts at or before i)
     const std::size_t candidates = later_candidates + (row_end[0] - row_begin[0]);
