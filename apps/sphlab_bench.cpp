@@ -842,8 +842,9 @@ int main(int argc, char** argv) {
   one->add_option("--reps", reps, "repetitions")->check(CLI::Range(1, 1000));
   long steps = 0;
   one->add_option("--steps", steps,
-                  "steps per repetition (0: about 4 million particle-steps, at least 4; the flow moves on "
-                  "with them, and with it the neighbour count)")
+                  "steps per repetition (0: about 4 million particle-steps, at least 4; where the case runs "
+                  "each pair once, each repetition first runs as many with the per-particle sweep; the flow "
+                  "moves on with them, and with it the neighbour count)")
       ->check(CLI::Range(0L, 100'000'000L));
   try {
     app.parse(argc, argv);

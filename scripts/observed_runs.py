@@ -7,9 +7,10 @@ usage: /usr/bin/python3 scripts/observed_runs.py [--t-end 0.05] [--repeats 3] [-
 Each scene runs to --t-end (its own dt); its rate is particle_steps_per_second of
 run_summary.json (setup and output included). The bench column is `sphlab-bench case
 --particles N --threads 1 --dimension D --variant V --steps S --reps 1`, S the scene's steps, so
-that both time the same stretch of flow from rest (the bench's default, about 4 million
-particle-steps, is 5000 steps at 800 particles: 0.5 s of a collapsing column, with a fifth fewer
-neighbours per particle): the paper's scheme with no observers and
+that both time the flow early on (the bench times steps S + 2 to 2 S + 2 from rest, after as
+many with the per-particle sweep; its default, about 4 million particle-steps, is 5000 steps at
+800 particles: 0.5 s of a collapsing column, with a fifth fewer neighbours per particle): the
+paper's scheme with no observers and
 the scene's boundary treatment where the bench has it (V = solver for ghost walls,
 solver_dynamic_particles, solver_modified_dynamic, solver_generalised_wall), in the bench's
 tank (its own wall particles). Other differences of scheme (delta+ SPH, shifting) remain in the

@@ -108,7 +108,7 @@ TEST_CASE("DBC's wall rows leave out pairs within one body: the continuity sum o
         sum += mass[j] / rho[j] * ((vx[w] - vx[j]) * dx + (vy[w] - vy[j]) * dy) * s->kernel().gradient_factor(r);
       }
       const double expected = rho[w] * sum;  // paper eq. 18
-      CHECK(drho[w] == Approx(expected).margin(1e-12 * std::abs(expected) + 1e-12));
+      CHECK(drho[w] == Approx(expected).epsilon(1e-12).margin(1e-12));
       checked += std::abs(expected) > 1e-6;
       by_the_other_body_only += other_body_near && !fluid_near && std::abs(expected) > 1e-6;
     }

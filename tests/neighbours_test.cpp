@@ -623,9 +623,16 @@ std::vector<std::array<double, 3>> once_points(std::size_t n, int dimension, dou
 
 /// The pairs of sweep_pairs_once, each as (smaller index, larger index), and how many times
 /// they came (a set counts each once); checks x_ij, r^2 and W per pair as sweep_rows does.
+/// Rows of a sweep whose search was skipped (SweepScratch::Arrays::searches_skipped).
+std::size_t searches_skipped(const SweepScratch& scratch) {
+  std::size_t skipped = 0;
+  for (const auto& a : scratch.per_thread) skipped += a.searches_skipped;
+  return skipped;
+}
+
 std::pair<PairSet, std::size_t> pairs_once(const ParticleSet& p, const CellGrid& grid, double radius,
                                            std::size_t first_passive, int lanes, std::size_t banded_from,
-                                           const std::uint8_t* rigid_body = nullptr) {
+                                           const std::uint8_t* rigid_body = nullptr, std::size_t* skipped = nullptr) {
   SweepScratch scratch;
   scratch.compaction_lanes = lanes;
   scratch.banded_from = banded_from;
@@ -650,6 +657,7 @@ std::pair<PairSet, std::size_t> pairs_once(const ParticleSet& p, const CellGrid&
       },
       {}, {}, {}, rigid_body);
   CHECK(bad_values == 0);
+  if (skipped != nullptr) *skipped = searches_skipped(scratch);
   return {pairs, count};
 }
 
@@ -713,9 +721,11 @@ TEST_CASE("both sweeps leave out the pairs within one rigid body and keep every 
       grid.build(p, p.total_count());
       for (const int lanes : available_compaction_lanes()) {
         INFO("lanes " << lanes);
-        const auto [pairs, count] = pairs_once(p, grid, radius, first_passive, lanes, 0, bodies.data());
+        std::size_t skipped_once = 0;
+        const auto [pairs, count] = pairs_once(p, grid, radius, first_passive, lanes, 0, bodies.data(), &skipped_once);
         CHECK(count == pairs.size());
         CHECK(pairs == once);
+        if (regions) CHECK(skipped_once > n / 10);  // the regions' insides
         SweepScratch scratch;
         scratch.compaction_lanes = lanes;
         const DistanceKernel kernel;
@@ -741,6 +751,7 @@ TEST_CASE("both sweeps leave out the pairs within one rigid body and keep every 
             {}, {}, bodies.data());
       CHECK(found == per_particle);
       CHECK(wrong_distance == 0);
+      if (regions) CHECK(searches_skipped(scratch) > n / 10);
     }
   }
 }

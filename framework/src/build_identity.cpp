@@ -14,14 +14,15 @@ namespace sphlab {
 namespace {
 
 /// The descriptor of the NT_GNU_BUILD_ID note in a PT_NOTE segment of a loaded object, in hex
-/// ("" if it has none). Notes are aligned to the segment's alignment (4, or 8 for some).
+/// ("" if it has none). A note's descriptor and the next note start at the segment's alignment
+/// (4, or 8 for some) from the segment's start, as glibc reads them (ELF_NOTE_DESC_OFFSET).
 std::string build_id_in(const char* notes, std::size_t size, std::size_t alignment) {
   const auto aligned = [alignment](std::size_t n) { return (n + alignment - 1) / alignment * alignment; };
   std::size_t offset = 0;
   while (offset + sizeof(ElfW(Nhdr)) <= size) {
     ElfW(Nhdr) note;
     std::memcpy(&note, notes + offset, sizeof note);
-    const std::size_t name_at = offset + sizeof note, desc_at = name_at + aligned(note.n_namesz);
+    const std::size_t name_at = offset + sizeof note, desc_at = aligned(name_at + note.n_namesz);
     if (desc_at + note.n_descsz > size) break;
     if (note.n_type == NT_GNU_BUILD_ID && note.n_namesz == 4 && std::memcmp(notes + name_at, "GNU", 4) == 0) {
       std::string hex;
@@ -29,7 +30,7 @@ std::string build_id_in(const char* notes, std::size_t size, std::size_t alignme
         hex += fmt::format("{:02x}", static_cast<unsigned char>(notes[desc_at + k]));
       return hex;
     }
-    offset = desc_at + aligned(note.n_descsz);
+    offset = aligned(desc_at + note.n_descsz);
   }
   return "";
 }

@@ -539,6 +539,7 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
         stencil_body = single_rigid_body(order.sorted, rigid_body, {row_begin.data(), rows}, {row_end.data(), rows});
       if (stencil_body == rigid_body[i]) {  // every candidate is of i's body
         a.offsets[i - first + 1] = static_cast<std::uint32_t>(n);
+        ++a.searches_skipped;
         continue;
       }
     }
@@ -597,7 +598,8 @@ std::size_t gather_forward_block(const CellGrid& grid, std::uint32_t first, std:
       if constexpr (D == 3)
         for (int z = cz + 1; z <= std::min(cz + reach, nz - 1); ++z)
           for (int y = std::max(cy - reach, 0); y <= std::min(cy + reach, ny - 1); ++y) add_row(y, z);
-      cell_row_begin = row_begin[0];
+      cell_row_begin =
+          start[current_cell];  // i's cell: the first particle of the row's half that any of its particles searches
     }
     if (rigid_body != nullptr && rigid_body[i] != 0) {
       if (stencil_body < 0) {  // over i's whole row of cells: the cell's other particles' half stencils too
@@ -606,6 +608,7 @@ std::size_t gather_forward_block(const CellGrid& grid, std::uint32_t first, std:
       }
       if (stencil_body == rigid_body[i]) {  // every candidate is of i's body
         a.offsets[k - first + 1] = static_cast<std::uint32_t>(n);
+        ++a.searches_skipped;
         continue;
       }
     }

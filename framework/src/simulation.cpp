@@ -282,7 +282,7 @@ void Simulation::refresh() {
   grid_.build(p, p.total_count(), order_keys_.data());
   phase_times_.binning += seconds_since(t);
   state_changed_ = false;
-  rigid_body_labels_current_ = false;
+  rigid_labels_current_ = false;
 }
 
 IntegratedState Simulation::state() {
@@ -336,26 +336,33 @@ bool Simulation::acts_on_walls(const PairTerm& term) const {
   return boundary_ && boundary_->wall_particles().layers > 0 && term.acts_on(Kind::wall, layout_);
 }
 
-const std::uint8_t* Simulation::rigid_bodies(std::span<const PairTerm* const> wall_terms) {
+const std::uint8_t* Simulation::rigid_body_labels(std::span<const PairTerm* const> wall_terms) {
   if (wall_terms.empty() || particles_.wall_count() == 0 ||
       !std::all_of(wall_terms.begin(), wall_terms.end(),
                    [](const PairTerm* term) { return term->vanishes_within_rigid_bodies(); }))
     return nullptr;
-  if (!rigid_body_labels_current_) {
+  if (!rigid_labels_current_) {
     const ParticleSet& p = particles_;
     const std::size_t fluid = p.fluid_count(), persistent = p.persistent_count(), total = p.total_count();
     const double* body = p.field("body");
+    const std::uint8_t* role = p.kind();
     const auto label = [&](std::size_t source) {
       return source >= fluid && source < persistent ? static_cast<std::uint8_t>(1 + body[source]) : std::uint8_t{0};
     };
-    rigid_body_labels_.resize(total);
-    for (std::size_t j = 0; j < persistent; ++j) rigid_body_labels_[j] = label(j);
-    // A halo is of its source's body (a periodic image of a wall particle); remote ones
-    // (kRemoteSource) and mirror ghosts (of fluid) of none.
-    for (std::size_t j = persistent; j < total; ++j) rigid_body_labels_[j] = label(p.halo_source()[j - persistent]);
-    rigid_body_labels_current_ = true;
+    rigid_labels_.resize(total);
+    for (std::size_t j = 0; j < persistent; ++j) rigid_labels_[j] = label(j);
+    // A halo is of its source's body (a periodic image of a wall particle), another rank's of
+    // the body it brought (so that a pair is left out on any rank count as in one process);
+    // with wall particles there are no mirror ghosts, so a remote wall-role halo is a wall particle.
+    for (std::size_t j = persistent; j < total; ++j) {
+      const std::size_t source = p.halo_source()[j - persistent];
+      rigid_labels_[j] = source != ParticleSet::kRemoteSource               ? label(source)
+                         : role[j] == static_cast<std::uint8_t>(Kind::wall) ? static_cast<std::uint8_t>(1 + body[j])
+                                                                            : std::uint8_t{0};
+    }
+    rigid_labels_current_ = true;
   }
-  return rigid_body_labels_.data();
+  return rigid_labels_.data();
 }
 
 std::string Simulation::pairs_once_obstacle(int stage) const {
@@ -473,7 +480,7 @@ void Simulation::sweep_once(const std::vector<PairTerm*>& terms) {
           terms[t]->accumulate_once(fluid_rows);
         }
       },
-      gathered, shared, share_rows, rigid_bodies(wall_terms_));
+      gathered, shared, share_rows, rigid_body_labels(wall_terms_));
 }
 
 void Simulation::sweep_kind(Kind kind, const std::vector<PairTerm*>& terms, SourceFilter source) {
@@ -515,7 +522,7 @@ void Simulation::sweep_kind(Kind kind, const std::vector<PairTerm*>& terms, Sour
       [&](const PairBlock& block) {
         for (const PairTerm* term : acting) term->accumulate(block);
       },
-      source, gathered, kind == Kind::wall ? rigid_bodies(acting) : nullptr);
+      source, gathered, kind == Kind::wall ? rigid_body_labels(acting) : nullptr);
 }
 
 void Simulation::run_stage(SweepStage stage) {

@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <fstream>
 
 #include "simulation_monitor.hpp"
@@ -111,8 +112,10 @@ json Simulation::read_checkpoint() {
   // A checkpoint of another build resumes (the format is the version's), but the run is then
   // not one build's: said here and in run_summary.json's "builds".
   const std::string this_build = builds_.back();
-  builds_ = header.contains("builds") && header["builds"].is_array() ? header["builds"].get<std::vector<std::string>>()
-                                                                     : std::vector<std::string>{"unrecorded"};
+  const json& recorded = header.contains("builds") ? header["builds"] : json();
+  const bool listed = recorded.is_array() && std::all_of(recorded.begin(), recorded.end(),
+                                                         [](const json& build) { return build.is_string(); });
+  builds_ = listed ? recorded.get<std::vector<std::string>>() : std::vector<std::string>{"unrecorded"};
   if (builds_.empty() || builds_.back() != this_build) {
     if (communicator_.rank() == 0)
       spdlog::warn(

@@ -18,7 +18,10 @@ struct LoadedObject {
 std::vector<LoadedObject> loaded_objects();
 
 /// 16 hex digits over the build IDs of loaded_objects(), in an order of their own (the load
-/// order does not enter), not their paths: moving a build elsewhere keeps its identity.
+/// order does not enter), not their paths: moving a build elsewhere keeps its identity, unless
+/// an object has no build ID (its size and mtime then count, and a copy changes them). The
+/// system's libraries count too: an update of the C or maths library is another build (it can
+/// change results).
 std::string build_identity();
 
 }  // namespace sphlab

@@ -186,6 +186,9 @@ struct SweepScratch {
     ScratchArray<double*> at_i_pointers;
     /// Where each gathered value goes: v_ij's components (when asked for), then the fields.
     ScratchArray<double*> value_targets;
+    /// Rows whose search the sweeps skipped since the scratch was made: particles of a rigid
+    /// body whose stencil holds only their body's particles (`rigid_body`).
+    std::size_t searches_skipped = 0;
   };
   std::vector<Arrays> per_thread;
   /// The values a sweep gathers per pair of every binned particle, interleaved: one record of

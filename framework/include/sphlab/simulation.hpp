@@ -112,11 +112,11 @@ class Simulation : private Stepper {
   std::string pairs_once_obstacle(int stage) const;
   /// Whether the scene has wall particles and `term` acts on them (writes their rows).
   bool acts_on_walls(const PairTerm& term) const;
-  /// The rigid_body labels of a sweep (sweep_pairs) whose terms acting on wall particles are
-  /// `wall_terms`: null unless there are some and the pair value of each vanishes within rigid
-  /// bodies; else body + 1 of every wall particle and of every local halo of one, 0 for the
-  /// rest (fluid, mirror ghosts, other ranks' particles), built once per refresh.
-  const std::uint8_t* rigid_bodies(std::span<const PairTerm* const> wall_terms);
+  /// The rigid_body labels of a sweep (sweep_pairs, sweep_pairs_once) whose terms acting on
+  /// wall particles are `wall_terms`: null unless there are some and the pair value of each
+  /// vanishes within rigid bodies; else body + 1 of every wall particle and of every halo of
+  /// one (periodic images, other ranks' wall particles), 0 for the rest, built once per refresh.
+  const std::uint8_t* rigid_body_labels(std::span<const PairTerm* const> wall_terms);
   /// Each stage's sweep each pair once where it can run (once), else per particle.
   void choose_pair_sweeps(bool once);
   /// The rate terms of one stage (sweep()), then their provided fields copied to the halos.
@@ -290,8 +290,8 @@ class Simulation : private Stepper {
   std::array<double, 3> boundary_force_{0, 0, 0};
   std::vector<BodyLoad> body_loads_;
   std::vector<std::uint8_t> body_labels_;  ///< scratch of compute_boundary_force(): body + 1 of wall-role particles
-  std::vector<std::uint8_t> rigid_body_labels_;  ///< rigid_bodies(), of the last refresh
-  bool rigid_body_labels_current_ = false;
+  std::vector<std::uint8_t> rigid_labels_;  ///< rigid_body_labels(), of the last refresh
+  bool rigid_labels_current_ = false;
   std::vector<const PairTerm*> wall_terms_;       ///< scratch of sweep_once(): its terms acting on walls
   std::vector<std::vector<double>> saved_rates_;  ///< scratch of compute_boundary_force()
   bool state_changed_ = true;                     ///< the state may differ from the last refresh
