@@ -575,7 +575,7 @@ std::size_t gather_forward_block(const CellGrid& grid, std::uint32_t first, std:
   // along y, then the next planes' rows.
   std::array<std::uint32_t, kMaxStencilRows<D>> row_begin, row_end;
   std::size_t rows = 0, later_candidates = 0;  // later: in the rows after i's
-  std::uint32_t current_cell = UINT32_MAX, cell_row_begin = 0;  // where i's row of cells begins
+  std::uint32_t current_cell = UINT32_MAX, cell_first = 0;  // the current cell's first position
   int stencil_body = -1;  // single_rigid_body of the current cell's half stencil, -1 until asked
   for (std::uint32_t k = first; k < last; ++k) {
     const std::uint32_t i = sorted[k], cell = grid.cell_of(i);
@@ -598,12 +598,11 @@ std::size_t gather_forward_block(const CellGrid& grid, std::uint32_t first, std:
       if constexpr (D == 3)
         for (int z = cz + 1; z <= std::min(cz + reach, nz - 1); ++z)
           for (int y = std::max(cy - reach, 0); y <= std::min(cy + reach, ny - 1); ++y) add_row(y, z);
-      cell_row_begin =
-          start[current_cell];  // i's cell: the first particle of the row's half that any of its particles searches
+      cell_first = start[current_cell];
     }
     if (rigid_body != nullptr && rigid_body[i] != 0) {
-      if (stencil_body < 0) {  // over i's whole row of cells: the cell's other particles' half stencils too
-        row_begin[0] = cell_row_begin;
+      if (stencil_body < 0) {  // from the cell's first particle: every half stencil of the cell's particles
+        row_begin[0] = cell_first;
         stencil_body = single_rigid_body(sorted, rigid_body, {row_begin.data(), rows}, {row_end.data(), rows});
       }
       if (stencil_body == rigid_body[i]) {  // every candidate is of i's body
