@@ -102,9 +102,11 @@ TEST_CASE("mpi: the hydrostatic tank on 1-4 ranks gives the particles of one pro
 
 TEST_CASE("mpi: the 3D dam break with a box, wall particles, on 1-4 ranks gives the particles of one process",
           "[mpi]") {
+  // Snapshots every 0.02 s (the scene's 0.05 would leave only the initial frame to compare).
   check_ranks_match_one_process("dam_break_3d_box_obstacle.json",
                                 "--set run.t_end=0.04 --set output.interval=0.02 --set fluid.0.spacing=0.1 "
-                                "--set 'fluid.0.max=[3.22,0.6,1.0]'",
+                                "--set 'fluid.0.max=[3.22,0.6,1.0]' --set 'models.observers=[\"mean_density\","
+                                "\"energy\",{\"type\":\"snapshots\",\"every\":0.02}]'",
                                 {"energy.csv", "mean_density.csv"});
 }
 
