@@ -5,7 +5,7 @@ set -euo pipefail
 if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then sed -n '2,/^[^#]/s/^# \{0,1\}//p' "$0"; exit 0; fi
 cd "$(dirname "$0")/.."
 
-packages=(cmake g++ make python3 nlohmann-json3-dev libspdlog-dev libfmt-dev libeigen3-dev libcli11-dev catch2 libopenmpi-dev openmpi-bin "$@")
+packages=(cmake g++ make binutils python3 nlohmann-json3-dev libspdlog-dev libfmt-dev libeigen3-dev libcli11-dev catch2 libopenmpi-dev openmpi-bin "$@")
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

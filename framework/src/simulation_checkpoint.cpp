@@ -113,15 +113,16 @@ json Simulation::read_checkpoint() {
   // not one build's: said here and in run_summary.json's "builds".
   const std::string this_build = builds_.back();
   const json& recorded = header.contains("builds") ? header["builds"] : json();
-  const bool listed = recorded.is_array() && std::all_of(recorded.begin(), recorded.end(),
-                                                         [](const json& build) { return build.is_string(); });
+  const bool listed =
+      recorded.is_array() && !recorded.empty() &&
+      std::all_of(recorded.begin(), recorded.end(), [](const json& build) { return build.is_string(); });
   builds_ = listed ? recorded.get<std::vector<std::string>>() : std::vector<std::string>{"unrecorded"};
-  if (builds_.empty() || builds_.back() != this_build) {
+  if (builds_.back() != this_build) {
     if (communicator_.rank() == 0)
       spdlog::warn(
           "this run was begun by another build of sphlab ({}); this build ({}) continues it, so its results "
           "are not one build's (run_summary.json: builds)",
-          builds_.empty() ? "unrecorded" : builds_.back(), this_build);
+          builds_.back(), this_build);
     builds_.push_back(this_build);
   }
   if (decomposition_) decomposition_->set_cuts(header["cuts"].get<std::vector<int>>());
