@@ -12,10 +12,11 @@
 // Variants: "solver" (no trackers, no observers), "solver_verlet" (the same with the Verlet
 // integrator: one rate evaluation per step, as DualSPHysics' Verlet), "solver_dynamic_particles",
 // "solver_modified_dynamic" and "solver_generalised_wall" (wall particles in place of the ghost
-// walls), "paper" (+ free-surface tracker and four observers every 10 steps), "paper_no_xsph",
-// "paper_no_tracker", "paper_no_observers".
-// Times are medians over repetitions (the observed run of a "paper" variant is timed once);
-// particle-steps count fluid particles only.
+// walls), "solver_delta_plus" (the delta+ SPH composition of scenes/taylor_green_delta_plus.json:
+// kernel gradient correction in the pressure gradient, delta-SPH diffusion, delta-plus shifting,
+// laminar viscosity in place of alpha and XSPH), "paper" (+ free-surface tracker and four observers every 10 steps),
+// "paper_no_xsph", "paper_no_tracker", "paper_no_observers". Times are medians over repetitions (the observed run of a
+// "paper" variant is timed once); particle-steps count fluid particles only.
 #include <fmt/format.h>
 #include <omp.h>
 #include <spdlog/spdlog.h>
@@ -102,13 +103,19 @@ json bench_scene(std::size_t particles, int dimension, const std::string& varian
   }
   json& models = scene["models"];
   if (variant == "solver" || variant == "solver_verlet" || variant == "solver_dynamic_particles" ||
-      variant == "solver_modified_dynamic" || variant == "solver_generalised_wall") {
+      variant == "solver_modified_dynamic" || variant == "solver_generalised_wall" || variant == "solver_delta_plus") {
     models["trackers"] = json::array();
     models["observers"] = json::array();
     if (variant == "solver_verlet") models["integrator"] = "verlet";
     if (variant == "solver_dynamic_particles") models["boundary"] = "dynamic_particles";
     if (variant == "solver_modified_dynamic") models["boundary"] = "modified_dynamic";
     if (variant == "solver_generalised_wall") models["boundary"] = "generalised_wall";
+    if (variant == "solver_delta_plus") {
+      models["corrections"] = {"kernel_gradient_correction", {{"type", "particle_shifting"}, {"form", "delta_plus"}}};
+      models["density_diffusion"] = {{{"type", "delta_sph"}, {"delta", 0.1}}};
+      models["pressure_gradient"] = {{"type", "symmetric"}, {"corrected_gradient", true}};
+      models["viscosity"] = {{{"type", "laminar"}, {"nu", 1e-6}}};
+    }
   } else if (variant == "paper_no_xsph") {
     models["viscosity"].erase(1);
   } else if (variant == "paper_no_tracker") {
@@ -118,7 +125,7 @@ json bench_scene(std::size_t particles, int dimension, const std::string& varian
   } else if (variant != "paper") {
     throw InputError("--variant", "unknown variant '" + variant + "'",
                      "use solver, solver_verlet, solver_dynamic_particles, solver_modified_dynamic, "
-                     "solver_generalised_wall, paper, "
+                     "solver_generalised_wall, solver_delta_plus, paper, "
                      "paper_no_xsph, paper_no_tracker or paper_no_observers");
   }
   return scene;
@@ -479,7 +486,9 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
   candidates /= static_cast<double>(n);
 
   // Composed (per particle and each pair once) against hand-fused (2D, per particle) and
-  // hand-written pairs-once rate evaluations on the same state.
+  // hand-written pairs-once rate evaluations on the same state (those of the paper's terms:
+  // none for delta+ SPH).
+  const bool hand_written = variant != "solver_delta_plus";
   double composed_eval = 0, fused_eval = 0, fused_difference = -1, pairs_once_eval = 0, pairs_once_difference = -1;
   double composed_once_eval = 0, composed_once_difference = -1;
   if (variant != "paper_no_xsph") {
@@ -500,6 +509,7 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
         composed_once_times.push_back(wall_seconds() - t);
         if (k == 0) composed_once_difference = relative_difference(composed_rates, rate_fields(simulation.particles()));
       }
+      if (!hand_written) continue;
       if (dimension == 2) {
         if (k == 0) poison_rates(simulation.particles());
         t = wall_seconds();
@@ -520,7 +530,7 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
     pairs_once_eval = median(pairs_once_times);
     if (once) composed_once_eval = median(composed_once_times);
     simulation.select_pair_sweep(once);
-    if (dimension == 2) {
+    if (dimension == 2 && hand_written) {
       fused_eval = median(fused_times);
       fused_difference = relative_difference(composed_rates, fused_rates);
     }

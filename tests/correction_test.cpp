@@ -78,6 +78,53 @@ TEST_CASE("fields a stage provides reach the periodic images before the next sta
   }
 }
 
+TEST_CASE("the correction's sums each pair once give the per-particle L_i and lambda_i (2D, 3D, wall particles)") {
+  json periodic_3d = periodic_scene();
+  periodic_3d["dimension"] = 3;
+  periodic_3d["domain"] = {
+      {"min", {0, 0, 0}}, {"max", {0.4, 0.4, 0.4}}, {"walls", json::array()}, {"periodic", {"x", "y", "z"}}};
+  periodic_3d["fluid"][0]["min"] = {0, 0, 0};
+  periodic_3d["fluid"][0]["max"] = {0.4, 0.4, 0.4};
+  periodic_3d["material"]["gravity"] = {0, 0, 0};
+  json walls = test::small_scene();  // DBC: the correction acts on the wall particles too
+  walls["models"]["boundary"] = "dynamic_particles";
+  walls["models"]["corrections"] = {"kernel_gradient_correction"};
+  walls["models"]["pressure_gradient"] = {{"type", "symmetric"}, {"corrected_gradient", true}};
+  for (const json& raw : {periodic_scene(), periodic_3d, walls}) {
+    std::vector<std::vector<double>> fields[2];
+    for (const char* sweep : {"per_particle", "auto"}) {
+      json scene = raw;
+      scene["run"]["pair_sweep"] = sweep;
+      auto s = test::make_simulation(scene);
+      CHECK(s->pairs_once(SweepStage::correction) == (std::string(sweep) == "auto"));
+      std::mt19937 random(3);  // the same disorder in both runs
+      std::uniform_real_distribution<double> offset(-0.2, 0.2);
+      ParticleSet& p = s->particles();
+      for (int d = 0; d < p.dimension(); ++d)
+        for (std::size_t i = 0; i < p.fluid_count(); ++i)
+          p.field(ParticleSet::position_names()[d])[i] += offset(random) * s->context().spacing;
+      s->refresh();
+      s->compute_rates();
+      auto& kept = fields[std::string(sweep) == "auto"];
+      for (const std::string& name : ParticleSet::matrix_component_names("kgc_L"))
+        if (p.has_field(name)) kept.emplace_back(p.field(name), p.field(name) + p.persistent_count());
+      kept.emplace_back(p.field("kgc_lambda"), p.field("kgc_lambda") + p.persistent_count());
+    }
+    INFO(raw["name"] << " in " << raw["dimension"] << "D");
+    REQUIRE(fields[0].size() == fields[1].size());
+    for (std::size_t f = 0; f < fields[0].size(); ++f) {
+      double largest = 0, difference = 0;
+      for (std::size_t i = 0; i < fields[0][f].size(); ++i) {
+        largest = std::max(largest, std::abs(fields[0][f][i]));
+        difference = std::max(difference, std::abs(fields[1][f][i] - fields[0][f][i]));
+      }
+      INFO("component " << f << ": " << difference << " of " << largest);
+      CHECK(largest > 0);
+      CHECK(difference <= 1e-12 * largest);
+    }
+  }
+}
+
 TEST_CASE("at a free surface the correction falls back to the plain gradient") {
   json scene = test::small_scene();
   scene["models"]["corrections"] = {"kernel_gradient_correction"};

@@ -82,3 +82,24 @@ TEST_CASE("weighted_sum and weighted_total equal the sums over each row, whateve
     }
   }
 }
+
+TEST_CASE("weighted_outer_sum equals the sum of w c c^T over each row, whatever its length") {
+  for (unsigned seed : {4u, 5u}) {
+    SyntheticBlock s(seed);
+    const PairBlock& block = s.block;
+    for (std::size_t i = block.first; i < block.last; ++i) {
+      const std::uint32_t begin = block.begin(i), end = block.end(i);
+      const auto weight = [&](std::uint32_t k) { return s.field[block.j[k]] * block.F[k]; };
+      Matrix<2> expected = Matrix<2>::Zero();
+      for (std::uint32_t k = begin; k < end; ++k) {
+        const Vector<2> c(s.dx[k], s.dy[k]);
+        expected += weight(k) * c * c.transpose();
+      }
+      const Matrix<2> sum = weighted_outer_sum<2>(block, block.dx, begin, end, weight);
+      INFO("row " << i << " of " << end - begin << " pairs");
+      for (int a = 0; a < 2; ++a)
+        for (int b = 0; b < 2; ++b) CHECK(sum(a, b) == Approx(expected(a, b)).margin(1e-14));
+      CHECK(sum(0, 1) == sum(1, 0));
+    }
+  }
+}

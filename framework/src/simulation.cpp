@@ -530,6 +530,8 @@ void Simulation::run_stage(SweepStage stage) {
     sweep_once(rate_stages_[static_cast<int>(stage)]);
   else
     sweep(rate_stages_[static_cast<int>(stage)]);
+  for (const PairTerm* term : rate_stages_[static_cast<int>(stage)])
+    term->finish_sweep(SweepView{particles_, *kernel_, *eos_, grid_, dt_});
   // What the stage wrote on the persistent particles, later stages read of halo neighbours.
   const auto& provided = provided_fields_[static_cast<int>(stage)];
   for (const auto& field : provided) particles_.copy_to_halos(field);

@@ -30,6 +30,7 @@ class ParticleShifting : public PositionCorrectionTerm {
         reference_speed_(context.v_max),
         spacing_(context.spacing) {}
   bool needs_relative_velocity() const override { return true; }
+  std::vector<std::string> neighbour_fields() const override { return {"volume"}; }
   std::vector<std::string> reads() const override {
     return delta_plus_ ? std::vector<std::string>{"kgc_L", "kgc_lambda"} : std::vector<std::string>{};
   }
@@ -47,15 +48,16 @@ class ParticleShifting : public PositionCorrectionTerm {
   }
   void accumulate(const PairBlock& block) const override {
     const PairFields& f = fields_;
-    const double *volume = f.volume, *rho = f.rho, *W = block.W, *F = block.F;
+    const double *volume_j = block.at_neighbours(f.volume), *rho = f.rho, *W = block.W, *F = block.F;
     const std::uint32_t* jj = block.j;
+    const double inverse_W_dx = inverse_W_dx_, tensile = tensile_;
+    const int tensile_power = tensile_power_;
     for_each_particle(block, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
       constexpr int D = decltype(dim)::value;
       const Vector<D> grad_C = weighted_sum<D>(block, block.dx, begin, end, [&](std::uint32_t k) {
-        const double ratio = W[k] * inverse_W_dx_;
-        double power = 1.0;  // (W_ij / W(dx))^n
-        for (int q = 0; q < tensile_power_; ++q) power *= ratio;
-        return volume[jj[k]] * (1.0 + tensile_ * power) * F[k];
+        double power = 1.0, base = W[k] * inverse_W_dx;  // (W_ij / W(dx))^n, by the bits of n <= 16
+        for (int bit = 0; bit < 5; ++bit, base *= base) power *= (tensile_power >> bit & 1) != 0 ? base : 1.0;
+        return volume_j[k] * (1.0 + tensile * power) * F[k];
       });
       const double speed = delta_plus_ ? reference_speed_ : row<D>(f.v, i).norm();
       Vector<D> shift = -coefficient_ * speed * grad_C;
@@ -65,7 +67,7 @@ class ParticleShifting : public PositionCorrectionTerm {
       Matrix<D> grad_v = Matrix<D>::Zero();  // (grad v)_ab = d v_a / d x_b
       Vector<D> grad_rho = Vector<D>::Zero();
       for (std::uint32_t k = begin; k < end; ++k) {  // v_j - v_i = -v_ij, grad W = F x_ij
-        const double w = volume[jj[k]] * F[k];
+        const double w = volume_j[k] * F[k];
         const Vector<D> x_ij = row<D>(block.dx, k);
         grad_v.noalias() -= w * row<D>(block.dv, k) * x_ij.transpose();
         grad_rho += w * (rho[jj[k]] - rho[i]) * x_ij;
@@ -82,11 +84,10 @@ class ParticleShifting : public PositionCorrectionTerm {
     const double lambda_i = lambda_[i];
     if (lambda_i > 0.75) return shift;
     if (lambda_i < 0.4) return Vector<D>::Zero();
-    const double *volume = fields_.volume, *F = block.F;
+    const double *volume_j = block.at_neighbours(fields_.volume), *F = block.F;
     const Vector<D> grad_lambda =
         matrix_row<D>(L_, i) * weighted_sum<D>(block, block.dx, begin, end, [&](std::uint32_t k) {
-          const std::uint32_t j = block.j[k];
-          return (lambda_[j] - lambda_i) * volume[j] * F[k];
+          return (lambda_[block.j[k]] - lambda_i) * volume_j[k] * F[k];
         });
     const double norm = grad_lambda.norm();
     if (!(norm > 0)) return shift;

@@ -44,19 +44,19 @@ class DeltaSph : public PairTerm {
   void prepare(const SweepView& view) override {
     fields_ = PairFields(view.particles);
     drho_ = view.particles.field("drho");
-    kind_ = view.particles.kind();
     if (fourtakas_) {
       double* fluid = view.particles.field("fluid_role");
+      const std::uint8_t* kind = view.particles.kind();
       const auto n = static_cast<std::ptrdiff_t>(view.particles.total_count());
 #pragma omp parallel for schedule(static)
-      for (std::ptrdiff_t i = 0; i < n; ++i) fluid[i] = kind_[i] == static_cast<std::uint8_t>(Kind::fluid) ? 1.0 : 0.0;
+      for (std::ptrdiff_t i = 0; i < n; ++i) fluid[i] = kind[i] == static_cast<std::uint8_t>(Kind::fluid) ? 1.0 : 0.0;
       fluid_ = fluid;
     }
     if (antuono_)
       gradient_ = std::as_const(view.particles).vector_field(ParticleSet::vector_component_names("grad_rho"));
   }
-  bool accumulates_pairs_once() const override { return true; }
-  std::vector<std::string> pairs_once_neighbour_fields() const override {
+  /// The same in both sweeps: rho, V, the fluid role (fourtakas) and the gradient (antuono) at j.
+  std::vector<std::string> neighbour_fields() const override {
     std::vector<std::string> names{"rho", "volume"};
     if (fourtakas_) names.push_back("fluid_role");
     if (antuono_)
@@ -64,6 +64,7 @@ class DeltaSph : public PairTerm {
         names.push_back(name);
     return names;
   }
+  bool accumulates_pairs_once() const override { return true; }
   std::vector<std::string> shared_fields(int) const override { return {"drho"}; }
   void accumulate_once(const PairOnceBlock& block) const override {
     const double *rho_i = block.at_rows(fields_.rho), *rho_j = block.at_neighbours(fields_.rho),
@@ -106,34 +107,35 @@ class DeltaSph : public PairTerm {
     });
   }
   void accumulate(const PairBlock& block) const override {
-    const double *rho = fields_.rho, *volume = fields_.volume, *r2 = block.r2, *F = block.F;
-    const std::uint32_t* jj = block.j;
+    const double *rho_j = block.at_neighbours(fields_.rho), *volume_j = block.at_neighbours(fields_.volume),
+                 *r2 = block.r2, *F = block.F;
+    const double eta2 = eta2_;
     const auto dx = block.dx;
     for_each_particle(block, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
       constexpr int D = decltype(dim)::value;
-      const double rhoi = rho[i];
-      double sum = 0;
+      const double rho_i = fields_.rho[i];
+      double sum;
       if (antuono_) {  // psi . grad W = -2 F [(rho_j - rho_i) + (g_i + g_j) . x_ij / 2]
         const Vector<D> g_i = row<D>(gradient_, i);
-        for (std::uint32_t k = begin; k < end; ++k) {
-          const std::uint32_t j = jj[k];
-          const double mean_gradient = 0.5 * (g_i + row<D>(gradient_, j)).dot(row<D>(dx, k));
-          sum -= (rho[j] - rhoi + mean_gradient) * F[k] * volume[j];
-        }
-        drho_[i] += coefficient_ * sum;
-        return;
-      }
-      for (std::uint32_t k = begin; k < end; ++k) {
-        const std::uint32_t j = jj[k];
-        double difference = rho[j] - rhoi;
-        if (fourtakas_) {
-          if (kind_[j] != static_cast<std::uint8_t>(Kind::fluid)) continue;  // fluid pairs only (images too)
-          double hydrostatic = 0;                                            // rho_j^H - rho_i^H
-          for (int d = 0; d < D; ++d) hydrostatic += hydrostatic_[d] * dx[d][k];
-          difference -= hydrostatic;
-        }
-        // psi_ij . grad_i W_ij = 2 difference (-x_ij) . F x_ij / (r^2 + eta^2)
-        sum -= difference * F[k] * r2[k] / (r2[k] + eta2_) * volume[j];
+        std::array<const double*, D> gradient_j;
+        for (int d = 0; d < D; ++d) gradient_j[d] = block.at_neighbours(gradient_[d]);
+        sum = weighted_total(block, begin, end, [&](std::uint32_t k) {
+          double mean_gradient = 0;
+          for (int d = 0; d < D; ++d) mean_gradient += (g_i[d] + gradient_j[d][k]) * dx[d][k];
+          return -(rho_j[k] - rho_i + 0.5 * mean_gradient) * F[k] * volume_j[k];
+        });
+      } else if (fourtakas_) {  // fluid pairs only (images too): fluid_j is 0 for the others
+        const double* fluid_j = block.at_neighbours(fluid_);
+        const double* hydrostatic = hydrostatic_;
+        sum = weighted_total(block, begin, end, [&](std::uint32_t k) {
+          double difference = rho_j[k] - rho_i;  // minus rho_j^H - rho_i^H
+          for (int d = 0; d < D; ++d) difference -= hydrostatic[d] * dx[d][k];
+          return -fluid_j[k] * difference * F[k] * r2[k] / (r2[k] + eta2) * volume_j[k];
+        });
+      } else {  // psi_ij . grad_i W_ij = 2 (rho_j - rho_i) (-x_ij) . F x_ij / (r^2 + eta^2)
+        sum = weighted_total(block, begin, end, [&](std::uint32_t k) {
+          return -(rho_j[k] - rho_i) * F[k] * r2[k] / (r2[k] + eta2) * volume_j[k];
+        });
       }
       drho_[i] += coefficient_ * sum;
     });
@@ -147,7 +149,6 @@ class DeltaSph : public PairTerm {
   double hydrostatic_[3];  ///< -rho0 g / c0^2: rho_j^H - rho_i^H = hydrostatic_ . x_ij
   PairFields fields_;
   double* drho_ = nullptr;
-  const std::uint8_t* kind_ = nullptr;       ///< role of every particle
   const double* fluid_ = nullptr;            ///< fluid_role (form fourtakas)
   std::array<const double*, 3> gradient_{};  ///< <grad rho> (form antuono)
 };

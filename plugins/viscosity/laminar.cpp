@@ -14,6 +14,7 @@ class Laminar : public PairTerm {
   Laminar(const Params& params, const SceneContext& context)
       : nu_(params.number("nu")), eta2_(0.01 * context.h * context.h), morris_(params.string("form") == "morris") {}
   bool needs_relative_velocity() const override { return true; }
+  std::vector<std::string> neighbour_fields() const override { return {"mass", "rho"}; }
   void prepare(const SweepView& view) override {
     fields_ = PairFields(view.particles);
     a_ = view.particles.vector_field(ParticleSet::acceleration_names());
@@ -39,15 +40,16 @@ class Laminar : public PairTerm {
     });
   }
   void accumulate(const PairBlock& block) const override {
-    const double *rho = fields_.rho, *mass = fields_.mass, *r2 = block.r2, *F = block.F;
-    const std::uint32_t* jj = block.j;
+    const double *rho_j = block.at_neighbours(fields_.rho), *mass_j = block.at_neighbours(fields_.mass), *r2 = block.r2,
+                 *F = block.F;
+    const bool morris = morris_;
+    const double nu = nu_, eta2 = eta2_;
     for_each_particle(block, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
       constexpr int D = decltype(dim)::value;
-      const double rhoi = rho[i];
+      const double rho_i = fields_.rho[i];
       const Vector<D> sum = weighted_sum<D>(block, block.dv, begin, end, [&](std::uint32_t k) {
-        const std::uint32_t j = jj[k];
-        const double density = morris_ ? (rhoi * rho[j]) / (rhoi + rho[j]) : 0.25 * (rhoi + rho[j]);
-        return mass[j] * nu_ * F[k] * r2[k] / ((r2[k] + eta2_) * density);
+        const double density = morris ? (rho_i * rho_j[k]) / (rho_i + rho_j[k]) : 0.25 * (rho_i + rho_j[k]);
+        return mass_j[k] * nu * F[k] * r2[k] / ((r2[k] + eta2) * density);
       });
       add_to_row<D>(a_, i, sum);
     });

@@ -150,6 +150,10 @@ class PairTerm : public Plugin {
   virtual void prepare(const SweepView& view) = 0;
   /// Adds the term for the block's particles; writes only their rows.
   virtual void accumulate(const PairBlock& block) const = 0;
+  /// Called once after the stage's sweep, when every row's sums are complete (each pair once,
+  /// j's shares included): turns them into the values later stages read (the kernel gradient
+  /// correction inverts its sum M_i into L_i). Nothing by default.
+  virtual void finish_sweep(const SweepView& view) const { (void)view; }
 
   // Each pair once (run.pair_sweep): a term whose pair contribution to j follows from the one
   // to i (a symmetric pair value, or grad_j W_ji = -grad_i W_ij) may offer a second form that

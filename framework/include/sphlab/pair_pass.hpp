@@ -131,6 +131,34 @@ template <int D>
   return (sum[0] + sum[1]) + (sum[2] + sum[3]);
 }
 
+/// sum over the pairs [begin, end) of w[k] c_k c_k^T, c_k the pair's vector in `components`
+/// (a symmetric matrix: its upper triangle summed, in four partial sums as lane_sum).
+template <int D>
+[[gnu::always_inline]] inline Matrix<D> lane_outer_sum(const std::array<const double*, 3>& components,
+                                                       std::uint32_t begin, std::uint32_t end, const double* w) {
+  constexpr int kEntries = D * (D + 1) / 2;
+  const std::size_t n = end - begin, full = n - n % 4;
+  const double* weights = w + begin;
+  std::array<Lanes, kEntries> sum;
+  for (int e = 0; e < kEntries; ++e) sum[e] = Lanes{0, 0, 0, 0};
+  const auto add_group = [&](std::size_t k, LaneMask keep) {
+    Lanes wk;
+    std::array<Lanes, D> c;
+    load_lanes(wk, weights + k);
+    for (int d = 0; d < D; ++d) load_lanes(c[d], components[d] + begin + k);
+    int e = 0;
+    for (int a = 0; a < D; ++a)
+      for (int b = a; b < D; ++b, ++e) sum[e] = keep ? sum[e] + wk * c[a] * c[b] : sum[e];
+  };
+  for (std::size_t k = 0; k < full; k += 4) add_group(k, LaneMask{-1, -1, -1, -1});
+  if (full < n) add_group(full, LaneMask{0, 1, 2, 3} < static_cast<std::int64_t>(n - full));
+  Matrix<D> value;
+  int e = 0;
+  for (int a = 0; a < D; ++a)
+    for (int b = a; b < D; ++b, ++e) value(a, b) = value(b, a) = (sum[e][0] + sum[e][1]) + (sum[e][2] + sum[e][3]);
+  return value;
+}
+
 /// Computes w[k] = weight(k) into block.work for the pairs [begin, end) rounded up to whole
 /// groups of four (what lane_sum and lane_total load): one vector loop without a remainder
 /// and without alias checks (omp simd). Past `end`, weight runs on the next particle's pairs
@@ -159,6 +187,14 @@ template <int D, class Weight>
 Vector<D> weighted_sum(const PairBlock& block, const std::array<const double*, 3>& components, std::uint32_t begin,
                        std::uint32_t end, Weight&& weight) {
   return lane_sum<D>(components, begin, end, pair_weights(block, begin, end, weight));
+}
+
+/// sum over the pairs [begin, end) of weight(k) c_k c_k^T, c_k the pair's vector in
+/// `components` (pair_weights, then lane_outer_sum).
+template <int D, class Weight>
+Matrix<D> weighted_outer_sum(const PairBlock& block, const std::array<const double*, 3>& components,
+                             std::uint32_t begin, std::uint32_t end, Weight&& weight) {
+  return lane_outer_sum<D>(components, begin, end, pair_weights(block, begin, end, weight));
 }
 
 /// sum over the pairs [begin, end) of weight(k) (pair_weights, then lane_total).

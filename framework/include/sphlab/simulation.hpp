@@ -188,9 +188,9 @@ class Simulation : private Stepper {
 
   /// The composed solver: each slot's plugin and parameters, and the derived values.
   json composition() const;
-  /// Whether the rate terms' sweep (SweepStage::rates) evaluates each pair once
-  /// (run.pair_sweep; docs/architecture.md).
-  bool pairs_once() const { return once_stages_[static_cast<int>(SweepStage::rates)]; }
+  /// Whether the sweep of `stage` (by default the rate terms') evaluates each pair once
+  /// (run.pair_sweep: auto runs each stage once where its terms allow; docs/architecture.md).
+  bool pairs_once(SweepStage stage = SweepStage::rates) const { return once_stages_[static_cast<int>(stage)]; }
   /// "each_pair_once", or "per_particle" with the reason where the scene asked for auto.
   std::string pair_sweep_description() const;
   /// For benchmarks: every sweep per particle (false), or each pair once where it can run
