@@ -87,6 +87,19 @@ std::map<std::string, double> once_against_per_particle(const json& raw, int ste
   return differences;
 }
 
+/// The paper's 800-particle dam break with the delta-plus SPH composition (the corrected
+/// pressure gradient, delta-SPH, laminar viscosity) and particle shifting of `form`: nine
+/// fields take shares of j in 2D.
+json delta_plus_scene(const char* form) {
+  json raw = shipped_scene("dam_break_paper_800_alpha0.06.json");
+  raw["models"]["corrections"] =
+      json::array({"kernel_gradient_correction", {{"type", "particle_shifting"}, {"form", form}}});
+  raw["models"]["density_diffusion"] = json::array({{{"type", "delta_sph"}, {"delta", 0.1}}});
+  raw["models"]["pressure_gradient"] = {{"type", "symmetric"}, {"corrected_gradient", true}};
+  raw["models"]["viscosity"] = json::array({{{"type", "laminar"}, {"nu", 1e-4}}});
+  return raw;
+}
+
 void check_agreement(const json& raw, int steps, const std::string& once_sweep = "each_pair_once",
                      double wall_speed = 0) {
   for (const auto& [name, difference] : once_against_per_particle(raw, steps, once_sweep, wall_speed)) {
@@ -118,6 +131,25 @@ TEST_CASE("each pair once gives the per-particle rates with delta-SPH in each of
     if (antuono)
       raw["models"]["corrections"] = json::array({"kernel_gradient_correction", "renormalised_density_gradient"});
     check_agreement(raw, 300, antuono ? "auto" : "each_pair_once");
+  }
+}
+
+TEST_CASE("each pair once gives the per-particle rates with the corrected pressure gradient (L_i after the sweep)") {
+  json raw = shipped_scene("dam_break_paper_800_alpha0.06.json");
+  raw["models"]["corrections"] = json::array({"kernel_gradient_correction"});
+  raw["models"]["pressure_gradient"] = {{"type", "symmetric"}, {"corrected_gradient", true}};
+  check_agreement(raw, 300);
+}
+
+TEST_CASE("each pair once gives the per-particle rates of delta-plus SPH, and with Fickian shifting") {
+  for (const char* form : {"delta_plus", "fickian"}) {
+    INFO(form);
+    const auto differences = once_against_per_particle(delta_plus_scene(form), 300, "each_pair_once");
+    REQUIRE(differences.count("vcorr_x") == 1);  // the shift is compared too
+    for (const auto& [name, difference] : differences) {
+      INFO(name << ": " << difference);
+      CHECK(difference <= 1e-12);
+    }
   }
 }
 
@@ -180,8 +212,8 @@ TEST_CASE("each pair once is bit-identical on 1 and 2 threads", "[threads]") {
   json walls = shipped_scene("dam_break_paper_800_alpha0.06.json");  // DBC: walls are rows for continuity only
   walls["models"]["boundary"] = "dynamic_particles";
   walls["models"]["density_diffusion"] = json::array({"delta_sph"});
-  for (const json& raw : {shipped_scene("dam_break_paper_800_alpha0.06.json"), walls}) {
-    INFO(raw["models"]["boundary"]);
+  for (const json& raw : {shipped_scene("dam_break_paper_800_alpha0.06.json"), walls, delta_plus_scene("delta_plus")}) {
+    INFO(raw["models"]["boundary"] << ", " << raw["models"]["corrections"]);
     std::vector<std::vector<double>> fields[2];
     for (int threads = 1; threads <= 2; ++threads) {
       const test::ScopedThreads team(threads);
@@ -197,9 +229,9 @@ TEST_CASE("each pair once is bit-identical on 1 and 2 threads", "[threads]") {
 
 TEST_CASE("auto falls back to the per-particle sweep where each pair once cannot run, each_pair_once is refused") {
   json corrected = shipped_scene("dam_break_paper_800_alpha0.06.json");
-  corrected["models"]["pressure_gradient"] = {{"type", "symmetric"}, {"corrected_gradient", true}};
+  corrected["models"]["density_rate"] = {{"type", "continuity"}, {"corrected_gradient", true}};
   corrected["models"]["corrections"] = json::array({"kernel_gradient_correction"});
-  const std::pair<json, std::string> cases[] = {{corrected, "the term at /models/pressure_gradient"}};
+  const std::pair<json, std::string> cases[] = {{corrected, "the term at /models/density_rate"}};
   for (const auto& [raw, reason] : cases) {
     INFO(reason);
     json scene = raw;

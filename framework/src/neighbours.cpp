@@ -873,9 +873,12 @@ void scatter_shares(const std::uint32_t* __restrict j, std::uint32_t pairs, doub
     for (std::size_t s = 0; s < S; ++s) shares[s][k] = 0;
 }
 
-/// scatter_shares for 1 to 8 fields.
-constexpr std::array kScatterShares{scatter_shares<1>, scatter_shares<2>, scatter_shares<3>, scatter_shares<4>,
-                                    scatter_shares<5>, scatter_shares<6>, scatter_shares<7>, scatter_shares<8>};
+/// scatter_shares for 1 to kMaxSharedFields fields.
+template <std::size_t... S>
+constexpr auto scatter_shares_table(std::index_sequence<S...>) {
+  return std::array{scatter_shares<S + 1>...};
+}
+constexpr auto kScatterShares = scatter_shares_table(std::make_index_sequence<kMaxSharedFields>{});
 
 /// Per row b of the block and pair k of it, values[s][k] = fields[s][particle of row b] for
 /// the S fields, in groups of four from the row's first pair (a group past the row's end
@@ -1165,7 +1168,7 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
   static_assert(kScatterShares.size() == kMaxSharedFields);
   if (shared_fields.size() > kMaxSharedFields)
     throw std::invalid_argument("sweep_pairs_once: more than kMaxSharedFields shared fields");
-  const std::size_t share_width = shared_fields.size() <= 4 ? 4 : 8;
+  const std::size_t share_width = (shared_fields.size() + 3) / 4 * 4;  // whole registers of four
   if (!shared_fields.empty()) scratch.share_records.resize(binned * share_width);
   if (!share_rows.empty() && share_rows.size() != shared_fields.size())
     throw std::invalid_argument("sweep_pairs_once: share_rows needs one entry per shared field");

@@ -594,11 +594,16 @@ std::array<double, 3> Simulation::compute_boundary_force() {
   const auto a = p.vector_field(ParticleSet::acceleration_names());
   const auto x = p.vector_field(ParticleSet::position_names());
   const double* mass = p.field("mass");
+  std::vector<std::string> rate_sums;  // what the rate terms sum for their finish_sweep, zeroed per body
+  for (const PairTerm* term : terms)
+    for (const std::string& name : term->accumulated_fields(D)) rate_sums.push_back(name);
   body_loads_.assign(1 + solids_.size(), BodyLoad{});
   std::array<double, 3> force{0, 0, 0};
   for (std::size_t b = 0; b < body_loads_.size(); ++b) {
     for (int d = 0; d < D; ++d) std::fill(a[d], a[d] + n, 0.0);
+    for (const std::string& name : rate_sums) std::fill_n(p.field(name), persistent, 0.0);
     sweep_kind(Kind::fluid, terms, SourceFilter{body_labels_.data(), static_cast<std::uint8_t>(b + 1)});
+    for (const PairTerm* term : terms) term->finish_sweep(SweepView{particles_, *kernel_, *eos_, grid_, dt_});
     if (b == 0) boundary_->add_forces(particles_);
     BodyLoad& load = body_loads_[b];
     for (std::size_t i = 0; i < n; ++i) {

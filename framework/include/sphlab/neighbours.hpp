@@ -320,8 +320,9 @@ struct PairOnceBlock {
   }
 };
 
-/// The most shared fields of sweep_pairs_once (one record of 8 sums per particle).
-inline constexpr std::size_t kMaxSharedFields = 8;
+/// The most shared fields of sweep_pairs_once (one record of up to 16 sums per particle, in
+/// whole registers of four).
+inline constexpr std::size_t kMaxSharedFields = 16;
 
 /// sweep_pairs_once's bands of `grid`'s strips into `bands` (a strip: the cell-order
 /// positions of one layer of cells along the last axis, y in 2D, z in 3D, whose pairs reach
