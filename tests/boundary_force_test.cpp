@@ -91,3 +91,24 @@ TEST_CASE("boundary_force observer writes the force the boundary applies, withou
   const double fy = std::stod(last.substr(last.rfind(',') + 1));
   CHECK(fy == Approx(500 * 0.4 * 9.81).epsilon(0.02));
 }
+
+TEST_CASE("the boundary force of the corrected pressure gradient holds the weight of a tank at rest") {
+  // L_i applies after the sweep (finish_sweep): the force of each body's pairs must still get it.
+  for (const bool corrected : {false, true}) {
+    std::vector<std::string> overrides = {"models.observers=[]"};
+    if (corrected) {
+      overrides.push_back("models.corrections=[\"kernel_gradient_correction\"]");
+      overrides.push_back("models.pressure_gradient={\"type\": \"symmetric\", \"corrected_gradient\": true}");
+    }
+    Simulation s(load_scene(std::string(SPHLAB_SOURCE_DIR) + "/scenes/hydrostatic_tank.json", overrides));
+    s.initialise();
+    for (int k = 0; k < 200; ++k) s.advance();
+    double mass = 0;
+    for (std::size_t i = 0; i < s.particles().fluid_count(); ++i) mass += s.particles().field("mass")[i];
+    const auto F = s.compute_boundary_force();
+    const double weight = -mass * s.context().gravity[1];
+    INFO((corrected ? "corrected" : "plain") << ": F = (" << F[0] << ", " << F[1] << "), weight " << weight);
+    CHECK(std::abs(F[1] - weight) < 0.05 * weight);
+    CHECK(std::abs(F[0]) < 0.05 * weight);
+  }
+}
