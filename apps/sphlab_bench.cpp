@@ -647,7 +647,7 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
     for (const char* v : {"solver_dynamic_particles", "solver_modified_dynamic", "solver_generalised_wall"})
       cases.push_back({s, 2, v});
   const std::size_t variant_size = quick ? 5000 : 100000;
-  for (const char* v : {"paper", "paper_no_xsph", "paper_no_tracker", "paper_no_observers"})
+  for (const char* v : {"paper", "paper_no_xsph", "paper_no_tracker", "paper_no_observers", "solver_delta_plus"})
     cases.push_back({variant_size, 2, v});
 
   const bench::MachineLimits limits = bench::measure_machine_limits();
@@ -776,8 +776,8 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
         "| {}D {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
         r["dimension"].get<int>(), r["variant"].get<std::string>(), r["particles"].get<std::size_t>(),
         ms(r["binning_s"]), ms(r["pair_sweep_s"]), ms(r["ghosts_s"]), ms(r["eos_s"]), ms(r["reorder_s"]),
-        ms(r["integration_s"]), ms(r["observers_s"]), ms(r["monitor_s"]), once ? ms(r["composed_eval_s"]) : "-",
-        fused ? ms(r["fused_eval_s"]) : "-",
+        ms(r["integration_s"]), ms(r["observers_s"]), ms(r["monitor_s"]),
+        r["composed_eval_s"].get<double>() > 0 ? ms(r["composed_eval_s"]) : "-", fused ? ms(r["fused_eval_s"]) : "-",
         fused ? fmt::format("{:.2f}", r["fused_eval_s"].get<double>() / r["composed_eval_s"].get<double>()) : "-",
         fused ? fmt::format("{:.1e}", r["fused_relative_difference"].get<double>()) : "-",
         composed_once ? ms(r["composed_once_eval_s"]) : "-",
@@ -799,7 +799,7 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
       1e9 * kPaperFlopsPerPair / limits.peak_flops_1_thread,
       1e9 * kPaperBytesPerParticle / 20.0 / limits.bandwidth_1_thread);
   for (const auto& r : rows) {
-    if (r["dimension"].get<int>() != 2) continue;
+    if (r["dimension"].get<int>() != 2 || r["variant"] == "solver_delta_plus") continue;  // another scheme's flops
     const double bytes_per_pair = kPaperBytesPerParticle / r["neighbours_per_particle"].get<double>();
     const double bound =
         1e9 * std::max(kPaperFlopsPerPair / limits.peak_flops_1_thread, bytes_per_pair / limits.bandwidth_1_thread);
