@@ -13,8 +13,9 @@ many with the per-particle sweep; its default, about 4 million particle-steps, i
 paper's scheme with no observers and
 the scene's boundary treatment where the bench has it (V = solver for ghost walls,
 solver_dynamic_particles, solver_modified_dynamic, solver_generalised_wall), in the bench's
-tank (its own wall particles), and the bench's delta+ SPH composition for scenes that shift
-their particles (V = solver_delta_plus). Other differences of scheme remain in the ratio. Scene and bench runs alternate, --repeats times each; the table gives their medians and
+tank (its own wall particles), and the bench's delta+ SPH composition for ghost-wall scenes
+that shift their particles (V = solver_delta_plus). Other differences of scheme remain in the
+ratio. Scene and bench runs alternate, --repeats times each; the table gives their medians and
 the range of the ratios of each scene-bench pair of runs. The neighbours per fluid particle are
 the scene's (the mean of run.log's counts at its start and end) and the bench's.
 """
@@ -58,7 +59,7 @@ with tempfile.TemporaryDirectory() as work:
             boundary = boundary["type"] if isinstance(boundary, dict) else boundary
             variant = variants.get(boundary, "solver")
             corrections = [c["type"] if isinstance(c, dict) else c for c in scene_json["models"].get("corrections", [])]
-            if "particle_shifting" in corrections:
+            if "particle_shifting" in corrections and boundary == "ghost_mirror":
                 variant = "solver_delta_plus"
             n = int(summary["particle_steps"] / max(1, summary["steps"]))
             case = subprocess.run([bench, "case", "--particles", str(max(n, 100)), "--threads", "1", "--reps", "1",

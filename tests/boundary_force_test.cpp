@@ -105,8 +105,13 @@ TEST_CASE("the boundary force of the corrected pressure gradient holds the weigh
     for (int k = 0; k < 200; ++k) s.advance();
     double mass = 0;
     for (std::size_t i = 0; i < s.particles().fluid_count(); ++i) mass += s.particles().field("mass")[i];
-    const auto F = s.compute_boundary_force();
+    const auto F = s.compute_boundary_force();  // after a step: the last rates were of another state
     const double weight = -mass * s.context().gravity[1];
+    if (corrected) {  // kgc_L stays that of this state: M^-1 of a symmetric M, as its halos' copies
+      const ParticleSet& p = s.particles();
+      const double *xy = p.field("kgc_L_xy"), *yx = p.field("kgc_L_yx");
+      for (std::size_t i = 0; i < p.total_count(); ++i) REQUIRE(xy[i] == yx[i]);
+    }
     INFO((corrected ? "corrected" : "plain") << ": F = (" << F[0] << ", " << F[1] << "), weight " << weight);
     CHECK(std::abs(F[1] - weight) < 0.05 * weight);
     CHECK(std::abs(F[0]) < 0.05 * weight);

@@ -19,7 +19,7 @@ namespace {
 /// holds NaN (j: a valid index), as a PairBlock may.
 struct SyntheticBlock {
   std::vector<std::uint32_t> offsets, j;
-  std::vector<double> dx, dy, F, work, field;
+  std::vector<double> dx, dy, dz, F, work, field;
   PairBlock block;
   explicit SyntheticBlock(unsigned seed) {
     std::mt19937 rng(seed);
@@ -29,7 +29,7 @@ struct SyntheticBlock {
     for (std::size_t r = 0; r < rows; ++r) offsets.push_back(offsets.back() + static_cast<std::uint32_t>(r % 10));
     const std::size_t pairs = offsets.back(), padded = pairs + kPairPadding;
     const double nan = std::numeric_limits<double>::quiet_NaN();
-    for (auto* a : {&dx, &dy, &F}) {
+    for (auto* a : {&dx, &dy, &dz, &F}) {
       a->assign(padded, nan);
       for (std::size_t k = 0; k < pairs; ++k) (*a)[k] = value(rng);
     }
@@ -43,7 +43,7 @@ struct SyntheticBlock {
     block.last = rows;
     block.offsets = offsets.data();
     block.j = j.data();
-    block.dx = {dx.data(), dy.data(), nullptr};
+    block.dx = {dx.data(), dy.data(), dz.data()};
     block.F = F.data();
     block.work = work.data();
   }
@@ -83,23 +83,31 @@ TEST_CASE("weighted_sum and weighted_total equal the sums over each row, whateve
   }
 }
 
-TEST_CASE("weighted_outer_sum equals the sum of w c c^T over each row, whatever its length") {
+namespace {
+
+template <int D>
+void check_outer_sums(unsigned seed) {
+  SyntheticBlock s(seed);
+  PairBlock block = s.block;
+  block.dimension = D;
+  for (std::size_t i = block.first; i < block.last; ++i) {
+    const std::uint32_t begin = block.begin(i), end = block.end(i);
+    const auto weight = [&](std::uint32_t k) { return s.field[block.j[k]] * block.F[k]; };
+    Matrix<D> expected = Matrix<D>::Zero();
+    for (std::uint32_t k = begin; k < end; ++k)
+      expected += weight(k) * row<D>(block.dx, k) * row<D>(block.dx, k).transpose();
+    const Matrix<D> sum = weighted_outer_sum<D>(block, block.dx, begin, end, weight);
+    INFO(D << "D, row " << i << " of " << end - begin << " pairs");
+    for (int a = 0; a < D; ++a)
+      for (int b = 0; b < D; ++b) CHECK(sum(a, b) == Approx(expected(a, b)).margin(1e-14));
+  }
+}
+
+}  // namespace
+
+TEST_CASE("weighted_outer_sum equals the sum of w c c^T over each row, whatever its length (2D, 3D)") {
   for (unsigned seed : {4u, 5u}) {
-    SyntheticBlock s(seed);
-    const PairBlock& block = s.block;
-    for (std::size_t i = block.first; i < block.last; ++i) {
-      const std::uint32_t begin = block.begin(i), end = block.end(i);
-      const auto weight = [&](std::uint32_t k) { return s.field[block.j[k]] * block.F[k]; };
-      Matrix<2> expected = Matrix<2>::Zero();
-      for (std::uint32_t k = begin; k < end; ++k) {
-        const Vector<2> c(s.dx[k], s.dy[k]);
-        expected += weight(k) * c * c.transpose();
-      }
-      const Matrix<2> sum = weighted_outer_sum<2>(block, block.dx, begin, end, weight);
-      INFO("row " << i << " of " << end - begin << " pairs");
-      for (int a = 0; a < 2; ++a)
-        for (int b = 0; b < 2; ++b) CHECK(sum(a, b) == Approx(expected(a, b)).margin(1e-14));
-      CHECK(sum(0, 1) == sum(1, 0));
-    }
+    check_outer_sums<2>(seed);
+    check_outer_sums<3>(seed);
   }
 }

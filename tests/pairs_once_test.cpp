@@ -141,10 +141,19 @@ TEST_CASE("each pair once gives the per-particle rates with the corrected pressu
   check_agreement(raw, 300);
 }
 
-TEST_CASE("each pair once gives the per-particle rates of delta-plus SPH, and with Fickian shifting") {
-  for (const char* form : {"delta_plus", "fickian"}) {
-    INFO(form);
-    const auto differences = once_against_per_particle(delta_plus_scene(form), 300, "each_pair_once");
+TEST_CASE("each pair once gives the per-particle rates of delta-plus SPH: Fickian shifting, DBC walls, 3D") {
+  json walls = delta_plus_scene("delta_plus");  // the corrections act on the wall particles too
+  walls["models"]["boundary"] = "dynamic_particles";
+  json box = delta_plus_scene("delta_plus");  // 13 fields take shares of j
+  box["dimension"] = 3;
+  box["domain"] = {
+      {"min", {0, 0, 0}}, {"max", {0.3, 0.2, 0.1}}, {"walls", {"left", "right", "bottom", "back", "front"}}};
+  box["fluid"] = {{{"min", {0, 0, 0}}, {"max", {0.1, 0.1, 0.1}}, {"spacing", 0.01}}};
+  box["material"]["gravity"] = {0, -9.81, 0};
+  for (const json& raw : {delta_plus_scene("delta_plus"), delta_plus_scene("fickian"), walls, box}) {
+    INFO(raw["models"]["corrections"][1]["form"] << ", " << raw["models"]["boundary"] << ", " << raw["dimension"]
+                                                 << "D");
+    const auto differences = once_against_per_particle(raw, raw["dimension"] == 3 ? 60 : 300, "each_pair_once");
     REQUIRE(differences.count("vcorr_x") == 1);  // the shift is compared too
     for (const auto& [name, difference] : differences) {
       INFO(name << ": " << difference);

@@ -40,28 +40,31 @@ Vector<2> shift_of(const Simulation& s, std::size_t i) {
 }  // namespace
 
 TEST_CASE("the Fickian shift velocity matches a direct evaluation of -A h |v_i| grad C_i, for every tensile power") {
-  for (int power : {0, 1, 3, 4, 7, 16}) {  // (W / W(dx))^n from the bits of n
-    auto s = test::make_simulation(
-        periodic_scene({{"type", "particle_shifting"}, {"coefficient", 3.0}, {"tensile_power", power}}));
-    jitter(*s, 0.2);
-    s->compute_rates();
-    const ParticleSet& p = s->particles();
-    const auto x = p.vector_field(ParticleSet::position_names());
-    const double* volume = p.field("volume");
-    const double h = s->context().h, W_dx = s->kernel().value(s->context().spacing);
-    const auto rows = test::swept_neighbours(*s);
-    for (std::size_t i : {0ul, 77ul, 211ul, 399ul}) {
-      Vector<2> grad_C = Vector<2>::Zero();
-      for (const auto& pair : rows[i]) {
-        const Vector<2> x_ij(x[0][i] - x[0][pair.j], x[1][i] - x[1][pair.j]);
-        grad_C += volume[pair.j] * (1 + 0.2 * std::pow(pair.W / W_dx, power)) * pair.F * x_ij;
+  for (const char* sweep : {"per_particle", "auto"})  // auto: each pair once, the shift after the sweep
+    for (int power : {0, 1, 3, 4, 7, 16}) {           // (W / W(dx))^n from the bits of n
+      json scene = periodic_scene({{"type", "particle_shifting"}, {"coefficient", 3.0}, {"tensile_power", power}});
+      scene["run"]["pair_sweep"] = sweep;
+      auto s = test::make_simulation(scene);
+      CHECK(s->pairs_once() == (std::string(sweep) == "auto"));
+      jitter(*s, 0.2);
+      s->compute_rates();
+      const ParticleSet& p = s->particles();
+      const auto x = p.vector_field(ParticleSet::position_names());
+      const double* volume = p.field("volume");
+      const double h = s->context().h, W_dx = s->kernel().value(s->context().spacing);
+      const auto rows = test::swept_neighbours(*s);
+      for (std::size_t i : {0ul, 77ul, 211ul, 399ul}) {
+        Vector<2> grad_C = Vector<2>::Zero();
+        for (const auto& pair : rows[i]) {
+          const Vector<2> x_ij(x[0][i] - x[0][pair.j], x[1][i] - x[1][pair.j]);
+          grad_C += volume[pair.j] * (1 + 0.2 * std::pow(pair.W / W_dx, power)) * pair.F * x_ij;
+        }
+        const Vector<2> expected = -3.0 * h * 0.5 * grad_C;  // |v| = 0.5
+        INFO(sweep << ", n = " << power << ", particle " << i);
+        CHECK((shift_of(*s, i) - expected).norm() <= 1e-12 * expected.norm());
+        CHECK(expected.norm() > 0);
       }
-      const Vector<2> expected = -3.0 * h * 0.5 * grad_C;  // |v| = 0.5
-      INFO("n = " << power << ", particle " << i);
-      CHECK((shift_of(*s, i) - expected).norm() <= 1e-12 * expected.norm());
-      CHECK(expected.norm() > 0);
     }
-  }
 }
 
 TEST_CASE("a uniform lattice is not shifted") {

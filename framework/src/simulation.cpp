@@ -375,8 +375,8 @@ std::string Simulation::pairs_once_obstacle(int stage) const {
     if (static_cast<int>(term.stage()) != stage) continue;
     if (!term.accumulates_pairs_once())
       return "the term at " + rate_term_slots_[t] +
-             " has no each-pair-once form, or its options rule it out (a corrected gradient L_i grad W_ij is not "
-             "symmetric)";
+             " has no each-pair-once form, or its options rule it out (a corrected continuity, v_ij . L_i grad "
+             "W_ij, is not symmetric)";
     if (!term.acts_on(Kind::fluid, layout_))  // the once sweep writes every fluid row
       return "the term at " + rate_term_slots_[t] + " does not act on the fluid";
     for (const auto& name : term.shared_fields(scene_.context.dimension))
@@ -618,8 +618,17 @@ std::array<double, 3> Simulation::compute_boundary_force() {
     load.moment = communicator_.sum(load.moment);
     for (int d = 0; d < 3; ++d) force[d] += load.force[d];
   }
+  // The rates as they were; what the earlier stages provide (kgc_L) stays that of this state,
+  // as their other fields and the halos' copies do.
+  const auto provided_before_rates = [&](const std::string& name) {
+    for (int stage = 0; stage < static_cast<int>(SweepStage::rates); ++stage)
+      if (std::find(provided_fields_[stage].begin(), provided_fields_[stage].end(), name) !=
+          provided_fields_[stage].end())
+        return true;
+    return false;
+  };
   for (std::size_t k = 0; k < kept.size(); ++k)
-    std::copy(saved_rates_[k].begin(), saved_rates_[k].end(), p.field(kept[k]));
+    if (!provided_before_rates(kept[k])) std::copy(saved_rates_[k].begin(), saved_rates_[k].end(), p.field(kept[k]));
   boundary_force_ = force;
   return force;
 }

@@ -31,7 +31,7 @@ class ParticleShifting : public PositionCorrectionTerm {
         taylor_(params.boolean("taylor_correction")),
         reference_speed_(context.v_max),
         spacing_(context.spacing) {}
-  bool needs_relative_velocity() const override { return true; }
+  bool needs_relative_velocity() const override { return taylor_; }  // grad v
   std::vector<std::string> neighbour_fields() const override { return {"volume"}; }
   std::vector<std::string> reads() const override {
     return delta_plus_ ? std::vector<std::string>{"kgc_L", "kgc_lambda"} : std::vector<std::string>{};

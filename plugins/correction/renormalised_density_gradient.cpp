@@ -17,6 +17,7 @@ class RenormalisedDensityGradient : public PairTerm {
   void add_fields(ParticleSet& particles) const override { particles.add_vector_field("grad_rho"); }
   std::vector<std::string> provides() const override { return {"grad_rho"}; }
   std::vector<std::string> reads() const override { return {"kgc_L"}; }
+  std::vector<std::string> neighbour_fields() const override { return {"rho", "volume"}; }
   void prepare(const SweepView& view) override {
     const ParticleSet& p = view.particles;
     rho_ = p.field("rho");
@@ -25,15 +26,12 @@ class RenormalisedDensityGradient : public PairTerm {
     gradient_ = view.particles.vector_field(ParticleSet::vector_component_names("grad_rho"));
   }
   void accumulate(const PairBlock& block) const override {
-    const double *rho = rho_, *volume = volume_, *F = block.F;
-    const std::uint32_t* jj = block.j;
+    const double *rho_j = block.at_neighbours(rho_), *volume_j = block.at_neighbours(volume_), *F = block.F;
     for_each_particle(block, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
       constexpr int D = decltype(dim)::value;
-      const double rho_i = rho[i];
-      const Vector<D> sum = weighted_sum<D>(block, block.dx, begin, end, [&](std::uint32_t k) {
-        const std::uint32_t j = jj[k];
-        return (rho[j] - rho_i) * volume[j] * F[k];
-      });
+      const double rho_i = rho_[i];
+      const Vector<D> sum = weighted_sum<D>(block, block.dx, begin, end,
+                                            [&](std::uint32_t k) { return (rho_j[k] - rho_i) * volume_j[k] * F[k]; });
       const Vector<D> gradient = matrix_row<D>(L_, i) * sum;
       for (int d = 0; d < D; ++d) gradient_[d][i] = gradient[d];
     });

@@ -20,7 +20,6 @@ class Laminar : public PairTerm {
     a_ = view.particles.vector_field(ParticleSet::acceleration_names());
   }
   bool accumulates_pairs_once() const override { return true; }
-  std::vector<std::string> pairs_once_neighbour_fields() const override { return {"mass", "rho"}; }
   std::vector<std::string> shared_fields(int dimension) const override {
     return component_names(ParticleSet::acceleration_names(), dimension);
   }

@@ -152,14 +152,17 @@ class PairTerm : public Plugin {
   virtual void accumulate(const PairBlock& block) const = 0;
   /// Called once after the stage's sweep, when every row's sums are complete (each pair once,
   /// j's shares included): turns them into the values later stages read (the kernel gradient
-  /// correction inverts its sum M_i into L_i). Nothing by default.
+  /// correction inverts its sum M_i into L_i). Nothing by default. For the terms of the
+  /// stages (not trackers). The boundary's force calls a rate term's after each body's part
+  /// of the sweep and adds the parts up, so a rate term's finish must be linear in its sums
+  /// (-L_i S_i is).
   virtual void finish_sweep(const SweepView& view) const { (void)view; }
 
   // Each pair once (run.pair_sweep): a term whose pair contribution to j follows from the one
   // to i (a symmetric pair value, or grad_j W_ji = -grad_i W_ij) may offer a second form that
   // sees each pair once and adds to both particles.
   /// Whether accumulate_once() serves this term as configured (false where the term's pair
-  /// value is not symmetric, a corrected gradient L_i grad W_ij, say). A once form acts on
+  /// value is not symmetric, a corrected continuity v_ij . L_i grad W_ij, say). A once form acts on
   /// the fluid, and on the wall particles where acts_on(Kind::wall); to the other terms the
   /// walls are neighbours only. It sees every pair of the sweep, mirror ghosts and wall
   /// particles (role wall) included: one that reads_from() some kinds only tests the roles
