@@ -195,8 +195,9 @@ struct SweepScratch {
   /// 4 or 8 doubles per particle (v's components when v_ij is asked for, then the gathered
   /// fields), rebuilt by each sweep that gathers from records.
   ScratchArray<double> records;
-  /// sweep_pairs_once's sums of j's shares, one record of 4 or 8 doubles per particle (one
-  /// cache line per j instead of one per shared field), added to the fields after the sweep.
+  /// sweep_pairs_once's sums of j's shares, one record of 4, 8, 12 or 16 doubles per particle
+  /// (one or two cache lines per j instead of one per shared field), added to the fields
+  /// after the sweep.
   ScratchArray<double> share_records;
   /// The blocks [front, back) a thread has still to take, packed front | back << 32 (one
   /// cache line each): sweep_pairs' work sharing.
