@@ -19,8 +19,8 @@ namespace {
 
 class KernelGradientCorrection : public PairTerm {
  public:
-  KernelGradientCorrection(const Params& params, const SceneContext& context)
-      : min_eigenvalue_(params.number("min_eigenvalue")), dimension_(context.dimension) {}
+  KernelGradientCorrection(const Params& params, const SceneContext&)
+      : min_eigenvalue_(params.number("min_eigenvalue")) {}
   SweepStage stage() const override { return SweepStage::correction; }
   /// Every persistent kind a corrected term may act on (DBC walls' continuity).
   bool acts_on(Kind, const StateLayout&) const override { return true; }
@@ -64,19 +64,14 @@ class KernelGradientCorrection : public PairTerm {
   /// M_i (upper triangle) -> L_i = M_i^-1, or I where its smallest eigenvalue is below
   /// min_eigenvalue; the eigenvalue to kgc_lambda.
   void finish_sweep(const SweepView& view) const override {
-    const auto rows = static_cast<std::ptrdiff_t>(view.particles.persistent_count());
-    with_dimension(dimension_, [&](auto dim) {
+    for_each_row(view.particles.dimension(), view.particles.persistent_count(), [&](auto dim, std::size_t i) {
       constexpr int D = decltype(dim)::value;
-#pragma omp parallel for schedule(static)
-      for (std::ptrdiff_t i = 0; i < rows; ++i) {
-        Matrix<D> M;
-        for (int a = 0; a < D; ++a)
-          for (int b = a; b < D; ++b) M(a, b) = M(b, a) = L_[3 * a + b][i];
-        const double lambda = smallest_eigenvalue(M);
-        lambda_[i] = lambda;
-        set_matrix_row<D>(L_, static_cast<std::size_t>(i),
-                          lambda >= min_eigenvalue_ ? Matrix<D>(M.inverse()) : Matrix<D>::Identity());
-      }
+      Matrix<D> M;
+      for (int a = 0; a < D; ++a)
+        for (int b = a; b < D; ++b) M(a, b) = M(b, a) = L_[3 * a + b][i];
+      const double lambda = smallest_eigenvalue(M);
+      lambda_[i] = lambda;
+      set_matrix_row<D>(L_, i, lambda >= min_eigenvalue_ ? Matrix<D>(M.inverse()) : Matrix<D>::Identity());
     });
   }
 
@@ -103,7 +98,6 @@ class KernelGradientCorrection : public PairTerm {
   }
 
   double min_eigenvalue_;
-  int dimension_;
   const double* volume_ = nullptr;
   std::array<double*, 9> L_{};
   double* lambda_ = nullptr;

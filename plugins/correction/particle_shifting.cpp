@@ -129,15 +129,9 @@ class ParticleShifting : public PositionCorrectionTerm {
   /// The shift of each fluid particle from its sums (without the Taylor correction).
   void finish_sweep(const SweepView& view) const override {
     if (taylor_) return;
-    const auto rows = static_cast<std::ptrdiff_t>(view.particles.fluid_count());
-    with_dimension(view.particles.dimension(), [&](auto dim) {
+    for_each_row(view.particles.dimension(), view.particles.fluid_count(), [&](auto dim, std::size_t i) {
       constexpr int D = decltype(dim)::value;
-#pragma omp parallel for schedule(static)
-      for (std::ptrdiff_t i = 0; i < rows; ++i) {
-        const auto row_i = static_cast<std::size_t>(i);
-        add_to_row<D>(correction_, row_i,
-                      shift_of<D>(row_i, row<D>(grad_C_, row_i), [&] { return row<D>(grad_lambda_, row_i); }));
-      }
+      add_to_row<D>(correction_, i, shift_of<D>(i, row<D>(grad_C_, i), [&] { return row<D>(grad_lambda_, i); }));
     });
   }
 

@@ -69,14 +69,9 @@ class SymmetricPressureGradient : public PairTerm {
   }
   void finish_sweep(const SweepView& view) const override {
     if (!correction_.enabled) return;
-    const auto rows = static_cast<std::ptrdiff_t>(view.particles.fluid_count());
-    with_dimension(view.particles.dimension(), [&](auto dim) {
+    for_each_row(view.particles.dimension(), view.particles.fluid_count(), [&](auto dim, std::size_t i) {
       constexpr int D = decltype(dim)::value;
-#pragma omp parallel for schedule(static)
-      for (std::ptrdiff_t i = 0; i < rows; ++i) {
-        const auto row_i = static_cast<std::size_t>(i);
-        add_to_row<D>(a_, row_i, -correction_.apply<D>(row_i, row<D>(target_, row_i)));
-      }
+      add_to_row<D>(a_, i, -correction_.apply<D>(i, row<D>(target_, i)));
     });
   }
 

@@ -340,4 +340,15 @@ void for_each_particle(const PairBlock& block, Body&& body) {
   });
 }
 
+/// Calls body(dim, i) for every particle i of [0, rows) in parallel (a static schedule, as the
+/// solver's other loops over particles), dim as in for_each_particle: a finish_sweep's pass.
+template <class Body>
+void for_each_row(int dimension, std::size_t rows, Body&& body) {
+  with_dimension(dimension, [&](auto dim) {
+    const auto n = static_cast<std::ptrdiff_t>(rows);
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t i = 0; i < n; ++i) body(dim, static_cast<std::size_t>(i));
+  });
+}
+
 }  // namespace sphlab
