@@ -78,7 +78,8 @@ TEST_CASE("fields a stage provides reach the periodic images before the next sta
   }
 }
 
-TEST_CASE("the correction's sums each pair once give the per-particle L_i and lambda_i (2D, 3D, wall particles)") {
+TEST_CASE(
+    "the correction's and the density gradient's sums each pair once give their per-particle fields (2D, 3D, walls)") {
   json periodic_3d = periodic_scene();
   periodic_3d["dimension"] = 3;
   periodic_3d["domain"] = {
@@ -88,18 +89,21 @@ TEST_CASE("the correction's sums each pair once give the per-particle L_i and la
   periodic_3d["material"]["gravity"] = {0, 0, 0};
   json walls = test::small_scene();  // DBC: the correction acts on the wall particles too
   walls["models"]["boundary"] = "dynamic_particles";
-  walls["models"]["corrections"] = {"kernel_gradient_correction"};
   walls["models"]["pressure_gradient"] = {{"type", "symmetric"}, {"corrected_gradient", true}};
-  for (const json& raw : {periodic_scene(), periodic_3d, walls}) {
+  for (json raw : {periodic_scene(), periodic_3d, walls}) {
+    raw["models"]["corrections"] = {"kernel_gradient_correction", "renormalised_density_gradient"};
     std::vector<std::vector<double>> fields[2];
     for (const char* sweep : {"per_particle", "auto"}) {
       json scene = raw;
       scene["run"]["pair_sweep"] = sweep;
       auto s = test::make_simulation(scene);
-      CHECK(s->pairs_once(SweepStage::correction) == (std::string(sweep) == "auto"));
+      for (const SweepStage stage : {SweepStage::correction, SweepStage::gradient})
+        CHECK(s->pairs_once(stage) == (std::string(sweep) == "auto"));
       std::mt19937 random(3);  // the same disorder in both runs
       std::uniform_real_distribution<double> offset(-0.2, 0.2);
       ParticleSet& p = s->particles();
+      double* rho = p.field("rho");  // a density gradient to renormalise
+      for (std::size_t i = 0; i < p.fluid_count(); ++i) rho[i] *= 1.0 + 0.01 * std::sin(7.0 * p.field("x")[i]);
       for (int d = 0; d < p.dimension(); ++d)
         for (std::size_t i = 0; i < p.fluid_count(); ++i)
           p.field(ParticleSet::position_names()[d])[i] += offset(random) * s->context().spacing;
@@ -109,6 +113,10 @@ TEST_CASE("the correction's sums each pair once give the per-particle L_i and la
       for (const std::string& name : ParticleSet::matrix_component_names("kgc_L"))
         if (p.has_field(name)) kept.emplace_back(p.field(name), p.field(name) + p.persistent_count());
       kept.emplace_back(p.field("kgc_lambda"), p.field("kgc_lambda") + p.persistent_count());
+      for (int d = 0; d < p.dimension(); ++d) {
+        const double* gradient = p.field(ParticleSet::vector_component_names("grad_rho")[d]);
+        kept.emplace_back(gradient, gradient + p.persistent_count());
+      }
     }
     INFO(raw["name"] << " in " << raw["dimension"] << "D");
     REQUIRE(fields[0].size() == fields[1].size());

@@ -127,10 +127,9 @@ TEST_CASE("each pair once gives the per-particle rates with delta-SPH in each of
     json raw = shipped_scene("dam_break_paper_800_alpha0.06.json");
     raw["models"]["viscosity"] = json::array({{{"type", "monaghan_artificial"}, {"alpha", 0.01}}});
     raw["models"]["density_diffusion"] = json::array({{{"type", "delta_sph"}, {"delta", 0.1}, {"form", form}}});
-    const bool antuono = std::string(form) == "antuono";  // its gradient's sweeps run per particle
-    if (antuono)
+    if (std::string(form) == "antuono")  // the correction and the gradient each pair once too
       raw["models"]["corrections"] = json::array({"kernel_gradient_correction", "renormalised_density_gradient"});
-    check_agreement(raw, 300, antuono ? "auto" : "each_pair_once");
+    check_agreement(raw, 300);
   }
 }
 

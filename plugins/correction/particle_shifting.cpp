@@ -13,7 +13,7 @@
 //   dv_i/dt += (grad v)_i dv_shift_i,  drho_i/dt += grad rho_i . dv_shift_i,
 //   (grad v)_i = sum_j V_j (v_j - v_i) (x) grad_i W_ij (Xu et al. 2009, eq. 34, in rate form).
 // Without it the sweep sums grad C_i and <grad lambda>_i (each pair once where the scene
-// allows: both change sign with the pair) and finish_sweep makes the shift of them.
+// allows: j's terms follow from i's) and finish_sweep makes the shift of them.
 #include <utility>
 
 #include "sphlab/pair_pass.hpp"
@@ -63,7 +63,8 @@ class ParticleShifting : public PositionCorrectionTerm {
     }
     inverse_W_dx_ = 1.0 / view.kernel.value(spacing_);
   }
-  /// Each pair once: grad C and <grad lambda> change sign with the pair.
+  /// Each pair once: grad C's pair vector changes sign with the pair, (lambda_j - lambda_i) x_ij
+  /// does not.
   bool accumulates_pairs_once() const override { return !taylor_; }
   std::vector<std::string> pairs_once_neighbour_fields() const override {
     return delta_plus_ ? std::vector<std::string>{"volume", "kgc_lambda"} : std::vector<std::string>{"volume"};
