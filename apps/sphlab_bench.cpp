@@ -157,10 +157,10 @@ void fused_paper_rates(Simulation& s, double alpha, double epsilon) {
       s.grid(), p, 0, p.fluid_count(), c.support_radius, s.kernel(), true, scratch,
       [&](const PairBlock& b) {
         thread_local std::vector<double> w_rho, w_a;
-        const std::size_t pairs = b.end(b.last - 1);
-        if (w_rho.size() < pairs + kPairPadding) {  // padded like the block's arrays (lane_sum)
-          w_rho.resize(2 * pairs + kPairPadding);
-          w_a.resize(2 * pairs + kPairPadding);
+        const std::size_t padded = b.end(b.last - 1) + pair_padding(b.row_groups);
+        if (w_rho.size() < padded) {  // padded like the block's arrays (lane_sum)
+          w_rho.resize(2 * padded);
+          w_a.resize(2 * padded);
         }
         const double *m_j = b.gathered[0], *rho_j = b.gathered[1], *c_j = b.gathered[2], *pr_j = b.gathered[3],
                      *vol_j = b.gathered[4];
@@ -179,8 +179,9 @@ void fused_paper_rates(Simulation& s, double alpha, double epsilon) {
             wa[k] = m_j[k] * (pi_term + pr_j[k] + viscous) * F[k];
             wx[k] = vol_j[k] * W[k];
           }
-          const Vector<2> a = lane_sum<2>(b.dx, begin, end, wa), xsph = lane_sum<2>(b.dv, begin, end, wx);
-          drho[i] = rhoi * lane_total(begin, end, wr);
+          const Vector<2> a = lane_sum<2>(b.dx, begin, end, b.row_groups, wa),
+                          xsph = lane_sum<2>(b.dv, begin, end, b.row_groups, wx);
+          drho[i] = rhoi * lane_total(begin, end, b.row_groups, wr);
           ax[i] = c.gravity[0] - a[0];
           ay[i] = c.gravity[1] - a[1];
           cx_out[i] = -epsilon * xsph[0];

@@ -541,8 +541,9 @@ TEST_CASE("sweep blocks start at multiples of the block size, on fields that sta
   bool padding_valid = true;
   sweep_pairs(grid, p, 5, 40, 0.25, kernel, false, scratch, [&](const PairBlock& block) {
     const std::uint32_t pairs = block.end(block.last - 1);
-    bool valid = true;
-    for (std::size_t k = pairs; k < pairs + kPairPadding; ++k) valid &= block.j[k] == block.first;
+    // row_groups: the longest row's groups of four, readable from every row's start.
+    bool valid = block.row_groups == uniform_row_groups(block.offsets, block.last - block.first);
+    for (std::size_t k = pairs; k < pairs + pair_padding(block.row_groups); ++k) valid &= block.j[k] == block.first;
 #pragma omp critical
     {
       blocks.emplace_back(block.first, block.last);
@@ -553,7 +554,7 @@ TEST_CASE("sweep blocks start at multiples of the block size, on fields that sta
   static_assert(kPairBlockSize == 16, "the expected blocks below assume 16 particles per block");
   const std::vector<std::pair<std::size_t, std::size_t>> expected{{5, 16}, {16, 32}, {32, 40}};
   CHECK(blocks == expected);
-  CHECK(padding_valid);  // the block's first particle: a term's last partial group of four reads fields at j there
+  CHECK(padding_valid);  // the block's first particle: a term's groups of four past a row read fields at j there
 }
 
 TEST_CASE("every per-pair array of a sweep block starts on a cache line") {

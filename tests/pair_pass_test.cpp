@@ -1,5 +1,5 @@
-// The pair-term plumbing of pair_pass.hpp: weighted sums over rows of a block, whose last
-// partial group of four runs past the row.
+// The pair-term plumbing of pair_pass.hpp: weighted sums over rows of a block, which run
+// the block's row_groups groups of four on every row, past its end.
 #include "sphlab/pair_pass.hpp"
 
 #include <catch2/catch.hpp>
@@ -7,27 +7,30 @@
 #include <cstdint>
 #include <limits>
 #include <random>
+#include <tuple>
 #include <vector>
 
-#include "sphlab/neighbours.hpp"  // PairBlock, kPairPadding
+#include "sphlab/neighbours.hpp"  // PairBlock, uniform_row_groups, pair_padding
 
 using namespace sphlab;
 
 namespace {
 
-/// A block of rows of 0-9 pairs with random per-pair values; the padding past the last pair
-/// holds NaN (j: a valid index), as a PairBlock may.
+/// A block of rows of 0 to `longest` pairs with random per-pair values; the padding past the
+/// last pair holds NaN (j: a valid index), as a PairBlock may.
 struct SyntheticBlock {
   std::vector<std::uint32_t> offsets, j;
   std::vector<double> dx, dy, dz, F, work, field;
   PairBlock block;
-  explicit SyntheticBlock(unsigned seed) {
+  explicit SyntheticBlock(unsigned seed, std::uint32_t longest = 9) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> value(-1.0, 1.0);
-    const std::size_t rows = 12, particles = 50;
+    const std::size_t rows = longest + 3, particles = 50;
     offsets.push_back(0);
-    for (std::size_t r = 0; r < rows; ++r) offsets.push_back(offsets.back() + static_cast<std::uint32_t>(r % 10));
-    const std::size_t pairs = offsets.back(), padded = pairs + kPairPadding;
+    for (std::size_t r = 0; r < rows; ++r)
+      offsets.push_back(offsets.back() + static_cast<std::uint32_t>(r % (longest + 1)));
+    block.row_groups = uniform_row_groups(offsets.data(), rows);
+    const std::size_t pairs = offsets.back(), padded = pairs + pair_padding(block.row_groups);
     const double nan = std::numeric_limits<double>::quiet_NaN();
     for (auto* a : {&dx, &dy, &dz, &F}) {
       a->assign(padded, nan);
@@ -52,14 +55,16 @@ struct SyntheticBlock {
 }  // namespace
 
 TEST_CASE("weighted_sum and weighted_total equal the sums over each row, whatever its length") {
-  for (unsigned seed : {1u, 2u, 3u}) {
-    SyntheticBlock s(seed);
+  // Rows of up to 9 pairs: every row runs the block's 3 groups; up to 40: each its own.
+  for (const auto& [seed, longest, row_groups] : {std::tuple{1u, 9u, 3u}, {2u, 9u, 3u}, {3u, 40u, 0u}}) {
+    SyntheticBlock s(seed, longest);
     const PairBlock& block = s.block;
+    CHECK(block.row_groups == row_groups);
     for (std::size_t i = block.first; i < block.last; ++i) {
       const std::uint32_t begin = block.begin(i), end = block.end(i);
       const auto weight = [&](std::uint32_t k) { return s.field[block.j[k]] * block.F[k]; };
       double expected_x = 0, expected_y = 0, expected_total = 0;
-      std::vector<double> w(end - begin + kPairPadding);
+      std::vector<double> w(lanes_loaded(block.row_groups, end - begin), std::numeric_limits<double>::quiet_NaN());
       for (std::uint32_t k = begin; k < end; ++k) {
         expected_x += weight(k) * s.dx[k];
         expected_y += weight(k) * s.dy[k];
@@ -73,12 +78,17 @@ TEST_CASE("weighted_sum and weighted_total equal the sums over each row, whateve
       CHECK(sum[0] == Approx(expected_x).margin(1e-14));
       CHECK(sum[1] == Approx(expected_y).margin(1e-14));
       CHECK(total == Approx(expected_total).margin(1e-14));
-      // Bit for bit lane_sum and lane_total of the same weights (the order of the partial sums).
+      // Bit for bit lane_sum and lane_total of the same weights (the order of the partial
+      // sums), whether they run the block's groups, the row's own (0), or as many explicitly.
       const std::array<const double*, 3> shifted{s.dx.data() + begin, s.dy.data() + begin, nullptr};
-      const Vector<2> lanes = lane_sum<2>(shifted, 0, end - begin, w.data());
-      CHECK(sum[0] == lanes[0]);
-      CHECK(sum[1] == lanes[1]);
-      CHECK(total == lane_total(0, end - begin, w.data()));
+      const auto own_groups = (end - begin + 3) / 4;
+      for (std::uint32_t groups : {block.row_groups, 0u, own_groups}) {
+        INFO(groups << " groups");
+        const Vector<2> lanes = lane_sum<2>(shifted, 0, end - begin, groups, w.data());
+        CHECK(sum[0] == lanes[0]);
+        CHECK(sum[1] == lanes[1]);
+        CHECK(total == lane_total(0, end - begin, groups, w.data()));
+      }
     }
   }
 }
@@ -86,8 +96,8 @@ TEST_CASE("weighted_sum and weighted_total equal the sums over each row, whateve
 namespace {
 
 template <int D>
-void check_outer_sums(unsigned seed) {
-  SyntheticBlock s(seed);
+void check_outer_sums(unsigned seed, std::uint32_t longest) {
+  SyntheticBlock s(seed, longest);
   PairBlock block = s.block;
   block.dimension = D;
   for (std::size_t i = block.first; i < block.last; ++i) {
@@ -106,8 +116,9 @@ void check_outer_sums(unsigned seed) {
 }  // namespace
 
 TEST_CASE("weighted_outer_sum equals the sum of w c c^T over each row, whatever its length (2D, 3D)") {
-  for (unsigned seed : {4u, 5u}) {
-    check_outer_sums<2>(seed);
-    check_outer_sums<3>(seed);
-  }
+  for (std::uint32_t longest : {9u, 40u})  // the block's groups on every row; each row its own
+    for (unsigned seed : {4u, 5u}) {
+      check_outer_sums<2>(seed, longest);
+      check_outer_sums<3>(seed, longest);
+    }
 }

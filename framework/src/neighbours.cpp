@@ -668,12 +668,12 @@ void gather_fields(const std::uint32_t* __restrict j, std::uint32_t pairs, const
 constexpr std::array kGatherFields{gather_fields<1>, gather_fields<2>, gather_fields<3>,
                                    gather_fields<4>, gather_fields<5>, gather_fields<6>};
 
-/// Sizes the block's per-pair value arrays for `pairs` pairs and lists where each value goes
-/// in a.value_targets: with relative_velocity, v_ij's D components first, then the gathered
-/// fields (the order of the records, build_records). Returns the v_ij arrays (null without).
+/// Sizes the block's per-pair value arrays for `padded` entries (its pairs and their
+/// padding) and lists where each value goes in a.value_targets: with relative_velocity,
+/// v_ij's D components first, then the gathered fields (the order of the records,
+/// build_records). Returns the v_ij arrays (null without).
 std::array<double*, 3> size_value_arrays(SweepScratch::Arrays& a, int dimension, bool relative_velocity,
-                                         std::size_t fields, std::size_t pairs) {
-  const std::size_t padded = pairs + kPairPadding;
+                                         std::size_t fields, std::size_t padded) {
   const auto fit = [padded](ScratchArray<double>& array) {
     if (array.size() < padded) array.resize(std::max(padded, 2 * array.size()));
     return array.data();
@@ -1065,18 +1065,21 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
       const std::size_t first = std::max(first_particle, block_start);
       const std::size_t last = std::min(last_particle, block_start + kPairBlockSize);
       const std::size_t pairs = gather(grid, x, first, last, radius_sq, a, source.labels, source.wanted, rigid_body);
-      // The padding of j holds a valid index (a term's last, partial group of four reads fields there).
-      if (a.j.size() < pairs + kPairPadding) grow(a, D, pairs + kPairPadding);
-      std::fill_n(a.j.data() + pairs, kPairPadding, static_cast<std::uint32_t>(first));
+      const std::uint32_t row_groups = uniform_row_groups(a.offsets.data(), last - first);
+      const std::size_t padded = pairs + pair_padding(row_groups);
+      // The padding of j holds a valid index (a term's groups of four past a row read fields there).
+      if (a.j.size() < padded) grow(a, D, padded);
+      std::fill(a.j.data() + pairs, a.j.data() + padded, static_cast<std::uint32_t>(first));
       kernel.evaluate(a.r2.data(), a.W.data(), a.F.data(), pairs);
-      if (a.work.size() < pairs + kPairPadding) a.work.resize(std::max(pairs + kPairPadding, 2 * a.work.size()));
+      if (a.work.size() < padded) a.work.resize(std::max(padded, 2 * a.work.size()));
       PairBlock block;
       block.dimension = D;
       block.first = first;
       block.last = last;
       block.offsets = a.offsets.data();
+      block.row_groups = row_groups;
       block.j = a.j.data();
-      const std::array<double*, 3> dv = size_value_arrays(a, D, relative_velocity, gathered_fields.size(), pairs);
+      const std::array<double*, 3> dv = size_value_arrays(a, D, relative_velocity, gathered_fields.size(), padded);
       gather_pair_values(rows_of(block), D, v, relative_velocity, gathered_fields, scratch.records.data(), width, a, dv,
                          nullptr);
       for (int d = 0; d < D; ++d) {
@@ -1231,17 +1234,19 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
       for (std::uint32_t first = band_starts[band]; first < band_end;) {
         const auto last = static_cast<std::uint32_t>(std::min<std::size_t>(band_end, first + kPairBlockSize));
         const std::size_t pairs = gather(grid, first, last, radius_sq, first_passive, rigid_body, a);
-        if (a.j.size() < pairs + kPairPadding) grow(a, D, pairs + kPairPadding);
-        std::fill_n(a.j.data() + pairs, kPairPadding, sorted[first]);
+        const std::uint32_t row_groups = uniform_row_groups(a.offsets.data(), last - first);
+        const std::size_t padded = pairs + pair_padding(row_groups);
+        if (a.j.size() < padded) grow(a, D, padded);
+        std::fill(a.j.data() + pairs, a.j.data() + padded, sorted[first]);
         kernel.evaluate(a.r2.data(), a.W.data(), a.F.data(), pairs);
         PairOnceBlock block;
         block.dimension = D;
         block.count = last - first;
         block.particles = sorted + first;
         block.offsets = a.offsets.data();
+        block.row_groups = row_groups;
         block.j = a.j.data();
-        const std::array<double*, 3> dv = size_value_arrays(a, D, relative_velocity, gathered_fields.size(), pairs);
-        const std::size_t padded = pairs + kPairPadding;
+        const std::array<double*, 3> dv = size_value_arrays(a, D, relative_velocity, gathered_fields.size(), padded);
         for (std::size_t f = 0; f < gathered_fields.size(); ++f) {
           ScratchArray<double>& at_i = a.at_i[f];
           if (at_i.size() < padded) at_i.resize(std::max(padded, 2 * at_i.size()));

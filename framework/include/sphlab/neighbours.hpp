@@ -10,6 +10,7 @@
 // the caller, which runs every selected pair term on it while the block is still in cache.
 // Neighbour order depends only on the particle order (or the order keys: ParticleSet::
 // order_keys()), never on the thread count.
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cmath>
@@ -107,14 +108,18 @@ inline const double* gathered_values(const double* const* sources, const double*
 /// x_j in dx[d][k], r2[k] = |x_ij|^2, W[k] = W(r_ij, h), F[k] = (dW/dr)/r, so that
 /// grad_i W_ij = F[k] x_ij; when asked for, v_ij = v_i - v_j in dv[d][k], and the values
 /// field[j[k]] of the fields the sweep gathered (at_neighbours). Every per-pair array has
-/// kPairPadding readable entries past the block's last pair (whole SIMD loads of a last,
-/// partial group of pairs; j holds a valid particle index there, the other values are
+/// pair_padding(row_groups) readable entries past the block's last pair (whole SIMD loads of
+/// a row's groups of four pairs; j holds a valid particle index there, the other values are
 /// unspecified, possibly Inf or NaN, and a result never depends on them). Valid only during
 /// the call it is passed to.
 struct PairBlock {
   int dimension = 2;
   std::size_t first = 0, last = 0;
   const std::uint32_t* offsets = nullptr;  ///< last - first + 1 entries, offsets[0] = 0
+  /// The groups of four pairs the row sums (lane_sum) run on every row of the block, masked
+  /// past its end, so that their loops run as often on every row (uniform_row_groups); 0:
+  /// each row its own.
+  std::uint32_t row_groups = 0;
   const std::uint32_t* j = nullptr;
   std::array<const double*, 3> dx{};
   std::array<const double*, 3> dv{};  ///< null unless the sweep was asked for v_ij
@@ -232,8 +237,29 @@ std::span<const int> available_compaction_lanes();
 /// the L2 cache).
 inline constexpr std::size_t kPairBlockSize = 16;
 /// Readable entries past the last pair of every per-pair array of a PairBlock (a SIMD
-/// register of 4 doubles loaded or stored whole at any pair).
+/// register of 4 doubles loaded or stored whole at any pair), at the least.
 inline constexpr std::size_t kPairPadding = 4;
+
+/// Rows of at most this many groups of four pairs run as many groups as the block's longest
+/// row (uniform_row_groups): 32 pairs, more than a 2D row has (about 10 each pair once, 20 per
+/// particle) and fewer than a 3D row (about 37 and 74), where a mispredicted loop exit is
+/// a small part of the row's time and the rows' lengths spread wider. The 3D dam break with a
+/// box ran 1.04 (0.99-1.09) faster with this bound than with every block uniform.
+inline constexpr std::uint32_t kMostUniformRowGroups = 8;
+
+/// The row_groups of a block of `rows` rows [offsets[r], offsets[r + 1]): ceil(pairs / 4) of
+/// its longest row, or 0 (each row its own) if that is more than kMostUniformRowGroups.
+inline std::uint32_t uniform_row_groups(const std::uint32_t* offsets, std::size_t rows) {
+  std::uint32_t most = 0;
+  for (std::size_t r = 0; r < rows; ++r) most = std::max(most, (offsets[r + 1] - offsets[r] + 3) / 4);
+  return most <= kMostUniformRowGroups ? most : 0;
+}
+
+/// Readable entries past a block's last pair: the row sums load row_groups whole groups of
+/// four from the start of any row, the last one too (or a row's own groups, with 0).
+inline std::size_t pair_padding(std::uint32_t row_groups) {
+  return std::max<std::size_t>(kPairPadding, 4 * std::size_t{row_groups});
+}
 
 /// Which neighbours a sweep gathers: all, or those j with labels[j] == wanted (labels: one
 /// byte per particle, such as the roles ParticleSet::kind(), or the body of each wall particle).
@@ -268,8 +294,8 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
 /// it is the first of. Pairs [begin(b), end(b)) belong to particles[b] (its "row" b); per
 /// pair k as in a PairBlock: j[k], x_ij in dx, r2, W and F, v_ij in dv when asked for, the
 /// gathered fields at j (at_neighbours) and at i (at_rows: the row's value at each of its
-/// pairs, so that a loop over all the block's pairs reads both unit-stride), kPairPadding
-/// readable entries past the last pair.
+/// pairs, so that a loop over all the block's pairs reads both unit-stride),
+/// pair_padding(row_groups) readable entries past the last pair.
 /// j's shares: shares_of(field)[k] starts at 0 for every pair; after the block's call the
 /// sweep adds them, pair after pair, to j's record of sums, and after the sweep the records to
 /// the fields (a passive particle's are dropped). A term writes i's own sums to the rows of the row
@@ -279,6 +305,7 @@ struct PairOnceBlock {
   std::size_t count = 0;
   const std::uint32_t* particles = nullptr;
   const std::uint32_t* offsets = nullptr;  ///< count + 1 entries, offsets[0] = 0
+  std::uint32_t row_groups = 0;            ///< as PairBlock's
   const std::uint32_t* j = nullptr;
   std::array<const double*, 3> dx{};
   std::array<const double*, 3> dv{};  ///< null unless the sweep was asked for v_ij

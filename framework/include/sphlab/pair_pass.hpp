@@ -82,31 +82,42 @@ using LaneMask = std::int64_t __attribute__((vector_size(4 * sizeof(std::int64_t
 /// another ABI with AVX than without, which GCC warns of in portable builds, -Wpsabi.)
 inline void load_lanes(Lanes& v, const double* p) { std::memcpy(&v, p, sizeof v); }
 
+/// Whether each lane of the group of four pairs from `first` (counted from the row's first
+/// pair) is one of the row's n pairs.
+[[gnu::always_inline]] inline LaneMask lanes_within(std::size_t first, std::size_t n) {
+  return LaneMask{0, 1, 2, 3} + static_cast<std::int64_t>(first) < static_cast<std::int64_t>(n);
+}
+
+/// The pairs a row sum of a row of n pairs loads: `groups` groups of four (a block's
+/// row_groups), or with 0 the row's own, ceil(n / 4).
+[[gnu::always_inline]] inline std::size_t lanes_loaded(std::uint32_t groups, std::size_t n) {
+  return groups != 0 ? 4 * std::size_t{groups} : (n + 3) & ~std::size_t{3};
+}
+
 /// sum over the pairs [begin, end) of w[k] times the pair's vector in `components` (arrays
 /// of a PairBlock), in four interleaved partial sums added in a fixed order (independent
-/// chains, one SIMD register per component; the last n % 4 pairs go to the first n % 4
-/// lanes; the result depends on the neighbour order only, never on the thread count).
+/// chains, one SIMD register per component; pair begin + 4 g + l goes to lane l; the result
+/// depends on the neighbour order only, never on the thread count). Runs `groups` groups of
+/// four pairs (the block's row_groups, at least ceil((end - begin) / 4); 0: that many), the
+/// lanes past `end` blended away: the loop runs as often on every row of a block, so that its
+/// exit is predicted (rows of varying length mispredicted it on every row and, with a test
+/// for the last partial group, made a disordered flow's sweep 1.15-1.3x slower than a
+/// lattice's, docs/benchmarks.md, "Rows of any length"). The arrays must be readable `groups`
+/// groups from begin (pair_padding).
 template <int D>
 [[gnu::always_inline]] inline Vector<D> lane_sum(const std::array<const double*, 3>& components, std::uint32_t begin,
-                                                 std::uint32_t end, const double* w) {
-  const std::size_t n = end - begin, full = n - n % 4;
+                                                 std::uint32_t end, std::uint32_t groups, const double* w) {
+  const std::size_t n = end - begin;
   const double* weights = w + begin;
   std::array<Lanes, D> sum;
   for (int d = 0; d < D; ++d) sum[d] = Lanes{0, 0, 0, 0};
   Lanes wk, ck;
-  for (std::size_t k = 0; k < full; k += 4) {
+  for (std::size_t k = 0, loaded = lanes_loaded(groups, n); k < loaded; k += 4) {
+    const LaneMask keep = lanes_within(k, n);
     load_lanes(wk, weights + k);
     for (int d = 0; d < D; ++d) {
       load_lanes(ck, components[d] + begin + k);
-      sum[d] += wk * ck;
-    }
-  }
-  if (full < n) {  // the last, partial group: loaded whole (PairBlock arrays are padded), blended
-    const LaneMask tail = LaneMask{0, 1, 2, 3} < static_cast<std::int64_t>(n - full);
-    load_lanes(wk, weights + full);
-    for (int d = 0; d < D; ++d) {
-      load_lanes(ck, components[d] + begin + full);
-      sum[d] = tail ? sum[d] + wk * ck : sum[d];
+      sum[d] = keep ? sum[d] + wk * ck : sum[d];
     }
   }
   Vector<D> value;
@@ -114,34 +125,34 @@ template <int D>
   return value;
 }
 
-/// sum over the pairs [begin, end) of w[k] (a PairBlock array), in four partial sums as
-/// lane_sum.
-[[gnu::always_inline]] inline double lane_total(std::uint32_t begin, std::uint32_t end, const double* w) {
-  const std::size_t n = end - begin, full = n - n % 4;
+/// sum over the pairs [begin, end) of w[k] (a PairBlock array), in four partial sums and
+/// `groups` groups as lane_sum.
+[[gnu::always_inline]] inline double lane_total(std::uint32_t begin, std::uint32_t end, std::uint32_t groups,
+                                                const double* w) {
+  const std::size_t n = end - begin;
   const double* weights = w + begin;
   Lanes sum{0, 0, 0, 0}, wk;
-  for (std::size_t k = 0; k < full; k += 4) {
+  for (std::size_t k = 0, loaded = lanes_loaded(groups, n); k < loaded; k += 4) {
     load_lanes(wk, weights + k);
-    sum += wk;
-  }
-  if (full < n) {
-    load_lanes(wk, weights + full);
-    sum = LaneMask{0, 1, 2, 3} < static_cast<std::int64_t>(n - full) ? sum + wk : sum;
+    sum = lanes_within(k, n) ? sum + wk : sum;
   }
   return (sum[0] + sum[1]) + (sum[2] + sum[3]);
 }
 
 /// sum over the pairs [begin, end) of w[k] c_k c_k^T, c_k the pair's vector in `components`
-/// (a symmetric matrix: its upper triangle summed, in four partial sums as lane_sum).
+/// (a symmetric matrix: its upper triangle summed, in four partial sums and `groups` groups
+/// as lane_sum).
 template <int D>
 [[gnu::always_inline]] inline Matrix<D> lane_outer_sum(const std::array<const double*, 3>& components,
-                                                       std::uint32_t begin, std::uint32_t end, const double* w) {
+                                                       std::uint32_t begin, std::uint32_t end, std::uint32_t groups,
+                                                       const double* w) {
   constexpr int kEntries = D * (D + 1) / 2;
-  const std::size_t n = end - begin, full = n - n % 4;
+  const std::size_t n = end - begin;
   const double* weights = w + begin;
   std::array<Lanes, kEntries> sum;
   for (int e = 0; e < kEntries; ++e) sum[e] = Lanes{0, 0, 0, 0};
-  const auto add_group = [&](std::size_t k, LaneMask keep) {
+  for (std::size_t k = 0, loaded = lanes_loaded(groups, n); k < loaded; k += 4) {
+    const LaneMask keep = lanes_within(k, n);
     Lanes wk;
     std::array<Lanes, D> c;
     load_lanes(wk, weights + k);
@@ -149,9 +160,7 @@ template <int D>
     int e = 0;
     for (int a = 0; a < D; ++a)
       for (int b = a; b < D; ++b, ++e) sum[e] = keep ? sum[e] + wk * c[a] * c[b] : sum[e];
-  };
-  for (std::size_t k = 0; k < full; k += 4) add_group(k, LaneMask{-1, -1, -1, -1});
-  if (full < n) add_group(full, LaneMask{0, 1, 2, 3} < static_cast<std::int64_t>(n - full));
+  }
   Matrix<D> value;
   int e = 0;
   for (int a = 0; a < D; ++a)
@@ -159,17 +168,19 @@ template <int D>
   return value;
 }
 
-/// Computes w[k] = weight(k) into block.work for the pairs [begin, end) rounded up to whole
-/// groups of four (what lane_sum and lane_total load): one vector loop without a remainder
-/// and without alias checks (omp simd). Past `end`, weight runs on the next particle's pairs
-/// or on the block's padding (PairBlock: valid j, other values unspecified); lane_sum and
-/// lane_total blend those lanes away. So weight must only read the block's pair arrays,
-/// fields at j[k] and values of i.
 /// end rounded up to whole groups of four pairs from begin (the groups lane_sum loads).
 inline std::uint32_t lane_groups_end(std::uint32_t begin, std::uint32_t end) {
   return begin + ((end - begin + 3) & ~std::uint32_t{3});
 }
 
+/// Computes w[k] = weight(k) into block.work for the pairs [begin, end) rounded up to whole
+/// groups of four: one vector loop without a remainder and without alias checks (omp simd).
+/// Past `end`, weight runs on the next particle's pairs or on the block's padding (PairBlock:
+/// valid j, other values unspecified); lane_sum and lane_total, which load the block's
+/// row_groups groups from begin, blend the lanes past `end` away. So weight must only read the
+/// block's pair arrays, fields at j[k] and values of i. (A loop over the block's row_groups
+/// groups, as the sums', gave 1.01 of this one: what its exit's prediction saves, the extra
+/// weights cost.)
 template <class Weight>
 const double* pair_weights(const PairBlock& block, std::uint32_t begin, std::uint32_t end, Weight& weight) {
   double* __restrict w = block.work;
@@ -186,7 +197,7 @@ const double* pair_weights(const PairBlock& block, std::uint32_t begin, std::uin
 template <int D, class Weight>
 Vector<D> weighted_sum(const PairBlock& block, const std::array<const double*, 3>& components, std::uint32_t begin,
                        std::uint32_t end, Weight&& weight) {
-  return lane_sum<D>(components, begin, end, pair_weights(block, begin, end, weight));
+  return lane_sum<D>(components, begin, end, block.row_groups, pair_weights(block, begin, end, weight));
 }
 
 /// sum over the pairs [begin, end) of weight(k) c_k c_k^T, c_k the pair's vector in
@@ -194,13 +205,13 @@ Vector<D> weighted_sum(const PairBlock& block, const std::array<const double*, 3
 template <int D, class Weight>
 Matrix<D> weighted_outer_sum(const PairBlock& block, const std::array<const double*, 3>& components,
                              std::uint32_t begin, std::uint32_t end, Weight&& weight) {
-  return lane_outer_sum<D>(components, begin, end, pair_weights(block, begin, end, weight));
+  return lane_outer_sum<D>(components, begin, end, block.row_groups, pair_weights(block, begin, end, weight));
 }
 
 /// sum over the pairs [begin, end) of weight(k) (pair_weights, then lane_total).
 template <class Weight>
 double weighted_total(const PairBlock& block, std::uint32_t begin, std::uint32_t end, Weight&& weight) {
-  return lane_total(begin, end, pair_weights(block, begin, end, weight));
+  return lane_total(begin, end, block.row_groups, pair_weights(block, begin, end, weight));
 }
 
 /// What pair k of a PairOnceBlock adds, weighted, to its row's particle i and to j.
@@ -250,7 +261,8 @@ void add_antisymmetric(const PairOnceBlock& block, const std::array<const double
   });
   for (std::size_t b = 0; b < block.count; ++b)
     if (block.owns_row(b))
-      add_to_row<D>(target, block.particles[b], scale * lane_sum<D>(components, block.begin(b), block.end(b), wi));
+      add_to_row<D>(target, block.particles[b],
+                    scale * lane_sum<D>(components, block.begin(b), block.end(b), block.row_groups, wi));
 }
 
 /// Each pair once, a term sum_j w of a pair value that is the same seen from both particles,
@@ -274,7 +286,7 @@ void add_symmetric(const PairOnceBlock& block, const double* row_factor, double*
   for (std::size_t b = 0; b < block.count; ++b) {
     if (!block.owns_row(b)) continue;
     const std::size_t i = block.particles[b];
-    const double total = lane_total(block.begin(b), block.end(b), wi);
+    const double total = lane_total(block.begin(b), block.end(b), block.row_groups, wi);
     target[i] += row_factor != nullptr ? row_factor[i] * total : total;
   }
 }
