@@ -2,6 +2,7 @@
 // the block's row_groups groups of four on every row, past its end.
 #include "sphlab/pair_pass.hpp"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdint>
@@ -64,7 +65,8 @@ TEST_CASE("weighted_sum and weighted_total equal the sums over each row, whateve
       const std::uint32_t begin = block.begin(i), end = block.end(i);
       const auto weight = [&](std::uint32_t k) { return s.field[block.j[k]] * block.F[k]; };
       double expected_x = 0, expected_y = 0, expected_total = 0;
-      std::vector<double> w(lanes_loaded(block.row_groups, end - begin), std::numeric_limits<double>::quiet_NaN());
+      const auto own_groups = (end - begin + 3) / 4;
+      std::vector<double> w(4 * std::max(block.row_groups, own_groups), std::numeric_limits<double>::quiet_NaN());
       for (std::uint32_t k = begin; k < end; ++k) {
         expected_x += weight(k) * s.dx[k];
         expected_y += weight(k) * s.dy[k];
@@ -81,7 +83,6 @@ TEST_CASE("weighted_sum and weighted_total equal the sums over each row, whateve
       // Bit for bit lane_sum and lane_total of the same weights (the order of the partial
       // sums), whether they run the block's groups, the row's own (0), or as many explicitly.
       const std::array<const double*, 3> shifted{s.dx.data() + begin, s.dy.data() + begin, nullptr};
-      const auto own_groups = (end - begin + 3) / 4;
       for (std::uint32_t groups : {block.row_groups, 0u, own_groups}) {
         INFO(groups << " groups");
         const Vector<2> lanes = lane_sum<2>(shifted, 0, end - begin, groups, w.data());

@@ -88,71 +88,75 @@ inline void load_lanes(Lanes& v, const double* p) { std::memcpy(&v, p, sizeof v)
   return LaneMask{0, 1, 2, 3} + static_cast<std::int64_t>(first) < static_cast<std::int64_t>(n);
 }
 
-/// The pairs a row sum of a row of n pairs loads: `groups` groups of four (a block's
-/// row_groups), or with 0 the row's own, ceil(n / 4).
-[[gnu::always_inline]] inline std::size_t lanes_loaded(std::uint32_t groups, std::size_t n) {
-  return groups != 0 ? 4 * std::size_t{groups} : (n + 3) & ~std::size_t{3};
+/// Calls add_group(k, keep) for the groups of four pairs k, k + 4, ... of a row of n pairs,
+/// keep: which of the group's lanes are the row's. With `groups` (a block's row_groups, at
+/// least ceil(n / 4)) that many groups, each blended: the loop runs as often on every row of
+/// the block, so that its exit is predicted (rows of varying length mispredicted it on every
+/// row and, with the test for a last partial group, made a disordered flow's sweep 1.15-1.3x
+/// slower than a lattice's, docs/benchmarks.md, "Rows of any length"). With 0 (long rows) the
+/// row's whole groups unblended, then its last partial one.
+template <class AddGroup>
+[[gnu::always_inline]] inline void for_each_group(std::uint32_t groups, std::size_t n, AddGroup&& add_group) {
+  if (groups != 0) {
+    for (std::size_t k = 0; k < 4 * std::size_t{groups}; k += 4) add_group(k, lanes_within(k, n));
+  } else {
+    const std::size_t full = n - n % 4;
+    for (std::size_t k = 0; k < full; k += 4) add_group(k, LaneMask{-1, -1, -1, -1});
+    if (full < n) add_group(full, lanes_within(full, n));
+  }
 }
 
 /// sum over the pairs [begin, end) of w[k] times the pair's vector in `components` (arrays
 /// of a PairBlock), in four interleaved partial sums added in a fixed order (independent
-/// chains, one SIMD register per component; pair begin + 4 g + l goes to lane l; the result
-/// depends on the neighbour order only, never on the thread count). Runs `groups` groups of
-/// four pairs (the block's row_groups, at least ceil((end - begin) / 4); 0: that many), the
-/// lanes past `end` blended away: the loop runs as often on every row of a block, so that its
-/// exit is predicted (rows of varying length mispredicted it on every row and, with a test
-/// for the last partial group, made a disordered flow's sweep 1.15-1.3x slower than a
-/// lattice's, docs/benchmarks.md, "Rows of any length"). The arrays must be readable `groups`
-/// groups from begin (pair_padding).
+/// chains, one SIMD register per component; pair begin + 4 g + l goes to lane l, so the
+/// result depends on the neighbour order only, never on the thread count or on `groups`).
+/// Loads the groups of for_each_group: the arrays must be readable `groups` groups from begin
+/// (pair_padding).
 template <int D>
 [[gnu::always_inline]] inline Vector<D> lane_sum(const std::array<const double*, 3>& components, std::uint32_t begin,
                                                  std::uint32_t end, std::uint32_t groups, const double* w) {
-  const std::size_t n = end - begin;
   const double* weights = w + begin;
   std::array<Lanes, D> sum;
   for (int d = 0; d < D; ++d) sum[d] = Lanes{0, 0, 0, 0};
-  Lanes wk, ck;
-  for (std::size_t k = 0, loaded = lanes_loaded(groups, n); k < loaded; k += 4) {
-    const LaneMask keep = lanes_within(k, n);
+  for_each_group(groups, end - begin, [&](std::size_t k, LaneMask keep) {
+    Lanes wk, ck;
     load_lanes(wk, weights + k);
     for (int d = 0; d < D; ++d) {
       load_lanes(ck, components[d] + begin + k);
       sum[d] = keep ? sum[d] + wk * ck : sum[d];
     }
-  }
+  });
   Vector<D> value;
   for (int d = 0; d < D; ++d) value[d] = (sum[d][0] + sum[d][1]) + (sum[d][2] + sum[d][3]);
   return value;
 }
 
 /// sum over the pairs [begin, end) of w[k] (a PairBlock array), in four partial sums and
-/// `groups` groups as lane_sum.
+/// the groups of for_each_group, as lane_sum.
 [[gnu::always_inline]] inline double lane_total(std::uint32_t begin, std::uint32_t end, std::uint32_t groups,
                                                 const double* w) {
-  const std::size_t n = end - begin;
   const double* weights = w + begin;
-  Lanes sum{0, 0, 0, 0}, wk;
-  for (std::size_t k = 0, loaded = lanes_loaded(groups, n); k < loaded; k += 4) {
+  Lanes sum{0, 0, 0, 0};
+  for_each_group(groups, end - begin, [&](std::size_t k, LaneMask keep) {
+    Lanes wk;
     load_lanes(wk, weights + k);
-    sum = lanes_within(k, n) ? sum + wk : sum;
-  }
+    sum = keep ? sum + wk : sum;
+  });
   return (sum[0] + sum[1]) + (sum[2] + sum[3]);
 }
 
 /// sum over the pairs [begin, end) of w[k] c_k c_k^T, c_k the pair's vector in `components`
-/// (a symmetric matrix: its upper triangle summed, in four partial sums and `groups` groups
-/// as lane_sum).
+/// (a symmetric matrix: its upper triangle summed, in four partial sums and the groups of
+/// for_each_group, as lane_sum).
 template <int D>
 [[gnu::always_inline]] inline Matrix<D> lane_outer_sum(const std::array<const double*, 3>& components,
                                                        std::uint32_t begin, std::uint32_t end, std::uint32_t groups,
                                                        const double* w) {
   constexpr int kEntries = D * (D + 1) / 2;
-  const std::size_t n = end - begin;
   const double* weights = w + begin;
   std::array<Lanes, kEntries> sum;
   for (int e = 0; e < kEntries; ++e) sum[e] = Lanes{0, 0, 0, 0};
-  for (std::size_t k = 0, loaded = lanes_loaded(groups, n); k < loaded; k += 4) {
-    const LaneMask keep = lanes_within(k, n);
+  for_each_group(groups, end - begin, [&](std::size_t k, LaneMask keep) {
     Lanes wk;
     std::array<Lanes, D> c;
     load_lanes(wk, weights + k);
@@ -160,7 +164,7 @@ template <int D>
     int e = 0;
     for (int a = 0; a < D; ++a)
       for (int b = a; b < D; ++b, ++e) sum[e] = keep ? sum[e] + wk * c[a] * c[b] : sum[e];
-  }
+  });
   Matrix<D> value;
   int e = 0;
   for (int a = 0; a < D; ++a)
