@@ -91,9 +91,9 @@ inline void load_lanes(Lanes& v, const double* p) { std::memcpy(&v, p, sizeof v)
 /// Calls add_group(k, keep) for the groups of four pairs k, k + 4, ... of a row of n pairs,
 /// keep: which of the group's lanes are the row's. With `groups` (a block's row_groups, at
 /// least ceil(n / 4)) that many groups, each blended: the loop runs as often on every row of
-/// the block, so that its exit is predicted (rows of varying length mispredicted it on every
-/// row and, with the test for a last partial group, made a disordered flow's sweep 1.15-1.3x
-/// slower than a lattice's, docs/benchmarks.md, "Rows of any length"). With 0 (long rows) the
+/// the block, so that its exit is predicted (rows of varying length mispredicted it, and the
+/// test for a last partial group, on every row: the delta+ scene's sweeps ran 1.1x faster in
+/// its flow without them, docs/benchmarks.md, "Rows of any length"). With 0 (long rows) the
 /// row's whole groups unblended, then its last partial one.
 template <class AddGroup>
 [[gnu::always_inline]] inline void for_each_group(std::uint32_t groups, std::size_t n, AddGroup&& add_group) {
