@@ -14,9 +14,11 @@
 // "solver_modified_dynamic" and "solver_generalised_wall" (wall particles in place of the ghost
 // walls), "solver_delta_plus" (the delta+ SPH composition of scenes/taylor_green_delta_plus.json:
 // kernel gradient correction in the pressure gradient, delta-SPH diffusion, delta-plus shifting,
-// laminar viscosity in place of alpha and XSPH), "paper" (+ free-surface tracker and four observers every 10 steps),
-// "paper_no_xsph", "paper_no_tracker", "paper_no_observers". Times are medians over repetitions (the observed run of a
-// "paper" variant is timed once); particle-steps count fluid particles only.
+// laminar viscosity in place of alpha and XSPH), "solver_jittered" (the solver with every fluid
+// particle moved by up to kJitter spacings along each axis at the start: rows of pairs whose
+// lengths vary as a moving flow's, not a lattice's), "paper" (+ free-surface tracker and four observers every 10
+// steps), "paper_no_xsph", "paper_no_tracker", "paper_no_observers". Times are medians over repetitions (the observed
+// run of a "paper" variant is timed once); particle-steps count fluid particles only.
 #include <fmt/format.h>
 #include <omp.h>
 #include <spdlog/spdlog.h>
@@ -37,6 +39,7 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <random>
 #include <string>
 #include <thread>
 #include <vector>
@@ -103,7 +106,8 @@ json bench_scene(std::size_t particles, int dimension, const std::string& varian
   }
   json& models = scene["models"];
   if (variant == "solver" || variant == "solver_verlet" || variant == "solver_dynamic_particles" ||
-      variant == "solver_modified_dynamic" || variant == "solver_generalised_wall" || variant == "solver_delta_plus") {
+      variant == "solver_modified_dynamic" || variant == "solver_generalised_wall" || variant == "solver_delta_plus" ||
+      variant == "solver_jittered") {
     models["trackers"] = json::array();
     models["observers"] = json::array();
     if (variant == "solver_verlet") models["integrator"] = "verlet";
@@ -125,7 +129,7 @@ json bench_scene(std::size_t particles, int dimension, const std::string& varian
   } else if (variant != "paper") {
     throw InputError("--variant", "unknown variant '" + variant + "'",
                      "use solver, solver_verlet, solver_dynamic_particles, solver_modified_dynamic, "
-                     "solver_generalised_wall, solver_delta_plus, paper, "
+                     "solver_generalised_wall, solver_delta_plus, solver_jittered, paper, "
                      "paper_no_xsph, paper_no_tracker or paper_no_observers");
   }
   return scene;
@@ -393,6 +397,20 @@ void poison_rates(ParticleSet& p) {
     std::fill_n(field, p.fluid_count(), std::numeric_limits<double>::quiet_NaN());
 }
 
+/// solver_jittered's largest move of a fluid particle along each axis, in particle spacings.
+constexpr double kJitter = 0.25;
+
+/// Moves every fluid particle by a uniform random offset in [-amplitude, amplitude) along each
+/// axis (a fixed seed: every run the same), before the first step.
+void jitter_fluid(Simulation& simulation, double amplitude) {
+  ParticleSet& p = simulation.particles();
+  const auto x = p.vector_field(ParticleSet::position_names());
+  std::mt19937_64 random(17);
+  std::uniform_real_distribution<double> offset(-amplitude, amplitude);
+  for (std::size_t i = 0; i < p.fluid_count(); ++i)
+    for (int d = 0; d < p.dimension(); ++d) x[d][i] += offset(random);
+}
+
 /// steps_per_rep: the steps of each repetition; 0 for about 4 million particle-steps (at least 4).
 int run_case(std::size_t particles, int dimension, const std::string& variant, int requested_threads, int reps,
              std::size_t steps_per_rep) {
@@ -412,6 +430,7 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
   const std::size_t steps = steps_per_rep > 0 ? steps_per_rep : std::max<std::size_t>(4, 4'000'000 / n);
   Simulation simulation(scene);
   simulation.initialise();
+  if (variant == "solver_jittered") jitter_fluid(simulation, kJitter * raw["fluid"][0]["spacing"].get<double>());
   RunOptions options;
   options.show_progress = false;
   options.final_checkpoint = false;
@@ -639,6 +658,9 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
   const std::vector<std::size_t> sizes =
       quick ? std::vector<std::size_t>{1000, 10000} : std::vector<std::size_t>{1000, 10000, 100000, 1000000};
   for (std::size_t s : sizes) cases.push_back({s, 2, "solver"});
+  // The same from a disordered start: rows of pairs of varying length, as in a moving flow.
+  for (std::size_t s : quick ? std::vector<std::size_t>{10000} : std::vector<std::size_t>{10000, 100000})
+    cases.push_back({s, 2, "solver_jittered"});
   // The DualSPHysics anchor's integrator (one rate evaluation per step).
   for (std::size_t s : quick ? std::vector<std::size_t>{10000} : std::vector<std::size_t>{100000, 1000000})
     cases.push_back({s, 2, "solver_verlet"});
