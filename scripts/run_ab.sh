@@ -24,6 +24,7 @@ for ((k = 0; k < pairs; ++k)); do
       echo "run_ab.sh: $build/sphlab run exited $status:"; tail -3 "$work/log"; exit 1
     fi
     sweep=$(sed -n 's/.*ms per step: pair sweep \([0-9.]*\),.*/\1/p' "$out/run.log" | tail -1)
+    if [ -z "$sweep" ]; then echo "run_ab.sh: no \"ms per step\" line in $out/run.log ($build/sphlab)"; exit 1; fi
     echo "$side $(/usr/bin/python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["particle_steps_per_second"])' "$out/run_summary.json") $sweep" >> "$work/rows"
   done
 done

@@ -521,6 +521,18 @@ TEST_CASE("the grid's sort equals a stable sort by cell and order key in a grid 
   }
 }
 
+namespace {
+
+/// What a block's row_groups must be: the groups of four of its longest row (rows of up to 32
+/// pairs), else 0.
+std::uint32_t longest_row_groups(const std::uint32_t* offsets, std::size_t rows) {
+  std::uint32_t longest = 0;
+  for (std::size_t r = 0; r < rows; ++r) longest = std::max(longest, offsets[r + 1] - offsets[r]);
+  return longest <= 32 ? (longest + 3) / 4 : 0;
+}
+
+}  // namespace
+
 TEST_CASE("sweep blocks start at multiples of the block size, on fields that start on cache lines") {
   // So that two threads never write one cache line of a field (false sharing).
   ParticleSet p = make_particles(2, {});
@@ -541,8 +553,7 @@ TEST_CASE("sweep blocks start at multiples of the block size, on fields that sta
   bool padding_valid = true;
   sweep_pairs(grid, p, 5, 40, 0.25, kernel, false, scratch, [&](const PairBlock& block) {
     const std::uint32_t pairs = block.end(block.last - 1);
-    // row_groups: the longest row's groups of four, readable from every row's start.
-    bool valid = block.row_groups == uniform_row_groups(block.offsets, block.last - block.first);
+    bool valid = block.row_groups == longest_row_groups(block.offsets, block.last - block.first);
     for (std::size_t k = pairs; k < pairs + pair_padding(block.row_groups); ++k) valid &= block.j[k] == block.first;
 #pragma omp critical
     {
@@ -555,6 +566,22 @@ TEST_CASE("sweep blocks start at multiples of the block size, on fields that sta
   const std::vector<std::pair<std::size_t, std::size_t>> expected{{5, 16}, {16, 32}, {32, 40}};
   CHECK(blocks == expected);
   CHECK(padding_valid);  // the block's first particle: a term's groups of four past a row read fields at j there
+  // Each pair once too: the row groups of its half-stencil rows, the padding at its first particle.
+  bool once_padding_valid = true;
+  std::size_t once_blocks = 0;
+  sweep_pairs_once(grid, p, 0.25, p.total_count(), kernel, false, scratch, [&](const PairOnceBlock& block) {
+    const std::uint32_t pairs = block.end(block.count - 1);
+    bool valid = block.row_groups == longest_row_groups(block.offsets, block.count);
+    for (std::size_t k = pairs; k < pairs + pair_padding(block.row_groups); ++k)
+      valid &= block.j[k] == block.particles[0];
+#pragma omp critical
+    {
+      ++once_blocks;
+      once_padding_valid &= valid;
+    }
+  });
+  CHECK(once_blocks > 0);
+  CHECK(once_padding_valid);
 }
 
 TEST_CASE("every per-pair array of a sweep block starts on a cache line") {

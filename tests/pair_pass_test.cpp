@@ -1,5 +1,6 @@
-// The pair-term plumbing of pair_pass.hpp: weighted sums over rows of a block, which run
-// the block's row_groups groups of four on every row, past its end.
+// The pair-term plumbing of pair_pass.hpp: weighted sums over rows of a block, which load
+// the block's row_groups groups of four from every row's start, and blend away the lanes
+// past the row's end.
 #include "sphlab/pair_pass.hpp"
 
 #include <algorithm>
@@ -53,7 +54,33 @@ struct SyntheticBlock {
   }
 };
 
+/// The documented order of the row sums: pair l, l + 4, l + 8, ... of the row summed in lane
+/// l, then (lane 0 + lane 1) + (lane 2 + lane 3).
+template <class Value>
+double in_lane_order(std::size_t n, Value&& value) {
+  double lanes[4] = {0, 0, 0, 0};
+  for (std::size_t k = 0; k < n; ++k) lanes[k % 4] += value(k);
+  return (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+}
+
 }  // namespace
+
+TEST_CASE("uniform_row_groups: the longest row's groups of four, up to kMostUniformRowGroups, else 0") {
+  const auto groups_of = [](std::vector<std::uint32_t> lengths) {
+    std::vector<std::uint32_t> offsets{0};
+    for (std::uint32_t n : lengths) offsets.push_back(offsets.back() + n);
+    return uniform_row_groups(offsets.data(), lengths.size());
+  };
+  static_assert(kMostUniformRowGroups == 8, "the lengths below assume a bound of 32 pairs");
+  CHECK(groups_of({}) == 0);
+  CHECK(groups_of({0, 0}) == 0);
+  CHECK(groups_of({3, 1, 0}) == 1);
+  CHECK(groups_of({4, 5, 2}) == 2);
+  CHECK(groups_of({10, 32, 7}) == 8);
+  CHECK(groups_of({10, 33, 7}) == 0);  // one row past the bound: every row its own groups
+  CHECK(pair_padding(0) == kPairPadding);
+  CHECK(pair_padding(8) == 32);
+}
 
 TEST_CASE("weighted_sum and weighted_total equal the sums over each row, whatever its length") {
   // Rows of up to 9 pairs: every row runs the block's 3 groups; up to 40: each its own.
@@ -80,8 +107,12 @@ TEST_CASE("weighted_sum and weighted_total equal the sums over each row, whateve
       CHECK(sum[0] == Approx(expected_x).margin(1e-14));
       CHECK(sum[1] == Approx(expected_y).margin(1e-14));
       CHECK(total == Approx(expected_total).margin(1e-14));
-      // Bit for bit lane_sum and lane_total of the same weights (the order of the partial
-      // sums), whether they run the block's groups, the row's own (0), or as many explicitly.
+      // Bit for bit the documented order of the partial sums.
+      CHECK(sum[0] == in_lane_order(end - begin, [&](std::size_t k) { return w[k] * s.dx[begin + k]; }));
+      CHECK(sum[1] == in_lane_order(end - begin, [&](std::size_t k) { return w[k] * s.dy[begin + k]; }));
+      CHECK(total == in_lane_order(end - begin, [&](std::size_t k) { return w[k]; }));
+      // The same from lane_sum and lane_total of these weights, whether they run the block's
+      // groups, the row's own (0), or as many explicitly.
       const std::array<const double*, 3> shifted{s.dx.data() + begin, s.dy.data() + begin, nullptr};
       for (std::uint32_t groups : {block.row_groups, 0u, own_groups}) {
         INFO(groups << " groups");
@@ -108,9 +139,15 @@ void check_outer_sums(unsigned seed, std::uint32_t longest) {
     for (std::uint32_t k = begin; k < end; ++k)
       expected += weight(k) * row<D>(block.dx, k) * row<D>(block.dx, k).transpose();
     const Matrix<D> sum = weighted_outer_sum<D>(block, block.dx, begin, end, weight);
-    INFO(D << "D, row " << i << " of " << end - begin << " pairs");
+    INFO(D << "D, row " << i << " of " << end - begin << " pairs, " << block.row_groups << " row groups");
     for (int a = 0; a < D; ++a)
-      for (int b = 0; b < D; ++b) CHECK(sum(a, b) == Approx(expected(a, b)).margin(1e-14));
+      for (int b = 0; b < D; ++b) {
+        CHECK(sum(a, b) == Approx(expected(a, b)).margin(1e-14));
+        // Bit for bit the documented order of the partial sums (lane_sum's).
+        CHECK(sum(a, b) == in_lane_order(end - begin, [&](std::size_t k) {
+                return weight(begin + k) * block.dx[std::min(a, b)][begin + k] * block.dx[std::max(a, b)][begin + k];
+              }));
+      }
   }
 }
 

@@ -234,6 +234,18 @@ void grow(SweepScratch::Arrays& a, int dimension, std::size_t needed) {
   a.F.resize(size);
 }
 
+/// Sizes the arrays grow() sizes and work for a block's pairs and their padding
+/// (pair_padding(row_groups)), whose j all hold `index`, a valid particle (a term's groups of
+/// four past a row read fields there); returns the padded size.
+std::size_t pad_pairs(SweepScratch::Arrays& a, int dimension, std::size_t pairs, std::uint32_t row_groups,
+                      std::uint32_t index) {
+  const std::size_t padded = pairs + pair_padding(row_groups);
+  if (a.j.size() < padded) grow(a, dimension, padded);
+  std::fill(a.j.data() + pairs, a.j.data() + padded, index);
+  if (a.work.size() < padded) a.work.resize(std::max(padded, 2 * a.work.size()));
+  return padded;
+}
+
 /// The candidates of one row of stencil cells: a contiguous range of the cell-sorted
 /// positions.
 template <int D>
@@ -1066,12 +1078,8 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
       const std::size_t last = std::min(last_particle, block_start + kPairBlockSize);
       const std::size_t pairs = gather(grid, x, first, last, radius_sq, a, source.labels, source.wanted, rigid_body);
       const std::uint32_t row_groups = uniform_row_groups(a.offsets.data(), last - first);
-      const std::size_t padded = pairs + pair_padding(row_groups);
-      // The padding of j holds a valid index (a term's groups of four past a row read fields there).
-      if (a.j.size() < padded) grow(a, D, padded);
-      std::fill(a.j.data() + pairs, a.j.data() + padded, static_cast<std::uint32_t>(first));
+      const std::size_t padded = pad_pairs(a, D, pairs, row_groups, static_cast<std::uint32_t>(first));
       kernel.evaluate(a.r2.data(), a.W.data(), a.F.data(), pairs);
-      if (a.work.size() < padded) a.work.resize(std::max(padded, 2 * a.work.size()));
       PairBlock block;
       block.dimension = D;
       block.first = first;
@@ -1235,9 +1243,7 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
         const auto last = static_cast<std::uint32_t>(std::min<std::size_t>(band_end, first + kPairBlockSize));
         const std::size_t pairs = gather(grid, first, last, radius_sq, first_passive, rigid_body, a);
         const std::uint32_t row_groups = uniform_row_groups(a.offsets.data(), last - first);
-        const std::size_t padded = pairs + pair_padding(row_groups);
-        if (a.j.size() < padded) grow(a, D, padded);
-        std::fill(a.j.data() + pairs, a.j.data() + padded, sorted[first]);
+        const std::size_t padded = pad_pairs(a, D, pairs, row_groups, sorted[first]);
         kernel.evaluate(a.r2.data(), a.W.data(), a.F.data(), pairs);
         PairOnceBlock block;
         block.dimension = D;
@@ -1261,7 +1267,6 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
         block.r2 = a.r2.data();
         block.W = a.W.data();
         block.F = a.F.data();
-        if (a.work.size() < padded) a.work.resize(std::max(padded, 2 * a.work.size()));
         block.work = a.work.data();
         block.first_passive = first_passive;
         block.sources = gathered_fields.data();

@@ -240,11 +240,11 @@ inline constexpr std::size_t kPairBlockSize = 16;
 /// register of 4 doubles loaded or stored whole at any pair), at the least.
 inline constexpr std::size_t kPairPadding = 4;
 
-/// Rows of at most this many groups of four pairs run as many groups as the block's longest
-/// row (uniform_row_groups): 32 pairs, more than a 2D row has (about 10 each pair once, 20 per
-/// particle) and fewer than a 3D row (about 37 and 74), where a mispredicted loop exit is
-/// a small part of the row's time and the rows' lengths spread wider. The 3D dam break with a
-/// box ran 1.04 (0.99-1.09) faster with this bound than with every block uniform.
+/// A block whose longest row has at most this many groups of four pairs runs that many on
+/// every row (uniform_row_groups); in a block with a longer row every row runs its own. 32
+/// pairs: more than a 2D row has (about 10 each pair once, 20 per particle), fewer than a 3D
+/// row (about 37 and 74), where a mispredicted exit is a small part of a row and the lengths
+/// spread wider (docs/benchmarks.md, "Rows of any length").
 inline constexpr std::uint32_t kMostUniformRowGroups = 8;
 
 /// The row_groups of a block of `rows` rows [offsets[r], offsets[r + 1]): ceil(pairs / 4) of

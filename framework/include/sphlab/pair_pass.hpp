@@ -89,12 +89,11 @@ inline void load_lanes(Lanes& v, const double* p) { std::memcpy(&v, p, sizeof v)
 }
 
 /// Calls add_group(k, keep) for the groups of four pairs k, k + 4, ... of a row of n pairs,
-/// keep: which of the group's lanes are the row's. With `groups` (a block's row_groups, at
-/// least ceil(n / 4)) that many groups, each blended: the loop runs as often on every row of
-/// the block, so that its exit is predicted (rows of varying length mispredicted it, and the
-/// test for a last partial group, on every row: the delta+ scene's sweeps ran 1.1x faster in
-/// its flow without them, docs/benchmarks.md, "Rows of any length"). With 0 (long rows) the
-/// row's whole groups unblended, then its last partial one.
+/// keep: which of the group's lanes are the row's. With `groups` (a block's row_groups; it
+/// must be at least ceil(n / 4), so n at most one row's pairs) that many groups, each blended:
+/// the loop runs as often on every row of the block, so that its exit is predicted where row
+/// lengths vary (docs/benchmarks.md, "Rows of any length"). With 0 the row's ceil(n / 4)
+/// groups: its whole groups unblended, then its last partial one.
 template <class AddGroup>
 [[gnu::always_inline]] inline void for_each_group(std::uint32_t groups, std::size_t n, AddGroup&& add_group) {
   if (groups != 0) {
@@ -110,8 +109,8 @@ template <class AddGroup>
 /// of a PairBlock), in four interleaved partial sums added in a fixed order (independent
 /// chains, one SIMD register per component; pair begin + 4 g + l goes to lane l, so the
 /// result depends on the neighbour order only, never on the thread count or on `groups`).
-/// Loads the groups of for_each_group: the arrays must be readable `groups` groups from begin
-/// (pair_padding).
+/// Loads the groups of for_each_group (`groups`, or with 0 ceil((end - begin) / 4)): the
+/// arrays must be readable that far from begin (pair_padding), and [begin, end) within one row.
 template <int D>
 [[gnu::always_inline]] inline Vector<D> lane_sum(const std::array<const double*, 3>& components, std::uint32_t begin,
                                                  std::uint32_t end, std::uint32_t groups, const double* w) {
@@ -172,7 +171,7 @@ template <int D>
   return value;
 }
 
-/// end rounded up to whole groups of four pairs from begin (the groups lane_sum loads).
+/// end rounded up to whole groups of four pairs from begin (the groups pair_weights computes).
 inline std::uint32_t lane_groups_end(std::uint32_t begin, std::uint32_t end) {
   return begin + ((end - begin + 3) & ~std::uint32_t{3});
 }
@@ -181,8 +180,9 @@ inline std::uint32_t lane_groups_end(std::uint32_t begin, std::uint32_t end) {
 /// groups of four: one vector loop without a remainder and without alias checks (omp simd).
 /// Past `end`, weight runs on the next particle's pairs or on the block's padding (PairBlock:
 /// valid j, other values unspecified); lane_sum and lane_total, which load the block's
-/// row_groups groups from begin, blend the lanes past `end` away. So weight must only read the
-/// block's pair arrays, fields at j[k] and values of i. (A loop over the block's row_groups
+/// row_groups groups from begin (past groups_end, work holds values of other rows or blocks),
+/// blend the lanes past `end` away. So weight must only read the block's pair arrays, fields
+/// at j[k] and values of i. (A loop over the block's row_groups
 /// groups, as the sums', gave 1.01 of this one: what its exit's prediction saves, the extra
 /// weights cost.)
 template <class Weight>
