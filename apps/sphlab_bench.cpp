@@ -170,6 +170,9 @@ void fused_paper_rates(Simulation& s, double alpha, double epsilon) {
                      *vol_j = b.gathered[4];
         const double *dx = b.dx[0], *dy = b.dx[1], *dvx = b.dv[0], *dvy = b.dv[1], *F = b.F, *W = b.W, *r2 = b.r2;
         double* __restrict wr = w_rho.data(), * __restrict wa = w_a.data(), * __restrict wx = b.work;
+        // The constants as locals: read through the lambda's captures, they are loads of
+        // pointers in the loop, and it does not vectorise.
+        const double smoothing = h, eta = eta2, viscosity = alpha;
         for (std::size_t i = b.first; i < b.last; ++i) {
           const std::uint32_t begin = b.begin(i), end = b.end(i);
           const double rhoi = rho[i], ci = snd[i], pi_term = p_over_rho2[i];
@@ -178,8 +181,9 @@ void fused_paper_rates(Simulation& s, double alpha, double epsilon) {
           for (std::uint32_t k = begin; k < groups_end; ++k) {
             const double v_dot_x = dvx[k] * dx[k] + dvy[k] * dy[k];
             wr[k] = vol_j[k] * v_dot_x * F[k];
-            const double phi = h * v_dot_x / (r2[k] + eta2);
-            const double viscous = v_dot_x < 0 ? -alpha * 0.5 * (ci + c_j[k]) * phi / (0.5 * (rhoi + rho_j[k])) : 0.0;
+            const double phi = smoothing * v_dot_x / (r2[k] + eta);
+            const double viscous =
+                v_dot_x < 0 ? -viscosity * 0.5 * (ci + c_j[k]) * phi / (0.5 * (rhoi + rho_j[k])) : 0.0;
             wa[k] = m_j[k] * (pi_term + pr_j[k] + viscous) * F[k];
             wx[k] = vol_j[k] * W[k];
           }
@@ -193,6 +197,106 @@ void fused_paper_rates(Simulation& s, double alpha, double epsilon) {
         }
       },
       {}, gathered);
+}
+
+/// The paper's rates with every pair evaluated once, hand-fused with the composed sweep's
+/// technique (what the composed each-pair-once evaluation is compared with): sweep_pairs_once
+/// gathers j's values (from records) and i's (at_rows) into per-pair arrays; one loop over
+/// the block's pairs, in whole groups of four (as add_symmetric and add_antisymmetric), computes
+/// every term's weights for i and j's shares, unit stride; then i's sums row by row (lane_total,
+/// lane_sum), and the sweep adds j's shares to the fields. All four terms in one loop, with no
+/// virtual call and no term boundary. 2D and 3D.
+template <int D>
+void fused_once_paper_rates(Simulation& s, double alpha, double epsilon) {
+  ParticleSet& p = s.particles();
+  const SceneContext& c = s.context();
+  const std::size_t total = p.total_count(), fluid = p.fluid_count();
+  const double *rho = p.field("rho"), *pr = p.field("p"), *mass = p.field("mass"), *snd = p.field("c"),
+               *volume = p.field("volume");
+  double* drho = p.field("drho");
+  const auto a = p.vector_field(ParticleSet::acceleration_names());
+  const auto correction = p.vector_field(ParticleSet::position_correction_names());
+  static std::vector<double> p_over_rho2;
+  p_over_rho2.resize(total);
+  const auto count = static_cast<std::ptrdiff_t>(total);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t i = 0; i < count; ++i) {
+    p_over_rho2[i] = pr[i] / (rho[i] * rho[i]);
+    if (static_cast<std::size_t>(i) >= fluid) continue;
+    drho[i] = 0;
+    for (int d = 0; d < D; ++d) {
+      a[d][i] = c.gravity[d];
+      correction[d][i] = 0;
+    }
+  }
+  const double* gathered[] = {mass, rho, snd, p_over_rho2.data(), volume};
+  // j's shares: continuity's, the acceleration's and XSPH's (fluid rows only).
+  std::array<double*, 1 + 2 * D> shared{drho};
+  for (int d = 0; d < D; ++d) {
+    shared[1 + d] = a[d];
+    shared[1 + D + d] = correction[d];
+  }
+  std::array<std::size_t, 1 + 2 * D> share_rows;
+  share_rows.fill(fluid);
+  const double h = c.h, eta2 = 0.01 * h * h;
+  static SweepScratch scratch;
+  sweep_pairs_once(
+      s.grid(), p, c.support_radius, p.persistent_count(), s.kernel(), true, scratch,
+      [&](const PairOnceBlock& b) {
+        const std::uint32_t pairs = lane_groups_end(0, b.end(b.count - 1));
+        thread_local ScratchArray<double> w_rho, w_a;
+        if (w_rho.size() < pairs) {
+          w_rho.resize(2 * pairs);
+          w_a.resize(2 * pairs);
+        }
+        const double *m_j = b.gathered[0], *rho_j = b.gathered[1], *c_j = b.gathered[2], *pr_j = b.gathered[3],
+                     *vol_j = b.gathered[4];
+        const double *m_i = b.at_i[0], *rho_i = b.at_i[1], *c_i = b.at_i[2], *pr_i = b.at_i[3], *vol_i = b.at_i[4];
+        const double *F = b.F, *W = b.W, *r2 = b.r2;
+        double* __restrict wr = w_rho.data(), * __restrict wa = w_a.data(), * __restrict wx = b.work;
+        const double smoothing = h, eta = eta2, viscosity = alpha, xsph = epsilon;  // as fused_paper_rates'
+
+        // The components as pointers of their own (kept in registers: the loop vectorises).
+        constexpr int z = D - 1;  // 2D: the third component's pointers repeat the second's, unused
+        const double *dx0 = b.dx[0], *dx1 = b.dx[1], *dx2 = b.dx[z], *dv0 = b.dv[0], *dv1 = b.dv[1], *dv2 = b.dv[z];
+        double* __restrict share_rho = b.shares[0], * __restrict share_a0 = b.shares[1], * __restrict share_a1 = b.shares[2], * __restrict share_a2 = b.shares[z + 1], * __restrict share_x0 = b.shares[1 + D], * __restrict share_x1 = b.shares[2 + D], * __restrict share_x2 = b.shares[z + 1 + D];
+#pragma omp simd
+        for (std::uint32_t k = 0; k < pairs; ++k) {
+          const double v_dot_x = dv0[k] * dx0[k] + dv1[k] * dx1[k] + (D == 3 ? dv2[k] * dx2[k] : 0.0);
+          const double g = v_dot_x * F[k];
+          wr[k] = vol_j[k] * g;
+          share_rho[k] += rho_j[k] * vol_i[k] * g;
+          const double phi = smoothing * v_dot_x / (r2[k] + eta);
+          const double viscous =
+              v_dot_x < 0 ? -viscosity * 0.5 * (c_i[k] + c_j[k]) * phi / (0.5 * (rho_i[k] + rho_j[k])) : 0.0;
+          const double w = (pr_i[k] + pr_j[k] + viscous) * F[k];
+          wa[k] = m_j[k] * w;
+          wx[k] = vol_j[k] * W[k];
+          // j's shares: x_ji = -x_ij, v_ji = -v_ij
+          const double w_a = m_i[k] * w, w_x = xsph * vol_i[k] * W[k];
+          share_a0[k] += w_a * dx0[k];
+          share_a1[k] += w_a * dx1[k];
+          share_x0[k] += w_x * dv0[k];
+          share_x1[k] += w_x * dv1[k];
+          if constexpr (D == 3) {
+            share_a2[k] += w_a * dx2[k];
+            share_x2[k] += w_x * dv2[k];
+          }
+        }
+        for (std::size_t row = 0; row < b.count; ++row) {
+          const std::size_t i = b.particles[row];
+          if (i >= fluid) continue;
+          const std::uint32_t begin = b.begin(row), end = b.end(row);
+          drho[i] += rho[i] * lane_total(begin, end, b.row_groups, wr);
+          const Vector<D> acceleration = lane_sum<D>(b.dx, begin, end, b.row_groups, wa),
+                          xsph = lane_sum<D>(b.dv, begin, end, b.row_groups, wx);
+          for (int d = 0; d < D; ++d) {
+            a[d][i] -= acceleration[d];
+            correction[d][i] -= epsilon * xsph[d];
+          }
+        }
+      },
+      gathered, shared, share_rows);
 }
 
 /// The same paper rates with every pair evaluated once, to measure that direction of issue 17
@@ -510,9 +614,9 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
   // none for delta+ SPH).
   const bool hand_written = variant != "solver_delta_plus";
   double composed_eval = 0, fused_eval = 0, fused_difference = -1, pairs_once_eval = 0, pairs_once_difference = -1;
-  double composed_once_eval = 0, composed_once_difference = -1;
+  double composed_once_eval = 0, composed_once_difference = -1, fused_once_eval = 0, fused_once_difference = -1;
   if (variant != "paper_no_xsph") {
-    std::vector<double> composed_times, fused_times, pairs_once_times, composed_once_times;
+    std::vector<double> composed_times, fused_times, pairs_once_times, composed_once_times, fused_once_times;
     const int evaluations = std::max(3, static_cast<int>(2'000'000 / n));
     std::vector<std::vector<double>> composed_rates, fused_rates;
     for (int k = 0; k < evaluations; ++k) {
@@ -540,6 +644,14 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
       if (k == 0) poison_rates(simulation.particles());
       t = wall_seconds();
       if (dimension == 2)
+        fused_once_paper_rates<2>(simulation, 0.06, 0.03);
+      else
+        fused_once_paper_rates<3>(simulation, 0.06, 0.03);
+      fused_once_times.push_back(wall_seconds() - t);
+      if (k == 0) fused_once_difference = relative_difference(composed_rates, rate_fields(simulation.particles()));
+      if (k == 0) poison_rates(simulation.particles());
+      t = wall_seconds();
+      if (dimension == 2)
         pairs_once_paper_rates<2>(simulation, 0.06, 0.03);
       else
         pairs_once_paper_rates<3>(simulation, 0.06, 0.03);
@@ -548,6 +660,7 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
     }
     composed_eval = median(composed_times);
     pairs_once_eval = median(pairs_once_times);
+    fused_once_eval = median(fused_once_times);
     if (once) composed_once_eval = median(composed_once_times);
     simulation.select_pair_sweep(once);
     if (dimension == 2 && hand_written) {
@@ -601,6 +714,8 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
       {"fused_relative_difference", fused_difference},
       {"composed_once_eval_s", composed_once_eval},
       {"composed_once_relative_difference", composed_once_difference},
+      {"fused_once_eval_s", fused_once_eval},
+      {"fused_once_relative_difference", fused_once_difference},
       {"pairs_once_eval_s", pairs_once_eval},
       {"pairs_once_relative_difference", pairs_once_difference},
       {"memory_bytes_per_particle", static_cast<double>(simulation.memory_bytes()) / static_cast<double>(n)},
@@ -739,6 +854,8 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
                                             "fused_relative_difference",
                                             "composed_once_eval_s",
                                             "composed_once_relative_difference",
+                                            "fused_once_eval_s",
+                                            "fused_once_relative_difference",
                                             "pairs_once_eval_s",
                                             "pairs_once_relative_difference",
                                             "memory_bytes_per_particle",
@@ -789,14 +906,16 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
       "free-surface tracker they trigger):\n\n| case | particles | binning | pair sweep | ghosts | EOS+volumes | "
       "reorder | integration | observers | monitor | composed rates, per particle | hand-fused, per particle | "
       "fused/composed | max rel. difference | composed, each pair once | once / per particle | max rel. difference "
-      "| hand-written, each pair once | hand-written / composed once | max rel. difference |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+      "| hand-fused, each pair once | fused / composed once | max rel. difference | hand-written in registers, each "
+      "pair once | registers / composed once | max rel. difference |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows) {
     const bool fused = r["fused_eval_s"].get<double>() > 0, once = r["pairs_once_eval_s"].get<double>() > 0;
     const bool composed_once = r["composed_once_eval_s"].get<double>() > 0;
     const double once_reference = composed_once ? r["composed_once_eval_s"].get<double>() : 0.0;
     md += fmt::format(
-        "| {}D {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+        "| {}D {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} "
+        "| {} | {} |\n",
         r["dimension"].get<int>(), r["variant"].get<std::string>(), r["particles"].get<std::size_t>(),
         ms(r["binning_s"]), ms(r["pair_sweep_s"]), ms(r["ghosts_s"]), ms(r["eos_s"]), ms(r["reorder_s"]),
         ms(r["integration_s"]), ms(r["observers_s"]), ms(r["monitor_s"]),
@@ -806,6 +925,9 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
         composed_once ? ms(r["composed_once_eval_s"]) : "-",
         composed_once ? fmt::format("{:.2f}", once_reference / r["composed_eval_s"].get<double>()) : "-",
         composed_once ? fmt::format("{:.1e}", r["composed_once_relative_difference"].get<double>()) : "-",
+        once ? ms(r["fused_once_eval_s"]) : "-",
+        once && composed_once ? fmt::format("{:.2f}", r["fused_once_eval_s"].get<double>() / once_reference) : "-",
+        once ? fmt::format("{:.1e}", r["fused_once_relative_difference"].get<double>()) : "-",
         once ? ms(r["pairs_once_eval_s"]) : "-",
         once && composed_once ? fmt::format("{:.2f}", r["pairs_once_eval_s"].get<double>() / once_reference) : "-",
         once ? fmt::format("{:.1e}", r["pairs_once_relative_difference"].get<double>()) : "-");
