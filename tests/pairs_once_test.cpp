@@ -196,6 +196,20 @@ TEST_CASE("each pair once gives the per-particle rates with delta-SPH beside wal
     }
 }
 
+TEST_CASE("each pair once gives the per-particle rates of the Riemann-solver pressure gradient and continuity") {
+  // P* is symmetric in i and j; continuity's pressure diffusion changes sign seen from j.
+  for (const char* boundary : {"ghost_mirror", "dynamic_particles", "modified_dynamic"})
+    for (const bool hydrostatic_correction : {true, false}) {
+      INFO(boundary << ", hydrostatic correction " << hydrostatic_correction);
+      json raw = shipped_scene("dam_break_paper_800_alpha0.06.json");
+      raw["models"]["boundary"] = boundary;
+      raw["models"]["viscosity"] = json::array();
+      raw["models"]["pressure_gradient"] = {{"type", "riemann"}, {"eta", 3}};
+      raw["models"]["density_rate"] = {{"type", "riemann"}, {"hydrostatic_correction", hydrostatic_correction}};
+      check_agreement(raw, 300, "auto");
+    }
+}
+
 TEST_CASE("each pair once gives the per-particle rates in 3D") {
   const json raw = json::parse(R"({
     "name": "once_3d", "dimension": 3,

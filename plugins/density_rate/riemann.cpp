@@ -23,6 +23,7 @@ class RiemannContinuity : public PairTerm {
       for (int d = 0; d < 3; ++d) hydrostatic_[d] = context.rho0 * context.gravity[d];
   }
   bool needs_relative_velocity() const override { return true; }
+  std::vector<std::string> neighbour_fields() const override { return {"volume", "rho", "p"}; }
   /// Every kind that integrates its density: the fluid, and dynamic wall particles (DBC).
   bool acts_on(Kind kind, const StateLayout& layout) const override { return layout.integrates(kind, "rho"); }
   void prepare(const SweepView& view) override {
@@ -30,30 +31,60 @@ class RiemannContinuity : public PairTerm {
     pressure_ = view.particles.field("p");
     drho_ = view.particles.field("drho");
   }
-  void accumulate(const PairBlock& block) const override {
-    const double *rho = fields_.rho, *volume = fields_.volume, *pressure = pressure_, *r2 = block.r2, *F = block.F;
-    const std::uint32_t* jj = block.j;
+  bool accumulates_pairs_once() const override { return true; }
+  std::vector<std::string> shared_fields(int) const override { return {"drho"}; }
+  /// j's share: v_ij . x_ij is the same seen from j, the pressure difference changes sign.
+  void accumulate_once(const PairOnceBlock& block) const override {
+    const double *volume_i = block.at_rows(fields_.volume), *rho_i = block.at_rows(fields_.rho),
+                 *p_i = block.at_rows(pressure_);
+    const double *volume_j = block.at_neighbours(fields_.volume), *rho_j = block.at_neighbours(fields_.rho),
+                 *p_j = block.at_neighbours(pressure_);
+    const double *r2 = block.r2, *F = block.F;
     const double inverse_c0 = 1.0 / c0_;
+    const std::array<double, 3> hydrostatic = hydrostatic_;
+    with_dimension(block.dimension, [&](auto dim) {
+      constexpr int D = decltype(dim)::value;
+      add_symmetric(block, fields_.rho, drho_, block.shares_of(drho_), [&](std::uint32_t k) {
+        const double flux = pair_dot<D>(block.dv, block.dx, k) * F[k];
+        const double diffusion =
+            pressure_diffusion<D>(block.dx, k, hydrostatic, p_i[k], p_j[k], rho_i[k], rho_j[k], r2[k], inverse_c0) *
+            F[k];
+        return PairWeights{volume_j[k] * (flux + diffusion), rho_j[k] * volume_i[k] * (flux - diffusion)};
+      });
+    });
+  }
+  void accumulate(const PairBlock& block) const override {
+    const double *rho = fields_.rho, *pressure = pressure_, *r2 = block.r2, *F = block.F;
+    const double *volume_j = block.at_neighbours(fields_.volume), *rho_j = block.at_neighbours(fields_.rho),
+                 *p_j = block.at_neighbours(pressure_);
+    const double inverse_c0 = 1.0 / c0_;
+    const std::array<double, 3> hydrostatic = hydrostatic_;
     for_each_particle(block, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
       constexpr int D = decltype(dim)::value;
       const double rhoi = rho[i], pi = pressure[i];
-      double sum = 0;
-      for (std::uint32_t k = begin; k < end; ++k) {
-        const std::uint32_t j = jj[k];
-        double hydrostatic = 0;  // rho0 g . x_ij
-        for (int d = 0; d < D; ++d) hydrostatic += hydrostatic_[d] * block.dx[d][k];
-        const double dynamic_difference = pi - pressure[j] - hydrostatic;
-        const double rho_mean = 0.5 * (rhoi + rho[j]);
-        sum += volume[j] * F[k] *
-               (pair_dot<D>(block.dv, block.dx, k) + dynamic_difference * std::sqrt(r2[k]) * inverse_c0 / rho_mean);
-      }
+      const double sum = weighted_total(block, begin, end, [&](std::uint32_t k) {
+        return volume_j[k] * F[k] *
+               (pair_dot<D>(block.dv, block.dx, k) +
+                pressure_diffusion<D>(block.dx, k, hydrostatic, pi, p_j[k], rhoi, rho_j[k], r2[k], inverse_c0));
+      });
       drho_[i] += rhoi * sum;
     });
   }
 
  private:
+  /// (P_L - P_R - rho0 g . x_ij) r / (rhobar c0) of pair k, seen from i (eq. 7's pressure part
+  /// of U*, times r): it changes sign seen from j.
+  template <int D>
+  static double pressure_diffusion(const std::array<const double*, 3>& dx, std::uint32_t k,
+                                   const std::array<double, 3>& hydrostatic, double p_i, double p_j, double rho_i,
+                                   double rho_j, double r2, double inverse_c0) {
+    double hydrostatic_part = 0;  // rho0 g . x_ij
+    for (int d = 0; d < D; ++d) hydrostatic_part += hydrostatic[d] * dx[d][k];
+    return (p_i - p_j - hydrostatic_part) * std::sqrt(r2) * inverse_c0 / (0.5 * (rho_i + rho_j));
+  }
+
   double c0_;
-  double hydrostatic_[3];  ///< rho0 g, or 0 without the hydrostatic correction
+  std::array<double, 3> hydrostatic_;  ///< rho0 g, or 0 without the hydrostatic correction
   PairFields fields_;
   const double* pressure_ = nullptr;
   double* drho_ = nullptr;

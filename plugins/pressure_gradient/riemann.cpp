@@ -9,6 +9,7 @@
 // the plain form -sum_j m_j (P_i + P_j) / (rho_i rho_j) grad_i W_ij). P* is symmetric in i
 // and j, so momentum is conserved pair by pair. Pair with density_rate "riemann".
 #include <algorithm>
+#include <cmath>
 
 #include "sphlab/pair_pass.hpp"
 
@@ -20,32 +21,60 @@ class RiemannPressureGradient : public PairTerm {
   RiemannPressureGradient(const Params& params, const SceneContext& context)
       : eta_(params.number("eta")), c0_(context.c0) {}
   bool needs_relative_velocity() const override { return true; }
+  std::vector<std::string> neighbour_fields() const override { return {"mass", "rho", "p"}; }
   void prepare(const SweepView& view) override {
     fields_ = PairFields(view.particles);
     pressure_ = view.particles.field("p");
     a_ = view.particles.vector_field(ParticleSet::acceleration_names());
   }
+  bool accumulates_pairs_once() const override { return true; }
+  std::vector<std::string> shared_fields(int dimension) const override {
+    return component_names(ParticleSet::acceleration_names(), dimension);
+  }
+  /// j's share by Newton's third law: P* is symmetric in i and j, grad_j W_ji = -grad_i W_ij.
+  void accumulate_once(const PairOnceBlock& block) const override {
+    const double *mass_i = block.at_rows(fields_.mass), *rho_i = block.at_rows(fields_.rho),
+                 *p_i = block.at_rows(pressure_);
+    const double *mass_j = block.at_neighbours(fields_.mass), *rho_j = block.at_neighbours(fields_.rho),
+                 *p_j = block.at_neighbours(pressure_);
+    const double *r2 = block.r2, *F = block.F;
+    const double eta = eta_, c0 = c0_;
+    with_dimension(block.dimension, [&](auto dim) {
+      constexpr int D = decltype(dim)::value;
+      add_antisymmetric<D>(block, block.dx, -1.0, a_, vector_shares(block, a_), [&](std::uint32_t k) {
+        const double g =
+            pair_factor(pair_dot<D>(block.dv, block.dx, k), r2[k], rho_i[k], rho_j[k], p_i[k], p_j[k], eta, c0) * F[k];
+        return PairWeights{mass_j[k] * g, mass_i[k] * g};
+      });
+    });
+  }
   void accumulate(const PairBlock& block) const override {
-    const double *mass = fields_.mass, *rho = fields_.rho, *pressure = pressure_, *r2 = block.r2, *F = block.F;
-    const std::uint32_t* jj = block.j;
+    const double *rho = fields_.rho, *pressure = pressure_, *r2 = block.r2, *F = block.F;
+    const double *mass_j = block.at_neighbours(fields_.mass), *rho_j = block.at_neighbours(fields_.rho),
+                 *p_j = block.at_neighbours(pressure_);
     const double eta = eta_, c0 = c0_;
     for_each_particle(block, [&](auto dim, std::size_t i, std::uint32_t begin, std::uint32_t end) {
       constexpr int D = decltype(dim)::value;
       const double rhoi = rho[i], pi = pressure[i];
       const Vector<D> sum = weighted_sum<D>(block, block.dx, begin, end, [&](std::uint32_t k) {
-        const std::uint32_t j = jj[k];
-        // u_L - u_R = v_ij . e = -v_ij . x_ij / r
-        const double approach = -pair_dot<D>(block.dv, block.dx, k) / std::sqrt(r2[k]);
-        const double beta = std::min(eta * std::max(approach, 0.0), c0);
-        const double rho_mean = 0.5 * (rhoi + rho[j]);
-        const double p_star = 0.5 * (pi + pressure[j]) + 0.5 * beta * rho_mean * approach;
-        return 2.0 * mass[j] * p_star / (rhoi * rho[j]) * F[k];  // grad_i W_ij = F x_ij
+        return mass_j[k] * pair_factor(pair_dot<D>(block.dv, block.dx, k), r2[k], rhoi, rho_j[k], pi, p_j[k], eta, c0) *
+               F[k];  // grad_i W_ij = F x_ij
       });
       add_to_row<D>(a_, i, -sum);
     });
   }
 
  private:
+  /// 2 P* / (rho_i rho_j) of a pair (eqs. 7, 11), from v_ij . x_ij and r^2: the same seen from
+  /// either particle.
+  static double pair_factor(double v_dot_x, double r2, double rho_i, double rho_j, double p_i, double p_j, double eta,
+                            double c0) {
+    const double approach = -v_dot_x / std::sqrt(r2);  // u_L - u_R = v_ij . e = -v_ij . x_ij / r
+    const double beta = std::min(eta * std::max(approach, 0.0), c0);
+    const double p_star = 0.5 * (p_i + p_j) + 0.25 * beta * (rho_i + rho_j) * approach;
+    return 2.0 * p_star / (rho_i * rho_j);
+  }
+
   double eta_, c0_;
   PairFields fields_;
   const double* pressure_ = nullptr;
