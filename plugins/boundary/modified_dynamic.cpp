@@ -16,7 +16,9 @@
 // extrapolation is not implemented).
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <vector>
 
 #include "boundary/wall_particle_params.hpp"
 #include "sphlab/pair_pass.hpp"
@@ -24,6 +26,26 @@
 
 namespace sphlab {
 namespace {
+
+/// A ghost node's fluid neighbours j within the support: x_g - x_j, |x_g - x_j|^2, V_j and
+/// rho_j, and the kernel's W and F of each (one per thread, kept between nodes).
+struct NodeNeighbours {
+  std::vector<std::array<double, 3>> r;
+  std::vector<double> r2, volume, rho, W, F;
+  void clear() {
+    r.clear();
+    r2.clear();
+    volume.clear();
+    rho.clear();
+  }
+  void add(const std::array<double, 3>& offset, double distance2, double volume_j, double rho_j) {
+    r.push_back(offset);
+    r2.push_back(distance2);
+    volume.push_back(volume_j);
+    rho.push_back(rho_j);
+  }
+};
+thread_local NodeNeighbours node_neighbours;
 
 /// The wall_state pass: wall density, pressure, volume and sound speed from the ghost nodes.
 /// It runs entirely in prepare() (each node gathers its own neighbours, which are not the
@@ -52,6 +74,9 @@ class GhostNodeExtrapolation : public PairTerm {
     const EquationOfState& eos = view.equation_of_state;
     const CellGrid& grid = view.grid;
     const auto x = p.vector_field(ParticleSet::position_names());
+    const std::uint32_t* sorted = grid.sorted().data();
+    std::array<const double*, 3> sorted_x{};
+    for (int d = 0; d < D; ++d) sorted_x[d] = grid.sorted_position(d);
     const auto node = p.vector_field(ghost_node_names());
     const double *mass = p.field("mass"), *volume = p.field("volume");
     const std::uint8_t* role = p.kind();
@@ -61,48 +86,78 @@ class GhostNodeExtrapolation : public PairTerm {
     const auto first = static_cast<std::ptrdiff_t>(p.first(Kind::wall));
     const auto last = static_cast<std::ptrdiff_t>(p.persistent_count());
     // Reads fluid rows only and writes wall rows only: the walls are independent.
-#pragma omp parallel for schedule(dynamic, 64)
-    for (std::ptrdiff_t w = first; w < last; ++w) {
-      double g[3] = {0, 0, 0};
-      for (int d = 0; d < D; ++d) g[d] = node[d][w];
-      Matrix A = Matrix::Zero();
-      Vector b = Vector::Zero();
-      grid.for_each_candidate(g, [&](std::uint32_t j) {
-        if (role[j] != static_cast<std::uint8_t>(Kind::fluid)) return;
-        Eigen::Matrix<double, D, 1> r;  // x_g - x_j
-        for (int d = 0; d < D; ++d) r[d] = g[d] - x[d][j];
-        const double r2 = r.squaredNorm();
-        if (r2 >= radius2) return;
-        const double distance = std::sqrt(r2);
-        const double W = kernel.value(distance), F = kernel.gradient_factor(distance);
-        Vector weights;  // [W, grad W]
-        weights[0] = W;
-        weights.template tail<D>() = F * r;
-        Vector moments;  // [1, x_j - x_g]
-        moments[0] = 1.0;
-        moments.template tail<D>() = -r;
-        A.noalias() += volume[j] * weights * moments.transpose();
-        b.noalias() += volume[j] * rho[j] * weights;
-      });
-      double rho_w = rho0_;
-      if (A(0, 0) > 0) {
-        // Conditioning of the matrix over its zeroth moment (the determinant is dimensionless:
-        // about 1 for a full support, towards 0 as the support empties).
-        if (std::abs((A / A(0, 0)).determinant()) > threshold_) {
-          const Vector solution = A.partialPivLu().solve(b);
-          double correction = 0;  // (x_w - x_g) . grad rho_g
-          for (int d = 0; d < D; ++d) correction += (x[d][w] - g[d]) * solution[1 + d];
-          rho_w = solution[0] + correction;
-        } else {
-          rho_w = b[0] / A(0, 0);  // Shepard
+#pragma omp parallel
+    {
+      NodeNeighbours& near = node_neighbours;  // once per thread (a thread_local costs a call each time)
+#pragma omp for schedule(dynamic, 64)
+      for (std::ptrdiff_t w = first; w < last; ++w) {
+        double g[3] = {0, 0, 0};
+        for (int d = 0; d < D; ++d) g[d] = node[d][w];
+        // The node's fluid neighbours (the rows of its stencil read in the cell order), then their
+        // kernel values in one call (as the sweeps'), then the sums in the candidates' order.
+        near.clear();
+        grid.for_each_candidate_row(g, [&](std::uint32_t begin, std::uint32_t end) {
+          for (std::uint32_t k = begin; k < end; ++k) {
+            const std::uint32_t j = sorted[k];
+            if (role[j] != static_cast<std::uint8_t>(Kind::fluid)) continue;
+            std::array<double, 3> r{};  // x_g - x_j
+            double r2 = 0;
+            for (int d = 0; d < D; ++d) {
+              r[d] = g[d] - sorted_x[d][k];
+              r2 += r[d] * r[d];
+            }
+            if (r2 < radius2) near.add(r, r2, volume[j], rho[j]);
+          }
+        });
+        const std::size_t n = near.r.size();
+        near.W.resize(n);
+        near.F.resize(n);
+        kernel.evaluate(near.r2.data(), near.W.data(), near.F.data(), n);
+        // Element by element in scalars (an Eigen vector built in parts went through the stack:
+        // its loads stalled on the stores, a fifth of the pass).
+        double A_sum[D + 1][D + 1] = {}, b_sum[D + 1] = {};
+        for (std::size_t q = 0; q < n; ++q) {
+          double weights[D + 1], moments[D + 1];  // [W, grad W], [1, x_j - x_g]
+          weights[0] = near.W[q];
+          moments[0] = 1.0;
+          for (int d = 0; d < D; ++d) {
+            weights[1 + d] = near.F[q] * near.r[q][d];
+            moments[1 + d] = -near.r[q][d];
+          }
+          const double volume_j = near.volume[q], volume_rho_j = near.volume[q] * near.rho[q];
+          for (int a = 0; a <= D; ++a) {
+            const double weight = volume_j * weights[a];
+            for (int c = 0; c <= D; ++c) A_sum[a][c] += weight * moments[c];
+            b_sum[a] += volume_rho_j * weights[a];
+          }
         }
+        Matrix A;
+        Vector b;
+        for (int a = 0; a <= D; ++a) {
+          for (int c = 0; c <= D; ++c) A(a, c) = A_sum[a][c];
+          b[a] = b_sum[a];
+        }
+        double rho_w = rho0_;
+        if (A(0, 0) > 0) {
+          // Conditioning of the matrix over its zeroth moment (the determinant is dimensionless:
+          // about 1 for a full support, towards 0 as the support empties).
+          if (std::abs((A / A(0, 0)).determinant()) > threshold_) {
+            const Vector solution = A.partialPivLu().solve(b);
+            double correction = 0;  // (x_w - x_g) . grad rho_g
+            for (int d = 0; d < D; ++d) correction += (x[d][w] - g[d]) * solution[1 + d];
+            rho_w = solution[0] + correction;
+          } else {
+            rho_w = b[0] / A(0, 0);  // Shepard
+          }
+        }
+        if (clamp_) rho_w = std::max(rho_w, rho0_);
+        rho[w] = rho_w;
+        volume_out[w] = mass[w] / rho_w;
       }
-      if (clamp_) rho_w = std::max(rho_w, rho0_);
-      rho[w] = rho_w;
-      pressure[w] = eos.pressure(rho_w);
-      volume_out[w] = mass[w] / rho_w;
-      if (sound_speed != nullptr) sound_speed[w] = eos.sound_speed(rho_w);
     }
+    // The walls' pressure and sound speed as the fluid's (EquationOfState::update).
+    eos.update(rho + first, pressure + first, sound_speed != nullptr ? sound_speed + first : nullptr,
+               static_cast<std::size_t>(last - first));
   }
 
   double rho0_, radius_, threshold_;

@@ -59,21 +59,29 @@ class CellGrid {
   /// Bytes the grid holds (for the memory report).
   std::size_t memory_bytes() const;
 
-  /// Calls f(j) for every binned particle in the cells within reach() of `point` (candidates only;
-  /// the caller tests the distance). Cold path: for observers and tests.
+  /// Calls f(begin, end) for each row along x of the cells within reach() of `point` (z, then
+  /// y, ascending): its candidates are sorted()[k] for k in [begin, end), at the positions
+  /// sorted_position(d)[k], contiguous (the caller tests the distance).
   template <class F>
-  void for_each_candidate(const double* point, F&& f) const {
+  void for_each_candidate_row(const double* point, F&& f) const {
     std::array<int, 3> c{0, 0, 0};
     for (int d = 0; d < dimension_; ++d) c[d] = cell_coordinate(d, point[d]);
     const int z_span = dimension_ == 3 ? reach_ : 0;
-    for (int dz = -z_span; dz <= z_span; ++dz)
-      for (int dy = -reach_; dy <= reach_; ++dy)
-        for (int dx = -reach_; dx <= reach_; ++dx) {
-          const int cx = c[0] + dx, cy = c[1] + dy, cz = c[2] + dz;
-          if (cx < 0 || cy < 0 || cz < 0 || cx >= cells_[0] || cy >= cells_[1] || cz >= cells_[2]) continue;
-          const std::size_t cell = (static_cast<std::size_t>(cz) * cells_[1] + cy) * cells_[0] + cx;
-          for (std::uint32_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) f(sorted_[k]);
-        }
+    const int x_lo = std::max(c[0] - reach_, 0), x_hi = std::min(c[0] + reach_, cells_[0] - 1);
+    for (int cz = std::max(c[2] - z_span, 0); cz <= std::min(c[2] + z_span, cells_[2] - 1); ++cz)
+      for (int cy = std::max(c[1] - reach_, 0); cy <= std::min(c[1] + reach_, cells_[1] - 1); ++cy) {
+        const std::size_t line = (static_cast<std::size_t>(cz) * cells_[1] + cy) * cells_[0];
+        f(cell_start_[line + x_lo], cell_start_[line + x_hi + 1]);
+      }
+  }
+  /// Calls f(j) for every binned particle in the cells within reach() of `point`, in the order
+  /// of for_each_candidate_row (candidates only; the caller tests the distance). Cold path:
+  /// for observers and tests.
+  template <class F>
+  void for_each_candidate(const double* point, F&& f) const {
+    for_each_candidate_row(point, [&](std::uint32_t begin, std::uint32_t end) {
+      for (std::uint32_t k = begin; k < end; ++k) f(sorted_[k]);
+    });
   }
 
  private:
