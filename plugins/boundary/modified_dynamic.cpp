@@ -14,6 +14,8 @@
 // With clamp_density, rho_w >= rho0 (as DBC does; a wall below rho0 would pull fluid in).
 // Walls carry their own (zero) velocity into every term (DualSPHysics' mDBC "no-slip" velocity
 // extrapolation is not implemented).
+#include <omp.h>
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <array>
@@ -28,7 +30,7 @@ namespace sphlab {
 namespace {
 
 /// A ghost node's fluid neighbours j within the support: x_g - x_j, |x_g - x_j|^2, V_j and
-/// rho_j, and the kernel's W and F of each (one per thread, kept between nodes).
+/// rho_j, and the kernel's W and F of each (one per thread, kept between nodes and stages).
 struct NodeNeighbours {
   std::vector<std::array<double, 3>> r;
   std::vector<double> r2, volume, rho, W, F;
@@ -45,7 +47,6 @@ struct NodeNeighbours {
     rho.push_back(rho_j);
   }
 };
-thread_local NodeNeighbours node_neighbours;
 
 /// The wall_state pass: wall density, pressure, volume and sound speed from the ghost nodes.
 /// It runs entirely in prepare() (each node gathers its own neighbours, which are not the
@@ -57,6 +58,8 @@ class GhostNodeExtrapolation : public PairTerm {
   SweepStage stage() const override { return SweepStage::wall_state; }
   bool acts_on(Kind, const StateLayout&) const override { return false; }
   void prepare(const SweepView& view) override {
+    // Each thread's own (not thread_local: in this shared library each use of one was a call).
+    per_thread_.resize(static_cast<std::size_t>(omp_get_max_threads()));
     if (view.particles.dimension() == 2)
       extrapolate<2>(view);
     else
@@ -66,7 +69,7 @@ class GhostNodeExtrapolation : public PairTerm {
 
  private:
   template <int D>
-  void extrapolate(const SweepView& view) const {
+  void extrapolate(const SweepView& view) {
     using Matrix = Eigen::Matrix<double, D + 1, D + 1>;
     using Vector = Eigen::Matrix<double, D + 1, 1>;
     ParticleSet& p = view.particles;
@@ -88,7 +91,7 @@ class GhostNodeExtrapolation : public PairTerm {
     // Reads fluid rows only and writes wall rows only: the walls are independent.
 #pragma omp parallel
     {
-      NodeNeighbours& near = node_neighbours;  // once per thread (a thread_local costs a call each time)
+      NodeNeighbours& near = per_thread_[static_cast<std::size_t>(omp_get_thread_num())];
 #pragma omp for schedule(dynamic, 64)
       for (std::ptrdiff_t w = first; w < last; ++w) {
         double g[3] = {0, 0, 0};
@@ -161,6 +164,7 @@ class GhostNodeExtrapolation : public PairTerm {
   }
 
   double rho0_, radius_, threshold_;
+  std::vector<NodeNeighbours> per_thread_;
   bool clamp_;
 };
 
