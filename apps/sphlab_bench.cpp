@@ -243,23 +243,30 @@ void fused_once_paper_rates(Simulation& s, double alpha, double epsilon) {
   sweep_pairs_once(
       s.grid(), p, c.support_radius, p.persistent_count(), s.kernel(), true, scratch,
       [&](const PairOnceBlock& b) {
+        // The weights of the block's pairs in whole groups of four; the row sums read up to
+        // pair_padding(row_groups) past the last pair (lane_sum), so the arrays are padded so.
         const std::uint32_t pairs = lane_groups_end(0, b.end(b.count - 1));
+        const std::size_t padded = b.end(b.count - 1) + pair_padding(b.row_groups);
         thread_local ScratchArray<double> w_rho, w_a;
-        if (w_rho.size() < pairs) {
-          w_rho.resize(2 * pairs);
-          w_a.resize(2 * pairs);
+        if (w_rho.size() < padded) {
+          w_rho.resize(2 * padded);
+          w_a.resize(2 * padded);
         }
-        const double *m_j = b.gathered[0], *rho_j = b.gathered[1], *c_j = b.gathered[2], *pr_j = b.gathered[3],
+        const double *m_j = b.gathered[0], *rho_j = b.gathered[1], *c_j = b.gathered[2], *p_over_rho2_j = b.gathered[3],
                      *vol_j = b.gathered[4];
-        const double *m_i = b.at_i[0], *rho_i = b.at_i[1], *c_i = b.at_i[2], *pr_i = b.at_i[3], *vol_i = b.at_i[4];
+        const double *m_i = b.at_i[0], *rho_i = b.at_i[1], *c_i = b.at_i[2], *p_over_rho2_i = b.at_i[3],
+                     *vol_i = b.at_i[4];
         const double *F = b.F, *W = b.W, *r2 = b.r2;
         double* __restrict wr = w_rho.data(), * __restrict wa = w_a.data(), * __restrict wx = b.work;
-        const double smoothing = h, eta = eta2, viscosity = alpha, xsph = epsilon;  // as fused_paper_rates'
-
-        // The components as pointers of their own (kept in registers: the loop vectorises).
-        constexpr int z = D - 1;  // 2D: the third component's pointers repeat the second's, unused
-        const double *dx0 = b.dx[0], *dx1 = b.dx[1], *dx2 = b.dx[z], *dv0 = b.dv[0], *dv1 = b.dv[1], *dv2 = b.dv[z];
-        double* __restrict share_rho = b.shares[0], * __restrict share_a0 = b.shares[1], * __restrict share_a1 = b.shares[2], * __restrict share_a2 = b.shares[z + 1], * __restrict share_x0 = b.shares[1 + D], * __restrict share_x1 = b.shares[2 + D], * __restrict share_x2 = b.shares[z + 1 + D];
+        // The constants as locals, as fused_paper_rates' (the loop vectorises).
+        const double smoothing = h, eta = eta2, viscosity = alpha, xsph_epsilon = epsilon;
+        // The components as pointers of their own (kept in registers); in 2D the third ones are
+        // null, and the loop does not touch them.
+        const double *dx0 = b.dx[0], *dx1 = b.dx[1], *dx2 = D == 3 ? b.dx[2] : nullptr;
+        const double *dv0 = b.dv[0], *dv1 = b.dv[1], *dv2 = D == 3 ? b.dv[2] : nullptr;
+        double* __restrict share_rho = b.shares[0];
+        double* __restrict share_a0 = b.shares[1], * __restrict share_a1 = b.shares[2], * __restrict share_a2 = D == 3 ? b.shares[3] : nullptr;
+        double* __restrict share_x0 = b.shares[1 + D], * __restrict share_x1 = b.shares[2 + D], * __restrict share_x2 = D == 3 ? b.shares[3 + D] : nullptr;
 #pragma omp simd
         for (std::uint32_t k = 0; k < pairs; ++k) {
           const double v_dot_x = dv0[k] * dx0[k] + dv1[k] * dx1[k] + (D == 3 ? dv2[k] * dx2[k] : 0.0);
@@ -269,11 +276,11 @@ void fused_once_paper_rates(Simulation& s, double alpha, double epsilon) {
           const double phi = smoothing * v_dot_x / (r2[k] + eta);
           const double viscous =
               v_dot_x < 0 ? -viscosity * 0.5 * (c_i[k] + c_j[k]) * phi / (0.5 * (rho_i[k] + rho_j[k])) : 0.0;
-          const double w = (pr_i[k] + pr_j[k] + viscous) * F[k];
+          const double w = (p_over_rho2_i[k] + p_over_rho2_j[k] + viscous) * F[k];
           wa[k] = m_j[k] * w;
           wx[k] = vol_j[k] * W[k];
           // j's shares: x_ji = -x_ij, v_ji = -v_ij
-          const double w_a = m_i[k] * w, w_x = xsph * vol_i[k] * W[k];
+          const double w_a = m_i[k] * w, w_x = xsph_epsilon * vol_i[k] * W[k];
           share_a0[k] += w_a * dx0[k];
           share_a1[k] += w_a * dx1[k];
           share_x0[k] += w_x * dv0[k];
@@ -609,9 +616,9 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
   neighbours /= static_cast<double>(n);
   candidates /= static_cast<double>(n);
 
-  // Composed (per particle and each pair once) against hand-fused (2D, per particle) and
-  // hand-written pairs-once rate evaluations on the same state (those of the paper's terms:
-  // none for delta+ SPH).
+  // Composed (per particle and each pair once) against hand-fused (2D per particle; each pair
+  // once, with the composed sweep's technique) and hand-written (each pair once, in registers)
+  // rate evaluations on the same state (those of the paper's terms: none for delta+ SPH).
   const bool hand_written = variant != "solver_delta_plus";
   double composed_eval = 0, fused_eval = 0, fused_difference = -1, pairs_once_eval = 0, pairs_once_difference = -1;
   double composed_once_eval = 0, composed_once_difference = -1, fused_once_eval = 0, fused_once_difference = -1;
@@ -912,6 +919,7 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
   for (const auto& r : rows) {
     const bool fused = r["fused_eval_s"].get<double>() > 0, once = r["pairs_once_eval_s"].get<double>() > 0;
     const bool composed_once = r["composed_once_eval_s"].get<double>() > 0;
+    const bool fused_once = r["fused_once_eval_s"].get<double>() > 0;
     const double once_reference = composed_once ? r["composed_once_eval_s"].get<double>() : 0.0;
     md += fmt::format(
         "| {}D {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} "
@@ -925,9 +933,10 @@ int run_driver(const std::string& self, bool quick, int reps, const std::string&
         composed_once ? ms(r["composed_once_eval_s"]) : "-",
         composed_once ? fmt::format("{:.2f}", once_reference / r["composed_eval_s"].get<double>()) : "-",
         composed_once ? fmt::format("{:.1e}", r["composed_once_relative_difference"].get<double>()) : "-",
-        once ? ms(r["fused_once_eval_s"]) : "-",
-        once && composed_once ? fmt::format("{:.2f}", r["fused_once_eval_s"].get<double>() / once_reference) : "-",
-        once ? fmt::format("{:.1e}", r["fused_once_relative_difference"].get<double>()) : "-",
+        fused_once ? ms(r["fused_once_eval_s"]) : "-",
+        fused_once && composed_once ? fmt::format("{:.2f}", r["fused_once_eval_s"].get<double>() / once_reference)
+                                    : "-",
+        fused_once ? fmt::format("{:.1e}", r["fused_once_relative_difference"].get<double>()) : "-",
         once ? ms(r["pairs_once_eval_s"]) : "-",
         once && composed_once ? fmt::format("{:.2f}", r["pairs_once_eval_s"].get<double>() / once_reference) : "-",
         once ? fmt::format("{:.1e}", r["pairs_once_relative_difference"].get<double>()) : "-");

@@ -43,16 +43,21 @@ TEST_CASE("mDBC ghost nodes mirror wall particles through faces, corners and cur
   }
 }
 
-TEST_CASE("mDBC wall density is the first-order fit at the ghost node, extrapolated to the wall") {
-  auto s = test::make_simulation(mdbc_scene());
+TEST_CASE(
+    "mDBC wall density is the first-order fit at the ghost node (else Shepard, else rho0), its p and c the EOS's") {
+  json scene = mdbc_scene();
+  scene["models"]["viscosity"] = json::array({{{"type", "monaghan_artificial"}, {"alpha", 0.06}}});  // needs c
+  auto s = test::make_simulation(scene);
   ParticleSet &p = s->particles();
   for (std::size_t i = 0; i < p.fluid_count(); ++i) p.field("rho")[i] += 0.8 * std::sin(9.0 * p.field("x")[i]);
   s->refresh();
   s->compute_rates();
   const double *x = p.field("x"), *y = p.field("y"), *rho = p.field("rho"), *volume = p.field("volume");
+  const double *pressure = p.field("p"), *sound_speed = p.field("c");
   const double *gx = p.field(ghost_node_names()[0]), *gy = p.field(ghost_node_names()[1]);
   const double R = s->context().support_radius;
-  std::size_t fitted = 0;
+  const EquationOfState &eos = s->equation_of_state();
+  std::size_t fitted = 0, shepard = 0, empty = 0;
   for (std::size_t w = p.first(Kind::wall); w < p.persistent_count(); ++w) {
     Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
     Eigen::Vector3d b = Eigen::Vector3d::Zero();
@@ -64,14 +69,29 @@ TEST_CASE("mDBC wall density is the first-order fit at the ghost node, extrapola
       A += volume[j] * weights * moments.transpose();
       b += volume[j] * rho[j] * weights;
     }
-    if (A(0, 0) == 0 || std::abs((A / A(0, 0)).determinant()) <= 0.05) continue;  // Shepard or no fluid
-    const Eigen::Vector3d fit = A.partialPivLu().solve(b);
-    const double expected = std::max(1000.0, fit[0] + (x[w] - gx[w]) * fit[1] + (y[w] - gy[w]) * fit[2]);
+    double expected = 1000.0;  // rho0, with no fluid neighbour
+    if (A(0, 0) == 0) {
+      ++empty;
+    } else if (std::abs((A / A(0, 0)).determinant()) <= 0.05) {
+      expected = b[0] / A(0, 0);
+      ++shepard;
+    } else {
+      const Eigen::Vector3d fit = A.partialPivLu().solve(b);
+      expected = fit[0] + (x[w] - gx[w]) * fit[1] + (y[w] - gy[w]) * fit[2];
+      ++fitted;
+    }
+    expected = std::max(1000.0, expected);  // clamp_density
     INFO("wall particle at " << x[w] << ", " << y[w]);
     CHECK(rho[w] == Approx(expected).epsilon(1e-12));
-    ++fitted;
+    // The EOS's values to round-off (its update multiplies where pressure() calls pow); a
+    // wall at rho0 has p = 0, so the margin is of the pressure scale rho0 c0^2.
+    const double scale = 1000.0 * s->context().c0 * s->context().c0;
+    CHECK(pressure[w] == Approx(eos.pressure(rho[w])).epsilon(1e-12).margin(1e-13 * scale));
+    CHECK(sound_speed[w] == Approx(eos.sound_speed(rho[w])).epsilon(1e-12));
   }
   CHECK(fitted > 100);
+  CHECK(shepard > 0);
+  CHECK(empty > 0);
 }
 
 TEST_CASE("mDBC: walls under a column at rest carry the hydrostatic pressure to 0.1 percent") {

@@ -31,8 +31,10 @@ double tait(double rho) { return kC0 * kC0 * kRho0 / 7.0 * (std::pow(rho / kRho0
 double sound(double rho) { return kC0 * std::pow(rho / kRho0, 3); }
 
 std::unique_ptr<Simulation> three_particles(const json& viscosity, const json& diffusion = json::array(),
-                                            double gravity = 0.0, const json& models = json::object()) {
+                                            double gravity = 0.0, const json& models = json::object(),
+                                            const std::string& pair_sweep = "auto") {
   json scene = test::small_scene();
+  scene["run"]["pair_sweep"] = pair_sweep;
   scene["domain"]["walls"] = json::array();
   scene["material"] = {{"gravity", {0, gravity}}, {"c0", kC0}};
   scene["fluid"][0] = {{"min", {0.4, 0.4}}, {"max", {0.46, 0.42}}, {"spacing", kDx}};
@@ -179,50 +181,55 @@ TEST_CASE("delta-SPH diffusion matches Molteni & Colagrossi (2009) and the Fourt
   }
 }
 
-TEST_CASE("Riemann pressure gradient and continuity match Zhang, Hu & Adams (2017) eqs. 6-9 and 11") {
+TEST_CASE(
+    "Riemann pressure gradient and continuity match Zhang, Hu & Adams (2017) eqs. 6-9 and 11, per particle and each "
+    "pair once") {
   const double g = -9.81;
-  for (const double eta : {0.0, 3.0, 1e6}) {
-    for (const bool hydrostatic_correction : {true, false}) {
-      INFO("eta " << eta << ", hydrostatic correction " << hydrostatic_correction);
-      auto s = three_particles(
-          json::array(), json::array(), g,
-          {{"pressure_gradient", {{"type", "riemann"}, {"eta", eta}}},
-           {"density_rate", {{"type", "riemann"}, {"hydrostatic_correction", hydrostatic_correction}}}});
-      const auto& p = s->particles();
-      double momentum_x = 0, momentum_y = 0;
-      bool some_dissipation = false;
-      for (std::size_t i = 0; i < 3; ++i) {
-        const Particle& a = kParticles[i];
-        double drho = 0, ax = 0, ay = g;
-        for (std::size_t j = 0; j < 3; ++j) {
-          if (j == i) continue;
-          const Particle& b = kParticles[j];
-          const double r = std::hypot(b.x - a.x, b.y - a.y), ex = (b.x - a.x) / r, ey = (b.y - a.y) / r;
-          const double u_left = a.u * ex + a.v * ey, u_right = b.u * ex + b.v * ey;  // eq. 6
-          const double rho_mean = 0.5 * (a.rho + b.rho);
-          const double difference = tait(a.rho) - tait(b.rho) - (hydrostatic_correction ? kRho0 * g * (a.y - b.y) : 0);
-          const double u_star = 0.5 * (u_left + u_right) + difference / (2 * rho_mean * kC0);  // eq. 7
-          const double beta = std::min(eta * std::max(u_left - u_right, 0.0), kC0);            // eq. 11
-          const double p_star = 0.5 * (tait(a.rho) + tait(b.rho)) + 0.5 * beta * rho_mean * (u_left - u_right);
-          some_dissipation |= beta > 0;
-          const double gx = cubic_dw(r) * -ex, gy = cubic_dw(r) * -ey;  // grad_i W_ij
-          // eq. 8, v* = U* e + (vbar - Ubar e): only its normal part meets grad W
-          const double v_star_x = u_star * ex + 0.5 * (a.u + b.u) - 0.5 * (u_left + u_right) * ex;
-          const double v_star_y = u_star * ey + 0.5 * (a.v + b.v) - 0.5 * (u_left + u_right) * ey;
-          drho += 2 * a.rho * kMass / b.rho * ((a.u - v_star_x) * gx + (a.v - v_star_y) * gy);
-          ax -= 2 * kMass * p_star / (a.rho * b.rho) * gx;  // eq. 9
-          ay -= 2 * kMass * p_star / (a.rho * b.rho) * gy;
+  for (const double eta : {0.0, 3.0, 1e6})
+    for (const bool hydrostatic_correction : {true, false})
+      for (const char* pair_sweep : {"per_particle", "each_pair_once"}) {
+        INFO("eta " << eta << ", hydrostatic correction " << hydrostatic_correction << ", " << pair_sweep);
+        auto s = three_particles(
+            json::array(), json::array(), g,
+            {{"pressure_gradient", {{"type", "riemann"}, {"eta", eta}}},
+             {"density_rate", {{"type", "riemann"}, {"hydrostatic_correction", hydrostatic_correction}}}},
+            pair_sweep);
+        REQUIRE(s->pairs_once() == (std::string(pair_sweep) == "each_pair_once"));
+        const auto& p = s->particles();
+        double momentum_x = 0, momentum_y = 0;
+        bool some_dissipation = false;
+        for (std::size_t i = 0; i < 3; ++i) {
+          const Particle& a = kParticles[i];
+          double drho = 0, ax = 0, ay = g;
+          for (std::size_t j = 0; j < 3; ++j) {
+            if (j == i) continue;
+            const Particle& b = kParticles[j];
+            const double r = std::hypot(b.x - a.x, b.y - a.y), ex = (b.x - a.x) / r, ey = (b.y - a.y) / r;
+            const double u_left = a.u * ex + a.v * ey, u_right = b.u * ex + b.v * ey;  // eq. 6
+            const double rho_mean = 0.5 * (a.rho + b.rho);
+            const double difference =
+                tait(a.rho) - tait(b.rho) - (hydrostatic_correction ? kRho0 * g * (a.y - b.y) : 0);
+            const double u_star = 0.5 * (u_left + u_right) + difference / (2 * rho_mean * kC0);  // eq. 7
+            const double beta = std::min(eta * std::max(u_left - u_right, 0.0), kC0);            // eq. 11
+            const double p_star = 0.5 * (tait(a.rho) + tait(b.rho)) + 0.5 * beta * rho_mean * (u_left - u_right);
+            some_dissipation |= beta > 0;
+            const double gx = cubic_dw(r) * -ex, gy = cubic_dw(r) * -ey;  // grad_i W_ij
+            // eq. 8, v* = U* e + (vbar - Ubar e): only its normal part meets grad W
+            const double v_star_x = u_star * ex + 0.5 * (a.u + b.u) - 0.5 * (u_left + u_right) * ex;
+            const double v_star_y = u_star * ey + 0.5 * (a.v + b.v) - 0.5 * (u_left + u_right) * ey;
+            drho += 2 * a.rho * kMass / b.rho * ((a.u - v_star_x) * gx + (a.v - v_star_y) * gy);
+            ax -= 2 * kMass * p_star / (a.rho * b.rho) * gx;  // eq. 9
+            ay -= 2 * kMass * p_star / (a.rho * b.rho) * gy;
+          }
+          CHECK(p.field("drho")[i] == Approx(drho).epsilon(1e-10));
+          CHECK(p.field("ax")[i] == Approx(ax).epsilon(1e-10));
+          CHECK(p.field("ay")[i] == Approx(ay).epsilon(1e-10));
+          momentum_x += kMass * p.field("ax")[i];
+          momentum_y += kMass * (p.field("ay")[i] - g);
         }
-        CHECK(p.field("drho")[i] == Approx(drho).epsilon(1e-10));
-        CHECK(p.field("ax")[i] == Approx(ax).epsilon(1e-10));
-        CHECK(p.field("ay")[i] == Approx(ay).epsilon(1e-10));
-        momentum_x += kMass * p.field("ax")[i];
-        momentum_y += kMass * (p.field("ay")[i] - g);
+        CHECK(some_dissipation == (eta > 0));
+        // P* is symmetric in i and j: the pressure forces cancel pair by pair.
+        CHECK(std::abs(momentum_x) < 1e-12 * kMass * 1e4);
+        CHECK(std::abs(momentum_y) < 1e-12 * kMass * 1e4);
       }
-      CHECK(some_dissipation == (eta > 0));
-      // P* is symmetric in i and j: the pressure forces cancel pair by pair.
-      CHECK(std::abs(momentum_x) < 1e-12 * kMass * 1e4);
-      CHECK(std::abs(momentum_y) < 1e-12 * kMass * 1e4);
-    }
-  }
 }

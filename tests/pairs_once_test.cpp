@@ -218,6 +218,12 @@ TEST_CASE("each pair once gives the per-particle rates in 3D") {
     "models": {"viscosity": [{"type": "monaghan_artificial", "alpha": 0.06}, {"type": "xsph"}]},
     "run": {"t_end": 1, "time_step": {"type": "fixed", "dt": 1e-4}}})");
   check_agreement(raw, 200);
+  json riemann = raw;  // the Riemann-solver terms in 3D, with a z part of gravity in rho0 g . x_ij
+  riemann["material"]["gravity"] = {0, -9.81, -2.0};
+  riemann["models"]["viscosity"] = json::array();
+  riemann["models"]["pressure_gradient"] = {{"type", "riemann"}, {"eta", 3}};
+  riemann["models"]["density_rate"] = "riemann";
+  check_agreement(riemann, 200);
 }
 
 TEST_CASE("each pair once gives the per-particle rates with periodic images and laminar viscosity") {

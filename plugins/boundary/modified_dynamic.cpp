@@ -30,8 +30,9 @@ namespace sphlab {
 namespace {
 
 /// A ghost node's fluid neighbours j within the support: x_g - x_j, |x_g - x_j|^2, V_j and
-/// rho_j, and the kernel's W and F of each (one per thread, kept between nodes and stages).
-struct NodeNeighbours {
+/// rho_j, and the kernel's W and F of each (one per thread, kept between nodes and rate
+/// evaluations; on cache lines of its own, as each push_back writes its vectors' members).
+struct alignas(kCacheLineBytes) NodeNeighbours {
   std::vector<std::array<double, 3>> r;
   std::vector<double> r2, volume, rho, W, F;
   void clear() {

@@ -33,7 +33,8 @@ class RiemannContinuity : public PairTerm {
   }
   bool accumulates_pairs_once() const override { return true; }
   std::vector<std::string> shared_fields(int) const override { return {"drho"}; }
-  /// j's share: v_ij . x_ij is the same seen from j, the pressure difference changes sign.
+  /// j's share: v_ij . x_ij is the same seen from j, the pressure difference (less its
+  /// hydrostatic part) changes sign.
   void accumulate_once(const PairOnceBlock& block) const override {
     const double *volume_i = block.at_rows(fields_.volume), *rho_i = block.at_rows(fields_.rho),
                  *p_i = block.at_rows(pressure_);
@@ -72,8 +73,8 @@ class RiemannContinuity : public PairTerm {
   }
 
  private:
-  /// (P_L - P_R - rho0 g . x_ij) r / (rhobar c0) of pair k, seen from i (eq. 7's pressure part
-  /// of U*, times r): it changes sign seen from j.
+  /// (P_L - P_R - rho0 g . x_ij) r / (rhobar c0) of pair k, seen from i: twice eq. 7's pressure
+  /// part of U* (the 2 of eq. 8), times r; it changes sign seen from j.
   template <int D>
   static double pressure_diffusion(const std::array<const double*, 3>& dx, std::uint32_t k,
                                    const std::array<double, 3>& hydrostatic, double p_i, double p_j, double rho_i,

@@ -65,8 +65,8 @@ class RiemannPressureGradient : public PairTerm {
   }
 
  private:
-  /// 2 P* / (rho_i rho_j) of a pair (eqs. 7, 11), from v_ij . x_ij and r^2: the same seen from
-  /// either particle.
+  /// 2 P* / (rho_i rho_j) of a pair (eqs. 7, 9, 11), from v_ij . x_ij and r^2: the same seen
+  /// from either particle.
   static double pair_factor(double v_dot_x, double r2, double rho_i, double rho_j, double p_i, double p_j, double eta,
                             double c0) {
     const double approach = -v_dot_x / std::sqrt(r2);  // u_L - u_R = v_ij . e = -v_ij . x_ij / r

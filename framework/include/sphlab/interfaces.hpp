@@ -73,7 +73,8 @@ class EquationOfState : public Plugin {
   virtual double pressure(double rho) const = 0;
   virtual double density(double pressure) const = 0;  ///< inverse of pressure()
   virtual double sound_speed(double rho) const = 0;
-  /// p[i] = pressure(rho[i]) (and c[i] = sound_speed(rho[i]) when c is not null), i < n.
+  /// p[i] = pressure(rho[i]) (and c[i] = sound_speed(rho[i]) when c is not null), i < n, to
+  /// round-off (Tait's with gamma 7 multiplies where pressure() calls pow).
   virtual void update(const double* rho, double* p, double* c, std::size_t n) const = 0;
 };
 
