@@ -648,22 +648,20 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
         fused_times.push_back(wall_seconds() - t);
         if (k == 0) fused_rates = rate_fields(simulation.particles());
       }
-      if (k == 0) poison_rates(simulation.particles());
-      t = wall_seconds();
-      if (dimension == 2)
-        fused_once_paper_rates<2>(simulation, 0.06, 0.03);
-      else
-        fused_once_paper_rates<3>(simulation, 0.06, 0.03);
-      fused_once_times.push_back(wall_seconds() - t);
-      if (k == 0) fused_once_difference = relative_difference(composed_rates, rate_fields(simulation.particles()));
-      if (k == 0) poison_rates(simulation.particles());
-      t = wall_seconds();
-      if (dimension == 2)
-        pairs_once_paper_rates<2>(simulation, 0.06, 0.03);
-      else
-        pairs_once_paper_rates<3>(simulation, 0.06, 0.03);
-      pairs_once_times.push_back(wall_seconds() - t);
-      if (k == 0) pairs_once_difference = relative_difference(composed_rates, rate_fields(simulation.particles()));
+      // A hand-written each-pair-once evaluation of dimension 2 or 3, timed; its rates against
+      // the composed ones on the first round (written over poisoned fields).
+      const auto time_once = [&](auto evaluate_2d, auto evaluate_3d, std::vector<double>& times, double& difference) {
+        if (k == 0) poison_rates(simulation.particles());
+        const double start = wall_seconds();
+        if (dimension == 2)
+          evaluate_2d(simulation, 0.06, 0.03);
+        else
+          evaluate_3d(simulation, 0.06, 0.03);
+        times.push_back(wall_seconds() - start);
+        if (k == 0) difference = relative_difference(composed_rates, rate_fields(simulation.particles()));
+      };
+      time_once(fused_once_paper_rates<2>, fused_once_paper_rates<3>, fused_once_times, fused_once_difference);
+      time_once(pairs_once_paper_rates<2>, pairs_once_paper_rates<3>, pairs_once_times, pairs_once_difference);
     }
     composed_eval = median(composed_times);
     pairs_once_eval = median(pairs_once_times);
