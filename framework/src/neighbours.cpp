@@ -254,6 +254,7 @@ struct CandidateRow {
   const std::uint32_t* index;      ///< their particle indices
   std::uint32_t length;
   std::uint32_t self;  ///< position of particle i in the row (outside [0, length) if not in it)
+  std::uint32_t index_below = UINT32_MAX;  ///< candidates of this index or more are not kept
 };
 
 /// Where keep_in_support appends pairs: the scratch arrays j, x_ij and r^2, sized beforehand.
@@ -290,7 +291,8 @@ std::size_t keep_in_support_avx512(const CandidateRow<D>& row, const double* xi,
     const __m256i j = _mm256_maskz_loadu_epi32(lanes, row.index + m);
     __m512d r2 = _mm512_mul_pd(dx[0], dx[0]);
     for (int d = 1; d < D; ++d) r2 = _mm512_add_pd(r2, _mm512_mul_pd(dx[d], dx[d]));
-    unsigned kept = _mm512_mask_cmp_pd_mask(lanes, r2, limit, _CMP_LT_OQ);
+    unsigned kept = _mm512_mask_cmp_pd_mask(lanes, r2, limit, _CMP_LT_OQ) &
+                    _mm256_cmplt_epu32_mask(j, _mm256_set1_epi32(static_cast<int>(row.index_below)));
     if (row.self - m < 8) kept &= ~(1u << (row.self - m));
     if constexpr (Filtered)
       for (unsigned lane_bits = kept; lane_bits != 0; lane_bits &= lane_bits - 1) {
@@ -358,7 +360,11 @@ std::size_t keep_in_support_avx2(const CandidateRow<D>& row, const double* xi, d
     }
     __m256d r2 = _mm256_mul_pd(dx[0], dx[0]);
     for (int d = 1; d < D; ++d) r2 = _mm256_add_pd(r2, _mm256_mul_pd(dx[d], dx[d]));
-    auto kept = static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(r2, limit, _CMP_LT_OQ)));
+    const __m128i sign = _mm_set1_epi32(INT32_MIN);  // j < index_below unsigned, compared as signed
+    const __m128i below =
+        _mm_cmpgt_epi32(_mm_xor_si128(_mm_set1_epi32(static_cast<int>(row.index_below)), sign), _mm_xor_si128(j, sign));
+    auto kept = static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(r2, limit, _CMP_LT_OQ))) &
+                static_cast<unsigned>(_mm_movemask_ps(_mm_castsi128_ps(below)));
     if (left < 4) kept &= (1u << left) - 1;
     if (row.self - m < 4) kept &= ~(1u << (row.self - m));
     if constexpr (Filtered)
@@ -400,7 +406,7 @@ std::size_t keep_in_support_scalar(const CandidateRow<D>& row, const double* xi,
   for (std::uint32_t m = 0; m < row.length; ++m) {  // every candidate is written, only those kept advance n
     kept[n] = m;
     out.r2[n] = r2_row[m];
-    bool keep = (r2_row[m] < radius_sq) & (m != row.self);
+    bool keep = (r2_row[m] < radius_sq) & (m != row.self) & (row.index[m] < row.index_below);
     if constexpr (Filtered) keep &= labels[row.index[m]] == wanted;
     n += keep;
   }
@@ -455,14 +461,14 @@ inline StencilCell stencil_of(const CellGrid& grid, std::uint32_t cell) {
 
 /// Appends the in-support candidates of the rows [row_begin[r], row_end[r]) of the cell order
 /// (`candidates` in all) at pair n of `a`, grown for them first; `self`, the position of
-/// particle i (at xi) in the cell order, is never kept. Returns the new pair count. Inlined
-/// into both gathers: called from two, GCC keeps it out of line, and the 3D sweep ran 7-9 %
-/// slower.
+/// particle i (at xi) in the cell order, is never kept, nor are candidates of index
+/// `index_below` or more. Returns the new pair count. Inlined into both gathers: called from
+/// two, GCC keeps it out of line, and the 3D sweep ran 7-9 % slower.
 template <int D, bool Filtered, int Lanes>
 [[gnu::always_inline]] inline std::size_t keep_rows_in_support(
     const CellOrder<D>& order, std::span<const std::uint32_t> row_begin, std::span<const std::uint32_t> row_end,
     std::size_t candidates, const double* xi, std::uint32_t self, double radius_sq, SweepScratch::Arrays& a,
-    std::size_t n, const std::uint8_t* labels, std::uint8_t wanted) {
+    std::size_t n, const std::uint8_t* labels, std::uint8_t wanted, std::uint32_t index_below = UINT32_MAX) {
   const std::size_t needed = n + candidates + std::max<std::size_t>(kPairPadding, Lanes);
   if (needed > a.j.size()) grow(a, D, needed);
   const PairOutput<D> out(a);
@@ -472,6 +478,7 @@ template <int D, bool Filtered, int Lanes>
     row.index = order.sorted + row_begin[r];
     row.length = row_end[r] - row_begin[r];
     row.self = self - row_begin[r];  // wraps past the row when i is not in it
+    row.index_below = index_below;
     n = keep_in_support<D, Filtered, Lanes>(row, xi, radius_sq, a, out, n, labels, wanted);
   }
   return n;
@@ -628,16 +635,14 @@ std::size_t gather_forward_block(const CellGrid& grid, std::uint32_t first, std:
     double xi[3];
     for (int d = 0; d < D; ++d) xi[d] = order.x[d][k];
     const std::size_t particle_first = n;
-    // i is in none of the rows (they start after it): its position k never matches.
+    // i is in none of the rows (they start after it): its position k never matches. Pairs of
+    // two passive particles are nobody's: a passive i keeps the j before first_passive only.
+    const auto index_below = i >= first_passive ? static_cast<std::uint32_t>(first_passive) : UINT32_MAX;
     n = keep_rows_in_support<D, false, Lanes>(order, {row_begin.data(), rows}, {row_end.data(), rows}, candidates, xi,
-                                              k, radius_sq, a, n, nullptr, 0);
-    // Pairs of two passive particles are nobody's; those of one rigid body add nothing.
-    const bool passive = i >= first_passive;
+                                              k, radius_sq, a, n, nullptr, 0, index_below);
+    // Those of one rigid body add nothing.
     const std::uint8_t body = rigid_body != nullptr ? rigid_body[i] : 0;
-    if (passive || body != 0)
-      n = keep_pairs<D>(a, particle_first, n, [&](std::uint32_t j) {
-        return (!passive || j < first_passive) && (body == 0 || rigid_body[j] != body);
-      });
+    if (body != 0) n = keep_pairs<D>(a, particle_first, n, [&](std::uint32_t j) { return rigid_body[j] != body; });
     a.offsets[k - first + 1] = static_cast<std::uint32_t>(n);
   }
   return n;
