@@ -43,8 +43,13 @@ TEST_CASE("mDBC ghost nodes mirror wall particles through faces, corners and cur
   }
 }
 
-TEST_CASE(
-    "mDBC wall density is the first-order fit at the ghost node (else Shepard, else rho0), its p and c the EOS's") {
+TEST_CASE("mDBC wall density is the first-order fit at the ghost node (else Shepard, else rho0), its p and c the EOS's",
+          "[threads]") {
+  // On 2 threads too: the count of fluid before each position of the cell order, by which the
+  // nodes skip stencil rows without fluid, is summed in one chunk per thread.
+  const int threads = GENERATE(1, 2);
+  INFO("threads " << threads);
+  const test::ScopedThreads team(threads);
   json scene = mdbc_scene();
   scene["models"]["viscosity"] = json::array({{{"type", "monaghan_artificial"}, {"alpha", 0.06}}});  // needs c
   auto s = test::make_simulation(scene);

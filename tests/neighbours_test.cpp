@@ -448,6 +448,40 @@ TEST_CASE("the grid's counting sort is stable and its ranks invert it") {
   }
 }
 
+TEST_CASE("the count of a role before each position of the cell order, on any thread count", "[threads]") {
+  // Roles at random, so that runs of one role start and end at every sort of position.
+  const auto p = make_particles(2, random_points(3000, 2, 0.0, 1.0, 5));
+  CellGrid grid;
+  grid.configure(2, {0, 0, 0}, {1, 1, 0}, 0.05);
+  grid.build(p, p.total_count());
+  std::mt19937 rng(3);
+  std::vector<std::uint8_t> role(p.total_count());
+  for (auto& r : role) r = static_cast<std::uint8_t>(rng() % 3);
+  const auto& sorted = grid.sorted();
+  std::vector<std::uint32_t> expected(sorted.size() + 1, 0);
+  for (std::size_t k = 0; k < sorted.size(); ++k) expected[k + 1] = expected[k] + (role[sorted[k]] == 1);
+  REQUIRE(expected.back() > 500);
+  for (int threads = 1; threads <= 3; ++threads) {
+    INFO("threads " << threads);
+    const test::ScopedThreads team(threads);
+    RoleCountInCellOrder count;
+    count.build(grid, role.data(), 1);
+    bool all_equal = true;
+    for (std::uint32_t k = 0; k <= sorted.size(); ++k) all_equal &= count.before(k) == expected[k];
+    CHECK(all_equal);
+    // A range holds the role iff one of its particles has it: each single position, and rows of cells.
+    std::size_t mismatches = 0;
+    for (std::uint32_t k = 0; k < sorted.size(); ++k) mismatches += count.any(k, k + 1) != (role[sorted[k]] == 1);
+    CHECK(mismatches == 0);
+    const double centre[3] = {0.5, 0.5, 0};
+    grid.for_each_candidate_row(centre, [&](std::uint32_t begin, std::uint32_t end) {
+      bool holds = false;
+      for (std::uint32_t k = begin; k < end; ++k) holds |= role[sorted[k]] == 1;
+      CHECK(count.any(begin, end) == holds);
+    });
+  }
+}
+
 TEST_CASE("the grid's parallel counting sort gives the serial order on any thread count", "[threads]") {
   // 2000 particles in 40 x 40 cells: 2 and 3 threads split both passes of the sort.
   const auto p = make_particles(2, random_points(2000, 2, 0, 1, 17));

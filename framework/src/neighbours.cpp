@@ -199,6 +199,33 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
   }
 }
 
+void RoleCountInCellOrder::build(const CellGrid& grid, const std::uint8_t* role, std::uint8_t kind) {
+  const std::uint32_t* sorted = grid.sorted().data();
+  const std::size_t binned = grid.sorted().size();
+  before_.resize(binned + 1);
+  per_chunk_.assign(static_cast<std::size_t>(omp_get_max_threads()), 0);
+  std::uint32_t* before = before_.data();
+  std::uint32_t* per_chunk = per_chunk_.data();
+  const auto counted = [&](std::size_t k) { return static_cast<std::uint32_t>(role[sorted[k]] == kind); };
+#pragma omp parallel
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const auto T = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t chunk_first = binned * t / T, chunk_last = binned * (t + 1) / T;
+    std::uint32_t count = 0;
+    for (std::size_t k = chunk_first; k < chunk_last; ++k) count += counted(k);
+    per_chunk[t] = count;
+#pragma omp barrier
+    count = 0;
+    for (std::size_t c = 0; c < t; ++c) count += per_chunk[c];
+    for (std::size_t k = chunk_first; k < chunk_last; ++k) {
+      before[k] = count;
+      count += counted(k);
+    }
+    if (t + 1 == T) before[binned] = count;
+  }
+}
+
 std::size_t CellGrid::memory_bytes() const {
   std::size_t bytes =
       (cell_of_.capacity() + cell_start_.capacity() + sorted_.capacity() + rank_.capacity() + by_line_.capacity() +

@@ -89,10 +89,14 @@ class GhostNodeExtrapolation : public PairTerm {
     const double radius2 = radius_ * radius_;
     const auto first = static_cast<std::ptrdiff_t>(p.first(Kind::wall));
     const auto last = static_cast<std::ptrdiff_t>(p.persistent_count());
+    // Stencil rows without fluid are skipped (most of a tank's walls are far from it).
+    fluid_in_cells_.build(grid, role, static_cast<std::uint8_t>(Kind::fluid));
+    const RoleCountInCellOrder& fluid_in_cells = fluid_in_cells_;
     // Reads fluid rows only and writes wall rows only: the walls are independent.
 #pragma omp parallel
     {
-      NodeNeighbours& near = per_thread_[static_cast<std::size_t>(omp_get_thread_num())];
+      const auto t = static_cast<std::size_t>(omp_get_thread_num());
+      NodeNeighbours& near = per_thread_[t];
 #pragma omp for schedule(dynamic, 64)
       for (std::ptrdiff_t w = first; w < last; ++w) {
         double g[3] = {0, 0, 0};
@@ -101,6 +105,7 @@ class GhostNodeExtrapolation : public PairTerm {
         // kernel values in one call (as the sweeps'), then the sums in the candidates' order.
         near.clear();
         grid.for_each_candidate_row(g, [&](std::uint32_t begin, std::uint32_t end) {
+          if (!fluid_in_cells.any(begin, end)) return;
           for (std::uint32_t k = begin; k < end; ++k) {
             const std::uint32_t j = sorted[k];
             if (role[j] != static_cast<std::uint8_t>(Kind::fluid)) continue;
@@ -166,6 +171,7 @@ class GhostNodeExtrapolation : public PairTerm {
 
   double rho0_, radius_, threshold_;
   std::vector<NodeNeighbours> per_thread_;
+  RoleCountInCellOrder fluid_in_cells_;
   bool clamp_;
 };
 

@@ -103,6 +103,24 @@ class CellGrid {
   std::array<std::vector<double>, 3> sorted_x_;
 };
 
+/// How many particles of one role come before each position of a grid's cell order, so that a
+/// query of the cells around a point can skip the rows of cells without such a particle
+/// (CellGrid::for_each_candidate_row gives rows as ranges of the cell order).
+class RoleCountInCellOrder {
+ public:
+  /// Counts, for the grid's binned particles (role: one per particle), those whose role is
+  /// `kind`: one chunk of the cell order per thread, then each chunk's counts from the totals
+  /// of the chunks before it.
+  void build(const CellGrid& grid, const std::uint8_t* role, std::uint8_t kind);
+  /// Whether positions [begin, end) of the cell order hold a particle of the role.
+  bool any(std::uint32_t begin, std::uint32_t end) const { return before_[end] != before_[begin]; }
+  /// Of the role among positions [0, k).
+  std::uint32_t before(std::uint32_t k) const { return before_[k]; }
+
+ private:
+  std::vector<std::uint32_t> before_, per_chunk_;
+};
+
 /// The per-pair values gathered[s] of the field sources[s] == field (a sweep's gathered fields).
 inline const double* gathered_values(const double* const* sources, const double* const* gathered, std::size_t count,
                                      const double* field) {
