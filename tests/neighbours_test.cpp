@@ -482,6 +482,60 @@ TEST_CASE("the count of a role before each position of the cell order, on any th
   }
 }
 
+TEST_CASE("gather_near finds every particle within the radius of a point, in the cell order, on every compaction") {
+  for (int dimension : {2, 3}) {
+    const auto p = make_particles(dimension, random_points(dimension == 2 ? 3000 : 4000, dimension, 0.0, 1.0, 9));
+    const double radius = dimension == 2 ? 0.06 : 0.15;
+    CellGrid grid;
+    grid.configure(dimension, {0, 0, 0}, {1, 1, dimension == 3 ? 1.0 : 0.0}, radius, 2);
+    grid.build(p, p.total_count());
+    const auto x = p.vector_field(ParticleSet::position_names());
+    std::vector<std::uint8_t> role(p.total_count());  // the role on the left only: rows to its right hold none
+    for (std::size_t i = 0; i < role.size(); ++i) role[i] = static_cast<std::uint8_t>(x[0][i] < 0.3 && i % 3 == 0);
+    RoleCountInCellOrder holding;
+    holding.build(grid, role.data(), 1);
+    std::size_t fewer = 0;  // searches that skipped rows
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(-0.05, 1.05);  // points near and beyond the grid's edges too
+    for (int trial = 0; trial < 40; ++trial) {
+      const double point[3] = {u(rng), u(rng), dimension == 3 ? u(rng) : 0.0};
+      std::vector<std::uint32_t> expected, expected_holding;  // in the cell order
+      for (std::uint32_t k = 0; k < grid.sorted().size(); ++k) {
+        const std::uint32_t j = grid.sorted()[k];
+        double r2 = 0;
+        for (int d = 0; d < dimension; ++d) r2 += (point[d] - x[d][j]) * (point[d] - x[d][j]);
+        if (r2 < radius * radius) expected.push_back(j);
+        if (r2 < radius * radius && role[j] == 1) expected_holding.push_back(j);
+      }
+      for (const int lanes : available_compaction_lanes()) {
+        INFO("dimension " << dimension << ", trial " << trial << ", lanes " << lanes);
+        SweepScratch::Arrays a;
+        const std::size_t n = gather_near(grid, point, radius * radius, a, nullptr, lanes);
+        CHECK(std::vector<std::uint32_t>(a.j.data(), a.j.data() + n) == expected);
+        bool values = true;  // point - x_j and its square, as the sweeps compute them
+        for (std::size_t q = 0; q < n; ++q) {
+          double r2 = 0;
+          for (int d = 0; d < dimension; ++d) {
+            values &= a.dx[d][q] == point[d] - x[d][a.j[q]];
+            r2 += a.dx[d][q] * a.dx[d][q];
+          }
+          values &= a.r2[q] == r2;
+        }
+        CHECK(values);
+        // Rows without the role are skipped: every particle of the role within the radius is still found.
+        const std::size_t m = gather_near(grid, point, radius * radius, a, &holding, lanes);
+        std::vector<std::uint32_t> of_role;
+        for (std::size_t q = 0; q < m; ++q)
+          if (role[a.j[q]] == 1) of_role.push_back(a.j[q]);
+        CHECK(of_role == expected_holding);
+        CHECK(m <= n);
+        fewer += m < n;
+      }
+    }
+    CHECK(fewer > 0);
+  }
+}
+
 TEST_CASE("the grid's parallel counting sort gives the serial order on any thread count", "[threads]") {
   // 2000 particles in 40 x 40 cells: 2 and 3 threads split both passes of the sort.
   const auto p = make_particles(2, random_points(2000, 2, 0, 1, 17));

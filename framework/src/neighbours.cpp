@@ -511,6 +511,23 @@ template <int D, bool Filtered, int Lanes>
   return n;
 }
 
+template <int D, int Lanes>
+std::size_t gather_near_with(const CellGrid& grid, const double* point, double radius_sq, SweepScratch::Arrays& a,
+                             const RoleCountInCellOrder* holding) {
+  const CellOrder<D> order(grid);
+  std::array<std::uint32_t, kMaxStencilRows<D>> row_begin, row_end;
+  std::size_t rows = 0, candidates = 0;
+  grid.for_each_candidate_row(point, [&](std::uint32_t begin, std::uint32_t end) {
+    if (holding != nullptr && !holding->any(begin, end)) return;
+    row_begin[rows] = begin;
+    row_end[rows++] = end;
+    candidates += end - begin;
+  });
+  // No candidate is the point itself: its position in the cell order is past every row.
+  return keep_rows_in_support<D, false, Lanes>(order, {row_begin.data(), rows}, {row_end.data(), rows}, candidates,
+                                               point, UINT32_MAX, radius_sq, a, 0, nullptr, 0);
+}
+
 /// Keeps those of the pairs [from, n) of `a` whose j passes keep(j), in their order (j, x_ij
 /// and r^2 moved down); returns the new pair count.
 template <int D, class Keep>
@@ -1167,6 +1184,29 @@ GatherForwardBlock select_gather_forward_block(int dimension, int lanes) {
     default:
       throw std::invalid_argument("SweepScratch::compaction_lanes = " + std::to_string(lanes) +
                                   ": not a compaction of this build (see available_compaction_lanes())");
+  }
+}
+
+std::size_t gather_near(const CellGrid& grid, const double* point, double radius_sq, SweepScratch::Arrays& a,
+                        const RoleCountInCellOrder* holding, int lanes) {
+  const bool three_d = grid.dimension() == 3;
+  switch (lanes != 0 ? lanes : available_compaction_lanes()[0]) {
+#if defined(SPHLAB_HAVE_AVX512)
+    case 8:
+      return three_d ? gather_near_with<3, 8>(grid, point, radius_sq, a, holding)
+                     : gather_near_with<2, 8>(grid, point, radius_sq, a, holding);
+#endif
+#if defined(SPHLAB_HAVE_AVX2)
+    case 4:
+      return three_d ? gather_near_with<3, 4>(grid, point, radius_sq, a, holding)
+                     : gather_near_with<2, 4>(grid, point, radius_sq, a, holding);
+#endif
+    case 1:
+      return three_d ? gather_near_with<3, 1>(grid, point, radius_sq, a, holding)
+                     : gather_near_with<2, 1>(grid, point, radius_sq, a, holding);
+    default:
+      throw std::invalid_argument("gather_near: " + std::to_string(lanes) +
+                                  " lanes is not a compaction of this build (see available_compaction_lanes())");
   }
 }
 

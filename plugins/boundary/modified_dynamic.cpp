@@ -33,6 +33,7 @@ namespace {
 /// rho_j, and the kernel's W and F of each (one per thread, kept between nodes and rate
 /// evaluations; on cache lines of its own, as each push_back writes its vectors' members).
 struct alignas(kCacheLineBytes) NodeNeighbours {
+  SweepScratch::Arrays within;  ///< gather_near's: every binned particle within the support
   std::vector<std::array<double, 3>> r;
   std::vector<double> r2, volume, rho, W, F;
   void clear() {
@@ -78,9 +79,6 @@ class GhostNodeExtrapolation : public PairTerm {
     const EquationOfState& eos = view.equation_of_state;
     const CellGrid& grid = view.grid;
     const auto x = p.vector_field(ParticleSet::position_names());
-    const std::uint32_t* sorted = grid.sorted().data();
-    std::array<const double*, 3> sorted_x{};
-    for (int d = 0; d < D; ++d) sorted_x[d] = grid.sorted_position(d);
     const auto node = p.vector_field(ghost_node_names());
     const double *mass = p.field("mass"), *volume = p.field("volume");
     const std::uint8_t* role = p.kind();
@@ -101,23 +99,18 @@ class GhostNodeExtrapolation : public PairTerm {
       for (std::ptrdiff_t w = first; w < last; ++w) {
         double g[3] = {0, 0, 0};
         for (int d = 0; d < D; ++d) g[d] = node[d][w];
-        // The node's fluid neighbours (the rows of its stencil read in the cell order), then their
-        // kernel values in one call (as the sweeps'), then the sums in the candidates' order.
+        // The node's fluid neighbours (the sweeps' compaction over the rows of its stencil that
+        // hold fluid, in the cell order), then their kernel values in one call (as the sweeps'),
+        // then the sums in the candidates' order.
         near.clear();
-        grid.for_each_candidate_row(g, [&](std::uint32_t begin, std::uint32_t end) {
-          if (!fluid_in_cells.any(begin, end)) return;
-          for (std::uint32_t k = begin; k < end; ++k) {
-            const std::uint32_t j = sorted[k];
-            if (role[j] != static_cast<std::uint8_t>(Kind::fluid)) continue;
-            std::array<double, 3> r{};  // x_g - x_j
-            double r2 = 0;
-            for (int d = 0; d < D; ++d) {
-              r[d] = g[d] - sorted_x[d][k];
-              r2 += r[d] * r[d];
-            }
-            if (r2 < radius2) near.add(r, r2, volume[j], rho[j]);
-          }
-        });
+        const std::size_t found = gather_near(grid, g, radius2, near.within, &fluid_in_cells);
+        for (std::size_t q = 0; q < found; ++q) {
+          const std::uint32_t j = near.within.j[q];
+          if (role[j] != static_cast<std::uint8_t>(Kind::fluid)) continue;
+          std::array<double, 3> r{};  // x_g - x_j
+          for (int d = 0; d < D; ++d) r[d] = near.within.dx[d][q];
+          near.add(r, near.within.r2[q], volume[j], rho[j]);
+        }
         const std::size_t n = near.r.size();
         near.W.resize(n);
         near.F.resize(n);

@@ -259,6 +259,15 @@ struct SweepScratch {
 /// order with the same values.
 std::span<const int> available_compaction_lanes();
 
+/// The binned particles closer than sqrt(radius_sq) (at most the grid's radius) to `point`:
+/// their indices in a.j, point - x_j in a.dx and the squared distances in a.r2, in the order of
+/// CellGrid::for_each_candidate_row (the cell order), through the sweeps' candidate compaction
+/// (`lanes`: one of available_compaction_lanes(), 0 for the widest), the arrays grown as
+/// needed; returns how many. With `holding`, the rows of cells without a particle of its role
+/// are not searched (so only those particles' pairs are sure to be complete).
+std::size_t gather_near(const CellGrid& grid, const double* point, double radius_sq, SweepScratch::Arrays& a,
+                        const RoleCountInCellOrder* holding = nullptr, int lanes = 0);
+
 /// Particles per block of sweep_pairs() and sweep_pairs_once() (their pair arrays stay within
 /// the L2 cache).
 inline constexpr std::size_t kPairBlockSize = 16;
