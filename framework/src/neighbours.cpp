@@ -304,9 +304,10 @@ struct PairOutput {
 /// Eight candidates at a time: masked loads (nothing is read past the row), their distances
 /// in SIMD registers, a mask of the kept ones, compressed in registers and stored whole.
 template <int D, bool Filtered>
-std::size_t keep_in_support_avx512(const CandidateRow<D>& row, const double* xi, double radius_sq,
-                                   const PairOutput<D>& out, std::size_t n, const std::uint8_t* labels,
-                                   std::uint8_t wanted) {
+[[gnu::always_inline]] inline std::size_t keep_in_support_avx512(const CandidateRow<D>& row, const double* xi,
+                                                                 double radius_sq, const PairOutput<D>& out,
+                                                                 std::size_t n, const std::uint8_t* labels,
+                                                                 std::uint8_t wanted) {
   __m512d centre[D];
   for (int d = 0; d < D; ++d) centre[d] = _mm512_set1_pd(xi[d]);
   const __m512d limit = _mm512_set1_pd(radius_sq);
@@ -365,9 +366,10 @@ inline __m256d left_pack(__m256d values, __m256i permutation) {
 /// Four candidates at a time: their distances in SIMD registers, a mask of the kept ones,
 /// left-packed by a permutation and stored whole.
 template <int D, bool Filtered>
-std::size_t keep_in_support_avx2(const CandidateRow<D>& row, const double* xi, double radius_sq,
-                                 const PairOutput<D>& out, std::size_t n, const std::uint8_t* labels,
-                                 std::uint8_t wanted) {
+[[gnu::always_inline]] inline std::size_t keep_in_support_avx2(const CandidateRow<D>& row, const double* xi,
+                                                               double radius_sq, const PairOutput<D>& out,
+                                                               std::size_t n, const std::uint8_t* labels,
+                                                               std::uint8_t wanted) {
   __m256d centre[D];
   for (int d = 0; d < D; ++d) centre[d] = _mm256_set1_pd(xi[d]);
   const __m256d limit = _mm256_set1_pd(radius_sq);
@@ -446,9 +448,13 @@ std::size_t keep_in_support_scalar(const CandidateRow<D>& row, const double* xi,
 }
 
 /// Lanes: 1 (scalar) or the width of a SIMD compaction of this build (available_compaction_lanes()).
+/// Inlined, as the SIMD ones, into each of the three gathers that call it (out of line, each
+/// row's candidates cost a call).
 template <int D, bool Filtered, int Lanes>
-std::size_t keep_in_support(const CandidateRow<D>& row, const double* xi, double radius_sq, SweepScratch::Arrays& a,
-                            const PairOutput<D>& out, std::size_t n, const std::uint8_t* labels, std::uint8_t wanted) {
+[[gnu::always_inline]] inline std::size_t keep_in_support(const CandidateRow<D>& row, const double* xi,
+                                                          double radius_sq, SweepScratch::Arrays& a,
+                                                          const PairOutput<D>& out, std::size_t n,
+                                                          const std::uint8_t* labels, std::uint8_t wanted) {
 #if defined(SPHLAB_HAVE_AVX512)
   if constexpr (Lanes == 8) return keep_in_support_avx512<D, Filtered>(row, xi, radius_sq, out, n, labels, wanted);
 #endif
