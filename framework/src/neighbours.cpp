@@ -282,6 +282,10 @@ struct CandidateRow {
   std::uint32_t length;
   std::uint32_t self;  ///< position of particle i in the row (outside [0, length) if not in it)
   std::uint32_t index_below = UINT32_MAX;  ///< candidates of this index or more are not kept
+  /// The candidates' rigid-body labels (their particles' rigid_body, in the same order), and
+  /// the label of those not kept; null: no candidate is left out by its label.
+  const std::uint8_t* body = nullptr;
+  std::uint8_t other_than = 0;
 };
 
 /// Where keep_in_support appends pairs: the scratch arrays j, x_ij and r^2, sized beforehand.
@@ -322,6 +326,9 @@ template <int D, bool Filtered>
     unsigned kept = _mm512_mask_cmp_pd_mask(lanes, r2, limit, _CMP_LT_OQ) &
                     _mm256_cmplt_epu32_mask(j, _mm256_set1_epi32(static_cast<int>(row.index_below)));
     if (row.self - m < 8) kept &= ~(1u << (row.self - m));
+    if (row.body != nullptr)
+      kept &= _mm_mask_cmpneq_epi8_mask(lanes, _mm_maskz_loadu_epi8(lanes, row.body + m),
+                                        _mm_set1_epi8(static_cast<char>(row.other_than)));
     if constexpr (Filtered)
       for (unsigned lane_bits = kept; lane_bits != 0; lane_bits &= lane_bits - 1) {
         const int lane = std::countr_zero(lane_bits);
@@ -396,6 +403,13 @@ template <int D, bool Filtered>
                 static_cast<unsigned>(_mm_movemask_ps(_mm_castsi128_ps(below)));
     if (left < 4) kept &= (1u << left) - 1;
     if (row.self - m < 4) kept &= ~(1u << (row.self - m));
+    if (row.body != nullptr) {  // the labels of the group's (up to) four candidates, widened to 32 bits
+      std::int32_t labels4 = 0;
+      std::memcpy(&labels4, row.body + m, std::min<std::uint32_t>(left, 4));
+      const __m128i same =
+          _mm_cmpeq_epi32(_mm_cvtepu8_epi32(_mm_cvtsi32_si128(labels4)), _mm_set1_epi32(row.other_than));
+      kept &= ~static_cast<unsigned>(_mm_movemask_ps(_mm_castsi128_ps(same)));
+    }
     if constexpr (Filtered)
       for (unsigned lanes = kept; lanes != 0; lanes &= lanes - 1) {
         const int lane = std::countr_zero(lanes);
@@ -436,6 +450,7 @@ std::size_t keep_in_support_scalar(const CandidateRow<D>& row, const double* xi,
     kept[n] = m;
     out.r2[n] = r2_row[m];
     bool keep = (r2_row[m] < radius_sq) & (m != row.self) & (row.index[m] < row.index_below);
+    if (row.body != nullptr) keep &= row.body[m] != row.other_than;
     if constexpr (Filtered) keep &= labels[row.index[m]] == wanted;
     n += keep;
   }
@@ -495,13 +510,15 @@ inline StencilCell stencil_of(const CellGrid& grid, std::uint32_t cell) {
 /// Appends the in-support candidates of the rows [row_begin[r], row_end[r]) of the cell order
 /// (`candidates` in all) at pair n of `a`, grown for them first; `self`, the position of
 /// particle i (at xi) in the cell order, is never kept, nor are candidates of index
-/// `index_below` or more. Returns the new pair count. Inlined into both gathers: called from
+/// `index_below` or more, nor, with `bodies` (labels in the cell order), those labelled
+/// `other_than`. Returns the new pair count. Inlined into both gathers: called from
 /// two, GCC keeps it out of line, and the 3D sweep ran 7-9 % slower.
 template <int D, bool Filtered, int Lanes>
 [[gnu::always_inline]] inline std::size_t keep_rows_in_support(
     const CellOrder<D>& order, std::span<const std::uint32_t> row_begin, std::span<const std::uint32_t> row_end,
     std::size_t candidates, const double* xi, std::uint32_t self, double radius_sq, SweepScratch::Arrays& a,
-    std::size_t n, const std::uint8_t* labels, std::uint8_t wanted, std::uint32_t index_below = UINT32_MAX) {
+    std::size_t n, const std::uint8_t* labels, std::uint8_t wanted, std::uint32_t index_below = UINT32_MAX,
+    const std::uint8_t* bodies = nullptr, std::uint8_t other_than = 0) {
   const std::size_t needed = n + candidates + std::max<std::size_t>(kPairPadding, Lanes);
   if (needed > a.j.size()) grow(a, D, needed);
   const PairOutput<D> out(a);
@@ -512,6 +529,10 @@ template <int D, bool Filtered, int Lanes>
     row.length = row_end[r] - row_begin[r];
     row.self = self - row_begin[r];  // wraps past the row when i is not in it
     row.index_below = index_below;
+    if (bodies != nullptr) {
+      row.body = bodies + row_begin[r];
+      row.other_than = other_than;
+    }
     n = keep_in_support<D, Filtered, Lanes>(row, xi, radius_sq, a, out, n, labels, wanted);
   }
   return n;
@@ -534,21 +555,6 @@ std::size_t gather_near_with(const CellGrid& grid, const double* point, double r
                                                point, UINT32_MAX, radius_sq, a, 0, nullptr, 0);
 }
 
-/// Keeps those of the pairs [from, n) of `a` whose j passes keep(j), in their order (j, x_ij
-/// and r^2 moved down); returns the new pair count.
-template <int D, class Keep>
-std::size_t keep_pairs(SweepScratch::Arrays& a, std::size_t from, std::size_t n, Keep&& keep) {
-  std::size_t kept = from;
-  for (std::size_t q = from; q < n; ++q) {
-    const bool kept_q = keep(a.j[q]);
-    a.j[kept] = a.j[q];
-    for (int d = 0; d < D; ++d) a.dx[d][kept] = a.dx[d][q];
-    a.r2[kept] = a.r2[q];
-    kept += kept_q;
-  }
-  return kept;
-}
-
 /// The rigid body (a nonzero rigid_body label) of every candidate in the rows [row_begin[r],
 /// row_end[r]) of the cell order, if they are all of one; else 0. A particle of that body whose
 /// stencil lies within these rows has no neighbour to keep, and its search is skipped (the
@@ -568,11 +574,12 @@ inline std::uint8_t single_rigid_body(const std::uint32_t* sorted, const std::ui
 
 /// Gathers the neighbours of particles [first, last) into `a`; returns the pair count. When
 /// Filtered, only neighbours j with labels[j] == wanted are kept. With rigid_body, a particle
-/// with a nonzero label keeps no neighbour of its own label (sweep_pairs).
+/// with a nonzero label keeps no neighbour of its own label (sweep_pairs); bodies: the same
+/// labels in the cell order (bodies_in_cell_order).
 template <int D, bool Filtered, int Lanes>
 std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3>& x, std::size_t first,
                          std::size_t last, double radius_sq, SweepScratch::Arrays& a, const std::uint8_t* labels,
-                         std::uint8_t wanted, const std::uint8_t* rigid_body) {
+                         std::uint8_t wanted, const std::uint8_t* rigid_body, const std::uint8_t* bodies) {
   const std::uint32_t* start = grid.cell_start().data();
   const CellOrder<D> order(grid);
   const int nx = grid.cells(0), ny = grid.cells(1), nz = grid.cells(2), reach = grid.reach();
@@ -614,12 +621,10 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
     }
     double xi[3];
     for (int d = 0; d < D; ++d) xi[d] = x[d][i];
-    const std::size_t particle_first = n;
+    const std::uint8_t body = rigid_body != nullptr ? rigid_body[i] : 0;
     n = keep_rows_in_support<D, Filtered, Lanes>(order, {row_begin.data(), rows}, {row_end.data(), rows}, candidates,
-                                                 xi, grid.rank_of(i), radius_sq, a, n, labels, wanted);
-    if (rigid_body != nullptr && rigid_body[i] != 0)
-      n = keep_pairs<D>(a, particle_first, n,
-                        [rigid_body, body = rigid_body[i]](std::uint32_t j) { return rigid_body[j] != body; });
+                                                 xi, grid.rank_of(i), radius_sq, a, n, labels, wanted, UINT32_MAX,
+                                                 body != 0 ? bodies : nullptr, body);
     a.offsets[i - first + 1] = static_cast<std::uint32_t>(n);
   }
   return n;
@@ -631,7 +636,8 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
 /// rigid_body those of two particles with one nonzero label.
 template <int D, int Lanes>
 std::size_t gather_forward_block(const CellGrid& grid, std::uint32_t first, std::uint32_t last, double radius_sq,
-                                 std::size_t first_passive, const std::uint8_t* rigid_body, SweepScratch::Arrays& a) {
+                                 std::size_t first_passive, const std::uint8_t* rigid_body, const std::uint8_t* bodies,
+                                 SweepScratch::Arrays& a) {
   const std::uint32_t* start = grid.cell_start().data();
   const CellOrder<D> order(grid);
   const std::uint32_t* sorted = order.sorted;
@@ -684,15 +690,14 @@ std::size_t gather_forward_block(const CellGrid& grid, std::uint32_t first, std:
     const std::size_t candidates = later_candidates + (row_end[0] - row_begin[0]);
     double xi[3];
     for (int d = 0; d < D; ++d) xi[d] = order.x[d][k];
-    const std::size_t particle_first = n;
     // i is in none of the rows (they start after it): its position k never matches. Pairs of
-    // two passive particles are nobody's: a passive i keeps the j before first_passive only.
+    // two passive particles are nobody's: a passive i keeps the j before first_passive only;
+    // those of one rigid body add nothing.
     const auto index_below = i >= first_passive ? static_cast<std::uint32_t>(first_passive) : UINT32_MAX;
-    n = keep_rows_in_support<D, false, Lanes>(order, {row_begin.data(), rows}, {row_end.data(), rows}, candidates, xi,
-                                              k, radius_sq, a, n, nullptr, 0, index_below);
-    // Those of one rigid body add nothing.
     const std::uint8_t body = rigid_body != nullptr ? rigid_body[i] : 0;
-    if (body != 0) n = keep_pairs<D>(a, particle_first, n, [&](std::uint32_t j) { return rigid_body[j] != body; });
+    n = keep_rows_in_support<D, false, Lanes>(order, {row_begin.data(), rows}, {row_end.data(), rows}, candidates, xi,
+                                              k, radius_sq, a, n, nullptr, 0, index_below, body != 0 ? bodies : nullptr,
+                                              body);
     a.offsets[k - first + 1] = static_cast<std::uint32_t>(n);
   }
   return n;
@@ -996,7 +1001,20 @@ void gather_pair_values(const BlockRows& rows, int dimension, const std::array<c
 
 using GatherBlock = std::size_t (*)(const CellGrid&, const std::array<const double*, 3>&, std::size_t, std::size_t,
                                     double, SweepScratch::Arrays&, const std::uint8_t*, std::uint8_t,
-                                    const std::uint8_t*);
+                                    const std::uint8_t*, const std::uint8_t*);
+
+/// rigid_body's labels (one per particle) in the grid's cell order, in scratch.bodies, so that
+/// the compactions read a row's candidates' labels contiguously; null without rigid_body.
+const std::uint8_t* bodies_in_cell_order(const CellGrid& grid, const std::uint8_t* rigid_body, SweepScratch& scratch) {
+  if (rigid_body == nullptr) return nullptr;
+  const std::uint32_t* sorted = grid.sorted().data();
+  const auto binned = static_cast<std::ptrdiff_t>(grid.sorted().size());
+  scratch.bodies.resize(static_cast<std::size_t>(binned));
+  std::uint8_t* bodies = scratch.bodies.data();
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t k = 0; k < binned; ++k) bodies[k] = rigid_body[sorted[k]];
+  return bodies;
+}
 
 template <int Lanes>
 GatherBlock gather_block_for(int dimension, bool filtered) {
@@ -1118,6 +1136,7 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
   const std::size_t width = record_width(values, scratch.gather_from_records);
   const std::size_t binned = grid.sorted().size();
   if (width > 0) scratch.records.resize(binned * width);
+  const std::uint8_t* bodies = bodies_in_cell_order(grid, rigid_body, scratch);
   SweepFailure failure;
 #pragma omp parallel
   {
@@ -1131,7 +1150,8 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
       const std::size_t block_start = base + static_cast<std::size_t>(b) * kPairBlockSize;
       const std::size_t first = std::max(first_particle, block_start);
       const std::size_t last = std::min(last_particle, block_start + kPairBlockSize);
-      const std::size_t pairs = gather(grid, x, first, last, radius_sq, a, source.labels, source.wanted, rigid_body);
+      const std::size_t pairs =
+          gather(grid, x, first, last, radius_sq, a, source.labels, source.wanted, rigid_body, bodies);
       const std::uint32_t row_groups = uniform_row_groups(a.offsets.data(), last - first);
       const std::size_t padded = pad_pairs(a, D, pairs, row_groups, static_cast<std::uint32_t>(first));
       kernel.evaluate(a.r2.data(), a.W.data(), a.F.data(), pairs);
@@ -1168,7 +1188,7 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
 }
 
 using GatherForwardBlock = std::size_t (*)(const CellGrid&, std::uint32_t, std::uint32_t, double, std::size_t,
-                                           const std::uint8_t*, SweepScratch::Arrays&);
+                                           const std::uint8_t*, const std::uint8_t*, SweepScratch::Arrays&);
 
 template <int Lanes>
 GatherForwardBlock gather_forward_block_for(int dimension) {
@@ -1269,6 +1289,7 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
     most_share_rows = std::max(most_share_rows, share_rows_of[f]);
   }
   sweep_bands(grid, scratch.bands, scratch.banded_from);
+  const std::uint8_t* bodies = bodies_in_cell_order(grid, rigid_body, scratch);
   const std::uint32_t* band_starts = scratch.bands.starts.data();
   const auto bands = static_cast<std::ptrdiff_t>(scratch.bands.starts.size() - 1);
   const std::ptrdiff_t colours = scratch.bands.colours;
@@ -1319,7 +1340,7 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
       const std::uint32_t band_end = band_starts[band + 1];
       for (std::uint32_t first = band_starts[band]; first < band_end;) {
         const auto last = static_cast<std::uint32_t>(std::min<std::size_t>(band_end, first + kPairBlockSize));
-        const std::size_t pairs = gather(grid, first, last, radius_sq, first_passive, rigid_body, a);
+        const std::size_t pairs = gather(grid, first, last, radius_sq, first_passive, rigid_body, bodies, a);
         const std::uint32_t row_groups = uniform_row_groups(a.offsets.data(), last - first);
         const std::size_t padded = pad_pairs(a, D, pairs, row_groups, sorted[first]);
         kernel.evaluate(a.r2.data(), a.W.data(), a.F.data(), pairs);

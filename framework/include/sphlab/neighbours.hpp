@@ -230,6 +230,8 @@ struct SweepScratch {
   /// (one or two cache lines per j instead of one per shared field), added to the fields
   /// after the sweep.
   ScratchArray<double> share_records;
+  /// The sweep's rigid-body labels in the cell order (when it has them).
+  ScratchArray<std::uint8_t> bodies;
   /// The blocks [front, back) a thread has still to take, packed front | back << 32 (one
   /// cache line each): sweep_pairs' work sharing.
   struct alignas(kCacheLineBytes) BlockRange {
