@@ -482,7 +482,9 @@ TEST_CASE("the count of a role before each position of the cell order, on any th
   }
 }
 
-TEST_CASE("gather_near finds every particle within the radius of a point, in the cell order, on every compaction") {
+TEST_CASE(
+    "gather_near finds every particle within the radius of a point (or those of a role), in the cell order, on every "
+    "compaction") {
   for (int dimension : {2, 3}) {
     const auto p = make_particles(dimension, random_points(dimension == 2 ? 3000 : 4000, dimension, 0.0, 1.0, 9));
     const double radius = dimension == 2 ? 0.06 : 0.15;
@@ -494,7 +496,7 @@ TEST_CASE("gather_near finds every particle within the radius of a point, in the
     for (std::size_t i = 0; i < role.size(); ++i) role[i] = static_cast<std::uint8_t>(x[0][i] < 0.3 && i % 3 == 0);
     RoleCountInCellOrder holding;
     holding.build(grid, role.data(), 1);
-    std::size_t fewer = 0;  // searches that skipped rows
+    std::size_t fewer = 0;  // searches that left particles out
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> u(-0.05, 1.05);  // points near and beyond the grid's edges too
     for (int trial = 0; trial < 40; ++trial) {
@@ -522,13 +524,9 @@ TEST_CASE("gather_near finds every particle within the radius of a point, in the
           values &= a.r2[q] == r2;
         }
         CHECK(values);
-        // Rows without the role are skipped: every particle of the role within the radius is still found.
+        // Only the particles of the role, each within the radius, none missed (rows without one are skipped).
         const std::size_t m = gather_near(grid, point, radius * radius, a, &holding, lanes);
-        std::vector<std::uint32_t> of_role;
-        for (std::size_t q = 0; q < m; ++q)
-          if (role[a.j[q]] == 1) of_role.push_back(a.j[q]);
-        CHECK(of_role == expected_holding);
-        CHECK(m <= n);
+        CHECK(std::vector<std::uint32_t>(a.j.data(), a.j.data() + m) == expected_holding);
         fewer += m < n;
       }
     }

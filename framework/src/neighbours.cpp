@@ -203,24 +203,25 @@ void RoleCountInCellOrder::build(const CellGrid& grid, const std::uint8_t* role,
   const std::uint32_t* sorted = grid.sorted().data();
   const std::size_t binned = grid.sorted().size();
   before_.resize(binned + 1);
+  of_role_.resize(binned);
   per_chunk_.assign(static_cast<std::size_t>(omp_get_max_threads()), 0);
   std::uint32_t* before = before_.data();
+  std::uint8_t* of_role = of_role_.data();
   std::uint32_t* per_chunk = per_chunk_.data();
-  const auto counted = [&](std::size_t k) { return static_cast<std::uint32_t>(role[sorted[k]] == kind); };
 #pragma omp parallel
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     const auto T = static_cast<std::size_t>(omp_get_num_threads());
     const std::size_t chunk_first = binned * t / T, chunk_last = binned * (t + 1) / T;
     std::uint32_t count = 0;
-    for (std::size_t k = chunk_first; k < chunk_last; ++k) count += counted(k);
+    for (std::size_t k = chunk_first; k < chunk_last; ++k) count += of_role[k] = role[sorted[k]] == kind;
     per_chunk[t] = count;
 #pragma omp barrier
     count = 0;
     for (std::size_t c = 0; c < t; ++c) count += per_chunk[c];
     for (std::size_t k = chunk_first; k < chunk_last; ++k) {
       before[k] = count;
-      count += counted(k);
+      count += of_role[k];
     }
     if (t + 1 == T) before[binned] = count;
   }
@@ -282,10 +283,10 @@ struct CandidateRow {
   std::uint32_t length;
   std::uint32_t self;  ///< position of particle i in the row (outside [0, length) if not in it)
   std::uint32_t index_below = UINT32_MAX;  ///< candidates of this index or more are not kept
-  /// The candidates' rigid-body labels (their particles' rigid_body, in the same order), and
-  /// the label of those not kept; null: no candidate is left out by its label.
-  const std::uint8_t* body = nullptr;
-  std::uint8_t other_than = 0;
+  /// A label per candidate (in the same order), and the label of those not kept (a rigid
+  /// body's, or 0 for "not of the role"); null: no candidate is left out by a label.
+  const std::uint8_t* labels_in_order = nullptr;
+  std::uint8_t dropped = 0;
 };
 
 /// Where keep_in_support appends pairs: the scratch arrays j, x_ij and r^2, sized beforehand.
@@ -326,9 +327,9 @@ template <int D, bool Filtered>
     unsigned kept = _mm512_mask_cmp_pd_mask(lanes, r2, limit, _CMP_LT_OQ) &
                     _mm256_cmplt_epu32_mask(j, _mm256_set1_epi32(static_cast<int>(row.index_below)));
     if (row.self - m < 8) kept &= ~(1u << (row.self - m));
-    if (row.body != nullptr)
-      kept &= _mm_mask_cmpneq_epi8_mask(lanes, _mm_maskz_loadu_epi8(lanes, row.body + m),
-                                        _mm_set1_epi8(static_cast<char>(row.other_than)));
+    if (row.labels_in_order != nullptr)
+      kept &= _mm_mask_cmpneq_epi8_mask(lanes, _mm_maskz_loadu_epi8(lanes, row.labels_in_order + m),
+                                        _mm_set1_epi8(static_cast<char>(row.dropped)));
     if constexpr (Filtered)
       for (unsigned lane_bits = kept; lane_bits != 0; lane_bits &= lane_bits - 1) {
         const int lane = std::countr_zero(lane_bits);
@@ -403,11 +404,10 @@ template <int D, bool Filtered>
                 static_cast<unsigned>(_mm_movemask_ps(_mm_castsi128_ps(below)));
     if (left < 4) kept &= (1u << left) - 1;
     if (row.self - m < 4) kept &= ~(1u << (row.self - m));
-    if (row.body != nullptr) {  // the labels of the group's (up to) four candidates, widened to 32 bits
+    if (row.labels_in_order != nullptr) {  // the labels of the group's (up to) four candidates, widened to 32 bits
       std::int32_t labels4 = 0;
-      std::memcpy(&labels4, row.body + m, std::min<std::uint32_t>(left, 4));
-      const __m128i same =
-          _mm_cmpeq_epi32(_mm_cvtepu8_epi32(_mm_cvtsi32_si128(labels4)), _mm_set1_epi32(row.other_than));
+      std::memcpy(&labels4, row.labels_in_order + m, std::min<std::uint32_t>(left, 4));
+      const __m128i same = _mm_cmpeq_epi32(_mm_cvtepu8_epi32(_mm_cvtsi32_si128(labels4)), _mm_set1_epi32(row.dropped));
       kept &= ~static_cast<unsigned>(_mm_movemask_ps(_mm_castsi128_ps(same)));
     }
     if constexpr (Filtered)
@@ -450,7 +450,7 @@ std::size_t keep_in_support_scalar(const CandidateRow<D>& row, const double* xi,
     kept[n] = m;
     out.r2[n] = r2_row[m];
     bool keep = (r2_row[m] < radius_sq) & (m != row.self) & (row.index[m] < row.index_below);
-    if (row.body != nullptr) keep &= row.body[m] != row.other_than;
+    if (row.labels_in_order != nullptr) keep &= row.labels_in_order[m] != row.dropped;
     if constexpr (Filtered) keep &= labels[row.index[m]] == wanted;
     n += keep;
   }
@@ -510,15 +510,15 @@ inline StencilCell stencil_of(const CellGrid& grid, std::uint32_t cell) {
 /// Appends the in-support candidates of the rows [row_begin[r], row_end[r]) of the cell order
 /// (`candidates` in all) at pair n of `a`, grown for them first; `self`, the position of
 /// particle i (at xi) in the cell order, is never kept, nor are candidates of index
-/// `index_below` or more, nor, with `bodies` (labels in the cell order), those labelled
-/// `other_than`. Returns the new pair count. Inlined into both gathers: called from
+/// `index_below` or more, nor, with `labels_in_order` (one per position of the cell order),
+/// those labelled `dropped`. Returns the new pair count. Inlined into both gathers: called from
 /// two, GCC keeps it out of line, and the 3D sweep ran 7-9 % slower.
 template <int D, bool Filtered, int Lanes>
 [[gnu::always_inline]] inline std::size_t keep_rows_in_support(
     const CellOrder<D>& order, std::span<const std::uint32_t> row_begin, std::span<const std::uint32_t> row_end,
     std::size_t candidates, const double* xi, std::uint32_t self, double radius_sq, SweepScratch::Arrays& a,
     std::size_t n, const std::uint8_t* labels, std::uint8_t wanted, std::uint32_t index_below = UINT32_MAX,
-    const std::uint8_t* bodies = nullptr, std::uint8_t other_than = 0) {
+    const std::uint8_t* labels_in_order = nullptr, std::uint8_t dropped = 0) {
   const std::size_t needed = n + candidates + std::max<std::size_t>(kPairPadding, Lanes);
   if (needed > a.j.size()) grow(a, D, needed);
   const PairOutput<D> out(a);
@@ -529,9 +529,9 @@ template <int D, bool Filtered, int Lanes>
     row.length = row_end[r] - row_begin[r];
     row.self = self - row_begin[r];  // wraps past the row when i is not in it
     row.index_below = index_below;
-    if (bodies != nullptr) {
-      row.body = bodies + row_begin[r];
-      row.other_than = other_than;
+    if (labels_in_order != nullptr) {
+      row.labels_in_order = labels_in_order + row_begin[r];
+      row.dropped = dropped;
     }
     n = keep_in_support<D, Filtered, Lanes>(row, xi, radius_sq, a, out, n, labels, wanted);
   }
@@ -540,19 +540,20 @@ template <int D, bool Filtered, int Lanes>
 
 template <int D, int Lanes>
 std::size_t gather_near_with(const CellGrid& grid, const double* point, double radius_sq, SweepScratch::Arrays& a,
-                             const RoleCountInCellOrder* holding) {
+                             const RoleCountInCellOrder* only) {
   const CellOrder<D> order(grid);
   std::array<std::uint32_t, kMaxStencilRows<D>> row_begin, row_end;
   std::size_t rows = 0, candidates = 0;
   grid.for_each_candidate_row(point, [&](std::uint32_t begin, std::uint32_t end) {
-    if (holding != nullptr && !holding->any(begin, end)) return;
+    if (only != nullptr && !only->any(begin, end)) return;
     row_begin[rows] = begin;
     row_end[rows++] = end;
     candidates += end - begin;
   });
   // No candidate is the point itself: its position in the cell order is past every row.
   return keep_rows_in_support<D, false, Lanes>(order, {row_begin.data(), rows}, {row_end.data(), rows}, candidates,
-                                               point, UINT32_MAX, radius_sq, a, 0, nullptr, 0);
+                                               point, UINT32_MAX, radius_sq, a, 0, nullptr, 0, UINT32_MAX,
+                                               only != nullptr ? only->of_role() : nullptr, 0);
 }
 
 /// The rigid body (a nonzero rigid_body label) of every candidate in the rows [row_begin[r],
@@ -1214,22 +1215,22 @@ GatherForwardBlock select_gather_forward_block(int dimension, int lanes) {
 }
 
 std::size_t gather_near(const CellGrid& grid, const double* point, double radius_sq, SweepScratch::Arrays& a,
-                        const RoleCountInCellOrder* holding, int lanes) {
+                        const RoleCountInCellOrder* only, int lanes) {
   const bool three_d = grid.dimension() == 3;
   switch (lanes != 0 ? lanes : available_compaction_lanes()[0]) {
 #if defined(SPHLAB_HAVE_AVX512)
     case 8:
-      return three_d ? gather_near_with<3, 8>(grid, point, radius_sq, a, holding)
-                     : gather_near_with<2, 8>(grid, point, radius_sq, a, holding);
+      return three_d ? gather_near_with<3, 8>(grid, point, radius_sq, a, only)
+                     : gather_near_with<2, 8>(grid, point, radius_sq, a, only);
 #endif
 #if defined(SPHLAB_HAVE_AVX2)
     case 4:
-      return three_d ? gather_near_with<3, 4>(grid, point, radius_sq, a, holding)
-                     : gather_near_with<2, 4>(grid, point, radius_sq, a, holding);
+      return three_d ? gather_near_with<3, 4>(grid, point, radius_sq, a, only)
+                     : gather_near_with<2, 4>(grid, point, radius_sq, a, only);
 #endif
     case 1:
-      return three_d ? gather_near_with<3, 1>(grid, point, radius_sq, a, holding)
-                     : gather_near_with<2, 1>(grid, point, radius_sq, a, holding);
+      return three_d ? gather_near_with<3, 1>(grid, point, radius_sq, a, only)
+                     : gather_near_with<2, 1>(grid, point, radius_sq, a, only);
     default:
       throw std::invalid_argument("gather_near: " + std::to_string(lanes) +
                                   " lanes is not a compaction of this build (see available_compaction_lanes())");

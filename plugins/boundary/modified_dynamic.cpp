@@ -87,7 +87,8 @@ class GhostNodeExtrapolation : public PairTerm {
     const double radius2 = radius_ * radius_;
     const auto first = static_cast<std::ptrdiff_t>(p.first(Kind::wall));
     const auto last = static_cast<std::ptrdiff_t>(p.persistent_count());
-    // Stencil rows without fluid are skipped (most of a tank's walls are far from it).
+    // The fluid in the cell order: the nodes gather fluid only, and skip the stencil rows
+    // without (most of a tank's walls are far from it).
     fluid_in_cells_.build(grid, role, static_cast<std::uint8_t>(Kind::fluid));
     const RoleCountInCellOrder& fluid_in_cells = fluid_in_cells_;
     // Reads fluid rows only and writes wall rows only: the walls are independent.
@@ -106,7 +107,6 @@ class GhostNodeExtrapolation : public PairTerm {
         const std::size_t found = gather_near(grid, g, radius2, near.within, &fluid_in_cells);
         for (std::size_t q = 0; q < found; ++q) {
           const std::uint32_t j = near.within.j[q];
-          if (role[j] != static_cast<std::uint8_t>(Kind::fluid)) continue;
           std::array<double, 3> r{};  // x_g - x_j
           for (int d = 0; d < D; ++d) r[d] = near.within.dx[d][q];
           near.add(r, near.within.r2[q], volume[j], rho[j]);

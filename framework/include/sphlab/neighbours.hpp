@@ -116,9 +116,12 @@ class RoleCountInCellOrder {
   bool any(std::uint32_t begin, std::uint32_t end) const { return before_[end] != before_[begin]; }
   /// Of the role among positions [0, k).
   std::uint32_t before(std::uint32_t k) const { return before_[k]; }
+  /// Per position of the cell order, 1 where the particle has the role, else 0.
+  const std::uint8_t* of_role() const { return of_role_.data(); }
 
  private:
   std::vector<std::uint32_t> before_, per_chunk_;
+  std::vector<std::uint8_t> of_role_;
 };
 
 /// The per-pair values gathered[s] of the field sources[s] == field (a sweep's gathered fields).
@@ -265,10 +268,10 @@ std::span<const int> available_compaction_lanes();
 /// their indices in a.j, point - x_j in a.dx and the squared distances in a.r2, in the order of
 /// CellGrid::for_each_candidate_row (the cell order), through the sweeps' candidate compaction
 /// (`lanes`: one of available_compaction_lanes(), 0 for the widest), the arrays grown as
-/// needed; returns how many. With `holding`, the rows of cells without a particle of its role
-/// are not searched (so only those particles' pairs are sure to be complete).
+/// needed; returns how many. With `only`, those of its role only, and the rows of cells without
+/// one are not searched.
 std::size_t gather_near(const CellGrid& grid, const double* point, double radius_sq, SweepScratch::Arrays& a,
-                        const RoleCountInCellOrder* holding = nullptr, int lanes = 0);
+                        const RoleCountInCellOrder* only = nullptr, int lanes = 0);
 
 /// Particles per block of sweep_pairs() and sweep_pairs_once() (their pair arrays stay within
 /// the L2 cache).
