@@ -494,20 +494,20 @@ TEST_CASE(
     const auto x = p.vector_field(ParticleSet::position_names());
     std::vector<std::uint8_t> role(p.total_count());  // the role on the left only: rows to its right hold none
     for (std::size_t i = 0; i < role.size(); ++i) role[i] = static_cast<std::uint8_t>(x[0][i] < 0.3 && i % 3 == 0);
-    RoleCountInCellOrder holding;
-    holding.build(grid, role.data(), 1);
+    RoleCountInCellOrder of_role_1;
+    of_role_1.build(grid, role.data(), 1);
     std::size_t fewer = 0;  // searches that left particles out
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> u(-0.05, 1.05);  // points near and beyond the grid's edges too
     for (int trial = 0; trial < 40; ++trial) {
       const double point[3] = {u(rng), u(rng), dimension == 3 ? u(rng) : 0.0};
-      std::vector<std::uint32_t> expected, expected_holding;  // in the cell order
+      std::vector<std::uint32_t> expected, expected_of_role;  // in the cell order
       for (std::uint32_t k = 0; k < grid.sorted().size(); ++k) {
         const std::uint32_t j = grid.sorted()[k];
         double r2 = 0;
         for (int d = 0; d < dimension; ++d) r2 += (point[d] - x[d][j]) * (point[d] - x[d][j]);
         if (r2 < radius * radius) expected.push_back(j);
-        if (r2 < radius * radius && role[j] == 1) expected_holding.push_back(j);
+        if (r2 < radius * radius && role[j] == 1) expected_of_role.push_back(j);
       }
       for (const int lanes : available_compaction_lanes()) {
         INFO("dimension " << dimension << ", trial " << trial << ", lanes " << lanes);
@@ -524,9 +524,9 @@ TEST_CASE(
           values &= a.r2[q] == r2;
         }
         CHECK(values);
-        // Only the particles of the role, each within the radius, none missed (rows without one are skipped).
-        const std::size_t m = gather_near(grid, point, radius * radius, a, &holding, lanes);
-        CHECK(std::vector<std::uint32_t>(a.j.data(), a.j.data() + m) == expected_holding);
+        // Only the particles of the role, each within the radius, none missed.
+        const std::size_t m = gather_near(grid, point, radius * radius, a, &of_role_1, lanes);
+        CHECK(std::vector<std::uint32_t>(a.j.data(), a.j.data() + m) == expected_of_role);
         fewer += m < n;
       }
     }
@@ -744,9 +744,13 @@ std::size_t searches_skipped(const SweepScratch& scratch) {
   return skipped;
 }
 
+/// Each row particle's neighbours j in the order a sweep gave them.
+using RowOrder = std::map<std::uint32_t, std::vector<std::uint32_t>>;
+
 std::pair<PairSet, std::size_t> pairs_once(const ParticleSet& p, const CellGrid& grid, double radius,
                                            std::size_t first_passive, int lanes, std::size_t banded_from,
-                                           const std::uint8_t* rigid_body = nullptr, std::size_t* skipped = nullptr) {
+                                           const std::uint8_t* rigid_body = nullptr, std::size_t* skipped = nullptr,
+                                           RowOrder* rows = nullptr) {
   SweepScratch scratch;
   scratch.compaction_lanes = lanes;
   scratch.banded_from = banded_from;
@@ -762,6 +766,7 @@ std::pair<PairSet, std::size_t> pairs_once(const ParticleSet& p, const CellGrid&
           for (std::uint32_t k = block.offsets[b]; k < block.offsets[b + 1]; ++k) {
             const std::uint32_t j = block.j[k];
             pairs.insert({std::min(i, j), std::max(i, j)});
+            if (rows != nullptr) (*rows)[i].push_back(j);
             ++count;
             // i comes before j in the cell order
             if (grid.rank_of(i) >= grid.rank_of(j)) ++bad_values;
@@ -833,17 +838,38 @@ TEST_CASE("both sweeps leave out the pairs within one rigid body and keep every 
       CellGrid grid;
       grid.configure(dimension, {0, 0, 0}, once_box(dimension), radius);
       grid.build(p, p.total_count());
+      // Each compaction's rows in the scalar one's order (the filters run inside the compactions).
+      RowOrder scalar_once, scalar_rows;
+      {
+        const int lanes = 1;
+        pairs_once(p, grid, radius, first_passive, lanes, 0, bodies.data(), nullptr, &scalar_once);
+        SweepScratch scratch;
+        scratch.compaction_lanes = lanes;
+        sweep_pairs(
+            grid, p, 0, p.fluid_count(), radius, DistanceKernel{}, false, scratch,
+            [&](const PairBlock& block) {
+#pragma omp critical(rigid_sweep_test)
+              for (std::size_t i = block.first; i < block.last; ++i)  // rows with pairs, as below
+                if (block.end(i) > block.begin(i))
+                  scalar_rows[static_cast<std::uint32_t>(i)].assign(block.j + block.begin(i), block.j + block.end(i));
+            },
+            {}, {}, bodies.data());
+      }
       for (const int lanes : available_compaction_lanes()) {
         INFO("lanes " << lanes);
         std::size_t skipped_once = 0;
-        const auto [pairs, count] = pairs_once(p, grid, radius, first_passive, lanes, 0, bodies.data(), &skipped_once);
+        RowOrder once_rows;
+        const auto [pairs, count] =
+            pairs_once(p, grid, radius, first_passive, lanes, 0, bodies.data(), &skipped_once, &once_rows);
         CHECK(count == pairs.size());
         CHECK(pairs == once);
+        CHECK(once_rows == scalar_once);
         if (regions) CHECK(skipped_once > n / 10);  // the regions' insides
         SweepScratch scratch;
         scratch.compaction_lanes = lanes;
         const DistanceKernel kernel;
         PairSet found;
+        RowOrder rows;
         std::size_t wrong_distance = 0;
         const auto x = p.vector_field(ParticleSet::position_names());
         sweep_pairs(
@@ -854,6 +880,7 @@ TEST_CASE("both sweeps leave out the pairs within one rigid body and keep every 
                 for (std::uint32_t k = block.begin(i); k < block.end(i); ++k) {
                   const std::uint32_t j = block.j[k];
                   found.insert({static_cast<std::uint32_t>(i), j});
+                  rows[static_cast<std::uint32_t>(i)].push_back(j);
                   double r2 = 0;  // the compaction moved x_ij and r^2 with j
                   for (int d = 0; d < dimension; ++d) {
                     wrong_distance += block.dx[d][k] != x[d][i] - x[d][j];
@@ -864,6 +891,7 @@ TEST_CASE("both sweeps leave out the pairs within one rigid body and keep every 
             },
             {}, {}, bodies.data());
       CHECK(found == per_particle);
+      CHECK(rows == scalar_rows);
       CHECK(wrong_distance == 0);
       if (regions) CHECK(searches_skipped(scratch) > n / 10);
     }

@@ -3,7 +3,8 @@
 #include <omp.h>
 
 // The SIMD candidate compactions this build has (keep_in_support_*; all give the same pairs).
-#if defined(__AVX512F__) && defined(__AVX512VL__)
+// The AVX-512 one filters labels bytewise (AVX512BW).
+#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__)
 #define SPHLAB_HAVE_AVX512 1
 #endif
 #if defined(__AVX2__)
@@ -14,6 +15,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstring>
 #include <exception>
 #include <stdexcept>
 #include <string>
@@ -56,6 +58,9 @@ void resize_with_slack(std::vector<T, Allocator>& v, std::size_t n) {
 }  // namespace
 
 void CellGrid::build(const ParticleSet& particles, std::size_t count, const double* order_keys) {
+  // Positions of the cell order are 32-bit, and the searches mark "no such position" (a row
+  // without the searching particle) and "no index bound" by values near 2^32.
+  if (count >= std::size_t{UINT32_MAX} - 16) throw std::length_error("CellGrid: more than 2^32 - 17 particles to bin");
   const auto x = particles.vector_field(ParticleSet::position_names());
   resize_with_slack(cell_of_, count);
   resize_with_slack(sorted_, count);
@@ -247,7 +252,7 @@ std::size_t SweepScratch::memory_bytes() const {
     for (const auto& d : a.dv) bytes += d.capacity() * 8;
     for (const auto& g : a.gathered) bytes += g.capacity() * 8;
   }
-  bytes += (records.capacity() + share_records.capacity()) * sizeof(double);
+  bytes += (records.capacity() + share_records.capacity()) * sizeof(double) + bodies.capacity();
   return bytes;
 }
 
@@ -464,7 +469,7 @@ std::size_t keep_in_support_scalar(const CandidateRow<D>& row, const double* xi,
 
 /// Lanes: 1 (scalar) or the width of a SIMD compaction of this build (available_compaction_lanes()).
 /// Inlined, as the SIMD ones, into each of the three gathers that call it (out of line, each
-/// row's candidates cost a call).
+/// row's candidates cost a call); the scalar fallback stays a call.
 template <int D, bool Filtered, int Lanes>
 [[gnu::always_inline]] inline std::size_t keep_in_support(const CandidateRow<D>& row, const double* xi,
                                                           double radius_sq, SweepScratch::Arrays& a,
@@ -511,8 +516,8 @@ inline StencilCell stencil_of(const CellGrid& grid, std::uint32_t cell) {
 /// (`candidates` in all) at pair n of `a`, grown for them first; `self`, the position of
 /// particle i (at xi) in the cell order, is never kept, nor are candidates of index
 /// `index_below` or more, nor, with `labels_in_order` (one per position of the cell order),
-/// those labelled `dropped`. Returns the new pair count. Inlined into both gathers: called from
-/// two, GCC keeps it out of line, and the 3D sweep ran 7-9 % slower.
+/// those labelled `dropped`. Returns the new pair count. Inlined into all three gathers: out of
+/// line (GCC's choice for a function called from two), the 3D sweep ran 7-9 % slower.
 template <int D, bool Filtered, int Lanes>
 [[gnu::always_inline]] inline std::size_t keep_rows_in_support(
     const CellOrder<D>& order, std::span<const std::uint32_t> row_begin, std::span<const std::uint32_t> row_end,
@@ -1216,6 +1221,8 @@ GatherForwardBlock select_gather_forward_block(int dimension, int lanes) {
 
 std::size_t gather_near(const CellGrid& grid, const double* point, double radius_sq, SweepScratch::Arrays& a,
                         const RoleCountInCellOrder* only, int lanes) {
+  if (only != nullptr && only->size() != grid.sorted().size())
+    throw std::logic_error("gather_near: the role count is not of the grid's last build");
   const bool three_d = grid.dimension() == 3;
   switch (lanes != 0 ? lanes : available_compaction_lanes()[0]) {
 #if defined(SPHLAB_HAVE_AVX512)

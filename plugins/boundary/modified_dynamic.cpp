@@ -33,7 +33,7 @@ namespace {
 /// rho_j, and the kernel's W and F of each (one per thread, kept between nodes and rate
 /// evaluations; on cache lines of its own, as each push_back writes its vectors' members).
 struct alignas(kCacheLineBytes) NodeNeighbours {
-  SweepScratch::Arrays within;  ///< gather_near's: every binned particle within the support
+  SweepScratch::Arrays within;  ///< gather_near's: the fluid within the support
   std::vector<std::array<double, 3>> r;
   std::vector<double> r2, volume, rho, W, F;
   void clear() {

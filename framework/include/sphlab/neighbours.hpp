@@ -118,6 +118,8 @@ class RoleCountInCellOrder {
   std::uint32_t before(std::uint32_t k) const { return before_[k]; }
   /// Per position of the cell order, 1 where the particle has the role, else 0.
   const std::uint8_t* of_role() const { return of_role_.data(); }
+  /// The positions counted: the grid's binned particles at the last build().
+  std::size_t size() const { return of_role_.size(); }
 
  private:
   std::vector<std::uint32_t> before_, per_chunk_;
@@ -268,8 +270,9 @@ std::span<const int> available_compaction_lanes();
 /// their indices in a.j, point - x_j in a.dx and the squared distances in a.r2, in the order of
 /// CellGrid::for_each_candidate_row (the cell order), through the sweeps' candidate compaction
 /// (`lanes`: one of available_compaction_lanes(), 0 for the widest), the arrays grown as
-/// needed; returns how many. With `only`, those of its role only, and the rows of cells without
-/// one are not searched.
+/// needed; returns how many. With `only` (built on this grid since its last build), those of its
+/// role only, and the rows of cells without one are not searched. `radius_sq`: at most the square
+/// of the radius the grid was configured with (its stencil reaches no farther).
 std::size_t gather_near(const CellGrid& grid, const double* point, double radius_sq, SweepScratch::Arrays& a,
                         const RoleCountInCellOrder* only = nullptr, int lanes = 0);
 
