@@ -29,25 +29,11 @@
 namespace sphlab {
 namespace {
 
-/// A ghost node's fluid neighbours j within the support: x_g - x_j, |x_g - x_j|^2, V_j and
-/// rho_j, and the kernel's W and F of each (one per thread, kept between nodes and rate
-/// evaluations; on cache lines of its own, as each push_back writes its vectors' members).
+/// A ghost node's fluid neighbours j within the support (gather_near: j, x_g - x_j and
+/// |x_g - x_j|^2, and the kernel's W and F of each in the arrays it grew for them), one per
+/// thread, kept between nodes and rate evaluations, on cache lines of its own.
 struct alignas(kCacheLineBytes) NodeNeighbours {
-  SweepScratch::Arrays within;  ///< gather_near's: the fluid within the support
-  std::vector<std::array<double, 3>> r;
-  std::vector<double> r2, volume, rho, W, F;
-  void clear() {
-    r.clear();
-    r2.clear();
-    volume.clear();
-    rho.clear();
-  }
-  void add(const std::array<double, 3>& offset, double distance2, double volume_j, double rho_j) {
-    r.push_back(offset);
-    r2.push_back(distance2);
-    volume.push_back(volume_j);
-    rho.push_back(rho_j);
-  }
+  SweepScratch::Arrays within;
 };
 
 /// The wall_state pass: wall density, pressure, volume and sound speed from the ghost nodes.
@@ -103,30 +89,22 @@ class GhostNodeExtrapolation : public PairTerm {
         // The node's fluid neighbours (the sweeps' compaction over the rows of its stencil that
         // hold fluid, in the cell order), then their kernel values in one call (as the sweeps'),
         // then the sums in the candidates' order.
-        near.clear();
-        const std::size_t found = gather_near(grid, g, radius2, near.within, &fluid_in_cells);
-        for (std::size_t q = 0; q < found; ++q) {
-          const std::uint32_t j = near.within.j[q];
-          std::array<double, 3> r{};  // x_g - x_j
-          for (int d = 0; d < D; ++d) r[d] = near.within.dx[d][q];
-          near.add(r, near.within.r2[q], volume[j], rho[j]);
-        }
-        const std::size_t n = near.r.size();
-        near.W.resize(n);
-        near.F.resize(n);
-        kernel.evaluate(near.r2.data(), near.W.data(), near.F.data(), n);
+        SweepScratch::Arrays& within = near.within;
+        const std::size_t n = gather_near(grid, g, radius2, within, &fluid_in_cells);
+        kernel.evaluate(within.r2.data(), within.W.data(), within.F.data(), n);
         // Element by element in scalars (an Eigen vector built in parts went through the stack:
         // its loads stalled on the stores, a fifth of the pass).
         double A_sum[D + 1][D + 1] = {}, b_sum[D + 1] = {};
         for (std::size_t q = 0; q < n; ++q) {
           double weights[D + 1], moments[D + 1];  // [W, grad W], [1, x_j - x_g]
-          weights[0] = near.W[q];
+          weights[0] = within.W[q];
           moments[0] = 1.0;
           for (int d = 0; d < D; ++d) {
-            weights[1 + d] = near.F[q] * near.r[q][d];
-            moments[1 + d] = -near.r[q][d];
+            weights[1 + d] = within.F[q] * within.dx[d][q];
+            moments[1 + d] = -within.dx[d][q];
           }
-          const double volume_j = near.volume[q], volume_rho_j = near.volume[q] * near.rho[q];
+          const std::uint32_t j = within.j[q];
+          const double volume_j = volume[j], volume_rho_j = volume[j] * rho[j];
           for (int a = 0; a <= D; ++a) {
             const double weight = volume_j * weights[a];
             for (int c = 0; c <= D; ++c) A_sum[a][c] += weight * moments[c];
