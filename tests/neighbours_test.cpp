@@ -1090,12 +1090,22 @@ TEST_CASE("bands of the pairs-once sweep: consecutive strips, apart by their col
       std::iota(each_strip.begin(), each_strip.end(), 0u);
       for (std::uint32_t s = 0; s <= strips; ++s) each_start[s] = strip_start(s);
       SweepBands bands;
-      // Below the particle threshold, and in 3D at any count: every strip a band, reach + 1 colours.
+      // Below the particle threshold, and in 3D at any count: every strip a run, reach + 1
+      // colours, each run cut into tiles (two colours more) where that brings the bands nearer
+      // kSweepBands (sweep_bands_keep_particles_of_a_colour_apart checks that they share none).
       for (const std::size_t banded_from : {n + 1, dimension == 2 ? SIZE_MAX : n}) {
         sweep_bands(grid, bands, banded_from);
-        CHECK(bands.colours == static_cast<int>(reach) + 1);
         CHECK(bands.first_strips == each_strip);
-        CHECK(bands.starts == each_start);
+        const std::uint32_t tiles = bands.tiles;
+        CHECK(tiles >= 1);
+        CHECK(tiles * strips <= std::max<std::size_t>(kSweepBands, strips));
+        CHECK(static_cast<std::size_t>(grid.cells(dimension - 2)) / tiles >= 2 * reach);
+        if (tiles > 1) CHECK(n / (strips * tiles) >= kLeastTileParticles);
+        CHECK(bands.colours == static_cast<int>(reach + 1) * (tiles > 1 ? 2 : 1));
+        REQUIRE(bands.starts.size() == strips * tiles + 1);
+        for (std::uint32_t s = 0; s <= strips; ++s) CHECK(bands.starts[s * tiles] == each_start[s]);
+        CHECK(std::is_sorted(bands.starts.begin(), bands.starts.end()));
+        if (dimension == 3 && subdivisions == 1) CHECK(tiles > 1);  // 12 000 particles in 17 strips
       }
       if (dimension == 3) continue;
       // From it on: 2 colours, so each band but the last holds at least reach strips (its pairs
@@ -1124,6 +1134,90 @@ TEST_CASE("bands of the pairs-once sweep: consecutive strips, apart by their col
   }
 }
 
+/// The cell-order positions the pairs of a band can touch: of each cell of the band, the
+/// particles of its cell and of the cells of the half stencil after it (sweep_pairs_once's
+/// gather: the rest of its row of cells, the later rows of its plane, the later planes).
+std::vector<std::uint32_t> positions_touched(const CellGrid& grid, std::uint32_t begin, std::uint32_t end) {
+  const int D = grid.dimension(), reach = grid.reach();
+  const int nx = grid.cells(0), ny = grid.cells(1), nz = grid.cells(2);
+  const std::vector<std::uint32_t>& start = grid.cell_start();
+  std::set<std::uint32_t> cells;
+  for (std::uint32_t k = begin; k < end; ++k) cells.insert(grid.cell_of(grid.sorted()[k]));
+  std::set<std::uint32_t> touched_cells;
+  for (const std::uint32_t cell : cells) {
+    const int x = static_cast<int>(cell % nx), y = static_cast<int>(cell / nx % ny),
+              z = static_cast<int>(cell / nx / ny);
+    const auto add = [&](int cx, int cy, int cz) {
+      if (cx >= 0 && cx < nx && cy >= 0 && cy < ny && cz >= 0 && cz < nz)
+        touched_cells.insert(static_cast<std::uint32_t>((cz * ny + cy) * nx + cx));
+    };
+    for (int dz = 0; dz <= (D == 3 ? reach : 0); ++dz)
+      for (int dy = (dz == 0 ? 0 : -reach); dy <= reach; ++dy)
+        for (int dx = (dz == 0 && dy == 0 ? 0 : -reach); dx <= reach; ++dx) add(x + dx, y + dy, z + dz);
+  }
+  std::vector<std::uint32_t> positions;
+  for (const std::uint32_t cell : touched_cells)
+    for (std::uint32_t k = start[cell]; k < start[cell + 1]; ++k) positions.push_back(k);
+  return positions;
+}
+
+TEST_CASE("bands of one colour share no particle (tiles of strips too), and each band has one colour") {
+  struct Layout {
+    int dimension;
+    std::size_t n;
+    std::array<double, 3> box;
+    double radius;
+  };
+  // A wide 2D channel and the 3D unit cube: few strips, so that they are cut into tiles; a flat
+  // 3D box, a few cells across, so that the tiles' least width sets their count; the tall 2D
+  // channel of the banded layout.
+  const Layout layouts[] = {{2, 20000, {1, 0.1, 1}, 0.007},
+                            {3, 12000, {1, 1, 1}, 0.06},
+                            {3, 12000, {1, 0.36, 0.24}, 0.06},
+                            {2, 20000, once_box(2), 0.004}};
+  bool tiled = false, banded = false;
+  for (const Layout& layout : layouts) {
+    auto points = random_points(layout.n, layout.dimension, 0.0, 1.0, 29);
+    for (auto& point : points)
+      for (int d = 0; d < layout.dimension; ++d) point[d] *= layout.box[d];
+    const auto p = make_particles(layout.dimension, points);
+    for (int subdivisions = 1; subdivisions <= CellGrid::kMaxSubdivisions; ++subdivisions) {
+      CellGrid grid;
+      grid.configure(layout.dimension, {0, 0, 0}, layout.box, layout.radius, subdivisions);
+      grid.build(p, p.total_count());
+      for (const std::size_t banded_from : kBandings) {
+        INFO("dimension " << layout.dimension << ", subdivisions " << subdivisions << ", banded from " << banded_from);
+        SweepBands bands;
+        sweep_bands(grid, bands, banded_from);
+        tiled |= bands.tiles > 1;
+        banded |= bands_of_several_strips(bands, grid.reach());
+        const std::size_t count = bands.starts.size() - 1;
+        REQUIRE(bands.colour_starts.size() == static_cast<std::size_t>(bands.colours) + 1);
+        REQUIRE(bands.of_colour.size() == count);
+        std::vector<int> seen(count, 0);
+        for (const std::uint32_t b : bands.of_colour) ++seen[b];
+        CHECK(std::all_of(seen.begin(), seen.end(), [](int times) { return times == 1; }));
+        std::vector<std::int64_t> owner(p.total_count());
+        for (int colour = 0; colour < bands.colours; ++colour) {
+          std::fill(owner.begin(), owner.end(), -1);
+          std::size_t shared = 0;
+          for (std::uint32_t m = bands.colour_starts[colour]; m < bands.colour_starts[colour + 1]; ++m) {
+            const std::uint32_t b = bands.of_colour[m];
+            if (m > bands.colour_starts[colour]) CHECK(b > bands.of_colour[m - 1]);  // in the cell order
+            for (const std::uint32_t k : positions_touched(grid, bands.starts[b], bands.starts[b + 1])) {
+              shared += owner[k] >= 0 && owner[k] != b;
+              owner[k] = b;
+            }
+          }
+          CHECK(shared == 0);
+        }
+      }
+    }
+  }
+  CHECK(tiled);
+  CHECK(banded);
+}
+
 TEST_CASE("the last run of strips too short for a band of its own joins the band before it") {
   // One particle in each of 301 strips (cells of 1 / 300.5, reach 2): a band's target is
   // ceil(301 / 128) = 3 particles, so 100 bands of 3 strips and one strip left, which alone
@@ -1150,6 +1244,8 @@ TEST_CASE("the last run of strips too short for a band of its own joins the band
   for (const std::size_t banded_from : kBandings) {
     sweep_bands(flat, bands, banded_from);
     CHECK(bands.first_strips == std::vector<std::uint32_t>{0, 1});
-    CHECK(bands.colours == 1);
+    // 301 particles: two tiles of at least kLeastTileParticles on average, in two colours.
+    CHECK(bands.tiles == 2);
+    CHECK(bands.colours == 2);
   }
 }

@@ -1260,9 +1260,37 @@ void sweep_bands(const CellGrid& grid, SweepBands& bands, std::size_t banded_fro
       first.push_back(s);
   if (first.size() > 1 && strips - first.back() < least) first.pop_back();
   first.push_back(strips);
-  bands.starts.resize(first.size());
-  for (std::size_t b = 0; b < first.size(); ++b) bands.starts[b] = start[first[b] * cells_per_layer];
-  bands.colours = static_cast<int>(std::min<std::size_t>(first.size() - 1, banded ? 2 : reach + 1));
+  const std::size_t runs = first.size() - 1;
+  const std::size_t run_colours = std::min<std::size_t>(runs, banded ? 2 : reach + 1);
+  // Tiles of single-strip runs only (a tile of several strips is not one range of the cell
+  // order): along the axis before the last, `inner` cells per cell of that axis.
+  const int D = grid.dimension();
+  const auto across = static_cast<std::size_t>(grid.cells(D - 2));
+  const std::size_t inner = D == 3 ? static_cast<std::size_t>(grid.cells(0)) : 1;
+  const std::size_t tiles =
+      banded ? 1
+             : std::max<std::size_t>(
+                   1, std::min({across / (2 * reach), kSweepBands / runs, binned / (runs * kLeastTileParticles)}));
+  const std::size_t tile_colours = tiles > 1 ? 2 : 1;
+  bands.tiles = static_cast<std::uint32_t>(tiles);
+  bands.colours = static_cast<int>(run_colours * tile_colours);
+  const std::size_t count = runs * tiles;
+  bands.starts.resize(count + 1);
+  for (std::size_t r = 0; r < runs; ++r)
+    for (std::size_t q = 0; q < tiles; ++q)
+      bands.starts[r * tiles + q] = start[first[r] * cells_per_layer + across * q / tiles * inner];
+  bands.starts[count] = start[strips * cells_per_layer];
+  // The bands colour by colour, each colour's in the cell order.
+  const auto colour_of = [&](std::size_t b) {
+    return b / tiles % run_colours + run_colours * (b % tiles % tile_colours);
+  };
+  bands.of_colour.clear();
+  bands.colour_starts.assign(1, 0);
+  for (std::size_t c = 0; c < static_cast<std::size_t>(bands.colours); ++c) {
+    for (std::size_t b = 0; b < count; ++b)
+      if (colour_of(b) == c) bands.of_colour.push_back(static_cast<std::uint32_t>(b));
+    bands.colour_starts.push_back(static_cast<std::uint32_t>(bands.of_colour.size()));
+  }
 }
 
 void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double radius, std::size_t first_passive,
@@ -1299,35 +1327,30 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
   sweep_bands(grid, scratch.bands, scratch.banded_from);
   const std::uint8_t* bodies = bodies_in_cell_order(grid, rigid_body, scratch);
   const std::uint32_t* band_starts = scratch.bands.starts.data();
-  const auto bands = static_cast<std::ptrdiff_t>(scratch.bands.starts.size() - 1);
-  const std::ptrdiff_t colours = scratch.bands.colours;
+  const std::size_t colours = static_cast<std::size_t>(scratch.bands.colours);
   const std::uint32_t* sorted = grid.sorted().data();
   // Thread t's share: the bands that start in [binned t / T, binned (t + 1) / T) of the cell
   // order (the rows a band adds to are mostly its own, and those of the next bands, which the
-  // same thread mostly runs in the other colours); per colour, its bands of that colour as
-  // indices m of band colour + colours m. Two bands of one colour share no particle, so
-  // whichever thread runs a band, every particle sees the blocks that hold it in one order.
+  // same thread mostly runs in the other colours); per colour, its bands of that colour, as
+  // positions in the colour's list. Two bands of one colour share no particle, so whichever
+  // thread runs a band, every particle sees the blocks that hold it in one order.
   const std::size_t threads = scratch.per_thread.size();
-  const std::size_t most_ranges = threads * (CellGrid::kMaxSubdivisions + 1);  // the most colours
+  const std::size_t most_ranges = threads * 2 * (CellGrid::kMaxSubdivisions + 1);  // the most colours
   if (scratch.band_ranges.size() < most_ranges)
     scratch.band_ranges = std::vector<SweepScratch::BlockRange>(most_ranges);
-  {
-    const auto first_band_from = [&](std::size_t k) {  // the first band that starts at k or after
-      std::ptrdiff_t b = 0;
-      while (b < bands && band_starts[b] < k) ++b;
-      return b;
+  const std::uint32_t* of_colour = scratch.bands.of_colour.data();
+  const std::uint32_t* colour_starts = scratch.bands.colour_starts.data();
+  for (std::size_t colour = 0; colour < colours; ++colour) {
+    const std::uint32_t* list = of_colour + colour_starts[colour];
+    const std::uint32_t length = colour_starts[colour + 1] - colour_starts[colour];
+    const auto before = [&](std::size_t k) {  // the colour's bands that start before position k
+      return static_cast<std::uint64_t>(
+          std::partition_point(list, list + length, [&](std::uint32_t band) { return band_starts[band] < k; }) - list);
     };
-    const auto of_colour_before = [&](std::ptrdiff_t b, std::ptrdiff_t colour) {  // bands of the colour in [0, b)
-      return static_cast<std::uint64_t>((b + colours - 1 - colour) / colours);
-    };
-    std::ptrdiff_t share_first = 0;
     for (std::size_t t = 0; t < threads; ++t) {
-      const std::ptrdiff_t share_last = t + 1 == threads ? bands : first_band_from(binned * (t + 1) / threads);
-      for (std::ptrdiff_t colour = 0; colour < colours; ++colour)
-        scratch.band_ranges[static_cast<std::size_t>(colour) * threads + t].bounds.store(
-            of_colour_before(share_first, colour) | of_colour_before(share_last, colour) << 32,
-            std::memory_order_relaxed);
-      share_first = share_last;
+      const std::uint64_t lo = t == 0 ? 0 : before(binned * t / threads);
+      const std::uint64_t hi = t + 1 == threads ? length : before(binned * (t + 1) / threads);
+      scratch.band_ranges[colour * threads + t].bounds.store(lo | hi << 32, std::memory_order_relaxed);
     }
   }
   SweepFailure failure;
@@ -1344,7 +1367,7 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
     a.at_i.resize(std::max(a.at_i.size(), gathered_fields.size()));
     a.at_i_pointers.resize(gathered_fields.size());
     a.share_pointers.resize(shared_fields.size());
-    const auto run_band = [&](std::ptrdiff_t band) {  // block after block: its strips in order
+    const auto run_band = [&](std::uint32_t band) {  // block after block: its strips in order
       const std::uint32_t band_end = band_starts[band + 1];
       for (std::uint32_t first = band_starts[band]; first < band_end;) {
         const auto last = static_cast<std::uint32_t>(std::min<std::size_t>(band_end, first + kPairBlockSize));
@@ -1404,10 +1427,11 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
     // Colour after colour, each thread takes the bands of the colour from the front of its
     // share, then what is left of the others' shares from their back.
     SweepScratch::BlockRange* ranges = scratch.band_ranges.data();
-    for (std::ptrdiff_t colour = 0; colour < colours; ++colour) {
-      SweepScratch::BlockRange* colour_ranges = ranges + colour * static_cast<std::ptrdiff_t>(threads);
+    for (std::size_t colour = 0; colour < colours; ++colour) {
+      SweepScratch::BlockRange* colour_ranges = ranges + colour * threads;
+      const std::uint32_t* list = of_colour + colour_starts[colour];
       std::uint32_t m;
-      const auto run = [&] { failure.run([&] { run_band(colour + colours * static_cast<std::ptrdiff_t>(m)); }); };
+      const auto run = [&] { failure.run([&] { run_band(list[m]); }); };
       while (take_block(colour_ranges[thread], true, m)) run();
       for (std::size_t k = 1; k < threads; ++k)
         while (take_block(colour_ranges[(thread + k) % threads], false, m)) run();

@@ -194,12 +194,19 @@ using ScratchArray = std::vector<T, CacheLineAllocator<T>>;
 inline constexpr std::size_t kBandedFromParticles = 65536;
 inline constexpr std::size_t kSweepBands = 128;
 
-/// The bands of sweep_pairs_once (sweep_bands): band b is the strips [first_strips[b],
-/// first_strips[b + 1]) and the cell-order positions [starts[b], starts[b + 1]), in colour b %
-/// colours.
+/// Where sweep_bands splits each run of strips into tiles along the axis before the last
+/// (sweep_bands): tiles of at least this many particles on average.
+inline constexpr std::size_t kLeastTileParticles = 128;
+
+/// The bands of sweep_pairs_once (sweep_bands): run r is the strips [first_strips[r],
+/// first_strips[r + 1]); band b is tile b % tiles of run b / tiles, the cell-order positions
+/// [starts[b], starts[b + 1]) (the bands in the cell order). Colour c's bands are
+/// of_colour[colour_starts[c], colour_starts[c + 1]), in the cell order.
 struct SweepBands {
   std::vector<std::uint32_t> first_strips, starts;
+  std::uint32_t tiles = 1;
   int colours = 1;
+  std::vector<std::uint32_t> of_colour, colour_starts;
 };
 
 /// Per-thread scratch of sweep_pairs() and sweep_pairs_once(), kept between sweeps so that a
@@ -244,7 +251,7 @@ struct SweepScratch {
   };
   std::vector<BlockRange> ranges;
   /// sweep_pairs_once's bands of each colour a thread has still to take (as ranges; sized for
-  /// the most colours, CellGrid::kMaxSubdivisions + 1).
+  /// the most colours, 2 (CellGrid::kMaxSubdivisions + 1)).
   std::vector<BlockRange> band_ranges;
   /// sweep_pairs_once's bands (sweep_bands), and from how many binned particles on they may
   /// hold several strips: kBandedFromParticles; tests set 0 and SIZE_MAX (never) in turn.
@@ -400,10 +407,15 @@ inline constexpr std::size_t kMaxSharedFields = 16;
 /// into the next grid.reach() strips). With `banded_from` binned particles or more and more
 /// than reach() x kSweepBands strips, a band is cut after its first strip that brings it to at
 /// least reach() strips and ceil(binned / kSweepBands) particles (a last run of fewer than
-/// reach() strips joins the band before it), in 2 colours: bands 2 apart share no particle.
-/// Else each strip is a band, in reach() + 1 colours. Fewer bands than that: one colour each.
-/// So bands of one colour share no particle. Depends on the grid alone, never on the thread
-/// count.
+/// reach() strips joins the band before it), in 2 colours: runs 2 apart share no particle.
+/// Else each strip is a run, in reach() + 1 colours (runs reach() + 1 apart share no particle).
+/// Fewer runs than colours: one colour each. Where there are fewer runs than kSweepBands, so
+/// that the bands of a colour are few and the threads wait for the last (3D, a few dozen
+/// strips), each run is cut along the axis before the last (x in 2D, y in 3D) into `tiles`
+/// tiles of whole cells, at least 2 reach() cells wide, as many as bring the bands to about
+/// kSweepBands, of kLeastTileParticles particles or more on average: the tiles of a run in two
+/// colours more (tiles 2 apart share no particle). So bands of one colour share no particle.
+/// Depends on the grid alone, never on the thread count.
 void sweep_bands(const CellGrid& grid, SweepBands& bands, std::size_t banded_from = kBandedFromParticles);
 
 /// Every pair of binned particles closer than `radius` once, except pairs of two particles
