@@ -1161,7 +1161,9 @@ std::vector<std::uint32_t> positions_touched(const CellGrid& grid, std::uint32_t
   return positions;
 }
 
-TEST_CASE("bands of one colour share no particle (tiles of strips too), and each band has one colour") {
+TEST_CASE(
+    "bands of one colour share no particle (tiles of strips too) and of two colours that do the later waits for the "
+    "earlier") {
   struct Layout {
     int dimension;
     std::size_t n;
@@ -1197,20 +1199,41 @@ TEST_CASE("bands of one colour share no particle (tiles of strips too), and each
         std::vector<int> seen(count, 0);
         for (const std::uint32_t b : bands.of_colour) ++seen[b];
         CHECK(std::all_of(seen.begin(), seen.end(), [](int times) { return times == 1; }));
-        std::vector<std::int64_t> owner(p.total_count());
-        for (int colour = 0; colour < bands.colours; ++colour) {
-          std::fill(owner.begin(), owner.end(), -1);
-          std::size_t shared = 0;
+        // Per position, the bands that touch it: of one colour, at most one; of two, the later
+        // colour's waits for the earlier one's.
+        std::vector<int> colour_of(count);
+        for (int colour = 0; colour < bands.colours; ++colour)
           for (std::uint32_t m = bands.colour_starts[colour]; m < bands.colour_starts[colour + 1]; ++m) {
-            const std::uint32_t b = bands.of_colour[m];
-            if (m > bands.colour_starts[colour]) CHECK(b > bands.of_colour[m - 1]);  // in the cell order
-            for (const std::uint32_t k : positions_touched(grid, bands.starts[b], bands.starts[b + 1])) {
-              shared += owner[k] >= 0 && owner[k] != b;
-              owner[k] = b;
-            }
+            colour_of[bands.of_colour[m]] = colour;
+            if (m > bands.colour_starts[colour]) CHECK(bands.of_colour[m] > bands.of_colour[m - 1]);  // cell order
           }
-          CHECK(shared == 0);
-        }
+        std::vector<std::vector<std::uint32_t>> touching(p.total_count());
+        for (std::uint32_t b = 0; b < count; ++b)
+          for (const std::uint32_t k : positions_touched(grid, bands.starts[b], bands.starts[b + 1]))
+            touching[k].push_back(b);
+        REQUIRE(bands.wait_starts.size() == count + 1);
+        const auto waits = [&](std::uint32_t later, std::uint32_t earlier) {
+          return std::find(bands.waits_for.begin() + bands.wait_starts[later],
+                           bands.waits_for.begin() + bands.wait_starts[later + 1],
+                           earlier) != bands.waits_for.begin() + bands.wait_starts[later + 1];
+        };
+        std::size_t same_colour = 0, unordered = 0, orders = 0;
+        for (const auto& bands_at : touching)
+          for (const std::uint32_t b1 : bands_at)
+            for (const std::uint32_t b2 : bands_at) {
+              if (b1 == b2) continue;
+              same_colour += colour_of[b1] == colour_of[b2];
+              if (colour_of[b1] < colour_of[b2]) {
+                unordered += !waits(b2, b1);
+                ++orders;
+              }
+            }
+        CHECK(same_colour == 0);
+        CHECK(unordered == 0);
+        if (count > 1) CHECK(orders > 0);
+        for (std::uint32_t b = 0; b < count; ++b)  // and only for earlier colours
+          for (std::uint32_t w = bands.wait_starts[b]; w < bands.wait_starts[b + 1]; ++w)
+            CHECK(colour_of[bands.waits_for[w]] < colour_of[b]);
       }
     }
   }

@@ -19,6 +19,7 @@
 #include <exception>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <utility>
 
 #include "sphlab/dimension.hpp"
@@ -252,7 +253,8 @@ std::size_t SweepScratch::memory_bytes() const {
     for (const auto& d : a.dv) bytes += d.capacity() * 8;
     for (const auto& g : a.gathered) bytes += g.capacity() * 8;
   }
-  bytes += (records.capacity() + share_records.capacity()) * sizeof(double) + bodies.capacity();
+  bytes += (records.capacity() + share_records.capacity()) * sizeof(double) + bodies.capacity() +
+           bands_finished_size * sizeof(std::uint64_t);
   return bytes;
 }
 
@@ -1291,6 +1293,20 @@ void sweep_bands(const CellGrid& grid, SweepBands& bands, std::size_t banded_fro
       if (colour_of(b) == c) bands.of_colour.push_back(static_cast<std::uint32_t>(b));
     bands.colour_starts.push_back(static_cast<std::uint32_t>(bands.of_colour.size()));
   }
+  // Bands that may share a particle: runs at most run_reach apart (a run's pairs reach into
+  // the next reach strips: the next run when runs hold reach strips or more) and tiles at most
+  // one apart (a tile is at least 2 reach cells wide).
+  const std::size_t run_reach = banded ? 1 : reach, tile_reach = tiles > 1 ? 1 : 0;
+  bands.waits_for.clear();
+  bands.wait_starts.assign(1, 0);
+  for (std::size_t b = 0; b < count; ++b) {
+    const std::size_t r = b / tiles, q = b % tiles;
+    for (std::size_t r2 = r - std::min(r, run_reach); r2 <= std::min(runs - 1, r + run_reach); ++r2)
+      for (std::size_t q2 = q - std::min(q, tile_reach); q2 <= std::min(tiles - 1, q + tile_reach); ++q2)
+        if (colour_of(r2 * tiles + q2) < colour_of(b))
+          bands.waits_for.push_back(static_cast<std::uint32_t>(r2 * tiles + q2));
+    bands.wait_starts.push_back(static_cast<std::uint32_t>(bands.waits_for.size()));
+  }
 }
 
 void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double radius, std::size_t first_passive,
@@ -1340,6 +1356,15 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
     scratch.band_ranges = std::vector<SweepScratch::BlockRange>(most_ranges);
   const std::uint32_t* of_colour = scratch.bands.of_colour.data();
   const std::uint32_t* colour_starts = scratch.bands.colour_starts.data();
+  const std::uint32_t* waits_for = scratch.bands.waits_for.data();
+  const std::uint32_t* wait_starts = scratch.bands.wait_starts.data();
+  const std::size_t band_count = scratch.bands.starts.size() - 1;
+  if (scratch.bands_finished_size < band_count) {
+    scratch.bands_finished = std::make_unique<std::atomic<std::uint64_t>[]>(band_count);
+    scratch.bands_finished_size = band_count;
+  }
+  std::atomic<std::uint64_t>* finished = scratch.bands_finished.get();
+  const std::uint64_t sweep = ++scratch.sweeps_begun;
   for (std::size_t colour = 0; colour < colours; ++colour) {
     const std::uint32_t* list = of_colour + colour_starts[colour];
     const std::uint32_t length = colour_starts[colour + 1] - colour_starts[colour];
@@ -1425,18 +1450,27 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
       }
     };
     // Colour after colour, each thread takes the bands of the colour from the front of its
-    // share, then what is left of the others' shares from their back.
+    // share, then what is left of the others' shares from their back; a band begins once the
+    // bands it waits for are finished (each was taken before its taker moved to a later
+    // colour, and a band is marked finished even where a failure skips it).
     SweepScratch::BlockRange* ranges = scratch.band_ranges.data();
     for (std::size_t colour = 0; colour < colours; ++colour) {
       SweepScratch::BlockRange* colour_ranges = ranges + colour * threads;
       const std::uint32_t* list = of_colour + colour_starts[colour];
       std::uint32_t m;
-      const auto run = [&] { failure.run([&] { run_band(list[m]); }); };
+      const auto run = [&] {
+        const std::uint32_t band = list[m];
+        for (std::uint32_t w = wait_starts[band]; w < wait_starts[band + 1]; ++w)
+          for (unsigned spins = 1; finished[waits_for[w]].load(std::memory_order_acquire) != sweep; ++spins)
+            if (spins % 64 == 0) std::this_thread::yield();
+        failure.run([&] { run_band(band); });
+        finished[band].store(sweep, std::memory_order_release);
+      };
       while (take_block(colour_ranges[thread], true, m)) run();
       for (std::size_t k = 1; k < threads; ++k)
         while (take_block(colour_ranges[(thread + k) % threads], false, m)) run();
-#pragma omp barrier
     }
+#pragma omp barrier
     if (!shared_fields.empty()) {  // j's shares to their fields, after each particle's own sums
 #pragma omp for schedule(static)
       for (std::size_t i = 0; i < most_share_rows; ++i) {

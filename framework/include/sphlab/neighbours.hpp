@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <span>
 #include <stdexcept>
 #include <vector>
@@ -201,12 +202,15 @@ inline constexpr std::size_t kLeastTileParticles = 128;
 /// The bands of sweep_pairs_once (sweep_bands): run r is the strips [first_strips[r],
 /// first_strips[r + 1]); band b is tile b % tiles of run b / tiles, the cell-order positions
 /// [starts[b], starts[b + 1]) (the bands in the cell order). Colour c's bands are
-/// of_colour[colour_starts[c], colour_starts[c + 1]), in the cell order.
+/// of_colour[colour_starts[c], colour_starts[c + 1]), in the cell order. Band b waits for the
+/// bands waits_for[wait_starts[b], wait_starts[b + 1]): those of earlier colours that may share
+/// a particle with it.
 struct SweepBands {
   std::vector<std::uint32_t> first_strips, starts;
   std::uint32_t tiles = 1;
   int colours = 1;
   std::vector<std::uint32_t> of_colour, colour_starts;
+  std::vector<std::uint32_t> waits_for, wait_starts;
 };
 
 /// Per-thread scratch of sweep_pairs() and sweep_pairs_once(), kept between sweeps so that a
@@ -253,6 +257,11 @@ struct SweepScratch {
   /// sweep_pairs_once's bands of each colour a thread has still to take (as ranges; sized for
   /// the most colours, 2 (CellGrid::kMaxSubdivisions + 1)).
   std::vector<BlockRange> band_ranges;
+  /// Per band of sweep_pairs_once, the number of the last sweep (sweeps_begun) that finished
+  /// it; a band begins once the bands it waits for (SweepBands::waits_for) hold this sweep's.
+  std::unique_ptr<std::atomic<std::uint64_t>[]> bands_finished;
+  std::size_t bands_finished_size = 0;
+  std::uint64_t sweeps_begun = 0;
   /// sweep_pairs_once's bands (sweep_bands), and from how many binned particles on they may
   /// hold several strips: kBandedFromParticles; tests set 0 and SIZE_MAX (never) in turn.
   SweepBands bands;
@@ -422,7 +431,8 @@ void sweep_bands(const CellGrid& grid, SweepBands& bands, std::size_t banded_fro
 /// from first_passive on (passive: wall particles the terms do not act on, halos): with i the one of the two that comes
 /// first in the grid's cell order, found in the half of i's stencil after it (the rest of its row of cells, the rows
 /// after it), in the bands of sweep_bands: one colour after the other, each band by one
-/// thread, block after block in the cell order (so that in a band of several strips the
+/// thread once the bands of earlier colours it may share a particle with are done (no thread
+/// waits for a whole colour), block after block in the cell order (so that in a band of several strips the
 /// records a strip's pairs read and add to are still in cache for the next strips, which read
 /// most of them again). Thread t first takes the bands that start in its share [n t / T, n (t +
 /// 1) / T) of the n binned particles' cell order, then those the others have not begun, from
