@@ -3,7 +3,8 @@
 # (ABAB..., one at a time, one thread unless THREADS is set; THREADS_B sets B's alone) and
 # prints the median particle-steps/s, ns per pair and binning time per step of each (with the
 # host's stolen CPU time during each run), and the median of B's rate over A's in each pair of
-# runs. BUSY=1 keeps one core busy with another process during every run (a shared machine).
+# runs. BUSY=1 keeps one core busy with another process during every run (a shared machine);
+# REPS sets the repetitions per run (3).
 # Usage: [THREADS=N] [THREADS_B=M] [BUSY=1] scripts/bench_ab.sh BUILD_A BUILD_B [PAIRS] [CASE ARGS...]
 #   e.g. scripts/bench_ab.sh /tmp/old/build build 5 --particles 100000 --dimension 2
 #        THREADS_B=2 scripts/bench_ab.sh build build 5 --particles 10000   (2 threads against 1)
@@ -19,7 +20,7 @@ for ((k = 0; k < pairs; ++k)); do
   for side in "$a@$threads_a" "$b@$threads_b"; do
     build="${side%@*}"
     if [ "${BUSY:-0}" = 1 ]; then yes > /dev/null & spinner=$!; fi
-    echo "$side $("$build/sphlab-bench" case "${args[@]}" --threads "${side##*@}" --reps 3 2>/dev/null | tail -1)" >> "$out"
+    echo "$side $("$build/sphlab-bench" case "${args[@]}" --threads "${side##*@}" --reps "${REPS:-3}" 2>/dev/null | tail -1)" >> "$out"
     if [ -n "$spinner" ]; then kill "$spinner" 2>/dev/null || true; wait "$spinner" 2>/dev/null || true; spinner=""; fi
   done
 done

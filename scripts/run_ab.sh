@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # A/B of two builds on a scene as users run it: alternates `sphlab run SCENE` of build A and
-# build B (ABAB..., one at a time, one thread, --set overrides passed on to both) and prints
-# the median particle-steps/s of each (run_summary.json, setup and output included), the
-# median of B's rate over A's in each pair of runs and their range, and the same for the pair
-# sweep's ms per step (run.log). A run that ends with breaches recorded (exit 3, such as the
+# build B (ABAB..., one at a time, one thread unless THREADS is set, --set overrides passed on
+# to both) and prints the median particle-steps/s of each (run_summary.json, setup and output
+# included), the median of B's rate over A's in each pair of runs and their range, and the same
+# for the pair sweep's ms per step (run.log). A run that ends with breaches recorded (exit 3, such as the
 # paper's dam break losing particles) counts; any other failure stops the script. The scenes'
 # results are not kept.
-# Usage: bash scripts/run_ab.sh BUILD_A BUILD_B PAIRS SCENE [--set KEY=VALUE ...]
+# Usage: [THREADS=N] bash scripts/run_ab.sh BUILD_A BUILD_B PAIRS SCENE [--set KEY=VALUE ...]
 #   e.g. bash scripts/run_ab.sh /tmp/base/build build 3 scenes/taylor_green_delta_plus.json --set run.t_end=0.25
 # Run on a quiet machine: other jobs make the timings meaningless (docs/benchmarks.md).
 set -euo pipefail
@@ -19,7 +19,7 @@ for ((k = 0; k < pairs; ++k)); do
     build="$a"; [ "$side" = B ] && build="$b"
     out="$work/$side"
     status=0
-    "$build/sphlab" run "$@" --threads 1 --no-progress --overwrite --out "$out" > "$work/log" 2>&1 || status=$?
+    "$build/sphlab" run "$@" --threads "${THREADS:-1}" --no-progress --overwrite --out "$out" > "$work/log" 2>&1 || status=$?
     if [ "$status" -ne 0 ] && [ "$status" -ne 3 ]; then  # 3: finished with breaches recorded (timed all the same)
       echo "run_ab.sh: $build/sphlab run exited $status:"; tail -3 "$work/log"; exit 1
     fi

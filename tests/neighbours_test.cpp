@@ -924,6 +924,7 @@ TEST_CASE("sums over the pairs-once sweep, added to i and j, are the same on 1, 
         }
       });
       if (dimension == 2 && banded_from == 0) CHECK(bands_of_several_strips(scratch.bands, grid.reach()));
+      if (dimension == 3) CHECK(scratch.bands.tiles > 1);  // 10 strips: tiles, and bands that wait for others
       return sum;
     };
     const auto one = sums_on(1, SIZE_MAX);
@@ -1199,8 +1200,8 @@ TEST_CASE(
         std::vector<int> seen(count, 0);
         for (const std::uint32_t b : bands.of_colour) ++seen[b];
         CHECK(std::all_of(seen.begin(), seen.end(), [](int times) { return times == 1; }));
-        // Per position, the bands that touch it: of one colour, at most one; of two, the later
-        // colour's waits for the earlier one's.
+        // Per position, the bands that touch it: of one colour, at most one; of two, tiled, the
+        // later colour's waits for the earlier one's (untiled, barriers part the colours).
         std::vector<int> colour_of(count);
         for (int colour = 0; colour < bands.colours; ++colour)
           for (std::uint32_t m = bands.colour_starts[colour]; m < bands.colour_starts[colour + 1]; ++m) {
@@ -1229,8 +1230,12 @@ TEST_CASE(
               }
             }
         CHECK(same_colour == 0);
-        CHECK(unordered == 0);
-        if (count > 1) CHECK(orders > 0);
+        if (bands.tiles > 1) {
+          CHECK(unordered == 0);
+          CHECK(orders > 0);
+        } else {
+          CHECK(bands.waits_for.empty());
+        }
         for (std::uint32_t b = 0; b < count; ++b)  // and only for earlier colours
           for (std::uint32_t w = bands.wait_starts[b]; w < bands.wait_starts[b + 1]; ++w)
             CHECK(colour_of[bands.waits_for[w]] < colour_of[b]);

@@ -1270,9 +1270,10 @@ void sweep_bands(const CellGrid& grid, SweepBands& bands, std::size_t banded_fro
   const auto across = static_cast<std::size_t>(grid.cells(D - 2));
   const std::size_t inner = D == 3 ? static_cast<std::size_t>(grid.cells(0)) : 1;
   const std::size_t tiles =
-      banded ? 1
-             : std::max<std::size_t>(
-                   1, std::min({across / (2 * reach), kSweepBands / runs, binned / (runs * kLeastTileParticles)}));
+      banded || runs >= kTiledBelowRuns
+          ? 1
+          : std::max<std::size_t>(
+                1, std::min({across / (2 * reach), kSweepBands / runs, binned / (runs * kLeastTileParticles)}));
   const std::size_t tile_colours = tiles > 1 ? 2 : 1;
   bands.tiles = static_cast<std::uint32_t>(tiles);
   bands.colours = static_cast<int>(run_colours * tile_colours);
@@ -1293,12 +1294,14 @@ void sweep_bands(const CellGrid& grid, SweepBands& bands, std::size_t banded_fro
       if (colour_of(b) == c) bands.of_colour.push_back(static_cast<std::uint32_t>(b));
     bands.colour_starts.push_back(static_cast<std::uint32_t>(bands.of_colour.size()));
   }
-  // Bands that may share a particle: runs at most run_reach apart (a run's pairs reach into
-  // the next reach strips: the next run when runs hold reach strips or more) and tiles at most
-  // one apart (a tile is at least 2 reach cells wide).
-  const std::size_t run_reach = banded ? 1 : reach, tile_reach = tiles > 1 ? 1 : 0;
+  // Tiled, bands that may share a particle: runs at most reach apart (a strip's pairs reach
+  // into the next reach strips) and tiles at most one apart (a tile is at least 2 reach cells
+  // wide). Untiled, the colours are apart by barriers: no waits.
   bands.waits_for.clear();
-  bands.wait_starts.assign(1, 0);
+  bands.wait_starts.assign(count + 1, 0);
+  if (tiles == 1) return;
+  bands.wait_starts.resize(1);
+  const std::size_t run_reach = reach, tile_reach = 1;
   for (std::size_t b = 0; b < count; ++b) {
     const std::size_t r = b / tiles, q = b % tiles;
     for (std::size_t r2 = r - std::min(r, run_reach); r2 <= std::min(runs - 1, r + run_reach); ++r2)
@@ -1450,9 +1453,11 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
       }
     };
     // Colour after colour, each thread takes the bands of the colour from the front of its
-    // share, then what is left of the others' shares from their back; a band begins once the
-    // bands it waits for are finished (each was taken before its taker moved to a later
-    // colour, and a band is marked finished even where a failure skips it).
+    // share, then what is left of the others' shares from their back. Tiled, a band begins
+    // once the bands it waits for are finished (each was taken before its taker moved to a
+    // later colour, and a band is marked finished even where a failure skips it); else a
+    // barrier ends each colour.
+    const bool tiled = scratch.bands.tiles > 1;
     SweepScratch::BlockRange* ranges = scratch.band_ranges.data();
     for (std::size_t colour = 0; colour < colours; ++colour) {
       SweepScratch::BlockRange* colour_ranges = ranges + colour * threads;
@@ -1469,8 +1474,10 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
       while (take_block(colour_ranges[thread], true, m)) run();
       for (std::size_t k = 1; k < threads; ++k)
         while (take_block(colour_ranges[(thread + k) % threads], false, m)) run();
-    }
+      if (!tiled || colour + 1 == colours) {
 #pragma omp barrier
+      }
+    }
     if (!shared_fields.empty()) {  // j's shares to their fields, after each particle's own sums
 #pragma omp for schedule(static)
       for (std::size_t i = 0; i < most_share_rows; ++i) {

@@ -195,16 +195,20 @@ using ScratchArray = std::vector<T, CacheLineAllocator<T>>;
 inline constexpr std::size_t kBandedFromParticles = 65536;
 inline constexpr std::size_t kSweepBands = 128;
 
-/// Where sweep_bands splits each run of strips into tiles along the axis before the last
-/// (sweep_bands): tiles of at least this many particles on average.
+/// Where sweep_bands cuts strips into tiles along the axis before the last: below this many
+/// strips (3D: the 2D scenes from 1e4 particles have more), in tiles of at least
+/// kLeastTileParticles particles on average. Tiled, a band waits only for the bands of earlier
+/// colours it may share a particle with; untiled, each colour ends in a barrier (waits in place
+/// of the barriers: 0.96 of the rate in 2D at 1e4 on 2 threads, docs/benchmarks.md, stop 46).
+inline constexpr std::size_t kTiledBelowRuns = kSweepBands / 4;
 inline constexpr std::size_t kLeastTileParticles = 128;
 
 /// The bands of sweep_pairs_once (sweep_bands): run r is the strips [first_strips[r],
 /// first_strips[r + 1]); band b is tile b % tiles of run b / tiles, the cell-order positions
 /// [starts[b], starts[b + 1]) (the bands in the cell order). Colour c's bands are
-/// of_colour[colour_starts[c], colour_starts[c + 1]), in the cell order. Band b waits for the
-/// bands waits_for[wait_starts[b], wait_starts[b + 1]): those of earlier colours that may share
-/// a particle with it.
+/// of_colour[colour_starts[c], colour_starts[c + 1]), in the cell order. Tiled, band b waits
+/// for the bands waits_for[wait_starts[b], wait_starts[b + 1]): those of earlier colours that
+/// may share a particle with it (untiled, none: barriers keep the colours apart).
 struct SweepBands {
   std::vector<std::uint32_t> first_strips, starts;
   std::uint32_t tiles = 1;
@@ -418,21 +422,22 @@ inline constexpr std::size_t kMaxSharedFields = 16;
 /// least reach() strips and ceil(binned / kSweepBands) particles (a last run of fewer than
 /// reach() strips joins the band before it), in 2 colours: runs 2 apart share no particle.
 /// Else each strip is a run, in reach() + 1 colours (runs reach() + 1 apart share no particle).
-/// Fewer runs than colours: one colour each. Where there are fewer runs than kSweepBands, so
-/// that the bands of a colour are few and the threads wait for the last (3D, a few dozen
-/// strips), each run is cut along the axis before the last (x in 2D, y in 3D) into `tiles`
-/// tiles of whole cells, at least 2 reach() cells wide, as many as bring the bands to about
+/// Fewer runs than colours: one colour each. Where there are fewer than kTiledBelowRuns runs
+/// (each a strip), so that the bands of a colour are few and the threads wait for the last (3D),
+/// each run is cut along the axis before the last (x in 2D, y in 3D) into `tiles` tiles of
+/// whole cells, at least 2 reach() cells wide, as many as bring the bands to about
 /// kSweepBands, of kLeastTileParticles particles or more on average: the tiles of a run in two
-/// colours more (tiles 2 apart share no particle). So bands of one colour share no particle.
-/// Depends on the grid alone, never on the thread count.
+/// colours more (tiles 2 apart share no particle), and each band waits for the bands of earlier
+/// colours that may share a particle with it (waits_for). So bands of one colour share no
+/// particle. Depends on the grid alone, never on the thread count.
 void sweep_bands(const CellGrid& grid, SweepBands& bands, std::size_t banded_from = kBandedFromParticles);
 
 /// Every pair of binned particles closer than `radius` once, except pairs of two particles
 /// from first_passive on (passive: wall particles the terms do not act on, halos): with i the one of the two that comes
 /// first in the grid's cell order, found in the half of i's stencil after it (the rest of its row of cells, the rows
 /// after it), in the bands of sweep_bands: one colour after the other, each band by one
-/// thread once the bands of earlier colours it may share a particle with are done (no thread
-/// waits for a whole colour), block after block in the cell order (so that in a band of several strips the
+/// thread (tiled: once the bands of earlier colours it may share a particle with are done, so
+/// no thread waits for a whole colour), block after block in the cell order (so that in a band of several strips the
 /// records a strip's pairs read and add to are still in cache for the next strips, which read
 /// most of them again). Thread t first takes the bands that start in its share [n t / T, n (t +
 /// 1) / T) of the n binned particles' cell order, then those the others have not begun, from
