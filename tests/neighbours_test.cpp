@@ -902,7 +902,7 @@ TEST_CASE("sums over the pairs-once sweep, added to i and j, are the same on 1, 
   // Blocks that run at the same time never share a particle, and each particle sees its
   // blocks in one order: adding to both rows is race-free and thread-count independent.
   for (int dimension : {2, 3}) {
-    const std::size_t n = dimension == 2 ? 6000 : 3000;
+    const std::size_t n = 6000;
     const auto p = make_particles(dimension, once_points(n, dimension, 0, 1, 5));
     const double radius = dimension == 2 ? 0.007 : 0.1;
     CellGrid grid;
@@ -924,7 +924,7 @@ TEST_CASE("sums over the pairs-once sweep, added to i and j, are the same on 1, 
         }
       });
       if (dimension == 2 && banded_from == 0) CHECK(bands_of_several_strips(scratch.bands, grid.reach()));
-      if (dimension == 3) CHECK(scratch.bands.tiles > 1);  // 10 strips: tiles, and bands that wait for others
+      if (dimension == 3) CHECK(scratch.bands.tiles > 1);  // few strips: tiles, and bands that wait for others
       return sum;
     };
     const auto one = sums_on(1, SIZE_MAX);
