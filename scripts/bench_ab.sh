@@ -5,7 +5,7 @@
 # host's stolen CPU time during each run), and the median of B's rate over A's in each pair of
 # runs. BUSY=1 keeps one core busy with another process during every run (a shared machine);
 # REPS sets the repetitions per run (3).
-# Usage: [THREADS=N] [THREADS_B=M] [BUSY=1] scripts/bench_ab.sh BUILD_A BUILD_B [PAIRS] [CASE ARGS...]
+# Usage: [THREADS=N] [THREADS_B=M] [BUSY=1] [REPS=R] scripts/bench_ab.sh BUILD_A BUILD_B [PAIRS] [CASE ARGS...]
 #   e.g. scripts/bench_ab.sh /tmp/old/build build 5 --particles 100000 --dimension 2
 #        THREADS_B=2 scripts/bench_ab.sh build build 5 --particles 10000   (2 threads against 1)
 # Run on a quiet machine: other jobs make the timings meaningless (docs/benchmarks.md).

@@ -1046,6 +1046,31 @@ TEST_CASE("what a block throws inside a sweep reaches the caller, on 1 and 2 thr
     for (const double count : shared) neighbours_before += count;
     CHECK(neighbours_before == static_cast<double>(brute_force(p, 0.05).size() / 2));
   }
+  // Tiled (3D, few strips), where bands wait for others in place of barriers: the bands a
+  // failure skips are marked finished all the same, so the sweep returns (no band waits for
+  // ever), and the next sweep on the same scratch waits for its own bands and finds every pair.
+  const auto q = make_particles(3, random_points(6000, 3, 0, 1, 11));
+  CellGrid tiled;
+  tiled.configure(3, {0, 0, 0}, {1, 1, 1}, 0.1);
+  tiled.build(q, q.total_count());
+  const std::size_t pairs = brute_force(q, 0.1).size() / 2;
+  for (int threads = 1; threads <= 2; ++threads) {
+    INFO("tiled, threads " << threads);
+    const test::ScopedThreads team(threads);
+    SweepScratch scratch;
+    std::atomic<int> blocks{0};
+    CHECK_THROWS_AS(sweep_pairs_once(tiled, q, 0.1, q.total_count(), kernel, false, scratch,
+                                     [&](const PairOnceBlock&) {
+                                       if (blocks.fetch_add(1) == 20)
+                                         throw std::domain_error("a term refused its block");
+                                     }),
+                    std::domain_error);
+    REQUIRE(scratch.bands.tiles > 1);
+    std::atomic<std::size_t> found{0};
+    sweep_pairs_once(tiled, q, 0.1, q.total_count(), kernel, false, scratch,
+                     [&](const PairOnceBlock& block) { found += block.offsets[block.count]; });
+    CHECK(found.load() == pairs);
+  }
 }
 
 TEST_CASE("a slow thread's bands of the pairs-once sweep are taken by the other thread", "[threads]") {
@@ -1092,15 +1117,15 @@ TEST_CASE("bands of the pairs-once sweep: consecutive strips, apart by their col
       for (std::uint32_t s = 0; s <= strips; ++s) each_start[s] = strip_start(s);
       SweepBands bands;
       // Below the particle threshold, and in 3D at any count: every strip a run, reach + 1
-      // colours, each run cut into tiles (two colours more) where that brings the bands nearer
-      // kSweepBands (sweep_bands_keep_particles_of_a_colour_apart checks that they share none).
+      // colours, each run cut into tiles (twice the colours) where that brings the bands nearer
+      // kSweepBands (the test "bands of one colour share no particle ..." checks that they share none).
       for (const std::size_t banded_from : {n + 1, dimension == 2 ? SIZE_MAX : n}) {
         sweep_bands(grid, bands, banded_from);
         CHECK(bands.first_strips == each_strip);
         const std::uint32_t tiles = bands.tiles;
         CHECK(tiles >= 1);
         CHECK(tiles * strips <= std::max<std::size_t>(kSweepBands, strips));
-        CHECK(static_cast<std::size_t>(grid.cells(dimension - 2)) / tiles >= 2 * reach);
+        if (tiles > 1) CHECK(static_cast<std::size_t>(grid.cells(dimension - 2)) / tiles >= 2 * reach);
         if (tiles > 1) CHECK(n / (strips * tiles) >= kLeastTileParticles);
         CHECK(bands.colours == static_cast<int>(reach + 1) * (tiles > 1 ? 2 : 1));
         REQUIRE(bands.starts.size() == strips * tiles + 1);

@@ -426,8 +426,8 @@ inline constexpr std::size_t kMaxSharedFields = 16;
 /// (each a strip), so that the bands of a colour are few and the threads wait for the last (3D),
 /// each run is cut along the axis before the last (x in 2D, y in 3D) into `tiles` tiles of
 /// whole cells, at least 2 reach() cells wide, as many as bring the bands to about
-/// kSweepBands, of kLeastTileParticles particles or more on average: the tiles of a run in two
-/// colours more (tiles 2 apart share no particle), and each band waits for the bands of earlier
+/// kSweepBands, of kLeastTileParticles particles or more on average, in twice the colours (odd
+/// and even tiles apart: tiles 2 apart share no particle), and each band waits for the bands of earlier
 /// colours that may share a particle with it (waits_for). So bands of one colour share no
 /// particle. Depends on the grid alone, never on the thread count.
 void sweep_bands(const CellGrid& grid, SweepBands& bands, std::size_t banded_from = kBandedFromParticles);
