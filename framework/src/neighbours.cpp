@@ -1298,16 +1298,14 @@ void sweep_bands(const CellGrid& grid, SweepBands& bands, std::size_t banded_fro
   // into the next reach strips) and tiles at most one apart (a tile is at least 2 reach cells
   // wide). Untiled, the colours are apart by barriers: no waits.
   bands.waits_for.clear();
-  bands.wait_starts.assign(count + 1, 0);
-  if (tiles == 1) return;
-  bands.wait_starts.resize(1);
-  const std::size_t run_reach = reach, tile_reach = 1;
+  bands.wait_starts.assign(1, 0);
   for (std::size_t b = 0; b < count; ++b) {
     const std::size_t r = b / tiles, q = b % tiles;
-    for (std::size_t r2 = r - std::min(r, run_reach); r2 <= std::min(runs - 1, r + run_reach); ++r2)
-      for (std::size_t q2 = q - std::min(q, tile_reach); q2 <= std::min(tiles - 1, q + tile_reach); ++q2)
-        if (colour_of(r2 * tiles + q2) < colour_of(b))
-          bands.waits_for.push_back(static_cast<std::uint32_t>(r2 * tiles + q2));
+    if (tiles > 1)
+      for (std::size_t r2 = r - std::min<std::size_t>(r, reach); r2 <= std::min<std::size_t>(runs - 1, r + reach); ++r2)
+        for (std::size_t q2 = q - std::min<std::size_t>(q, 1); q2 <= std::min(tiles - 1, q + 1); ++q2)
+          if (colour_of(r2 * tiles + q2) < colour_of(b))
+            bands.waits_for.push_back(static_cast<std::uint32_t>(r2 * tiles + q2));
     bands.wait_starts.push_back(static_cast<std::uint32_t>(bands.waits_for.size()));
   }
 }
