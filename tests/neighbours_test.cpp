@@ -18,6 +18,7 @@
 
 #include "helpers.hpp"
 #include "sphlab/interfaces.hpp"
+#include "sphlab/pair_pass.hpp"
 
 using namespace sphlab;
 
@@ -947,6 +948,82 @@ TEST_CASE("sums over the pairs-once sweep, added to i and j, are the same on 1, 
       scale = std::max(scale, std::abs(direct[i]));
     }
     CHECK(worst < 1e-12 * scale);
+  }
+}
+
+TEST_CASE("merged sums: terms with one pair vector and scale into one field summed once, the others as alone") {
+  // add_antisymmetric of terms that add to one vector field of merged_fields: those with the
+  // same pair vector, scale and rows go to one Sum (its shares and row sums computed once,
+  // the same up to round-off); every other Sum adds what its term alone adds, bit for bit.
+  const test::ScopedThreads team(1);  // the scratch's first Arrays saw every block
+  for (int dimension : {2, 3}) {
+    const std::size_t n = 3000, first_passive = n - 200;
+    auto p = make_particles(dimension, once_points(n, dimension, 0, 1, 11));
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> speed(-1.0, 1.0);
+    for (int d = 0; d < dimension; ++d) {
+      p.add_field(ParticleSet::velocity_names()[d]);
+      p.add_field(ParticleSet::vector_component_names("t")[d]);
+    }
+    const auto v = p.vector_field(ParticleSet::velocity_names());
+    for (int d = 0; d < dimension; ++d) std::generate_n(v[d], n, [&] { return speed(rng); });
+    const auto target = p.vector_field(ParticleSet::vector_component_names("t"));
+    const double radius = dimension == 2 ? 0.007 : 0.1;
+    CellGrid grid;
+    grid.configure(dimension, {0, 0, 0}, once_box(dimension), radius);
+    grid.build(p, p.total_count());
+    const DistanceKernel kernel;
+    std::vector<double*> shared(target.begin(), target.begin() + dimension);
+    const auto sums_of = [&](bool merge, bool twin, std::size_t& sums) {
+      for (double* t : shared) std::fill_n(t, n, 0.0);
+      SweepScratch scratch;
+      sweep_pairs_once(
+          grid, p, radius, first_passive, kernel, true, scratch,
+          [&](const PairOnceBlock& block) {
+            with_dimension(dimension, [&](auto dim) {
+              constexpr int D = decltype(dim)::value;
+              const auto shares = vector_shares(block, target);
+              const double *W = block.W, *F = block.F;
+              const std::uint32_t* j = block.j;
+              const auto add = [&](const PairOnceBlock& b, const std::array<const double*, 3>& c, double scale,
+                                   double weight) {
+                add_antisymmetric<D>(b, c, scale, target, shares, [&](std::uint32_t k) {
+                  return PairWeights{weight * W[k] * (1.0 + j[k] % 3), weight * F[k] + W[k]};
+                });
+              };
+              add(block, block.dx, -1.0, 1.0);
+              if (twin) add(block, block.dx, -1.0, 0.3);  // the same Sum as the first
+              add(block, block.dv, -1.0, 1.0);            // another pair vector
+              add(block, block.dx, 0.5, 2.0);             // another scale
+              PairOnceBlock fewer_rows = block;           // other rows, shares to passive j dropped
+              fewer_rows.first_passive = first_passive - 200;
+              fewer_rows.drop_passive_shares = true;
+              add(fewer_rows, block.dx, -1.0, 1.5);
+              fewer_rows.drop_passive_shares = false;  // other rows alone
+              add(fewer_rows, block.dx, -1.0, 0.7);
+            });
+          },
+          {}, shared, {}, nullptr, merge ? std::span<double* const>(shared.data(), 1) : std::span<double* const>{});
+      sums = scratch.per_thread[0].merged.used;
+      std::vector<double> all;
+      for (double* t : shared) all.insert(all.end(), t, t + n);
+      return all;
+    };
+    std::size_t sums = 0;
+    const auto alone = sums_of(false, false, sums);
+    CHECK(sums == 0);
+    CHECK(sums_of(true, false, sums) == alone);  // five Sums, each as its term alone
+    CHECK(sums == 5);
+    const auto twins_alone = sums_of(false, true, sums);
+    const auto twins_merged = sums_of(true, true, sums);
+    CHECK(sums == 5);  // the twin's weights in the first term's Sum
+    double worst = 0, scale = 0;
+    for (std::size_t k = 0; k < alone.size(); ++k) {
+      worst = std::max(worst, std::abs(twins_merged[k] - twins_alone[k]));
+      scale = std::max(scale, std::abs(twins_alone[k]));
+    }
+    CHECK(scale > 0);
+    CHECK(worst < 1e-13 * scale);
   }
 }
 

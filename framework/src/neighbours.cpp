@@ -24,6 +24,7 @@
 
 #include "sphlab/dimension.hpp"
 #include "sphlab/interfaces.hpp"
+#include "sphlab/pair_pass.hpp"
 
 namespace sphlab {
 
@@ -242,6 +243,33 @@ std::size_t CellGrid::memory_bytes() const {
   return bytes;
 }
 
+MergedSums::Sum& MergedSums::sum_for(const PairOnceBlock& block, const std::array<const double*, 3>& components,
+                                     double scale, const std::array<double*, 3>& target,
+                                     const std::array<double*, 3>& shares, bool& fresh) {
+  for (std::size_t s = 0; s < used; ++s) {
+    Sum& sum = sums[s];
+    if (sum.components[0] == components[0] && sum.scale == scale && sum.target[0] == target[0] &&
+        sum.first_passive == block.first_passive && sum.drop_passive_shares == block.drop_passive_shares) {
+      fresh = false;
+      return sum;
+    }
+  }
+  if (used == sums.size()) sums.emplace_back();
+  Sum& sum = sums[used++];
+  sum.components = components;
+  sum.scale = scale;
+  sum.target = target;
+  sum.shares = shares;
+  sum.first_passive = block.first_passive;
+  sum.drop_passive_shares = block.drop_passive_shares;
+  if (sum.wi.size() < pairs) {
+    sum.wi.resize(std::max(pairs, 2 * sum.wi.size()));
+    sum.wj.resize(sum.wi.size());
+  }
+  fresh = true;
+  return sum;
+}
+
 std::size_t SweepScratch::memory_bytes() const {
   std::size_t bytes = 0;
   for (const auto& a : per_thread) {
@@ -252,6 +280,7 @@ std::size_t SweepScratch::memory_bytes() const {
     for (const auto& values : a.at_i) bytes += values.capacity() * 8;
     for (const auto& d : a.dv) bytes += d.capacity() * 8;
     for (const auto& g : a.gathered) bytes += g.capacity() * 8;
+    for (const auto& sum : a.merged.sums) bytes += (sum.wi.capacity() + sum.wj.capacity()) * 8;
   }
   bytes += (records.capacity() + share_records.capacity()) * sizeof(double) + bodies.capacity() +
            bands_finished_size * sizeof(std::uint64_t);
@@ -1314,7 +1343,8 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
                       const Kernel& kernel, bool relative_velocity, SweepScratch& scratch,
                       const std::function<void(const PairOnceBlock&)>& on_block,
                       std::span<const double* const> gathered_fields, std::span<double* const> shared_fields,
-                      std::span<const std::size_t> share_rows, const std::uint8_t* rigid_body) {
+                      std::span<const std::size_t> share_rows, const std::uint8_t* rigid_body,
+                      std::span<double* const> merged_fields) {
   const int D = grid.dimension();
   const double radius_sq = radius * radius;
   scratch.per_thread.resize(static_cast<std::size_t>(omp_get_max_threads()));
@@ -1438,8 +1468,16 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
         block.share_targets = shared_fields.data();
         block.shares = a.share_pointers.data();
         block.share_count = shared_fields.size();
+        a.merged.used = 0;
+        if (!merged_fields.empty()) {
+          a.merged.fields = merged_fields;
+          a.merged.pairs = padded;
+          block.merged = &a.merged;
+        }
         try {
           on_block(block);
+          if (a.merged.used > 0)
+            with_dimension(D, [&](auto dim) { add_merged_sums<decltype(dim)::value>(block, a.merged); });
         } catch (...) {  // the shares stay zero for the scratch's next sweep, as scatter_shares leaves them
           for (std::size_t f = 0; f < shared_fields.size(); ++f) std::fill_n(a.share_pointers[f], padded, 0.0);
           throw;

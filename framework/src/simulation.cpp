@@ -416,8 +416,10 @@ void Simulation::sweep_once(const std::vector<PairTerm*>& terms) {
   std::vector<double*>& shared = shared_fields_;
   std::vector<std::size_t>& share_rows = share_rows_;
   std::vector<const OnceFieldNames*>& names_of = once_names_of_;
+  std::vector<double*>& merged = merged_fields_;
   gathered.clear();
   shared.clear();
+  merged.clear();
   share_rows.clear();
   names_of.clear();
   // Wall particles are rows of the sweep where a term acts on them (DBC's continuity); the
@@ -448,6 +450,7 @@ void Simulation::sweep_once(const std::vector<PairTerm*>& terms) {
         shared.push_back(field);
         share_rows.push_back(rows);
       } else {
+        if (std::find(merged.begin(), merged.end(), field) == merged.end()) merged.push_back(field);
         std::size_t& field_rows = share_rows[static_cast<std::size_t>(found - shared.begin())];
         field_rows = std::max(field_rows, rows);
       }
@@ -480,7 +483,7 @@ void Simulation::sweep_once(const std::vector<PairTerm*>& terms) {
           terms[t]->accumulate_once(fluid_rows);
         }
       },
-      gathered, shared, share_rows, rigid_body_labels(wall_terms_));
+      gathered, shared, share_rows, rigid_body_labels(wall_terms_), merged);
 }
 
 void Simulation::sweep_kind(Kind kind, const std::vector<PairTerm*>& terms, SourceFilter source) {

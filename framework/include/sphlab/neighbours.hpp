@@ -217,6 +217,35 @@ struct SweepBands {
   std::vector<std::uint32_t> waits_for, wait_starts;
 };
 
+struct PairOnceBlock;
+
+/// Each pair once, the sums of one block that terms add with add_antisymmetric (pair_pass.hpp)
+/// to a vector field that several terms share (sweep_pairs_once's merged_fields): the weights
+/// (w_i, w_j) of terms with the same pair vector, scale and rows are added up pair by pair in
+/// one Sum, and after the block's terms the sweep adds each Sum's shares to j and its sums to
+/// the rows of i once (add_merged_sums), Sum after Sum in the order they began, as each term
+/// did by itself before. So the paper's pressure gradient and artificial viscosity, both
+/// -sum_j w x_ij into the acceleration, cost one share loop and one row sum instead of two.
+struct MergedSums {
+  struct Sum {
+    std::array<const double*, 3> components{};  ///< the pair vector (a block's dx or dv)
+    double scale = 0;
+    std::array<double*, 3> target{}, shares{};
+    std::size_t first_passive = 0;  ///< the rows and shares of the terms' block
+    bool drop_passive_shares = false;
+    ScratchArray<double> wi, wj;  ///< per pair: sum of the terms' w_i, and of their w_j
+  };
+  /// Fields several terms add shares to; a vector field is merged where its first component is one.
+  std::span<double* const> fields;
+  std::vector<Sum> sums;  ///< [0, used): the block's, in the order they began
+  std::size_t used = 0;
+  std::size_t pairs = 0;  ///< the block's pairs with their padding (what wi and wj must hold)
+  bool merges(const double* target) const { return std::find(fields.begin(), fields.end(), target) != fields.end(); }
+  /// The Sum a term's weights go to in `block` (fresh: it begins with them, so they are stored, not added).
+  Sum& sum_for(const PairOnceBlock& block, const std::array<const double*, 3>& components, double scale,
+               const std::array<double*, 3>& target, const std::array<double*, 3>& shares, bool& fresh);
+};
+
 /// Per-thread scratch of sweep_pairs() and sweep_pairs_once(), kept between sweeps so that a
 /// step allocates nothing once the arrays have grown to the largest block.
 struct SweepScratch {
@@ -237,6 +266,8 @@ struct SweepScratch {
     ScratchArray<double*> at_i_pointers;
     /// Where each gathered value goes: v_ij's components (when asked for), then the fields.
     ScratchArray<double*> value_targets;
+    /// sweep_pairs_once's merged sums of the block (merged_fields).
+    MergedSums merged;
     /// Rows whose search the sweeps skipped since the scratch was made: particles of a rigid
     /// body whose stencil holds only their body's particles (`rigid_body`).
     std::size_t searches_skipped = 0;
@@ -392,6 +423,9 @@ struct PairOnceBlock {
   double* const* share_targets = nullptr;  ///< the fields j's shares go to
   double* const* shares = nullptr;         ///< shares[s][k]: pair k's share of share_targets[s]
   std::size_t share_count = 0;
+  /// The sums of vector fields several terms add to (null: none merged): add_antisymmetric
+  /// adds its weights there, and the sweep the shares and row sums after the block's terms.
+  MergedSums* merged = nullptr;
   std::uint32_t begin(std::size_t b) const { return offsets[b]; }
   std::uint32_t end(std::size_t b) const { return offsets[b + 1]; }
   /// Whether row b's particle is not passive (a term adds i's sums to its rows).
@@ -450,13 +484,15 @@ void sweep_bands(const CellGrid& grid, SweepBands& bands, std::size_t banded_fro
 /// share array per block, added to it at j after the sweep (PairOnceBlock), in its rows [0,
 /// share_rows[f]) (share_rows: one entry per shared field, each at most first_passive; empty:
 /// first_passive for all). With `rigid_body`, pairs of two particles of one rigid body are left
-/// out too (as by sweep_pairs).
+/// out too (as by sweep_pairs). The vector fields whose first component is one of
+/// `merged_fields` (shared fields several terms add to) are summed by MergedSums.
 /// An exception thrown by on_block is rethrown after the sweep, as by sweep_pairs (the shared
 /// fields then hold part of the shares; the scratch serves the next sweep).
 void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double radius, std::size_t first_passive,
                       const Kernel& kernel, bool relative_velocity, SweepScratch& scratch,
                       const std::function<void(const PairOnceBlock&)>& on_block,
                       std::span<const double* const> gathered_fields = {}, std::span<double* const> shared_fields = {},
-                      std::span<const std::size_t> share_rows = {}, const std::uint8_t* rigid_body = nullptr);
+                      std::span<const std::size_t> share_rows = {}, const std::uint8_t* rigid_body = nullptr,
+                      std::span<double* const> merged_fields = {});
 
 }  // namespace sphlab

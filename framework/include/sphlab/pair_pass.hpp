@@ -235,6 +235,32 @@ void for_share_mask(const PairOnceBlock& block, Loop&& loop) {
     loop(std::false_type{}, block.j, first_passive);
 }
 
+/// Adds (w_i, w_j) = weight(k) of the block's pairs, rounded up to whole groups of four, to
+/// wi and wj (stores them where `fresh`); w_j is 0 where j is passive and the block drops
+/// passive shares.
+template <class Weight>
+void add_pair_weights(const PairOnceBlock& block, double* __restrict wi, double* __restrict wj, bool fresh,
+                      Weight&& weight) {
+  const std::uint32_t pairs = lane_groups_end(0, block.end(block.count - 1));
+  for_share_mask(block, [&](auto drop, const std::uint32_t* j, std::uint32_t first_passive) {
+    if (fresh) {
+#pragma omp simd
+      for (std::uint32_t k = 0; k < pairs; ++k) {
+        const PairWeights w = weight(k);
+        wi[k] = w.i;
+        wj[k] = drop && j[k] >= first_passive ? 0.0 : w.j;
+      }
+    } else {
+#pragma omp simd
+      for (std::uint32_t k = 0; k < pairs; ++k) {
+        const PairWeights w = weight(k);
+        wi[k] += w.i;
+        wj[k] += drop && j[k] >= first_passive ? 0.0 : w.j;
+      }
+    }
+  });
+}
+
 /// Each pair once, a term sum_j w c_ij of a pair vector that changes sign with the pair (x_ij,
 /// v_ij: c_ji = -c_ij) in `components`, (w_i, w_j) = weight(k): adds scale sum_k w_i(k) c_k
 /// to the row of each row particle i of `target` but passive ones (owns_row), and scale w_j(k)
@@ -242,10 +268,17 @@ void for_share_mask(const PairOnceBlock& block, Loop&& loop) {
 /// block's pairs (weight reads the block's per-pair arrays only: at_rows for i's values),
 /// rounded up to whole groups of four (the padding), then i's sums row by row as
 /// weighted_sum's (lane_sum). Where the block says so (drop_passive_shares), no share goes to
-/// a passive j.
+/// a passive j. Where the block merges the target (PairOnceBlock::merged), the weights go to
+/// its Sum, and the sweep adds the shares and row sums after the block's terms (add_merged_sums).
 template <int D, class Weight>
 void add_antisymmetric(const PairOnceBlock& block, const std::array<const double*, 3>& components, double scale,
                        const std::array<double*, 3>& target, const std::array<double*, 3>& shares, Weight&& weight) {
+  if (block.merged != nullptr && block.merged->merges(target[0])) {
+    bool fresh = false;
+    MergedSums::Sum& sum = block.merged->sum_for(block, components, scale, target, shares, fresh);
+    add_pair_weights(block, sum.wi.data(), sum.wj.data(), fresh, weight);
+    return;
+  }
   double* __restrict wi = block.work;
   std::array<double*, D> share;
   std::array<const double*, D> c;
@@ -267,6 +300,32 @@ void add_antisymmetric(const PairOnceBlock& block, const std::array<const double
     if (block.owns_row(b))
       add_to_row<D>(target, block.particles[b],
                     scale * lane_sum<D>(components, block.begin(b), block.end(b), block.row_groups, wi));
+}
+
+/// After a block's terms, each of its merged Sums (MergedSums) as add_antisymmetric adds a
+/// term's: scale w_j(k) c_ji to j's shares, then scale sum_k w_i(k) c_k to the rows of i.
+template <int D>
+void add_merged_sums(const PairOnceBlock& block, const MergedSums& merged) {
+  const std::uint32_t pairs = lane_groups_end(0, block.end(block.count - 1));
+  for (std::size_t s = 0; s < merged.used; ++s) {
+    const MergedSums::Sum& sum = merged.sums[s];
+    const double* __restrict wj = sum.wj.data();
+    std::array<double*, D> share;
+    std::array<const double*, D> c;
+    for (int d = 0; d < D; ++d) {
+      share[d] = sum.shares[d];
+      c[d] = sum.components[d];
+    }
+    const double scale = sum.scale;
+#pragma omp simd
+    for (std::uint32_t k = 0; k < pairs; ++k)
+      for (int d = 0; d < D; ++d) share[d][k] -= scale * wj[k] * c[d][k];
+    for (std::size_t b = 0; b < block.count; ++b)
+      if (block.particles[b] < sum.first_passive)
+        add_to_row<D>(
+            sum.target, block.particles[b],
+            scale * lane_sum<D>(sum.components, block.begin(b), block.end(b), block.row_groups, sum.wi.data()));
+  }
 }
 
 /// Each pair once, a term sum_j w of a pair value that is the same seen from both particles,

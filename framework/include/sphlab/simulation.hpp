@@ -270,6 +270,7 @@ class Simulation : private Stepper {
   };
   std::map<const PairTerm*, OnceFieldNames> once_field_names_;
   std::vector<double*> shared_fields_;  ///< scratch of sweep_once(): the fields j's shares go to
+  std::vector<double*> merged_fields_;  ///< the same: those of them two or more terms share (MergedSums)
   // Scratch of sweep_once(): per shared field, the rows that take shares; per term, its
   // OnceFieldNames and whether it drops its shares to wall particles itself.
   std::vector<std::size_t> share_rows_;
