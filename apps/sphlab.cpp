@@ -13,6 +13,7 @@
 #include <exception>
 #include <filesystem>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "sphlab/communicator.hpp"
@@ -235,6 +236,11 @@ int command_run(const Arguments& a) {
         ranks.size(), "xyz"[slabs->axis()], fmt::join(slabs->cuts(), ", "));
   log_neighbour_statistics(run);
   RunOptions options;
+  if (threads.chosen)  // up to what the particles keep busy on every core
+    options.follow_load_up_to =
+        limit_to_particles({std::max(1, static_cast<int>(std::thread::hardware_concurrency())), "", true},
+                           derived["fluid_particles"].get<std::size_t>())
+            .threads;
   options.show_progress = !a.no_progress;
   options.resume = resume;
   const RunSummary s = run.run(options);

@@ -2,6 +2,8 @@
 // forms, j's shares scattered) against every particle summing all its pairs, on the same
 // state; each pair once bit-identical on 1 and 2 threads; where it cannot run, auto falls back
 // and each_pair_once is refused naming /run/pair_sweep.
+#include <omp.h>
+
 #include <catch2/catch.hpp>
 #include <cmath>
 
@@ -250,6 +252,27 @@ TEST_CASE("each pair once is bit-identical on 1 and 2 threads", "[threads]") {
       const ParticleSet& p = s->particles();
       for (const std::string& name : p.field_names())
         fields[threads - 1].emplace_back(p.field(name), p.field(name) + p.persistent_count());
+    }
+    CHECK(fields[0] == fields[1]);
+  }
+}
+
+TEST_CASE("a run whose team changes between steps (LoadFollower) is bit-identical to one thread", "[threads]") {
+  json walls = shipped_scene("dam_break_paper_800_alpha0.06.json");
+  walls["models"]["boundary"] = "dynamic_particles";
+  for (const json& raw : {shipped_scene("dam_break_paper_800_alpha0.06.json"), walls, delta_plus_scene("delta_plus")}) {
+    INFO(raw["models"]["boundary"] << ", " << raw["models"].value("corrections", json::array()));
+    std::vector<std::vector<double>> fields[2];
+    for (int changing = 0; changing <= 1; ++changing) {
+      const test::ScopedThreads team(1);
+      auto s = make_simulation(raw, "auto");
+      for (int k = 0; k < 200; ++k) {
+        if (changing) omp_set_num_threads(1 + (k / 7) % 3);  // 1, 2, 3 threads, 7 steps each
+        s->advance();
+      }
+      const ParticleSet& p = s->particles();
+      for (const std::string& name : p.field_names())
+        fields[changing].emplace_back(p.field(name), p.field(name) + p.persistent_count());
     }
     CHECK(fields[0] == fields[1]);
   }

@@ -2,6 +2,8 @@
 // machine load it reads, and the floating-point mode of the threads.
 #include "sphlab/threads.hpp"
 
+#include <omp.h>
+
 #include <atomic>
 #include <catch2/catch.hpp>
 #include <cstdint>
@@ -64,6 +66,41 @@ TEST_CASE("a chosen thread count is limited to one per kParticlesPerThread parti
   CHECK(limited.chosen);
   CHECK(limit_to_particles(choose_thread_count(3), 10).threads == 3);  // --threads
   CHECK_FALSE(choose_thread_count(3).chosen);
+}
+
+TEST_CASE("threads_for_load: the cores other processes leave idle, between 1 and the most") {
+  CHECK(threads_for_load(2, 0.0, 2) == 2);
+  CHECK(threads_for_load(2, 0.4, 2) == 2);
+  CHECK(threads_for_load(2, 0.6, 2) == 1);
+  CHECK(threads_for_load(2, 2.0, 2) == 1);  // never below one
+  CHECK(threads_for_load(8, 3.0, 4) == 4);  // never above the most
+  CHECK(threads_for_load(8, 3.0, 8) == 5);
+  CHECK(threads_for_load(4, 0.0, 0) == 1);
+}
+
+TEST_CASE("LoadFollower: the team follows the load after two readings in a row that ask for another count") {
+  const int cores = static_cast<int>(std::thread::hardware_concurrency());
+  if (cores < 2) return;  // one core: the team is one thread whatever the load
+  const test::ScopedThreads team(2);
+  LoadFollower follower(2);
+  CHECK(follower.threads() == 2);
+  const double all_but_one = cores - 1.0;      // other processes leave one core idle
+  CHECK_FALSE(follower.observe(all_but_one));  // one reading: perhaps a passing burst
+  const auto shrunk = follower.observe(all_but_one);
+  REQUIRE(shrunk);
+  CHECK(shrunk->from == 2);
+  CHECK(shrunk->to == 1);
+  CHECK(shrunk->other_busy == all_but_one);
+  CHECK(follower.threads() == 1);
+  CHECK(omp_get_max_threads() == 1);
+  CHECK_FALSE(follower.observe(all_but_one));  // no change
+  CHECK_FALSE(follower.observe(0.0));          // idle again, once
+  CHECK_FALSE(follower.observe(all_but_one));  // and busy: no change, and the count restarts
+  CHECK_FALSE(follower.observe(0.0));
+  const auto grown = follower.observe(0.0);
+  REQUIRE(grown);
+  CHECK(grown->to == 2);  // at most the most, on any number of idle cores
+  CHECK(omp_get_max_threads() == 2);
 }
 
 TEST_CASE("host_load: stolen time and busy cores between two readings of /proc/stat") {

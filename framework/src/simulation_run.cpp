@@ -8,6 +8,8 @@
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <optional>
+#include <thread>
 
 #include "simulation_monitor.hpp"
 #include "sphlab/build_identity.hpp"
@@ -111,9 +113,19 @@ RunSummary Simulation::run(const RunOptions& options) {
   std::size_t last_steps = steps_;
   const double first_time = time_;
   const std::size_t n = global_fluid_count();  // at the start, for the rate
+  std::optional<LoadFollower> load_follower;   // over several ranks the ranks' shares of the cores stay
+  if (options.follow_load_up_to > 1 && !communicator_.distributed()) load_follower.emplace(options.follow_load_up_to);
+  json thread_changes = json::array();
   while (time_ < t_end - 0.5 * dt_) {
     save_last_good();
     advance();
+    if (load_follower)
+      if (const auto change = load_follower->poll()) {
+        spdlog::info("threads: {} -> {} at t = {:.5f} s (step {}): other processes keep {:.1f} of {} cores busy",
+                     change->from, change->to, time_, steps_, change->other_busy, std::thread::hardware_concurrency());
+        thread_changes.push_back(
+            {{"step", steps_}, {"time", time_}, {"threads", change->to}, {"other_busy_cores", change->other_busy}});
+      }
     auto t = Clock::now();
     check_stability();
     phase_times_.monitor += seconds_since(t);
@@ -218,6 +230,7 @@ RunSummary Simulation::run(const RunOptions& options) {
   stability["time"] = time_;
   stability["wall_seconds"] = summary.wall_seconds;
   stability["cpu_seconds"] = communicator_.sum(process_cpu_seconds() - cpu_start);  // all threads, all ranks
+  if (load_follower) stability["thread_changes"] = thread_changes;
   stability["particle_steps"] = static_cast<double>(summary.steps * n);
   stability["particle_steps_per_second"] =
       summary.wall_seconds > 0 ? static_cast<double>(summary.steps * n) / summary.wall_seconds : 0.0;

@@ -49,6 +49,52 @@ double busy_cores(double sample_seconds) {
   return load.valid ? load.busy_cores : -1;
 }
 
+int threads_for_load(int cores, double other_busy, int most) {
+  return std::clamp(cores - static_cast<int>(std::lround(other_busy)), 1, std::max(most, 1));
+}
+
+namespace {
+
+double wall_seconds_now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+LoadFollower::LoadFollower(int most, double interval_seconds)
+    : most_(std::max(most, 1)),
+      current_(std::clamp(omp_get_max_threads(), 1, most_)),
+      cores_(std::max(1, static_cast<int>(std::thread::hardware_concurrency()))),
+      interval_(interval_seconds),
+      last_wall_(wall_seconds_now()),
+      last_cpu_(process_cpu_seconds()),
+      last_host_(host_cpu_times()) {}
+
+std::optional<LoadFollower::Change> LoadFollower::poll() {
+  const double wall = wall_seconds_now();
+  if (wall - last_wall_ < interval_) return std::nullopt;
+  const double cpu = process_cpu_seconds();
+  const HostCpuTimes host = host_cpu_times();
+  const HostLoad load = host_load(last_host_, host);
+  const double own = (cpu - last_cpu_) / (wall - last_wall_);  // cores this process kept busy
+  last_wall_ = wall;
+  last_cpu_ = cpu;
+  last_host_ = host;
+  if (!load.valid) return std::nullopt;
+  return observe(std::max(0.0, load.busy_cores - own));
+}
+
+std::optional<LoadFollower::Change> LoadFollower::observe(double other_busy) {
+  const int wanted = threads_for_load(cores_, other_busy, most_);
+  const bool again = wanted == asked_;  // two readings in a row: not a passing burst
+  asked_ = wanted;
+  if (wanted == current_ || !again) return std::nullopt;
+  const Change change{current_, wanted, other_busy};
+  current_ = wanted;
+  omp_set_num_threads(current_);
+  return change;
+}
+
 namespace {
 
 #if defined(__x86_64__) || defined(__i386__)
@@ -130,7 +176,7 @@ ThreadChoice choose_thread_count(int requested, double sample_seconds) {
   const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   const double busy = busy_cores(sample_seconds);
   if (busy < 0) return {cores, fmt::format("all {} cores (load unknown)", cores), true};
-  const int free_cores = std::clamp(cores - static_cast<int>(std::lround(busy)), 1, cores);
+  const int free_cores = threads_for_load(cores, busy, cores);
   return {free_cores, fmt::format("{} of {} cores idle (other processes keep {:.1f} busy)", free_cores, cores, busy),
           true};
 }

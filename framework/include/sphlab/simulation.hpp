@@ -28,6 +28,9 @@ struct RunOptions {
   bool show_progress = true;
   double progress_seconds = 5.0;  ///< wall time between progress lines
   bool final_checkpoint = true;   ///< write checkpoint.bin at the end (benchmarks skip it)
+  /// A thread count chosen from the machine's load (not asked for): the team follows the load
+  /// during the run (LoadFollower) up to this many threads; 0 or 1, the count stays.
+  int follow_load_up_to = 0;
 };
 
 struct RunSummary {

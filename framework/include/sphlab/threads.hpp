@@ -4,6 +4,7 @@
 // only the speed does: on a shared machine more threads than free cores make every barrier wait for a
 // descheduled thread, and a run slows down several times.
 #include <cstddef>
+#include <optional>
 #include <string>
 
 namespace sphlab {
@@ -47,6 +48,41 @@ HostLoad host_load(const HostCpuTimes& before, const HostCpuTimes& after);
 
 /// Cores kept busy by all processes over `sample_seconds` (from /proc/stat); negative if unknown.
 double busy_cores(double sample_seconds);
+
+/// The team for `cores` cores of which other processes keep `other_busy` busy: the idle ones
+/// (rounded, as choose_thread_count), between 1 and `most`.
+int threads_for_load(int cores, double other_busy, int most);
+
+/// Follows the machine's load during a run whose thread count was chosen (ThreadChoice::chosen,
+/// one process): every `interval_seconds` it reads /proc/stat and this process's CPU time, and
+/// where two readings in a row leave another number of cores idle for this process than its
+/// team has threads, sets the team to that (threads_for_load, at most `most`: the count
+/// limit_to_particles allows on all cores). The team begins as omp_get_max_threads(). So a run
+/// that another job starts to share gives up the core the job takes,
+/// instead of making each barrier wait for a descheduled thread, and takes it back when the
+/// job ends. Results do not depend on the thread count (the sums are ordered).
+class LoadFollower {
+ public:
+  struct Change {
+    int from = 0, to = 0;
+    double other_busy = 0;  ///< cores the other processes kept busy over the last reading
+  };
+  explicit LoadFollower(int most, double interval_seconds = 1.0);
+  /// Between steps: reads the load where the interval has passed; the team's change, if any
+  /// (omp_set_num_threads called).
+  std::optional<Change> poll();
+  /// One reading of the other processes' busy cores: the change it makes, if any (the rule of
+  /// poll, without the clock and /proc/stat).
+  std::optional<Change> observe(double other_busy);
+  int threads() const { return current_; }
+
+ private:
+  int most_, current_, cores_;
+  int asked_ = 0;  ///< what the last reading asked for
+  double interval_;
+  double last_wall_ = 0, last_cpu_ = 0;
+  HostCpuTimes last_host_;
+};
 
 /// Whether floating-point results and operands below the smallest normal number (subnormals,
 /// |x| < 2.2e-308 in double) are flushed to zero: x86 MXCSR's FTZ and DAZ bits, AArch64
