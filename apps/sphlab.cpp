@@ -354,7 +354,7 @@ int main(int argc, char** argv) {
   run->add_flag("--overwrite", a.overwrite, "allow a non-empty output folder (same-named files are replaced)");
   run->add_option("--threads", a.threads,
                   fmt::format("OpenMP threads (default: OMP_NUM_THREADS, else the cores other processes leave "
-                              "idle, at most one per {} fluid particles)",
+                              "idle, at most one per {} fluid particles, followed during the run)",
                               kParticlesPerThread))
       ->check(CLI::PositiveNumber);
   run->add_flag("--no-progress", a.no_progress, "no progress lines");

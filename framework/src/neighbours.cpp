@@ -245,14 +245,12 @@ std::size_t CellGrid::memory_bytes() const {
 
 MergedSums::Sum& MergedSums::sum_for(const PairOnceBlock& block, const std::array<const double*, 3>& components,
                                      double scale, const std::array<double*, 3>& target,
-                                     const std::array<double*, 3>& shares, bool& fresh) {
+                                     const std::array<double*, 3>& shares) {
   for (std::size_t s = 0; s < used; ++s) {
     Sum& sum = sums[s];
     if (sum.components[0] == components[0] && sum.scale == scale && sum.target[0] == target[0] &&
-        sum.first_passive == block.first_passive && sum.drop_passive_shares == block.drop_passive_shares) {
-      fresh = false;
+        sum.first_passive == block.first_passive && sum.drop_passive_shares == block.drop_passive_shares)
       return sum;
-    }
   }
   if (used == sums.size()) sums.emplace_back();
   Sum& sum = sums[used++];
@@ -266,7 +264,8 @@ MergedSums::Sum& MergedSums::sum_for(const PairOnceBlock& block, const std::arra
     sum.wi.resize(std::max(pairs, 2 * sum.wi.size()));
     sum.wj.resize(sum.wi.size());
   }
-  fresh = true;
+  std::fill_n(sum.wi.data(), pairs, 0.0);
+  std::fill_n(sum.wj.data(), pairs, 0.0);
   return sum;
 }
 

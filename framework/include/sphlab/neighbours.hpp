@@ -241,9 +241,9 @@ struct MergedSums {
   std::size_t used = 0;
   std::size_t pairs = 0;  ///< the block's pairs with their padding (what wi and wj must hold)
   bool merges(const double* target) const { return std::find(fields.begin(), fields.end(), target) != fields.end(); }
-  /// The Sum a term's weights go to in `block` (fresh: it begins with them, so they are stored, not added).
+  /// The Sum a term's weights go to in `block` (a new one with its weights zero).
   Sum& sum_for(const PairOnceBlock& block, const std::array<const double*, 3>& components, double scale,
-               const std::array<double*, 3>& target, const std::array<double*, 3>& shares, bool& fresh);
+               const std::array<double*, 3>& target, const std::array<double*, 3>& shares);
 };
 
 /// Per-thread scratch of sweep_pairs() and sweep_pairs_once(), kept between sweeps so that a

@@ -236,29 +236,22 @@ void for_share_mask(const PairOnceBlock& block, Loop&& loop) {
 }
 
 /// Adds (w_i, w_j) = weight(k) of the block's pairs, rounded up to whole groups of four, to
-/// wi and wj (stores them where `fresh`); w_j is 0 where j is passive and the block drops
-/// passive shares.
+/// wi and wj; w_j is 0 where j is passive and the block drops passive shares. One loop, so that
+/// a term's weight is called from three loops in all (add_antisymmetric's two), which GCC
+/// still inlines (with six, particle shifting's once form ran twice as long; docs/benchmarks.md,
+/// stop 47).
 template <class Weight>
-void add_pair_weights(const PairOnceBlock& block, double* __restrict wi, double* __restrict wj, bool fresh,
-                      Weight&& weight) {
+void add_pair_weights(const PairOnceBlock& block, double* __restrict wi, double* __restrict wj, Weight&& weight) {
   const std::uint32_t pairs = lane_groups_end(0, block.end(block.count - 1));
-  for_share_mask(block, [&](auto drop, const std::uint32_t* j, std::uint32_t first_passive) {
-    if (fresh) {
+  const std::uint32_t* j = block.j;
+  const auto first_passive = static_cast<std::uint32_t>(block.first_passive);
+  const bool drop = block.drop_passive_shares;
 #pragma omp simd
-      for (std::uint32_t k = 0; k < pairs; ++k) {
-        const PairWeights w = weight(k);
-        wi[k] = w.i;
-        wj[k] = drop && j[k] >= first_passive ? 0.0 : w.j;
-      }
-    } else {
-#pragma omp simd
-      for (std::uint32_t k = 0; k < pairs; ++k) {
-        const PairWeights w = weight(k);
-        wi[k] += w.i;
-        wj[k] += drop && j[k] >= first_passive ? 0.0 : w.j;
-      }
-    }
-  });
+  for (std::uint32_t k = 0; k < pairs; ++k) {
+    const PairWeights w = weight(k);
+    wi[k] += w.i;
+    wj[k] += drop && j[k] >= first_passive ? 0.0 : w.j;
+  }
 }
 
 /// Each pair once, a term sum_j w c_ij of a pair vector that changes sign with the pair (x_ij,
@@ -274,9 +267,8 @@ template <int D, class Weight>
 void add_antisymmetric(const PairOnceBlock& block, const std::array<const double*, 3>& components, double scale,
                        const std::array<double*, 3>& target, const std::array<double*, 3>& shares, Weight&& weight) {
   if (block.merged != nullptr && block.merged->merges(target[0])) {
-    bool fresh = false;
-    MergedSums::Sum& sum = block.merged->sum_for(block, components, scale, target, shares, fresh);
-    add_pair_weights(block, sum.wi.data(), sum.wj.data(), fresh, weight);
+    MergedSums::Sum& sum = block.merged->sum_for(block, components, scale, target, shares);
+    add_pair_weights(block, sum.wi.data(), sum.wj.data(), weight);
     return;
   }
   double* __restrict wi = block.work;
