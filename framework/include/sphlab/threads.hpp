@@ -58,9 +58,9 @@ int threads_for_load(int cores, double other_busy, int most);
 /// where two readings in a row leave another number of cores idle for this process than its
 /// team has threads, sets the team to that (threads_for_load, at most `most`: the count
 /// limit_to_particles allows on all cores). The team begins as omp_get_max_threads(). So a run
-/// that another job starts to share gives up the core the job takes,
-/// instead of making each barrier wait for a descheduled thread, and takes it back when the
-/// job ends. Results do not depend on the thread count (the sums are ordered).
+/// that another job starts to share gives up the core the job takes, instead of making each
+/// barrier wait for a descheduled thread, and takes it back when the job ends. Results do not
+/// depend on the thread count (the sums are ordered).
 class LoadFollower {
  public:
   struct Change {
