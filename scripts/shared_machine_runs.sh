@@ -14,8 +14,8 @@ set -euo pipefail
 if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then sed -n '2,/^[^#]/s/^# \{0,1\}//p' "$0"; exit 0; fi
 if [ $# -lt 4 ]; then sed -n '2,/^[^#]/s/^# \{0,1\}//p' "$0" >&2; exit 2; fi
 a="$1"; b="$2"; pairs="$3"; shift 3
-work=$(mktemp -d); spinner=""
-trap 'rm -rf "$work"; [ -n "$spinner" ] && kill "$spinner" 2>/dev/null; true' EXIT
+work=$(mktemp -d); spinner=""; first=""
+trap '[ -n "$first" ] && kill "$first" 2>/dev/null; [ -n "$spinner" ] && kill "$spinner" 2>/dev/null; wait; rm -rf "$work"; true' EXIT
 run() {  # BUILD OUT: one run, its wall time and thread changes appended to OUT.row
   local status=0
   "$1/sphlab" run "${scene[@]}" --no-progress --overwrite --out "$2" > "$2.log" 2>&1 || status=$?
@@ -31,7 +31,7 @@ for ((k = 0; k < pairs; ++k)); do
     build="$a"; [ "$side" = B ] && build="$b"
     run "$build" "$work/one" & first=$!
     run "$build" "$work/two"
-    wait "$first"
+    wait "$first"; first=""
     echo "together $side $(wall "$work/one") $(wall "$work/two") [$(changes "$work/one") | $(changes "$work/two")]" >> "$work/rows"
     (sleep 2; exec yes > /dev/null) & spinner=$!
     run "$build" "$work/one"

@@ -968,18 +968,20 @@ TEST_CASE("merged sums: terms with one pair vector and scale into one field summ
     const auto v = p.vector_field(ParticleSet::velocity_names());
     for (int d = 0; d < dimension; ++d) std::generate_n(v[d], n, [&] { return speed(rng); });
     const auto target = p.vector_field(ParticleSet::vector_component_names("t"));
-    const double radius = dimension == 2 ? 0.007 : 0.1;
+    const double radius = dimension == 2 ? 0.007 : 0.2;  // 3D: rows of more than 32 pairs too (row_groups 0)
     CellGrid grid;
     grid.configure(dimension, {0, 0, 0}, once_box(dimension), radius);
     grid.build(p, p.total_count());
     const DistanceKernel kernel;
     std::vector<double*> shared(target.begin(), target.begin() + dimension);
+    bool long_rows = false;
     const auto sums_of = [&](bool merge, bool twin, std::size_t& sums) {
       for (double* t : shared) std::fill_n(t, n, 0.0);
       SweepScratch scratch;
       sweep_pairs_once(
           grid, p, radius, first_passive, kernel, true, scratch,
           [&](const PairOnceBlock& block) {
+            long_rows |= block.row_groups == 0;
             with_dimension(dimension, [&](auto dim) {
               constexpr int D = decltype(dim)::value;
               const auto shares = vector_shares(block, target);
@@ -1024,6 +1026,7 @@ TEST_CASE("merged sums: terms with one pair vector and scale into one field summ
     }
     CHECK(scale > 0);
     CHECK(worst < 1e-13 * scale);
+    if (dimension == 3) CHECK(long_rows);
   }
 }
 

@@ -9,6 +9,7 @@
 
 #include "helpers.hpp"
 #include "sphlab/diagnostics.hpp"
+#include "sphlab/threads.hpp"
 
 using namespace sphlab;
 
@@ -260,7 +261,10 @@ TEST_CASE("each pair once is bit-identical on 1 and 2 threads", "[threads]") {
 TEST_CASE("a run whose team changes between steps (LoadFollower) is bit-identical to one thread", "[threads]") {
   json walls = shipped_scene("dam_break_paper_800_alpha0.06.json");
   walls["models"]["boundary"] = "dynamic_particles";
-  for (const json& raw : {shipped_scene("dam_break_paper_800_alpha0.06.json"), walls, delta_plus_scene("delta_plus")}) {
+  json modified = walls;  // mDBC: its wall-state sweep per particle, per-thread buffers of its own
+  modified["models"]["boundary"] = "modified_dynamic";
+  for (const json& raw :
+       {shipped_scene("dam_break_paper_800_alpha0.06.json"), walls, modified, delta_plus_scene("delta_plus")}) {
     INFO(raw["models"]["boundary"] << ", " << raw["models"].value("corrections", json::array()));
     std::vector<std::vector<double>> fields[2];
     for (int changing = 0; changing <= 1; ++changing) {
@@ -270,6 +274,10 @@ TEST_CASE("a run whose team changes between steps (LoadFollower) is bit-identica
         if (changing) omp_set_num_threads(1 + (k / 7) % 3);  // 1, 2, 3 threads, 7 steps each
         s->advance();
       }
+      int flushing = 0;  // threads made as the team grew keep the subnormal mode (run.flush_subnormals)
+#pragma omp parallel num_threads(3) reduction(+ : flushing)
+      flushing += flush_subnormals_enabled() ? 1 : 0;
+      CHECK(flushing == 3);
       const ParticleSet& p = s->particles();
       for (const std::string& name : p.field_names())
         fields[changing].emplace_back(p.field(name), p.field(name) + p.persistent_count());

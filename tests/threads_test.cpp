@@ -78,9 +78,21 @@ TEST_CASE("threads_for_load: the cores other processes leave idle, between 1 and
   CHECK(threads_for_load(4, 0.0, 0) == 1);
 }
 
+TEST_CASE("other_busy_cores: the machine's busy cores less this process's share of the reading") {
+  const HostLoad two_busy{0.0, 2.0, true};
+  CHECK(other_busy_cores(two_busy, 1.5, 1.0) == Approx(0.5));  // 1.5 CPU seconds in 1 s: 1.5 cores its own
+  CHECK(other_busy_cores(two_busy, 1.0, 2.0) == Approx(1.5));
+  CHECK(other_busy_cores(two_busy, 3.0, 1.0) == 0.0);  // never below 0 (the readings' rounding)
+  CHECK(other_busy_cores(HostLoad{}, 1.0, 1.0) < 0);   // unknown load
+  CHECK(other_busy_cores(two_busy, 1.0, 0.0) < 0);     // no time between the readings
+}
+
 TEST_CASE("LoadFollower: the team follows the load after two readings in a row that ask for another count") {
-  const int cores = static_cast<int>(std::thread::hardware_concurrency());
-  if (cores < 2) return;  // one core: the team is one thread whatever the load
+  const int cores = omp_get_num_procs();
+  if (cores < 2) {
+    WARN("one core: the team is one thread whatever the load; not tested");
+    return;
+  }
   const test::ScopedThreads team(2);
   LoadFollower follower(2);
   CHECK(follower.threads() == 2);

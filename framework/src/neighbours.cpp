@@ -246,6 +246,8 @@ std::size_t CellGrid::memory_bytes() const {
 MergedSums::Sum& MergedSums::sum_for(const PairOnceBlock& block, const std::array<const double*, 3>& components,
                                      double scale, const std::array<double*, 3>& target,
                                      const std::array<double*, 3>& shares) {
+  if (components[0] != block.dx[0] && components[0] != block.dv[0])
+    throw std::logic_error("add_antisymmetric: a merged sum's pair vector must be the block's dx or dv");
   for (std::size_t s = 0; s < used; ++s) {
     Sum& sum = sums[s];
     if (sum.components[0] == components[0] && sum.scale == scale && sum.target[0] == target[0] &&

@@ -49,6 +49,11 @@ double busy_cores(double sample_seconds) {
   return load.valid ? load.busy_cores : -1;
 }
 
+double other_busy_cores(const HostLoad& load, double own_cpu_seconds, double wall_seconds) {
+  if (!load.valid || !(wall_seconds > 0)) return -1;
+  return std::max(0.0, load.busy_cores - own_cpu_seconds / wall_seconds);
+}
+
 int threads_for_load(int cores, double other_busy, int most) {
   return std::clamp(cores - static_cast<int>(std::lround(other_busy)), 1, std::max(most, 1));
 }
@@ -64,7 +69,7 @@ double wall_seconds_now() {
 LoadFollower::LoadFollower(int most, double interval_seconds)
     : most_(std::max(most, 1)),
       current_(std::clamp(omp_get_max_threads(), 1, most_)),
-      cores_(std::max(1, static_cast<int>(std::thread::hardware_concurrency()))),
+      cores_(std::max(1, omp_get_num_procs())),  // those this process may run on
       interval_(interval_seconds),
       last_wall_(wall_seconds_now()),
       last_cpu_(process_cpu_seconds()),
@@ -75,13 +80,12 @@ std::optional<LoadFollower::Change> LoadFollower::poll() {
   if (wall - last_wall_ < interval_) return std::nullopt;
   const double cpu = process_cpu_seconds();
   const HostCpuTimes host = host_cpu_times();
-  const HostLoad load = host_load(last_host_, host);
-  const double own = (cpu - last_cpu_) / (wall - last_wall_);  // cores this process kept busy
+  const double other_busy = other_busy_cores(host_load(last_host_, host), cpu - last_cpu_, wall - last_wall_);
   last_wall_ = wall;
   last_cpu_ = cpu;
   last_host_ = host;
-  if (!load.valid) return std::nullopt;
-  return observe(std::max(0.0, load.busy_cores - own));
+  if (other_busy < 0) return std::nullopt;
+  return observe(other_busy);
 }
 
 std::optional<LoadFollower::Change> LoadFollower::observe(double other_busy) {
@@ -129,7 +133,8 @@ constexpr bool kHasFlushMode = false;
 bool set_flush_subnormals(bool flush) {
   if (!kHasFlushMode) return false;
   set_thread_flush(flush);
-  // Every thread of the pool: as many as a team may have (the pool's threads persist).
+  // Every thread of the pool, as many as a team may have; threads made later (a team that
+  // grows, LoadFollower) inherit the mode from the thread that starts them.
   const int pool = std::max(omp_get_max_threads(), omp_get_num_procs());
 #pragma omp parallel num_threads(pool)
   set_thread_flush(flush);

@@ -262,7 +262,9 @@ void add_pair_weights(const PairOnceBlock& block, double* __restrict wi, double*
 /// rounded up to whole groups of four (the padding), then i's sums row by row as
 /// weighted_sum's (lane_sum). Where the block says so (drop_passive_shares), no share goes to
 /// a passive j. Where the block merges the target (PairOnceBlock::merged), the weights go to
-/// its Sum, and the sweep adds the shares and row sums after the block's terms (add_merged_sums).
+/// its Sum, and the sweep adds the shares and row sums after the block's terms
+/// (add_merged_sums): `components` must then be the block's dx or dv, and the target's rows
+/// hold the sum only after the block.
 template <int D, class Weight>
 void add_antisymmetric(const PairOnceBlock& block, const std::array<const double*, 3>& components, double scale,
                        const std::array<double*, 3>& target, const std::array<double*, 3>& shares, Weight&& weight) {

@@ -49,6 +49,10 @@ HostLoad host_load(const HostCpuTimes& before, const HostCpuTimes& after);
 /// Cores kept busy by all processes over `sample_seconds` (from /proc/stat); negative if unknown.
 double busy_cores(double sample_seconds);
 
+/// Cores the other processes kept busy over a reading of `load` that took `wall_seconds`, in
+/// which this process used `own_cpu_seconds` (at least 0; negative where the load is unknown).
+double other_busy_cores(const HostLoad& load, double own_cpu_seconds, double wall_seconds);
+
 /// The team for `cores` cores of which other processes keep `other_busy` busy: the idle ones
 /// (rounded, as choose_thread_count), between 1 and `most`.
 int threads_for_load(int cores, double other_busy, int most);
