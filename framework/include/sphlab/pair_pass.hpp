@@ -254,6 +254,18 @@ void add_pair_weights(const PairOnceBlock& block, double* __restrict wi, double*
   }
 }
 
+/// scale sum_k w_i(k) c_k, over each row's pairs, to the target's rows of the block's row
+/// particles before first_passive (add_antisymmetric's and add_merged_sums' row sums).
+template <int D>
+[[gnu::always_inline]] inline void add_row_sums(const PairOnceBlock& block, std::size_t first_passive,
+                                                const std::array<const double*, 3>& components, double scale,
+                                                const std::array<double*, 3>& target, const double* wi) {
+  for (std::size_t b = 0; b < block.count; ++b)
+    if (block.particles[b] < first_passive)
+      add_to_row<D>(target, block.particles[b],
+                    scale * lane_sum<D>(components, block.begin(b), block.end(b), block.row_groups, wi));
+}
+
 /// Each pair once, a term sum_j w c_ij of a pair vector that changes sign with the pair (x_ij,
 /// v_ij: c_ji = -c_ij) in `components`, (w_i, w_j) = weight(k): adds scale sum_k w_i(k) c_k
 /// to the row of each row particle i of `target` but passive ones (owns_row), and scale w_j(k)
@@ -290,10 +302,7 @@ void add_antisymmetric(const PairOnceBlock& block, const std::array<const double
       for (int d = 0; d < D; ++d) share[d][k] -= scale * wj * c[d][k];
     }
   });
-  for (std::size_t b = 0; b < block.count; ++b)
-    if (block.owns_row(b))
-      add_to_row<D>(target, block.particles[b],
-                    scale * lane_sum<D>(components, block.begin(b), block.end(b), block.row_groups, wi));
+  add_row_sums<D>(block, block.first_passive, components, scale, target, wi);
 }
 
 /// After a block's terms, each of its merged Sums (MergedSums) as add_antisymmetric adds a
@@ -314,11 +323,7 @@ void add_merged_sums(const PairOnceBlock& block, const MergedSums& merged) {
 #pragma omp simd
     for (std::uint32_t k = 0; k < pairs; ++k)
       for (int d = 0; d < D; ++d) share[d][k] -= scale * wj[k] * c[d][k];
-    for (std::size_t b = 0; b < block.count; ++b)
-      if (block.particles[b] < sum.first_passive)
-        add_to_row<D>(
-            sum.target, block.particles[b],
-            scale * lane_sum<D>(sum.components, block.begin(b), block.end(b), block.row_groups, sum.wi.data()));
+    add_row_sums<D>(block, sum.first_passive, sum.components, scale, sum.target, sum.wi.data());
   }
 }
 
