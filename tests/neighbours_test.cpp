@@ -1382,3 +1382,63 @@ TEST_CASE("the last run of strips too short for a band of its own joins the band
     CHECK(bands.colours == 2);
   }
 }
+
+namespace {
+/// small_scene() in `dimension` (a 0.2-wide block, dx 0.02, in a tank walled left, right and
+/// at the bottom) with run.cell_size `cell_size`, advanced `steps` steps.
+std::unique_ptr<Simulation> small_run(int dimension, const std::string& cell_size, int steps) {
+  json raw = test::small_scene();
+  if (dimension == 3) {
+    raw["dimension"] = 3;
+    raw["domain"]["min"] = {0, 0, 0};
+    raw["domain"]["max"] = {1, 1, 0.4};
+    raw["fluid"][0]["min"] = {0, 0, 0};
+    raw["fluid"][0]["max"] = {0.2, 0.2, 0.2};
+  }
+  raw["run"]["cell_size"] = cell_size;
+  auto simulation = test::make_simulation(raw);
+  for (int k = 0; k < steps; ++k) simulation->advance();
+  return simulation;
+}
+}  // namespace
+
+TEST_CASE("run.cell_size: auto bins by the support in 2D and half of it in 3D and every size gives the same rates") {
+  for (const int dimension : {2, 3}) {
+    INFO("dimension " << dimension);
+    // A moved state (the column has begun to fall), the rates evaluated again on it with every cell size.
+    auto reference = small_run(dimension, "auto", 30);
+    const double support = reference->context().support_radius;
+    CHECK(reference->grid().reach() == (dimension == 2 ? 1 : 2));
+    CHECK(reference->composition()["derived"]["cell_size"] == reference->grid().cell_size());
+    reference->compute_rates();
+    const ParticleSet& from = reference->particles();
+    for (const auto& [cell_size, reach] : std::vector<std::pair<std::string, int>>{
+             {"support", 1}, {"support/2", 2}, {"support/3", 3}, {"support/4", 4}}) {
+      INFO("cell_size " << cell_size);
+      auto run = small_run(dimension, cell_size, 0);
+      REQUIRE(run->grid().reach() == reach);
+      CHECK(run->grid().cell_size() >= support / reach);
+      CHECK(run->grid().cell_size() < 1.01 * support / reach);
+      ParticleSet& to = run->particles();
+      REQUIRE(to.persistent_count() == from.persistent_count());
+      for (const std::string& name : from.field_names())
+        std::copy_n(from.field(name), from.persistent_count(), to.field(name));
+      run->refresh();
+      run->compute_rates();
+      for (const char* name : {"drho", "ax", "ay"}) {
+        const double *expected = from.field(name), *actual = to.field(name);
+        double largest = 0, difference = 0;
+        for (std::size_t i = 0; i < from.fluid_count(); ++i) {
+          largest = std::max(largest, std::abs(expected[i]));
+          difference = std::max(difference, std::abs(actual[i] - expected[i]));
+        }
+        INFO(name << ": largest " << largest << ", difference " << difference);
+        CHECK(largest > 0);
+        CHECK(difference <= 1e-12 * largest);
+      }
+    }
+  }
+  json raw = test::small_scene();
+  raw["run"]["cell_size"] = "support/5";
+  CHECK_THROWS_WITH(resolve_scene(raw), Catch::Contains("/run/cell_size"));
+}

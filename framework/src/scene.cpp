@@ -331,12 +331,17 @@ void SceneResolver::run() {
                                         "each_pair_once: every pair evaluated once, its share added to both particles "
                                         "(one process, the stage's terms with a once form); "
                                         "per_particle: every particle sums all its pairs (the same on any rank count); "
-                                        "auto: each pair once where the scene allows it")},
+                                        "auto: each pair once where the scene allows it"),
+                      ParamSpec::choice("cell_size", "auto", {"auto", "support", "support/2", "support/3", "support/4"},
+                                        "edge of the neighbour search's cells: the support radius or a fraction of "
+                                        "it (smaller cells: fewer candidates, more rows of cells per particle); "
+                                        "auto: the support in 2D, support/2 in 3D (the faster in docs/benchmarks.md)")},
                      r, "/run", issues_, {"time_step", "monitor"});
   if (resolved.value("t_end", json()).is_number()) t_end_ = resolved["t_end"];
   out_["run"] = {{"t_end", resolved.value("t_end", json())},
                  {"flush_subnormals", resolved.value("flush_subnormals", json())},
-                 {"pair_sweep", resolved.value("pair_sweep", json())}};
+                 {"pair_sweep", resolved.value("pair_sweep", json())},
+                 {"cell_size", resolved.value("cell_size", json())}};
   out_["run"]["time_step"] = resolve_slot(
       Registry::category("time_step"), r.is_object() && r.contains("time_step") ? &r["time_step"] : nullptr, issues_);
   const json monitor_given = r.is_object() && r.contains("monitor") ? r["monitor"] : json::object();
@@ -484,6 +489,7 @@ void read_typed(Scene& scene) {
   scene.t_end = r["run"]["t_end"];
   scene.flush_subnormals = r["run"]["flush_subnormals"];
   scene.pair_sweep = r["run"]["pair_sweep"];
+  scene.cell_size = r["run"]["cell_size"];
   const json& m = r["run"]["monitor"];
   scene.monitor = {m["density_band"], m["speed_factor"], m["energy_rise"], m["action"] == "stop",
                    m["stop_on"].get<std::vector<std::string>>()};
@@ -531,6 +537,14 @@ Scene load_scene(const std::filesystem::path& path, const std::vector<std::strin
   }
   if (!problems.empty()) throw InputError(problems);
   return resolve_scene(raw, path.string());
+}
+
+int Scene::cell_subdivisions() const {
+  if (cell_size == "auto") return context.dimension == 2 ? 1 : 2;
+  if (cell_size == "support") return 1;
+  const std::string_view prefix = "support/";
+  if (!cell_size.starts_with(prefix)) throw std::logic_error("Scene: run.cell_size " + cell_size + " is not resolved");
+  return std::stoi(cell_size.substr(prefix.size()));
 }
 
 // ---------------------------------------------------------------------------- SceneContext

@@ -219,7 +219,7 @@ void Simulation::initialise() {
     lo[d] -= margin;
     hi[d] += margin;
   }
-  grid_.configure(D, lo, hi, c.support_radius);
+  grid_.configure(D, lo, hi, c.support_radius, scene_.cell_subdivisions());
   // Fluid leaves the computation beyond an open face, beyond a ghost or force wall's face, or
   // past the first layer of wall particles (half a spacing behind the face), which is inside
   // the solid.

@@ -277,7 +277,8 @@ json Simulation::composition() const {
                   {"stable_dt_acoustic_0.4h_over_c0", dt_acoustic},
                   {"stable_dt_force_0.25sqrt_h_over_g", std::isfinite(dt_force) ? json(dt_force) : json(nullptr)},
                   {"memory_estimate_bytes", estimate_memory_bytes(c)},
-                  {"pair_sweep", pair_sweep_description()}};
+                  {"pair_sweep", pair_sweep_description()},
+                  {"cell_size", grid_.cell_size()}};
   return {{"sphlab_version", kVersion}, {"build", builds_.back()}, {"scene", scene_.name},
           {"source", scene_.source},    {"slots", slots},          {"derived", derived}};
 }

@@ -48,6 +48,8 @@ class CellGrid {
   int cells(int axis) const { return cells_[axis]; }
   /// Cells searched on each side of a particle's cell.
   int reach() const { return reach_; }
+  /// Edge of every cell [m].
+  double cell_size() const { return cell_size_; }
   /// Binned particles in cell order (original indices) and the start of each cell in it.
   const std::vector<std::uint32_t>& sorted() const { return sorted_; }
   const std::vector<std::uint32_t>& cell_start() const { return cell_start_; }

@@ -51,6 +51,8 @@ struct Scene {
   bool flush_subnormals = true;  ///< run.flush_subnormals (set_flush_subnormals)
   /// run.pair_sweep: "auto", "each_pair_once" or "per_particle" (Simulation::pairs_once()).
   std::string pair_sweep = "auto";
+  /// run.cell_size: "auto", "support", "support/2", "support/3" or "support/4" (cell_subdivisions()).
+  std::string cell_size = "auto";
   MonitorSettings monitor;
   std::optional<std::string> output_folder;  ///< output.folder (null: results/NAME)
   double checkpoint_every = 0;               ///< [s]; 0: at the end and on signals only
@@ -58,6 +60,9 @@ struct Scene {
   const std::vector<ModelSelection>& models(const std::string& category) const;
   /// The selection of a single-model category.
   const ModelSelection& model(const std::string& category) const;
+  /// The neighbour grid's cells per support radius along each axis (CellGrid's subdivisions)
+  /// for run.cell_size: "support/k" gives k, "support" 1, auto 1 in 2D and 2 in 3D.
+  int cell_subdivisions() const;
   std::map<std::string, std::vector<ModelSelection>> selections;
 };
 
