@@ -5,9 +5,11 @@
 # included), the median of B's rate over A's in each pair of runs and their range, and the same
 # for the pair sweep's ms per step (run.log). A run that ends with breaches recorded (exit 3, such as the
 # paper's dam break losing particles) counts; any other failure stops the script. The scenes'
-# results are not kept.
-# Usage: [THREADS=N] bash scripts/run_ab.sh BUILD_A BUILD_B PAIRS SCENE [--set KEY=VALUE ...]
+# results are not kept. A_SET / B_SET: one more KEY=VALUE override for that side only, so that
+# one build can be compared with itself under two settings.
+# Usage: [THREADS=N] [A_SET=KEY=VALUE] [B_SET=KEY=VALUE] bash scripts/run_ab.sh BUILD_A BUILD_B PAIRS SCENE [--set KEY=VALUE ...]
 #   e.g. bash scripts/run_ab.sh /tmp/base/build build 3 scenes/taylor_green_delta_plus.json --set run.t_end=0.25
+#        A_SET=run.cell_size=support/2 bash scripts/run_ab.sh build build 3 scenes/dam_break_paper_5000.json --set run.t_end=0.3
 # Run on a quiet machine: other jobs make the timings meaningless (docs/benchmarks.md).
 set -euo pipefail
 if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then sed -n '2,/^[^#]/s/^# \{0,1\}//p' "$0"; exit 0; fi
@@ -16,10 +18,12 @@ a="$1"; b="$2"; pairs="$3"; shift 3
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
 for ((k = 0; k < pairs; ++k)); do
   for side in A B; do
-    build="$a"; [ "$side" = B ] && build="$b"
+    build="$a"; own="${A_SET:-}"
+    if [ "$side" = B ]; then build="$b"; own="${B_SET:-}"; fi
+    own_set=(); [ -z "$own" ] || own_set=(--set "$own")
     out="$work/$side"
     status=0
-    "$build/sphlab" run "$@" --threads "${THREADS:-1}" --no-progress --overwrite --out "$out" > "$work/log" 2>&1 || status=$?
+    "$build/sphlab" run "$@" "${own_set[@]}" --threads "${THREADS:-1}" --no-progress --overwrite --out "$out" > "$work/log" 2>&1 || status=$?
     if [ "$status" -ne 0 ] && [ "$status" -ne 3 ]; then  # 3: finished with breaches recorded (timed all the same)
       echo "run_ab.sh: $build/sphlab run exited $status:"; tail -3 "$work/log"; exit 1
     fi
