@@ -524,9 +524,10 @@ void jitter_fluid(Simulation& simulation, double amplitude) {
 
 /// steps_per_rep: the steps of each repetition; 0 for about 4 million particle-steps (at least 4).
 int run_case(std::size_t particles, int dimension, const std::string& variant, int requested_threads, int reps,
-             std::size_t steps_per_rep) {
+             std::size_t steps_per_rep, const std::string& cell_size) {
   spdlog::set_level(spdlog::level::warn);
-  const json raw = bench_scene(particles, dimension, variant);
+  json raw = bench_scene(particles, dimension, variant);
+  raw["run"]["cell_size"] = cell_size;
   const fs::path dir = fs::temp_directory_path() / fmt::format("sphlab_bench_{}", getpid());
   fs::create_directories(dir);
   Scene scene = resolve_scene(raw, "bench");
@@ -686,6 +687,7 @@ int run_case(std::size_t particles, int dimension, const std::string& variant, i
       {"threads_chosen", threads},
       {"dimension", dimension},
       {"variant", variant},
+      {"cell_size", simulation.grid().cell_size()},
       {"threads", threads},
       {"openmp_wait", openmp_wait_description()},
       {"steps", steps},
@@ -1002,6 +1004,8 @@ int main(int argc, char** argv) {
                      kParticlesPerThread))
       ->check(CLI::NonNegativeNumber);
   one->add_option("--reps", reps, "repetitions")->check(CLI::Range(1, 1000));
+  std::string cell_size = "auto";
+  one->add_option("--cell-size", cell_size, "the scene's run.cell_size (docs/scene-format.md)");
   long steps = 0;
   one->add_option("--steps", steps,
                   "steps per repetition (0: about 4 million particle-steps, at least 4; where the case runs "
@@ -1018,7 +1022,7 @@ int main(int argc, char** argv) {
   try {
     if (one->parsed())
       return run_case(static_cast<std::size_t>(particles), dimension, variant, threads, reps,
-                      static_cast<std::size_t>(steps));
+                      static_cast<std::size_t>(steps), cell_size);
     return run_driver(fs::read_symlink("/proc/self/exe").string(), quick, reps, csv_path, markdown_path);
   } catch (const InputError& e) {
     std::cerr << e.what() << "\n";
