@@ -61,7 +61,9 @@ struct Scene {
   /// The selection of a single-model category.
   const ModelSelection& model(const std::string& category) const;
   /// The neighbour grid's cells per support radius along each axis (CellGrid's subdivisions)
-  /// for run.cell_size: "support/k" gives k, "support" 1, auto 1 in 2D and 2 in 3D.
+  /// for run.cell_size: "support/k" gives k, "support" 1, auto 1 in 2D and 2 in 3D. Never the
+  /// rank count's choice: the neighbour order, and with it the per-particle sweep's sums, is the
+  /// grid's, and must be the same on any rank count.
   int cell_subdivisions() const;
   std::map<std::string, std::vector<ModelSelection>> selections;
 };
