@@ -5,7 +5,8 @@
 # host's stolen CPU time during each run), and the median of B's rate over A's in each pair of
 # runs. BUSY=1 keeps one core busy with another process during every run (a shared machine);
 # REPS sets the repetitions per run (3). A_ARGS / B_ARGS: more case arguments for that side only
-# (one build against itself under two settings).
+# (one build against itself under two settings); none of them may repeat a CASE ARG, --threads
+# or --reps (the bench refuses an option given twice).
 # Usage: [THREADS=N] [THREADS_B=M] [BUSY=1] [REPS=R] [A_ARGS=..] [B_ARGS=..] scripts/bench_ab.sh BUILD_A BUILD_B [PAIRS] [CASE ARGS...]
 #   e.g. scripts/bench_ab.sh /tmp/old/build build 5 --particles 100000 --dimension 2
 #        THREADS_B=2 scripts/bench_ab.sh build build 5 --particles 10000   (2 threads against 1)

@@ -23,7 +23,7 @@ runs_dir, doc = sys.argv[1], sys.argv[2]
 # Stated assumptions of the cluster model (InfiniBand EDR-class network, one rank per core).
 LATENCY_S = 1.5e-6
 BANDWIDTH_B_PER_S = 12.5e9
-CELLS_PER_SUPPORT = 2  # the neighbour grid's cells are R/2
+CELLS_PER_SUPPORT = 2  # cells of R/2: run.cell_size auto in 3D, and in 2D before stop 48 (now R in 2D)
 BAND_CELLS = 3  # halo band: the search reach (2 cells) plus one for drift
 
 

@@ -32,12 +32,12 @@ for ((k = 0; k < pairs; ++k)); do
     echo "$side $(/usr/bin/python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["particle_steps_per_second"])' "$out/run_summary.json") $sweep" >> "$work/rows"
   done
 done
-/usr/bin/python3 - "$work/rows" "$a" "$b" <<'PY'
+/usr/bin/python3 - "$work/rows" "$a${A_SET:+ (--set $A_SET)}" "$b${B_SET:+ (--set $B_SET)}" <<'PY'
 import statistics, sys
 rows = [line.split() for line in open(sys.argv[1])]
 a = [(float(r[1]), float(r[2])) for r in rows if r[0] == "A"]
 b = [(float(r[1]), float(r[2])) for r in rows if r[0] == "B"]
-for name, side in ((sys.argv[2], a), (sys.argv[3], b)):
+for name, side in ((sys.argv[2], a), (sys.argv[3], b)):  # the builds, with A_SET / B_SET
     print(f"{name}: {len(side)} runs, median {statistics.median(r for r, _ in side) / 1e6:.3f} M particle-steps/s, "
           f"pair sweep {statistics.median(s for _, s in side):.3f} ms/step")
 rate = [y[0] / x[0] for x, y in zip(a, b)]

@@ -138,6 +138,17 @@ TEST_CASE("mpi: resume continues on the same rank count and refuses another", "[
     CHECK(missing.exit_code == kExitBadInput);
     CHECK_THAT(missing.output, Catch::Contains("another rank's checkpoint cannot be read"));
   }
+  {  // slabs cut on cells of another size (a checkpoint of a build before run.cell_size) are refused
+    const auto other_cells = test::fresh_folder("mpi_other_cells");
+    std::filesystem::copy(split, other_cells);
+    json resolved = json::parse(test::read_text(other_cells / "scene.resolved.json"));
+    resolved["run"]["cell_size"] = "support/2";
+    std::ofstream(other_cells / "scene.resolved.json") << resolved.dump(2);
+    const auto r = test::run_command(mpirun(2) + SPHLAB_BINARY + " run --resume " + other_cells.string() +
+                                     " --threads 1 -q --set run.t_end=0.02");
+    CHECK(r.exit_code == kExitBadInput);
+    CHECK_THAT(r.output, Catch::Contains("are not slabs of this run's grid") && Catch::Contains("run.cell_size"));
+  }
   const auto resumed = test::run_command(mpirun(2) + SPHLAB_BINARY + " run --resume " + split.string() +
                                          " --threads 1 -q --set run.t_end=0.02");
   INFO(resumed.output);

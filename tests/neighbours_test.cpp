@@ -1385,9 +1385,12 @@ TEST_CASE("the last run of strips too short for a band of its own joins the band
 
 namespace {
 /// small_scene() in `dimension` (a 0.2-wide block, dx 0.02, in a tank walled left, right and
-/// at the bottom) with run.cell_size `cell_size`, advanced `steps` steps.
-std::unique_ptr<Simulation> small_run(int dimension, const std::string& cell_size, int steps) {
+/// at the bottom) with run.cell_size `cell_size` and run.pair_sweep `pair_sweep`, advanced
+/// `steps` steps.
+std::unique_ptr<Simulation> small_run(int dimension, const std::string& cell_size, const std::string& pair_sweep,
+                                      int steps) {
   json raw = test::small_scene();
+  raw["run"]["pair_sweep"] = pair_sweep;
   if (dimension == 3) {
     raw["dimension"] = 3;
     raw["domain"]["min"] = {0, 0, 0};
@@ -1403,10 +1406,11 @@ std::unique_ptr<Simulation> small_run(int dimension, const std::string& cell_siz
 }  // namespace
 
 TEST_CASE("run.cell_size: auto bins by the support in 2D and half of it in 3D and every size gives the same rates") {
-  for (const int dimension : {2, 3}) {
-    INFO("dimension " << dimension);
+  for (const auto& [dimension, pair_sweep] : std::vector<std::pair<int, std::string>>{
+           {2, "each_pair_once"}, {2, "per_particle"}, {3, "each_pair_once"}, {3, "per_particle"}}) {
+    INFO("dimension " << dimension << ", " << pair_sweep);
     // A moved state (the column has begun to fall), the rates evaluated again on it with every cell size.
-    auto reference = small_run(dimension, "auto", 30);
+    auto reference = small_run(dimension, "auto", pair_sweep, 30);
     const double support = reference->context().support_radius;
     CHECK(reference->grid().reach() == (dimension == 2 ? 1 : 2));
     CHECK(reference->composition()["derived"]["cell_size"] == reference->grid().cell_size());
@@ -1415,7 +1419,7 @@ TEST_CASE("run.cell_size: auto bins by the support in 2D and half of it in 3D an
     for (const auto& [cell_size, reach] : std::vector<std::pair<std::string, int>>{
              {"support", 1}, {"support/2", 2}, {"support/3", 3}, {"support/4", 4}}) {
       INFO("cell_size " << cell_size);
-      auto run = small_run(dimension, cell_size, 0);
+      auto run = small_run(dimension, cell_size, pair_sweep, 0);
       REQUIRE(run->grid().reach() == reach);
       CHECK(run->grid().cell_size() >= support / reach);
       CHECK(run->grid().cell_size() < 1.01 * support / reach);
@@ -1425,7 +1429,8 @@ TEST_CASE("run.cell_size: auto bins by the support in 2D and half of it in 3D an
         std::copy_n(from.field(name), from.persistent_count(), to.field(name));
       run->refresh();
       run->compute_rates();
-      for (const char* name : {"drho", "ax", "ay"}) {
+      for (const char* name : {"drho", "ax", "ay", "az"}) {
+        if (std::string(name) == "az" && dimension == 2) continue;
         const double *expected = from.field(name), *actual = to.field(name);
         double largest = 0, difference = 0;
         for (std::size_t i = 0; i < from.fluid_count(); ++i) {
@@ -1441,4 +1446,14 @@ TEST_CASE("run.cell_size: auto bins by the support in 2D and half of it in 3D an
   json raw = test::small_scene();
   raw["run"]["cell_size"] = "support/5";
   CHECK_THROWS_WITH(resolve_scene(raw), Catch::Contains("/run/cell_size"));
+  // Cells too many for the grid are bad input naming the setting, not an internal error.
+  raw = test::small_scene();
+  raw["dimension"] = 3;
+  raw["domain"]["min"] = {0, 0, 0};
+  raw["domain"]["max"] = {400, 400, 400};
+  raw["fluid"][0]["min"] = {0, 0, 0};
+  raw["fluid"][0]["max"] = {0.2, 0.2, 0.2};
+  raw["run"]["cell_size"] = "support/4";
+  CHECK_THROWS_AS(test::make_simulation(raw), InputError);
+  CHECK_THROWS_WITH(test::make_simulation(raw), Catch::Contains("/run/cell_size") && Catch::Contains("cells"));
 }

@@ -4,6 +4,7 @@
 #include "sphlab/simulation.hpp"
 
 #include <algorithm>
+#include <stdexcept>
 
 #include "simulation_monitor.hpp"
 #include "sphlab/build_identity.hpp"
@@ -219,7 +220,11 @@ void Simulation::initialise() {
     lo[d] -= margin;
     hi[d] += margin;
   }
-  grid_.configure(D, lo, hi, c.support_radius, scene_.cell_subdivisions());
+  try {
+    grid_.configure(D, lo, hi, c.support_radius, scene_.cell_subdivisions());
+  } catch (const std::length_error& e) {
+    throw InputError("/run/cell_size", e.what(), "choose larger cells (support/2 or support), or a smaller domain");
+  }
   // Fluid leaves the computation beyond an open face, beyond a ghost or force wall's face, or
   // past the first layer of wall particles (half a spacing behind the face), which is inside
   // the solid.

@@ -125,7 +125,19 @@ json Simulation::read_checkpoint() {
           builds_.back(), this_build);
     builds_.push_back(this_build);
   }
-  if (decomposition_) decomposition_->set_cuts(header["cuts"].get<std::vector<int>>());
+  if (decomposition_) {
+    const std::vector<int> cuts =
+        header["cuts"].is_array() ? header["cuts"].get<std::vector<int>>() : std::vector<int>{};
+    if (!decomposition_->fits(cuts))
+      throw InputError(
+          path.string(),
+          fmt::format("the checkpoint's slabs ({}) are not slabs of this run's grid of {} columns of "
+                      "{:.4g} m cells (run.cell_size {})",
+                      header["cuts"].dump(), decomposition_->columns(), grid_.cell_size(), scene_.cell_size),
+          "resume with the build that wrote it, or set run.cell_size in scene.resolved.json to the "
+          "cells the run began with (builds before run.cell_size had support/2)");
+    decomposition_->set_cuts(cuts);
+  }
   escapes_.clear();
   escaped_total_ = 0;
   for (const auto& e : header["escapes"]) {

@@ -25,12 +25,21 @@ SlabDecomposition::SlabDecomposition(const CellGrid& grid, const std::array<doub
         "mpirun -np " + std::to_string(ranks),
         "the domain is " + std::to_string(columns_) + " search cells long, too short for " + std::to_string(ranks) +
             " slabs of at least " + std::to_string(min_columns()) + " cells",
-        "run on at most " + std::to_string(std::max(1, columns_ / min_columns())) + " ranks, or refine the resolution");
+        "run on at most " + std::to_string(std::max(1, columns_ / min_columns())) +
+            " ranks, refine the resolution, or choose smaller cells (run.cell_size support/2: slabs of 3.5 support "
+            "radii instead of 5)");
   cuts_.assign(static_cast<std::size_t>(ranks) + 1, 0);
   for (int r = 0; r <= ranks; ++r) cuts_[r] = static_cast<int>(static_cast<long>(columns_) * r / ranks);
   sent_.resize(ranks);
   received_first_.assign(ranks, 0);
   received_count_.assign(ranks, 0);
+}
+
+bool SlabDecomposition::fits(const std::vector<int>& cuts) const {
+  if (cuts.size() != cuts_.size() || cuts.front() != 0 || cuts.back() != columns_) return false;
+  for (std::size_t r = 1; r < cuts.size(); ++r)
+    if (cuts[r] - cuts[r - 1] < min_columns()) return false;
+  return true;
 }
 
 int SlabDecomposition::owner_of(int column) const {

@@ -1,10 +1,12 @@
 #pragma once
 // Cell-linked neighbour search, O(N), without a stored neighbour list.
 //
-// CellGrid bins particles into uniform cells of half the kernel support radius with a stable
-// counting sort and keeps cell-ordered copies of their positions, so that each row of 5
-// cells of the stencil is one contiguous range (5x5 cells of R/2 hold 6.25 R^2 of candidates
-// in 2D, against 9 R^2 for 3x3 cells of R). sweep_pairs() walks one kind's particles in
+// CellGrid bins particles into uniform cells of the kernel support radius R or a fraction of
+// it (run.cell_size: by default R in 2D, R/2 in 3D) with a stable counting sort and keeps
+// cell-ordered copies of their positions, so that each row of cells of the stencil is one
+// contiguous range. Smaller cells hold fewer candidates (in 2D 9 R^2 for 3x3 cells of R,
+// 6.25 R^2 for 5x5 of R/2) in more, shorter rows: in 2D the fewer rows are the faster
+// (docs/benchmarks.md, "Cells of one support radius in 2D"). sweep_pairs() walks one kind's particles in
 // blocks: for a block it gathers the in-support neighbours of each particle (compacted,
 // with x_ij, r^2, W and dW/dr / r) into per-thread scratch arrays and hands the block to
 // the caller, which runs every selected pair term on it while the block is still in cache.

@@ -52,6 +52,10 @@ class SlabDecomposition : public HaloProvider {
   int min_columns() const { return 2 * band_ + 1; }
   const std::vector<int>& cuts() const { return cuts_; }
   void set_cuts(const std::vector<int>& cuts) { cuts_ = cuts; }
+  /// Whether `cuts` are slabs of this grid: one per rank, from column 0 to columns(), each at
+  /// least min_columns() wide (a checkpoint's, written on a grid of other cells, are not).
+  bool fits(const std::vector<int>& cuts) const;
+  int columns() const { return columns_; }
 
   struct Statistics {
     double imbalance = 1;            ///< largest rank's load over the mean, now
