@@ -26,8 +26,8 @@ SlabDecomposition::SlabDecomposition(const CellGrid& grid, const std::array<doub
         "the domain is " + std::to_string(columns_) + " search cells long, too short for " + std::to_string(ranks) +
             " slabs of at least " + std::to_string(min_columns()) + " cells",
         "run on at most " + std::to_string(std::max(1, columns_ / min_columns())) +
-            " ranks, refine the resolution, or choose smaller cells (run.cell_size support/2: slabs of 3.5 support "
-            "radii instead of 5)");
+            " ranks, refine the resolution, or choose smaller cells (run.cell_size support/k: slabs at least "
+            "(2k + 3)/k support radii wide, 5 at support, 3.5 at support/2, 3 at support/3)");
   cuts_.assign(static_cast<std::size_t>(ranks) + 1, 0);
   for (int r = 0; r <= ranks; ++r) cuts_[r] = static_cast<int>(static_cast<long>(columns_) * r / ranks);
   sent_.resize(ranks);
