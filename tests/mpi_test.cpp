@@ -176,13 +176,16 @@ TEST_CASE("mpi: bad input on every rank is one clear error and exit code 2", "[m
   // Too many ranks for the slabs: refused with the most the grid allows and the smaller cells
   // (run.cell_size) that allow more; hydrostatic_tank has 22 columns of cells of R in 2D.
   const std::string tank = std::string(SPHLAB_SOURCE_DIR) +
-                           "/scenes/hydrostatic_tank.json --threads 1 -q --set run.t_end=0.002 --out " +
-                           folder.string();
-  const auto many = test::run_command(mpirun(5) + SPHLAB_BINARY + " run " + tank);
+                           "/scenes/hydrostatic_tank.json --threads 1 -q --set run.t_end=0.002 "
+                           "--set output.interval=0.002 --out ";
+  const auto many =
+      test::run_command(mpirun(5) + SPHLAB_BINARY + " run " + tank + test::fresh_folder("mpi_ranks_refused").string());
   CHECK(many.exit_code == kExitBadInput);
   CHECK_THAT(many.output, Catch::Contains("too short for 5 slabs") && Catch::Contains("at most 4 ranks") &&
                               Catch::Contains("run.cell_size"));
-  const auto smaller = test::run_command(mpirun(5) + SPHLAB_BINARY + " run " + tank + " --set run.cell_size=support/2");
+  const auto smaller =
+      test::run_command(mpirun(5) + SPHLAB_BINARY + " run " + tank +
+                        test::fresh_folder("mpi_ranks_smaller_cells").string() + " --set run.cell_size=support/2");
   INFO(smaller.output);
   CHECK(smaller.exit_code == 0);
   const auto study = test::run_command(mpirun(2) + SPHLAB_BINARY + " study x.json");
