@@ -1384,20 +1384,26 @@ TEST_CASE("the last run of strips too short for a band of its own joins the band
 }
 
 namespace {
-/// small_scene() in `dimension` (a 0.2-wide block, dx 0.02, in a tank walled left, right and
-/// at the bottom) with run.cell_size `cell_size` and run.pair_sweep `pair_sweep`, advanced
-/// `steps` steps.
-std::unique_ptr<Simulation> small_run(int dimension, const std::string& cell_size, const std::string& pair_sweep,
-                                      int steps) {
+/// small_scene() (a 0.2-wide block, dx 0.02, in a tank walled left, right and at the bottom),
+/// in 3D a 0.2 m cube of fluid in a tank of `tank_max`.
+json small_scene_in(int dimension, const std::array<double, 3>& tank_max = {1, 1, 0.4}) {
   json raw = test::small_scene();
-  raw["run"]["pair_sweep"] = pair_sweep;
   if (dimension == 3) {
     raw["dimension"] = 3;
     raw["domain"]["min"] = {0, 0, 0};
-    raw["domain"]["max"] = {1, 1, 0.4};
+    raw["domain"]["max"] = tank_max;
     raw["fluid"][0]["min"] = {0, 0, 0};
     raw["fluid"][0]["max"] = {0.2, 0.2, 0.2};
   }
+  return raw;
+}
+
+/// small_scene_in(dimension) with run.cell_size `cell_size` and run.pair_sweep `pair_sweep`,
+/// advanced `steps` steps.
+std::unique_ptr<Simulation> small_run(int dimension, const std::string& cell_size, const std::string& pair_sweep,
+                                      int steps) {
+  json raw = small_scene_in(dimension);
+  raw["run"]["pair_sweep"] = pair_sweep;
   raw["run"]["cell_size"] = cell_size;
   auto simulation = test::make_simulation(raw);
   for (int k = 0; k < steps; ++k) simulation->advance();
@@ -1447,12 +1453,7 @@ TEST_CASE("run.cell_size: auto bins by the support in 2D and half of it in 3D an
   raw["run"]["cell_size"] = "support/5";
   CHECK_THROWS_WITH(resolve_scene(raw), Catch::Contains("/run/cell_size"));
   // Cells too many for the grid are bad input naming the setting, not an internal error.
-  raw = test::small_scene();
-  raw["dimension"] = 3;
-  raw["domain"]["min"] = {0, 0, 0};
-  raw["domain"]["max"] = {400, 400, 400};
-  raw["fluid"][0]["min"] = {0, 0, 0};
-  raw["fluid"][0]["max"] = {0.2, 0.2, 0.2};
+  raw = small_scene_in(3, {400, 400, 400});
   raw["run"]["cell_size"] = "support/4";
   CHECK_THROWS_AS(test::make_simulation(raw), InputError);
   CHECK_THROWS_WITH(test::make_simulation(raw), Catch::Contains("/run/cell_size") && Catch::Contains("cells"));
