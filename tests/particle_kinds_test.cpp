@@ -64,6 +64,29 @@ TEST_CASE("reordering keeps every kind in its range") {
   }
 }
 
+TEST_CASE("reordering keeps the halos with their values and renumbers their sources") {
+  ParticleSet p = numbered_set(4, 1);
+  p.resize_halos(3);
+  p.copy_particles({3, 1, 4}, 5);                   // images of fluid 3 and 1, and of the wall particle
+  p.halo_source()[2] = ParticleSet::kRemoteSource;  // the last stands for another rank's particle
+  p.field("x")[7] = 70.0;
+  std::vector<double> scratch;
+  const std::uint32_t order[5] = {2, 0, 3, 1, 4};  // old 3 is now 2, old 1 is now 3
+  p.permute_persistent(order, scratch);
+  REQUIRE(p.halo_count() == 3);
+  CHECK(p.halo_source()[0] == 2);
+  CHECK(p.halo_source()[1] == 3);
+  CHECK(p.halo_source()[2] == ParticleSet::kRemoteSource);
+  const double* x = p.field("x");
+  for (std::size_t h = 0; h < 2; ++h) {
+    INFO(h);
+    CHECK(x[5 + h] == x[p.halo_source()[h]]);  // still a copy of its (moved) source
+  }
+  CHECK(x[7] == 70.0);
+  CHECK(p.kind()[5] == 0);
+  CHECK(p.kind()[6] == 0);
+}
+
 TEST_CASE("vector and matrix fields are component fields that reordering, removal and halos carry") {
   ParticleSet p(2);
   p.resize_persistent(4, 1);

@@ -75,31 +75,37 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
   line_start_.resize(lines + 1);
   // A stable sort in two counting passes, both in parallel, whose counting grows with the
   // particles and the lines of cells (the rows along x), not with the cells (in a tank, most
-  // of them hold air): per cell it writes only the cell's start. Pass 1 sorts by line: chunk
-  // t of the particles counts its lines into line_counts_[t]; then every thread scans all
-  // (line, chunk) counts itself (lines x threads additions: cheap while lines x threads^2 is
-  // far below the particles; no barrier between the scan and the fill) for the start of each
-  // line and its own chunk's fill position in each line (line by line, chunks in order), and
-  // fills. Pass 2 sorts each line by the cell along x, then by order key within a cell, each
+  // of them hold air): per cell it writes only the cell's start. Pass 1 sorts by line: the
+  // persistent particles and the halos are each cut into one chunk per thread (thread t takes
+  // chunks t and T + t: the rows the other loops over persistent particles and halos give it,
+  // so that it reads what it wrote, and a halo provider's fill does not write rows another
+  // core last read), chunk c counts its lines into line_counts_[c]; then every thread scans
+  // all (line, chunk) counts itself (2 lines x threads additions: cheap while lines x
+  // threads^2 is far below the particles; no barrier between the scan and the fill) for the
+  // start of each line and its own chunks' fill positions in each line (line by line, chunks
+  // in order), and fills. Pass 2 sorts each line by the cell along x, then by order key within a cell, each
   // thread the lines of its share of the particles, and writes their ranks and cell-ordered
   // positions. The order is the serial stable sort's on any thread count; two barriers.
-  // The per-thread counters: each thread's on whole cache lines of its own (the arrays start
+  // The per-chunk counters: each chunk's on whole cache lines of its own (the arrays start
   // on one, the strides are whole lines), as the threads write them for every line of cells.
   const auto max_threads = static_cast<std::size_t>(omp_get_max_threads());
   constexpr std::size_t kPerLine = kCacheLineBytes / sizeof(std::uint32_t);
   const std::size_t line_stride = (lines + kPerLine - 1) / kPerLine * kPerLine;
   const std::size_t x_stride = (std::size_t{nx} + kPerLine - 1) / kPerLine * kPerLine;
-  resize_with_slack(line_counts_, max_threads * line_stride);
-  resize_with_slack(line_fill_, max_threads * line_stride);
+  resize_with_slack(line_counts_, 2 * max_threads * line_stride);
+  resize_with_slack(line_fill_, 2 * max_threads * line_stride);
+  const std::size_t persistent = std::min(particles.persistent_count(), count);
   resize_with_slack(x_counts_, max_threads * x_stride);
 #pragma omp parallel
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     const auto T = static_cast<std::size_t>(omp_get_num_threads());
-    const std::size_t chunk_first = count * t / T, chunk_last = count * (t + 1) / T;
+    const std::size_t halos = count - persistent;
+    const std::size_t chunks[2] = {t, T + t};
+    const std::size_t chunk_first[2] = {persistent * t / T, persistent + halos * t / T};
+    const std::size_t chunk_last[2] = {persistent * (t + 1) / T, persistent + halos * (t + 1) / T};
     // Local pointers: the uint32 stores below could otherwise alias every member. (Those
     // that share memory, counts and all_counts, line_of and rank, live in disjoint scopes.)
-    std::uint32_t* __restrict fill_at = line_fill_.data() + t * line_stride;
     std::uint32_t* __restrict cell_of = cell_of_.data();
     std::uint32_t* __restrict by_line = by_line_.data();
     std::uint32_t* __restrict sorted = sorted_.data();
@@ -112,14 +118,14 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
     // Pass 1, with its scratch line_of in the memory of the ranks, which pass 2 writes.
     {
       std::uint32_t* __restrict line_of = rank_.data();
-      {
-        std::uint32_t* __restrict counts = line_counts_.data() + t * line_stride;
+      for (int h = 0; h < 2; ++h) {
+        std::uint32_t* __restrict counts = line_counts_.data() + chunks[h] * line_stride;
         std::fill(counts, counts + lines, 0u);
         const CellGrid& grid = *this;
         const bool three_d = dimension_ == 3;
         const auto ny = static_cast<std::uint32_t>(cells_[1]);
         std::uint32_t run_line = kNoLine, run = 0;
-        for (std::size_t i = chunk_first; i < chunk_last; ++i) {
+        for (std::size_t i = chunk_first[h]; i < chunk_last[h]; ++i) {
           const std::uint32_t line = (three_d ? static_cast<std::uint32_t>(grid.cell_coordinate(2, x[2][i])) * ny : 0) +
                                      static_cast<std::uint32_t>(grid.cell_coordinate(1, x[1][i]));
           cell_of[i] = line * nx + static_cast<std::uint32_t>(grid.cell_coordinate(0, x[0][i]));
@@ -136,19 +142,24 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
 #pragma omp barrier
       {  // Exclusive scan over (line, chunk); line_start written for this thread's share of lines.
         const std::uint32_t* all_counts = line_counts_.data();
+        std::uint32_t* __restrict fill_own = line_fill_.data() + chunks[0] * line_stride;
+        std::uint32_t* __restrict fill_halos = line_fill_.data() + chunks[1] * line_stride;
         const std::size_t line_first = lines * t / T, line_last = lines * (t + 1) / T;
         std::uint32_t position = 0;
         for (std::size_t l = 0; l < lines; ++l) {
           if (l >= line_first && l < line_last) line_start[l] = position;
           for (std::size_t k = 0; k < t; ++k) position += all_counts[k * line_stride + l];
-          fill_at[l] = position;
-          for (std::size_t k = t; k < T; ++k) position += all_counts[k * line_stride + l];
+          fill_own[l] = position;
+          for (std::size_t k = t; k < T + t; ++k) position += all_counts[k * line_stride + l];
+          fill_halos[l] = position;
+          for (std::size_t k = T + t; k < 2 * T; ++k) position += all_counts[k * line_stride + l];
         }
         if (t + 1 == T) line_start[lines] = start[lines * nx] = static_cast<std::uint32_t>(count);
       }
-      {
+      for (int h = 0; h < 2; ++h) {
+        std::uint32_t* __restrict fill_at = line_fill_.data() + chunks[h] * line_stride;
         std::uint32_t run_line = kNoLine, fill = 0;
-        for (std::size_t i = chunk_first; i < chunk_last; ++i) {
+        for (std::size_t i = chunk_first[h]; i < chunk_last[h]; ++i) {
           if (line_of[i] != run_line) {
             if (run_line != kNoLine) fill_at[run_line] = fill;
             run_line = line_of[i];
@@ -837,18 +848,21 @@ std::size_t record_width(std::size_t values, bool enabled) {
   return 0;
 }
 
+/// Grows `records` to at least `size` entries (zero where it grows), never shrinking it: the
+/// sweeps of one step ask for other sizes (per particle and each pair once, or another count of
+/// shared fields), and a vector shrunk and grown again zero-fills what it regrows (about 0.13
+/// ms a sweep in the 3D case). The entries past `size` keep what they hold.
+void grow_records(ScratchArray<double>& records, std::size_t size) {
+  if (records.size() < size) records.resize(size);
+}
+
 /// records[i * width + c] = value c of particle i for every binned particle (v_i's
-/// components first, then the fields; zero past them), unless width is 0, and with `sums`
-/// the records of sums[i * sums_width, (i + 1) * sums_width) zeroed (sweep_pairs_once's j
-/// shares): the persistent particles [0, persistent) and the halos [persistent, binned) each
-/// split over the team as a static loop (called by every thread of a parallel region; returns
-/// after the team's barrier).
+/// components first, then the fields; zero past them): the persistent particles [0,
+/// persistent) and the halos [persistent, binned) each split over the team as a static loop
+/// (called by every thread of a parallel region; returns after the team's barrier).
 void build_records(double* records, std::size_t width, std::size_t persistent, std::size_t binned,
-                   std::span<const double* const> velocity, std::span<const double* const> fields,
-                   double* sums = nullptr, std::size_t sums_width = 0) {
+                   std::span<const double* const> velocity, std::span<const double* const> fields) {
   const auto write = [&](std::size_t i) {
-    if (sums != nullptr) std::fill_n(sums + i * sums_width, sums_width, 0.0);
-    if (width == 0) return;
     double* record = records + i * width;
     std::size_t c = 0;
     for (const double* component : velocity) record[c++] = component[i];
@@ -1174,7 +1188,7 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
   const std::size_t values = velocities + gathered_fields.size();
   const std::size_t width = record_width(values, scratch.gather_from_records);
   const std::size_t binned = grid.sorted().size();
-  if (width > 0) scratch.records.resize(binned * width);
+  grow_records(scratch.records, binned * width);
   const std::uint8_t* bodies = bodies_in_cell_order(grid, rigid_body, scratch);
   SweepFailure failure;
 #pragma omp parallel
@@ -1358,12 +1372,12 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
   const std::size_t values = velocities + gathered_fields.size();
   const std::size_t width = record_width(values, scratch.gather_from_records);
   const std::size_t binned = grid.sorted().size();
-  if (width > 0) scratch.records.resize(binned * width);
+  grow_records(scratch.records, binned * width);
   static_assert(kScatterShares.size() == kMaxSharedFields);
   if (shared_fields.size() > kMaxSharedFields)
     throw std::invalid_argument("sweep_pairs_once: more than kMaxSharedFields shared fields");
   const std::size_t share_width = (shared_fields.size() + 3) / 4 * 4;  // whole registers of four
-  if (!shared_fields.empty()) scratch.share_records.resize(binned * share_width);
+  grow_records(scratch.share_records, binned * share_width);           // zero where it grows, as the sweeps leave it
   if (!share_rows.empty() && share_rows.size() != shared_fields.size())
     throw std::invalid_argument("sweep_pairs_once: share_rows needs one entry per shared field");
   // Passive particles' shares are nobody's; share_rows_of[f]: the rows of field f that take them.
@@ -1416,10 +1430,9 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
   {
     const auto thread = static_cast<std::size_t>(omp_get_thread_num());
     SweepScratch::Arrays& a = scratch.per_thread[thread];
-    if (width > 0 || !shared_fields.empty())
+    if (width > 0)
       build_records(scratch.records.data(), width, std::min(particles.persistent_count(), binned), binned,
-                    std::span<const double* const>(v.data(), velocities), gathered_fields,
-                    shared_fields.empty() ? nullptr : scratch.share_records.data(), share_width);
+                    std::span<const double* const>(v.data(), velocities), gathered_fields);
     a.gathered.resize(std::max(a.gathered.size(), gathered_fields.size()));
     a.shares.resize(std::max(a.shares.size(), shared_fields.size()));
     a.at_i.resize(std::max(a.at_i.size(), gathered_fields.size()));
@@ -1516,13 +1529,22 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
 #pragma omp barrier
       }
     }
-    if (!shared_fields.empty()) {  // j's shares to their fields, after each particle's own sums
-#pragma omp for schedule(static)
-      for (std::size_t i = 0; i < most_share_rows; ++i) {
-        const double* record = scratch.share_records.data() + i * share_width;
-        for (std::size_t f = 0; f < shared_fields.size(); ++f)
-          if (i < share_rows_of[f]) shared_fields[f][i] += record[f];
-      }
+    if (!shared_fields.empty()) {
+      // j's shares to their fields, after each particle's own sums; every record zeroed for
+      // the next sweep (passive particles' too: they take shares that nobody adds). Split as
+      // build_records splits, whose rows each thread has in its cache.
+      const auto add_and_zero = [&](std::size_t i) {
+        double* record = scratch.share_records.data() + i * share_width;
+        if (i < most_share_rows)
+          for (std::size_t f = 0; f < shared_fields.size(); ++f)
+            if (i < share_rows_of[f]) shared_fields[f][i] += record[f];
+        std::fill_n(record, share_width, 0.0);
+      };
+      const std::size_t persistent = std::min(particles.persistent_count(), binned);
+#pragma omp for schedule(static) nowait
+      for (std::size_t i = 0; i < persistent; ++i) add_and_zero(i);
+#pragma omp for schedule(static) nowait
+      for (std::size_t i = persistent; i < binned; ++i) add_and_zero(i);
     }
   }
   failure.rethrow();

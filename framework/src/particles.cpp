@@ -72,22 +72,32 @@ void ParticleSet::order_keys(std::vector<double>& keys) const {
 }
 
 void ParticleSet::permute_persistent(const std::uint32_t* order, std::vector<double>& scratch) {
-  resize_halos(0);
   const std::size_t count = persistent_count();
   scratch.resize(count);
+  new_index_.resize(count);
   const auto n = static_cast<std::ptrdiff_t>(count);
+  const auto halos = static_cast<std::ptrdiff_t>(halo_count());
   double* staged = scratch.data();
+  std::uint32_t* new_index = new_index_.data();
+  std::size_t* source = halo_source_.data();
   // One region for all fields, one barrier per field: a field is copied back once every
   // thread has gathered from it. Both loops are static over the same range, so each thread
   // copies back the staged rows it gathered itself, and the next field's gather (into the
   // same rows) needs no barrier after the copy.
 #pragma omp parallel
-  for (auto& entry : fields_) {
-    double* values = entry.second.data();
+  {
+    for (auto& entry : fields_) {
+      double* values = entry.second.data();
 #pragma omp for schedule(static)
-    for (std::ptrdiff_t k = 0; k < n; ++k) staged[k] = values[order[k]];
+      for (std::ptrdiff_t k = 0; k < n; ++k) staged[k] = values[order[k]];
 #pragma omp for schedule(static) nowait
-    for (std::ptrdiff_t k = 0; k < n; ++k) values[k] = staged[k];
+      for (std::ptrdiff_t k = 0; k < n; ++k) values[k] = staged[k];
+    }
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t k = 0; k < n; ++k) new_index[order[k]] = static_cast<std::uint32_t>(k);
+#pragma omp for schedule(static) nowait
+    for (std::ptrdiff_t h = 0; h < halos; ++h)
+      if (source[h] != kRemoteSource) source[h] = new_index[source[h]];
   }
 }
 
@@ -146,7 +156,8 @@ void ParticleSet::assign_persistent_records(const std::vector<const std::vector<
 }
 
 std::size_t ParticleSet::memory_bytes() const {
-  std::size_t bytes = halo_source_.capacity() * sizeof(std::size_t) + kind_.capacity();
+  std::size_t bytes =
+      halo_source_.capacity() * sizeof(std::size_t) + kind_.capacity() + new_index_.capacity() * sizeof(std::uint32_t);
   for (const auto& entry : fields_) bytes += entry.second.capacity() * sizeof(double);
   return bytes;
 }

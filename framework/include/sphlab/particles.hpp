@@ -64,7 +64,9 @@ class ParticleSet {
   void resize_halos(std::size_t count);
 
   /// Reorders the persistent particles: new particle k is old particle order[k], in every
-  /// field. `order` must map each kind's range onto itself. Drops the halos.
+  /// field. `order` must map each kind's range onto itself. The halos stay, their sources
+  /// renumbered (so a halo provider refills rows already sized, with no zero-fill of every
+  /// field: about 1.7 ms per reordering in the 3D dam break's 23 544 ghosts).
   void permute_persistent(const std::uint32_t* order, std::vector<double>& scratch);
   /// Removes the persistent particles with remove[i] != 0 (i < persistent_count()), keeping
   /// the order of the others; drops the halos. Returns how many fluid particles went.
@@ -151,6 +153,7 @@ class ParticleSet {
   std::vector<std::uint8_t> kind_;
   std::vector<std::size_t> halo_source_;
   std::vector<double> remote_keys_;
+  std::vector<std::uint32_t> new_index_;  ///< permute_persistent's inverse of its order
 };
 
 }  // namespace sphlab
