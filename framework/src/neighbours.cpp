@@ -857,12 +857,20 @@ void grow_records(ScratchArray<double>& records, std::size_t size) {
 }
 
 /// records[i * width + c] = value c of particle i for every binned particle (v_i's
-/// components first, then the fields; zero past them): the persistent particles [0,
-/// persistent) and the halos [persistent, binned) each split over the team as a static loop
-/// (called by every thread of a parallel region; returns after the team's barrier).
+/// components first, then the fields; zero past them), unless width is 0, and with `sums`
+/// the records of sums[i * sums_width, (i + 1) * sums_width) zeroed (sweep_pairs_once's j
+/// shares; zeroed here, not by the sweep before, so that they are in cache when the sweep
+/// adds to them: zeroed after each sweep instead, the main job ran at 0.990 / 0.980 of the
+/// rate on 1 / 2 threads in alternated runs, 0.997 / 0.993 as here): the
+/// persistent particles [0, persistent) and the halos [persistent, binned) each split over
+/// the team as a static loop (called by every thread of a parallel region; returns after the
+/// team's barrier).
 void build_records(double* records, std::size_t width, std::size_t persistent, std::size_t binned,
-                   std::span<const double* const> velocity, std::span<const double* const> fields) {
+                   std::span<const double* const> velocity, std::span<const double* const> fields,
+                   double* sums = nullptr, std::size_t sums_width = 0) {
   const auto write = [&](std::size_t i) {
+    if (sums != nullptr) std::fill_n(sums + i * sums_width, sums_width, 0.0);
+    if (width == 0) return;
     double* record = records + i * width;
     std::size_t c = 0;
     for (const double* component : velocity) record[c++] = component[i];
@@ -1377,7 +1385,7 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
   if (shared_fields.size() > kMaxSharedFields)
     throw std::invalid_argument("sweep_pairs_once: more than kMaxSharedFields shared fields");
   const std::size_t share_width = (shared_fields.size() + 3) / 4 * 4;  // whole registers of four
-  grow_records(scratch.share_records, binned * share_width);           // zero where it grows, as the sweeps leave it
+  grow_records(scratch.share_records, binned * share_width);
   if (!share_rows.empty() && share_rows.size() != shared_fields.size())
     throw std::invalid_argument("sweep_pairs_once: share_rows needs one entry per shared field");
   // Passive particles' shares are nobody's; share_rows_of[f]: the rows of field f that take them.
@@ -1430,9 +1438,10 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
   {
     const auto thread = static_cast<std::size_t>(omp_get_thread_num());
     SweepScratch::Arrays& a = scratch.per_thread[thread];
-    if (width > 0)
+    if (width > 0 || !shared_fields.empty())
       build_records(scratch.records.data(), width, std::min(particles.persistent_count(), binned), binned,
-                    std::span<const double* const>(v.data(), velocities), gathered_fields);
+                    std::span<const double* const>(v.data(), velocities), gathered_fields,
+                    shared_fields.empty() ? nullptr : scratch.share_records.data(), share_width);
     a.gathered.resize(std::max(a.gathered.size(), gathered_fields.size()));
     a.shares.resize(std::max(a.shares.size(), shared_fields.size()));
     a.at_i.resize(std::max(a.at_i.size(), gathered_fields.size()));
@@ -1529,22 +1538,13 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
 #pragma omp barrier
       }
     }
-    if (!shared_fields.empty()) {
-      // j's shares to their fields, after each particle's own sums; every record zeroed for
-      // the next sweep (passive particles' too: they take shares that nobody adds). Split as
-      // build_records splits, whose rows each thread has in its cache.
-      const auto add_and_zero = [&](std::size_t i) {
-        double* record = scratch.share_records.data() + i * share_width;
-        if (i < most_share_rows)
-          for (std::size_t f = 0; f < shared_fields.size(); ++f)
-            if (i < share_rows_of[f]) shared_fields[f][i] += record[f];
-        std::fill_n(record, share_width, 0.0);
-      };
-      const std::size_t persistent = std::min(particles.persistent_count(), binned);
-#pragma omp for schedule(static) nowait
-      for (std::size_t i = 0; i < persistent; ++i) add_and_zero(i);
-#pragma omp for schedule(static) nowait
-      for (std::size_t i = persistent; i < binned; ++i) add_and_zero(i);
+    if (!shared_fields.empty()) {  // j's shares to their fields, after each particle's own sums
+#pragma omp for schedule(static)
+      for (std::size_t i = 0; i < most_share_rows; ++i) {
+        const double* record = scratch.share_records.data() + i * share_width;
+        for (std::size_t f = 0; f < shared_fields.size(); ++f)
+          if (i < share_rows_of[f]) shared_fields[f][i] += record[f];
+      }
     }
   }
   failure.rethrow();

@@ -271,15 +271,7 @@ void Simulation::refresh() {
     const double* mass = p.field("mass");
     const double* rho = p.field("rho");
     double* volume = p.field("volume");
-    const auto persistent = static_cast<std::ptrdiff_t>(p.persistent_count());
-    const auto n = static_cast<std::ptrdiff_t>(p.total_count());
-#pragma omp parallel  // split as the other loops over persistent particles, then the halos
-    {
-#pragma omp for schedule(static) nowait
-      for (std::ptrdiff_t i = 0; i < persistent; ++i) volume[i] = mass[i] / rho[i];
-#pragma omp for schedule(static) nowait
-      for (std::ptrdiff_t i = persistent; i < n; ++i) volume[i] = mass[i] / rho[i];
-    }
+    for_each_row_in_parallel(p, [&](std::size_t i) { volume[i] = mass[i] / rho[i]; });
   }
   phase_times_.eos += seconds_since(t);
   t = Clock::now();

@@ -47,9 +47,9 @@ class DeltaSph : public PairTerm {
     if (fourtakas_) {
       double* fluid = view.particles.field("fluid_role");
       const std::uint8_t* kind = view.particles.kind();
-      const auto n = static_cast<std::ptrdiff_t>(view.particles.total_count());
-#pragma omp parallel for schedule(static)
-      for (std::ptrdiff_t i = 0; i < n; ++i) fluid[i] = kind[i] == static_cast<std::uint8_t>(Kind::fluid) ? 1.0 : 0.0;
+      for_each_row_in_parallel(view.particles, [&](std::size_t i) {
+        fluid[i] = kind[i] == static_cast<std::uint8_t>(Kind::fluid) ? 1.0 : 0.0;
+      });
       fluid_ = fluid;
     }
     if (antuono_)

@@ -26,10 +26,9 @@ class SymmetricPressureGradient : public PairTerm {
     ParticleSet& particles = view.particles;
     const double* p = particles.field("p");
     const double* rho = particles.field("rho");
-    p_over_rho2_ = particles.field("p_over_rho2");
-    const auto n = static_cast<std::ptrdiff_t>(particles.total_count());
-#pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t i = 0; i < n; ++i) p_over_rho2_[i] = p[i] / (rho[i] * rho[i]);
+    double* p_over_rho2 = particles.field("p_over_rho2");
+    p_over_rho2_ = p_over_rho2;
+    for_each_row_in_parallel(particles, [&](std::size_t i) { p_over_rho2[i] = p[i] / (rho[i] * rho[i]); });
     mass_ = particles.field("mass");
     a_ = particles.vector_field(ParticleSet::acceleration_names());
     target_ = correction_.enabled ? particles.vector_field(ParticleSet::vector_component_names(kSum)) : a_;

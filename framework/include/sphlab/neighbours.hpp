@@ -283,7 +283,7 @@ struct SweepScratch {
   ScratchArray<double> records;
   /// sweep_pairs_once's sums of j's shares, one record of 4, 8, 12 or 16 doubles per particle
   /// (one or two cache lines per j instead of one per shared field), added to the fields
-  /// after the sweep. All zero between sweeps: the sweep that adds them zeroes them.
+  /// after the sweep.
   ScratchArray<double> share_records;
   /// The sweep's rigid-body labels in the cell order (when it has them).
   ScratchArray<std::uint8_t> bodies;

@@ -156,4 +156,23 @@ class ParticleSet {
   std::vector<std::uint32_t> new_index_;  ///< permute_persistent's inverse of its order
 };
 
+/// Calls row(i) for every particle i of `particles` in one parallel region (called outside
+/// one), the persistent particles and then the halos each split over the team as a static
+/// loop: the split of the engine's loops over particles, so that a thread reads the rows it
+/// wrote (a row another core wrote last costs a transfer between the cores' caches; in the
+/// 3D dam break the ghosts' fill ran 1.3x longer on 2 threads while the binning split
+/// otherwise). row must touch row i only.
+template <class Row>
+void for_each_row_in_parallel(const ParticleSet& particles, Row&& row) {
+  const auto persistent = static_cast<std::ptrdiff_t>(particles.persistent_count());
+  const auto total = static_cast<std::ptrdiff_t>(particles.total_count());
+#pragma omp parallel
+  {
+#pragma omp for schedule(static) nowait
+    for (std::ptrdiff_t i = 0; i < persistent; ++i) row(static_cast<std::size_t>(i));
+#pragma omp for schedule(static) nowait
+    for (std::ptrdiff_t i = persistent; i < total; ++i) row(static_cast<std::size_t>(i));
+  }
+}
+
 }  // namespace sphlab
