@@ -868,21 +868,30 @@ void grow_records(ScratchArray<double>& records, std::size_t size) {
 void build_records(double* records, std::size_t width, std::size_t persistent, std::size_t binned,
                    std::span<const double* const> velocity, std::span<const double* const> fields,
                    double* sums = nullptr, std::size_t sums_width = 0) {
-  const auto write = [&](std::size_t i) {
-    if (sums != nullptr) std::fill_n(sums + i * sums_width, sums_width, 0.0);
+  // Runs of kRun particles: the sums of a run zeroed in one call (one memset per particle was
+  // 1.2 % of the Taylor-Green delta+ run's time).
+  constexpr std::size_t kRun = 64;
+  const auto write_run = [&](std::size_t begin, std::size_t end) {
+    if (sums != nullptr) std::fill(sums + begin * sums_width, sums + end * sums_width, 0.0);
     if (width == 0) return;
-    double* record = records + i * width;
-    std::size_t c = 0;
-    for (const double* component : velocity) record[c++] = component[i];
-    for (const double* field : fields) record[c++] = field[i];
-    for (; c < width; ++c) record[c] = 0;
+    for (std::size_t i = begin; i < end; ++i) {
+      double* record = records + i * width;
+      std::size_t c = 0;
+      for (const double* component : velocity) record[c++] = component[i];
+      for (const double* field : fields) record[c++] = field[i];
+      for (; c < width; ++c) record[c] = 0;
+    }
   };
-  // Split as the other loops over the persistent particles split, so that each thread's rows
-  // stay in its cache (with the halos in one loop, a third of the 3D case's rows moved).
+  // Split as the other loops over the persistent particles split (to a run), so that each
+  // thread's rows stay in its cache (with the halos in one loop, a third of the 3D case's rows
+  // moved).
+  const std::size_t halos = binned - persistent;
 #pragma omp for schedule(static) nowait
-  for (std::size_t i = 0; i < persistent; ++i) write(i);
+  for (std::size_t r = 0; r < (persistent + kRun - 1) / kRun; ++r)
+    write_run(r * kRun, std::min(persistent, (r + 1) * kRun));
 #pragma omp for schedule(static)
-  for (std::size_t i = persistent; i < binned; ++i) write(i);
+  for (std::size_t r = 0; r < (halos + kRun - 1) / kRun; ++r)
+    write_run(persistent + r * kRun, persistent + std::min(halos, (r + 1) * kRun));
 }
 
 #if defined(SPHLAB_HAVE_AVX2)
