@@ -563,49 +563,63 @@ TEST_CASE("the grid's parallel counting sort gives the serial order on any threa
 
 TEST_CASE("the grid's sort equals a stable sort by cell and order key in a grid of mostly empty lines", "[threads]") {
   // Water in the bottom corner of a tall tank (most lines of cells empty, so a thread's share
-  // of the particles covers few lines), some particles clamped, and keys with ties.
-  for (const int dimension : {2, 3}) {
-    const std::size_t count = dimension == 2 ? 3000 : 4000;
-    auto points = random_points(count, dimension, -0.05, 0.3, 29);
-    for (std::size_t i = 0; i < count; i += 7) points[i][1] = 0.01;  // crowded bottom line
-    const auto p = make_particles(dimension, points);
-    std::vector<double> keys(count);
-    for (std::size_t i = 0; i < count; ++i) keys[i] = static_cast<double>((i * 7919) % 1000);
-    const double radius = dimension == 2 ? 0.02 : 0.06;
-    const int threads = omp_get_max_threads();
-    for (const double* order_keys : {static_cast<const double*>(nullptr), static_cast<const double*>(keys.data())}) {
-      CellGrid grid;
-      grid.configure(dimension, {0, 0, 0}, {1, 2, 1}, radius);
-      std::vector<std::uint32_t> expected(count);
-      for (std::uint32_t i = 0; i < count; ++i) expected[i] = i;
-      auto cell = [&](std::uint32_t i) {
-        std::size_t c = 0;
-        for (int d = dimension - 1; d >= 0; --d) c = c * grid.cells(d) + grid.cell_coordinate(d, points[i][d]);
-        return c;
-      };
-      std::stable_sort(expected.begin(), expected.end(), [&](std::uint32_t a, std::uint32_t b) {
-        if (cell(a) != cell(b)) return cell(a) < cell(b);
-        return order_keys != nullptr && order_keys[a] < order_keys[b];
-      });
-      for (int t : {1, 2, 3, 4}) {
-        omp_set_num_threads(t);
-        grid.build(p, p.total_count(), order_keys);
-        CHECK(grid.sorted() == expected);
-        const auto& start = grid.cell_start();
-        REQUIRE(start.back() == count);
-        std::size_t wrong_starts = 0, wrong_ranks = 0;
-        for (std::size_t k = 0; k < count; ++k) {
-          const std::size_t c = cell(expected[k]);
-          wrong_starts += !(start[c] <= k && k < start[c + 1]);
-          wrong_ranks += grid.rank_of(expected[k]) != k;
+  // of the particles covers few lines), some particles clamped, and keys with ties. The
+  // threads cut the persistent particles and the halos each into chunks: all persistent, a
+  // third of them halos, all halos, and a binned prefix shorter than the persistent range.
+  struct Layout {
+    double persistent_fraction, binned_fraction;
+  };
+  for (const int dimension : {2, 3})
+    for (const Layout layout : {Layout{1, 1}, Layout{2.0 / 3, 1}, Layout{0, 1}, Layout{2.0 / 3, 0.5}}) {
+      const std::size_t all = dimension == 2 ? 3000 : 4000;
+      const auto persistent = static_cast<std::size_t>(layout.persistent_fraction * static_cast<double>(all));
+      const auto count = static_cast<std::size_t>(layout.binned_fraction * static_cast<double>(all));
+      INFO("dimension " << dimension << ", " << persistent << " persistent of " << all << ", " << count << " binned");
+      auto points = random_points(all, dimension, -0.05, 0.3, 29);
+      for (std::size_t i = 0; i < all; i += 7) points[i][1] = 0.01;  // crowded bottom line
+      ParticleSet p(dimension);
+      for (int d = 0; d < dimension; ++d) p.add_field(ParticleSet::position_names()[d]);
+      p.resize_persistent(persistent, 0);
+      p.resize_halos(all - persistent);
+      for (std::size_t i = 0; i < all; ++i)
+        for (int d = 0; d < dimension; ++d) p.field(ParticleSet::position_names()[d])[i] = points[i][d];
+      std::vector<double> keys(all);
+      for (std::size_t i = 0; i < all; ++i) keys[i] = static_cast<double>((i * 7919) % 1000);
+      const double radius = dimension == 2 ? 0.02 : 0.06;
+      const int threads = omp_get_max_threads();
+      for (const double* order_keys : {static_cast<const double*>(nullptr), static_cast<const double*>(keys.data())}) {
+        CellGrid grid;
+        grid.configure(dimension, {0, 0, 0}, {1, 2, 1}, radius);
+        std::vector<std::uint32_t> expected(count);
+        for (std::uint32_t i = 0; i < count; ++i) expected[i] = i;
+        auto cell = [&](std::uint32_t i) {
+          std::size_t c = 0;
+          for (int d = dimension - 1; d >= 0; --d) c = c * grid.cells(d) + grid.cell_coordinate(d, points[i][d]);
+          return c;
+        };
+        std::stable_sort(expected.begin(), expected.end(), [&](std::uint32_t a, std::uint32_t b) {
+          if (cell(a) != cell(b)) return cell(a) < cell(b);
+          return order_keys != nullptr && order_keys[a] < order_keys[b];
+        });
+        for (int t : {1, 2, 3, 4}) {
+          omp_set_num_threads(t);
+          grid.build(p, count, order_keys);
+          CHECK(grid.sorted() == expected);
+          const auto& start = grid.cell_start();
+          REQUIRE(start.back() == count);
+          std::size_t wrong_starts = 0, wrong_ranks = 0;
+          for (std::size_t k = 0; k < count; ++k) {
+            const std::size_t c = cell(expected[k]);
+            wrong_starts += !(start[c] <= k && k < start[c + 1]);
+            wrong_ranks += grid.rank_of(expected[k]) != k;
+          }
+          for (std::size_t c = 0; c + 1 < start.size(); ++c) wrong_starts += start[c] > start[c + 1];
+          CHECK(wrong_starts == 0);
+          CHECK(wrong_ranks == 0);
         }
-        for (std::size_t c = 0; c + 1 < start.size(); ++c) wrong_starts += start[c] > start[c + 1];
-        CHECK(wrong_starts == 0);
-        CHECK(wrong_ranks == 0);
+        omp_set_num_threads(threads);
       }
-      omp_set_num_threads(threads);
     }
-  }
 }
 
 namespace {

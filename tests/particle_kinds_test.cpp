@@ -83,8 +83,7 @@ TEST_CASE("reordering keeps the halos with their values and renumbers their sour
     CHECK(x[5 + h] == x[p.halo_source()[h]]);  // still a copy of its (moved) source
   }
   CHECK(x[7] == 70.0);
-  CHECK(p.kind()[5] == 0);
-  CHECK(p.kind()[6] == 0);
+  CHECK(p.kind()[7] == static_cast<std::uint8_t>(Kind::wall));  // the roles stay too
 }
 
 TEST_CASE("vector and matrix fields are component fields that reordering, removal and halos carry") {

@@ -77,13 +77,13 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
   // particles and the lines of cells (the rows along x), not with the cells (in a tank, most
   // of them hold air): per cell it writes only the cell's start. Pass 1 sorts by line: the
   // persistent particles and the halos are each cut into one chunk per thread (thread t takes
-  // chunks t and T + t: the rows the other loops over persistent particles and halos give it,
-  // so that it reads what it wrote, and a halo provider's fill does not write rows another
-  // core last read), chunk c counts its lines into line_counts_[c]; then every thread scans
-  // all (line, chunk) counts itself (2 lines x threads additions: cheap while lines x
-  // threads^2 is far below the particles; no barrier between the scan and the fill) for the
-  // start of each line and its own chunks' fill positions in each line (line by line, chunks
-  // in order), and fills. Pass 2 sorts each line by the cell along x, then by order key within a cell, each
+  // chunks t and T + t: about the rows the static loops over persistent particles and halos
+  // give it, so that it reads what it wrote and a halo provider's next fill writes few rows
+  // another core last read), chunk c counts its lines into line_counts_[c]; then every thread
+  // scans all (line, chunk) counts itself (2 T additions per line: cheap while 2 lines T^2 is
+  // far below the particles; no barrier between the scan and the fill) for the start of each
+  // line and its own chunks' fill positions in each line (line by line, chunks in order), and
+  // fills. Pass 2 sorts each line by the cell along x, then by order key within a cell, each
   // thread the lines of its share of the particles, and writes their ranks and cell-ordered
   // positions. The order is the serial stable sort's on any thread count; two barriers.
   // The per-chunk counters: each chunk's on whole cache lines of its own (the arrays start
@@ -94,8 +94,8 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
   const std::size_t x_stride = (std::size_t{nx} + kPerLine - 1) / kPerLine * kPerLine;
   resize_with_slack(line_counts_, 2 * max_threads * line_stride);
   resize_with_slack(line_fill_, 2 * max_threads * line_stride);
-  const std::size_t persistent = std::min(particles.persistent_count(), count);
   resize_with_slack(x_counts_, max_threads * x_stride);
+  const std::size_t persistent = std::min(particles.persistent_count(), count);
 #pragma omp parallel
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
@@ -859,9 +859,8 @@ void grow_records(ScratchArray<double>& records, std::size_t size) {
 /// records[i * width + c] = value c of particle i for every binned particle (v_i's
 /// components first, then the fields; zero past them), unless width is 0, and with `sums`
 /// the records of sums[i * sums_width, (i + 1) * sums_width) zeroed (sweep_pairs_once's j
-/// shares; zeroed here, not by the sweep before, so that they are in cache when the sweep
-/// adds to them: zeroed after each sweep instead, the main job ran at 0.990 / 0.980 of the
-/// rate on 1 / 2 threads in alternated runs, 0.997 / 0.993 as here): the
+/// shares; zeroed here, not after the sweep before, so that they are in cache when the sweep
+/// adds to them: docs/benchmarks.md, "Threads that read what they wrote"): the
 /// persistent particles [0, persistent) and the halos [persistent, binned) each split over
 /// the team as a static loop (called by every thread of a parallel region; returns after the
 /// team's barrier).

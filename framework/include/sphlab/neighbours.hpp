@@ -101,7 +101,7 @@ class CellGrid {
   std::vector<std::uint32_t> rank_;
   std::vector<std::uint32_t> by_line_;     ///< build(): the particles sorted by line only
   std::vector<std::uint32_t> line_start_;  ///< build(): start of each line of cells along x in sorted_
-  // build()'s per-thread counters, each thread's on cache lines of its own (no false sharing).
+  // build()'s per-chunk and per-thread counters, each on cache lines of its own (no false sharing).
   std::vector<std::uint32_t, CacheLineAllocator<std::uint32_t>> line_counts_;  ///< per chunk of particles, per line
   std::vector<std::uint32_t, CacheLineAllocator<std::uint32_t>> line_fill_;    ///< per chunk, where it fills each line
   std::vector<std::uint32_t, CacheLineAllocator<std::uint32_t>> x_counts_;     ///< per thread, per cell of one line

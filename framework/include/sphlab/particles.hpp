@@ -65,8 +65,9 @@ class ParticleSet {
 
   /// Reorders the persistent particles: new particle k is old particle order[k], in every
   /// field. `order` must map each kind's range onto itself. The halos stay, their sources
-  /// renumbered (so a halo provider refills rows already sized, with no zero-fill of every
-  /// field: about 1.7 ms per reordering in the 3D dam break's 23 544 ghosts).
+  /// renumbered, so that the providers refill rows already sized instead of zero-filling every
+  /// field of them again; their values are those of before until the next refresh rebuilds
+  /// them.
   void permute_persistent(const std::uint32_t* order, std::vector<double>& scratch);
   /// Removes the persistent particles with remove[i] != 0 (i < persistent_count()), keeping
   /// the order of the others; drops the halos. Returns how many fluid particles went.
@@ -156,12 +157,11 @@ class ParticleSet {
   std::vector<std::uint32_t> new_index_;  ///< permute_persistent's inverse of its order
 };
 
-/// Calls row(i) for every particle i of `particles` in one parallel region (called outside
-/// one), the persistent particles and then the halos each split over the team as a static
-/// loop: the split of the engine's loops over particles, so that a thread reads the rows it
-/// wrote (a row another core wrote last costs a transfer between the cores' caches; in the
-/// 3D dam break the ghosts' fill ran 1.3x longer on 2 threads while the binning split
-/// otherwise). row must touch row i only.
+/// Calls row(i) for every particle i of `particles` in a parallel region of its own, the
+/// persistent particles and then the halos each split over the team as a static loop: the
+/// split of the engine's loops over particles, so that a thread reads the rows it wrote (a row
+/// another core wrote last costs a transfer between the cores' caches). Not from inside a
+/// parallel region (every thread would run every row). row must touch row i only.
 template <class Row>
 void for_each_row_in_parallel(const ParticleSet& particles, Row&& row) {
   const auto persistent = static_cast<std::ptrdiff_t>(particles.persistent_count());
