@@ -850,8 +850,8 @@ std::size_t record_width(std::size_t values, bool enabled) {
 
 /// Grows `records` to at least `size` entries (zero where it grows), never shrinking it: the
 /// sweeps of one step ask for other sizes (per particle and each pair once, or another count of
-/// shared fields), and a vector shrunk and grown again zero-fills what it regrows (about 0.13
-/// ms a sweep in the 3D case). The entries past `size` keep what they hold.
+/// shared fields), and a vector shrunk and grown again zero-fills what it regrows. The
+/// entries past `size` keep what they hold.
 void grow_records(ScratchArray<double>& records, std::size_t size) {
   if (records.size() < size) records.resize(size);
 }
