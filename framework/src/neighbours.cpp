@@ -50,6 +50,14 @@ void CellGrid::configure(int dimension, const std::array<double, 3>& lo, const s
 
 namespace {
 
+/// Thread t's share of n items (blocks, particles) in an OpenMP static schedule of T threads (the first n % T
+/// threads take one more), as [first, last) packed first | last << 32.
+std::uint64_t static_share(std::size_t n, std::size_t T, std::size_t t) {
+  const std::size_t q = n / T, r = n % T;
+  const std::size_t first = t * q + std::min(t, r), last = first + q + (t < r ? 1 : 0);
+  return static_cast<std::uint64_t>(first) | static_cast<std::uint64_t>(last) << 32;
+}
+
 /// Resizes with a sixteenth of slack when it must grow (the binned count varies with the
 /// ghosts), instead of the library's doubling.
 template <class T, class Allocator>
@@ -77,9 +85,9 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
   // particles and the lines of cells (the rows along x), not with the cells (in a tank, most
   // of them hold air): per cell it writes only the cell's start. Pass 1 sorts by line: the
   // persistent particles and the halos are each cut into one chunk per thread (thread t takes
-  // chunks t and T + t: about the rows the static loops over persistent particles and halos
-  // give it, so that it reads what it wrote and a halo provider's next fill writes few rows
-  // another core last read), chunk c counts its lines into line_counts_[c]; then every thread
+  // chunks t and T + t: the rows the static loops over persistent particles and halos give it,
+  // static_share, so that it reads what it wrote and a halo provider's next fill writes few
+  // rows another core last read), chunk c counts its lines into line_counts_[c]; then every thread
   // scans all (line, chunk) counts itself (2 T additions per line: cheap while 2 lines T^2 is
   // far below the particles; no barrier between the scan and the fill) for the start of each
   // line and its own chunks' fill positions in each line (line by line, chunks in order), and
@@ -102,8 +110,9 @@ void CellGrid::build(const ParticleSet& particles, std::size_t count, const doub
     const auto T = static_cast<std::size_t>(omp_get_num_threads());
     const std::size_t halos = count - persistent;
     const std::size_t chunks[2] = {t, T + t};
-    const std::size_t chunk_first[2] = {persistent * t / T, persistent + halos * t / T};
-    const std::size_t chunk_last[2] = {persistent * (t + 1) / T, persistent + halos * (t + 1) / T};
+    const std::uint64_t own = static_share(persistent, T, t), halo_share = static_share(halos, T, t);
+    const std::size_t chunk_first[2] = {own & 0xFFFFFFFFu, persistent + (halo_share & 0xFFFFFFFFu)};
+    const std::size_t chunk_last[2] = {own >> 32, persistent + (halo_share >> 32)};
     // Local pointers: the uint32 stores below could otherwise alias every member. (Those
     // that share memory, counts and all_counts, line_of and rank, live in disjoint scopes.)
     std::uint32_t* __restrict cell_of = cell_of_.data();
@@ -1150,14 +1159,6 @@ bool take_block(SweepScratch::BlockRange& range, bool front, std::uint32_t& bloc
       return true;
     }
   }
-}
-
-/// Thread t's share of n blocks in an OpenMP static schedule of T threads (the first n % T
-/// threads take one more), as [first, last) packed first | last << 32.
-std::uint64_t static_share(std::size_t n, std::size_t T, std::size_t t) {
-  const std::size_t q = n / T, r = n % T;
-  const std::size_t first = t * q + std::min(t, r), last = first + q + (t < r ? 1 : 0);
-  return static_cast<std::uint64_t>(first) | static_cast<std::uint64_t>(last) << 32;
 }
 
 }  // namespace
