@@ -229,6 +229,38 @@ TEST_CASE("escaped particles in every thread's share are all removed", "[threads
   }
 }
 
+TEST_CASE("a particle leaving at a reordering step is recorded with the neighbours around it") {
+  json scene = test::small_scene();
+  scene["domain"]["max"] = {1.0, 0.21};  // the open top just above the block's top row (y = 0.19)
+  scene["run"]["monitor"] = {{"action", "record"}};
+  auto s = test::make_simulation(scene);
+  ParticleSet& p = s->particles();
+  for (std::size_t k = 0; k + 1 < kReorderEvery; ++k) s->advance();
+  // The top row's particle nearest x = 0.1 (away from the side walls' ghosts) leaves through
+  // the top in the next step, the one that reorders the particles first.
+  const double *x = p.field("x"), *y = p.field("y");
+  std::size_t leaving = 0;
+  for (std::size_t i = 0; i < p.fluid_count(); ++i)
+    if (y[i] > 0.18 && std::abs(x[i] - 0.1) < std::abs(x[leaving] - 0.1)) leaving = i;
+  p.field("y")[leaving] = 0.2099;
+  p.field("vy")[leaving] = 10.0;
+  s->refresh();
+  s->advance();
+  REQUIRE(s->steps() % kReorderEvery == 0);
+  REQUIRE(s->escaped_count() == 1);
+  const json breaches = s->stability_record()["breaches"];
+  REQUIRE(breaches.size() == 1);
+  CHECK(breaches[0]["criterion"] == "left_domain");
+  // Its neighbours where it left, counted over the particles that stay (none moved since).
+  const auto at = breaches[0]["position"].get<std::array<double, 3>>();
+  const double R = s->context().support_radius;
+  std::size_t expected = 0;
+  for (std::size_t j = 0; j < p.total_count(); ++j)
+    expected += std::hypot(p.field("x")[j] - at[0], p.field("y")[j] - at[1]) < R;
+  REQUIRE(expected >= 3);
+  CHECK(breaches[0]["neighbours"].get<std::size_t>() == expected);
+}
+
 TEST_CASE("known defect: inviscid ghost walls let the fluid through the bottom, and the message says which wall") {
   json scene = test::small_scene();
   scene["models"]["viscosity"] = json::array();  // the default scheme: no viscosity, ghost walls

@@ -45,13 +45,15 @@ void Simulation::record_breach(const std::string& criterion, std::size_t i, cons
   if (i < p.persistent_count()) {  // a run can lose every fluid particle
     b.particle = static_cast<std::size_t>(p.field("id")[i]);
     b.position = {x[0][i], x[1][i], D == 3 ? x[2][i] : 0.0};
-    b.neighbours = neighbour_count(i);
+    b.neighbours = neighbour_count_of_any_rows(i);  // remove_escaped() records before the refresh
   }
   m.breaches.push_back(b);
   spdlog::warn("stability: {} at t = {:.5f} s (step {}), particle {} at ({:.4g}, {:.4g}{}), {} neighbours: {}",
                criterion, time_, steps_, b.particle, b.position[0], b.position[1],
                D == 3 ? fmt::format(", {:.4g}", b.position[2]) : "", b.neighbours, detail);
 }
+
+json Simulation::stability_record() const { return monitor_->to_json(); }
 
 void Simulation::check_stability() {
   const ParticleSet& p = particles_;

@@ -128,7 +128,8 @@ class Simulation : private Stepper {
   /// an active `source` only the neighbours it passes are seen, else those of the kinds the
   /// terms read (PairTerm::reads_from).
   void sweep_kind(Kind kind, const std::vector<PairTerm*>& terms, SourceFilter source);
-  /// Number of particles within the support radius of fluid particle i (cold path).
+  /// Number of particles within the support radius of fluid particle i, from the grid: on
+  /// the refreshed state only (cold path).
   std::size_t neighbour_count(std::size_t i) const;
   /// Which face of the domain fluid particle i is beyond, in words (wall or open face).
   std::string crossed_face(std::size_t i) const;
@@ -180,6 +181,9 @@ class Simulation : private Stepper {
   /// Fluid particles removed after leaving the domain, per step with removals, and in all.
   const std::vector<EscapeRecord>& escapes() const { return escapes_; }
   std::size_t escaped_count() const { return escaped_total_; }
+  /// The stability monitor's thresholds and the breaches recorded so far, as in
+  /// run_summary.json's stability section.
+  json stability_record() const;
   double time() const { return time_; }
   /// Steps taken so far (restored with a checkpoint).
   std::size_t steps() const override { return steps_; }
@@ -215,6 +219,12 @@ class Simulation : private Stepper {
   /// open face or a ghost/force wall, or past the first wall-particle layer; counts them and
   /// records the monitor's left_domain breach at the first.
   void remove_escaped();
+  /// neighbour_count() searched over every row instead of the grid, so that it holds between
+  /// a step and its refresh (after a reordering, a migration), the halos being those of the
+  /// last refresh; once per recorded breach.
+  std::size_t neighbour_count_of_any_rows(std::size_t i) const;
+  /// Whether rows i and j lie closer than the support radius.
+  bool within_support(std::size_t i, std::size_t j) const;
   void record_breach(const std::string& criterion, std::size_t i, const std::string& detail);
   /// Over several ranks: records here every breach criterion another rank recorded, so that
   /// every rank takes the same decision.
