@@ -642,22 +642,28 @@ void Simulation::update_trackers() {
 std::size_t Simulation::neighbour_count(std::size_t i) const {
   const auto x = particles_.vector_field(ParticleSet::position_names());
   const double point[3] = {x[0][i], x[1][i], particles_.dimension() == 3 ? x[2][i] : 0.0};
+  const auto within = within_support(i);
   std::size_t count = 0;
-  grid_.for_each_candidate(point, [&](std::uint32_t j) { count += j != i && within_support(i, j); });
+  grid_.for_each_candidate(point, [&](std::uint32_t j) { count += j != i && within(j); });
   return count;
 }
 
 std::size_t Simulation::neighbour_count_of_any_rows(std::size_t i) const {
+  const auto within = within_support(i);
   std::size_t count = 0;
-  for (std::size_t j = 0; j < particles_.total_count(); ++j) count += j != i && within_support(i, j);
+  for (std::size_t j = 0; j < particles_.total_count(); ++j) count += j != i && within(j);
   return count;
 }
 
-bool Simulation::within_support(std::size_t i, std::size_t j) const {
+std::function<bool(std::size_t)> Simulation::within_support(std::size_t i) const {
   const auto x = particles_.vector_field(ParticleSet::position_names());
-  double r2 = 0;
-  for (int d = 0; d < particles_.dimension(); ++d) r2 += (x[d][i] - x[d][j]) * (x[d][i] - x[d][j]);
-  return r2 < scene_.context.support_radius * scene_.context.support_radius;
+  const int D = particles_.dimension();
+  const double radius_sq = scene_.context.support_radius * scene_.context.support_radius;
+  return [x, D, radius_sq, i](std::size_t j) {
+    double r2 = 0;
+    for (int d = 0; d < D; ++d) r2 += (x[d][i] - x[d][j]) * (x[d][i] - x[d][j]);
+    return r2 < radius_sq;
+  };
 }
 
 void Simulation::reorder_particles() {

@@ -10,6 +10,7 @@
 // and, when due, observed.
 #include <atomic>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -223,8 +224,8 @@ class Simulation : private Stepper {
   /// a step and its refresh (after a reordering, a migration), the halos being those of the
   /// last refresh; once per recorded breach.
   std::size_t neighbour_count_of_any_rows(std::size_t i) const;
-  /// Whether rows i and j lie closer than the support radius.
-  bool within_support(std::size_t i, std::size_t j) const;
+  /// Whether row j lies closer than the support radius to row i (the rows' positions now).
+  std::function<bool(std::size_t)> within_support(std::size_t i) const;
   void record_breach(const std::string& criterion, std::size_t i, const std::string& detail);
   /// Over several ranks: records here every breach criterion another rank recorded, so that
   /// every rank takes the same decision.
