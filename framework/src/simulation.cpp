@@ -283,11 +283,6 @@ void Simulation::refresh() {
   phase_times_.eos += seconds_since(t);
   t = Clock::now();
   p.order_keys(order_keys_);  // the neighbour order of one process on any rank count
-  if (periodic_images_ != nullptr) {      // images after the cell's other particles: more pairs across once
-    constexpr double kAfterAll = 0x1p42;  // above every key (ids below 2^30), exact in a double
-    for (std::size_t h = 0; h < image_sources_.size(); ++h)
-      if (image_sources_[h] != PeriodicHalo::kNotMoved) order_keys_[p.persistent_count() + h] += kAfterAll;
-  }
   grid_.build(p, p.total_count(), order_keys_.data());
   phase_times_.binning += seconds_since(t);
   state_changed_ = false;
