@@ -243,11 +243,8 @@ TEST_CASE("each pair once is bit-identical on 1 and 2 threads", "[threads]") {
   json walls = shipped_scene("dam_break_paper_800_alpha0.06.json");  // DBC: walls are rows for continuity only
   walls["models"]["boundary"] = "dynamic_particles";
   walls["models"]["density_diffusion"] = json::array({"delta_sph"});
-  json periodic = shipped_scene("taylor_green_delta_plus.json");  // pairs across the periodic faces once
-  periodic["fluid"][0]["spacing"] = 0.04;
-  for (const json& raw :
-       {shipped_scene("dam_break_paper_800_alpha0.06.json"), walls, delta_plus_scene("delta_plus"), periodic}) {
-    INFO(raw["name"] << ", " << raw["models"]["boundary"] << ", " << raw["models"].value("corrections", json::array()));
+  for (const json& raw : {shipped_scene("dam_break_paper_800_alpha0.06.json"), walls, delta_plus_scene("delta_plus")}) {
+    INFO(raw["models"]["boundary"] << ", " << raw["models"].value("corrections", json::array()));
     std::vector<std::vector<double>> fields[2];
     for (int threads = 1; threads <= 2; ++threads) {
       const test::ScopedThreads team(threads);

@@ -1,15 +1,9 @@
 // Periodic axes (domain.periodic): wrapping, images, and two analytical flows that need them,
-// Taylor-Green (doubly periodic) and start-up Poiseuille (periodic along x, walls in y); the
-// each-pair-once sweep across the periodic faces.
-#include <algorithm>
+// Taylor-Green (doubly periodic) and start-up Poiseuille (periodic along x, walls in y).
 #include <catch2/catch.hpp>
 #include <cmath>
-#include <map>
-#include <random>
-#include <set>
 
 #include "helpers.hpp"
-#include "sphlab/neighbours.hpp"
 
 using namespace sphlab;
 
@@ -101,95 +95,4 @@ TEST_CASE("start-up Poiseuille flow follows the series solution of Morris et al.
   centre /= static_cast<double>(count);
   // The rows sit dx/2 off the centre, where u is lower by F dx^2 / (8 nu) (1.6e-8 m/s).
   CHECK(centre == Approx(exact - F * 2.5e-5 * 2.5e-5 / (8 * nu)).epsilon(0.005));
-}
-
-TEST_CASE("each pair once sweeps a pair across the periodic faces once, and the share at an image reaches its source",
-          "[threads]") {
-  for (const int D : {2, 3}) {
-    INFO(D << "D");
-    // 20 x 20 or 8 x 8 x 8 particles, periodic along every axis, no walls: every halo is an image.
-    json scene = periodic_box({0, 0});
-    const double L = D == 2 ? 0.4 : 0.16;
-    if (D == 3) {
-      scene["dimension"] = 3;
-      scene["domain"] = {
-          {"min", {0, 0, 0}}, {"max", {L, L, L}}, {"walls", json::array()}, {"periodic", {"x", "y", "z"}}};
-      scene["fluid"][0] = {{"min", {0, 0, 0}}, {"max", {L, L, L}}, {"spacing", 0.02}, {"velocity", {0, 0, 0}}};
-      scene["material"]["gravity"] = {0, 0, 0};
-    }
-    auto s = test::make_simulation(scene);
-    ParticleSet& p = s->particles();
-    const std::size_t n = p.persistent_count();
-    const double R = s->context().support_radius;
-    std::mt19937 random(3);
-    std::uniform_real_distribution<double> jitter(-0.004, 0.004);
-    for (int d = 0; d < D; ++d) {
-      double* x = p.field(ParticleSet::position_names()[d]);
-      for (std::size_t i = 0; i < n; ++i) x[i] = std::clamp(x[i] + jitter(random), 0.0, L - 1e-9);
-    }
-    s->refresh();
-    // The pairs by the nearest image of each other particle (the period is above 2 R).
-    std::set<std::pair<std::size_t, std::size_t>> expected;
-    std::vector<double> expected_neighbours(n, 0.0);
-    const auto x = p.vector_field(ParticleSet::position_names());
-    for (std::size_t a = 0; a < n; ++a)
-      for (std::size_t b = a + 1; b < n; ++b) {
-        double r2 = 0;
-        for (int d = 0; d < D; ++d) {
-          const double gap = std::abs(x[d][a] - x[d][b]);
-          r2 += std::min(gap, L - gap) * std::min(gap, L - gap);
-        }
-        if (r2 >= R * R) continue;
-        expected.insert({a, b});
-        ++expected_neighbours[a], ++expected_neighbours[b];
-      }
-    const std::optional<PeriodicImages> found = s->periodic_images();
-    REQUIRE(found.has_value());
-    const PeriodicImages& images = *found;
-    REQUIRE(images.source.size() == p.halo_count());
-    REQUIRE(p.halo_count() > n / 4);
-    const auto particle_of = [&](std::uint32_t j) {
-      return j < n ? std::size_t{j} : std::size_t{images.source[j - n]};
-    };
-    if (!p.has_field("count")) p.add_field("count");
-    for (const int threads : {1, 2, 3}) {
-      INFO(threads << " threads");
-      const test::ScopedThreads team(threads);
-      double* count = p.field("count");
-      std::fill_n(count, p.total_count(), 0.0);
-      std::map<std::pair<std::size_t, std::size_t>, int> swept, image_rows;
-      SweepScratch scratch;
-      double* const shared[] = {count};
-      sweep_pairs_once(
-          s->grid(), p, R, n, s->kernel(), false, scratch,
-          [&](const PairOnceBlock& block) {
-            double* share = block.shares_of(count);
-            for (std::size_t b = 0; b < block.count; ++b)
-              for (std::uint32_t k = block.begin(b); k < block.end(b); ++k) {
-                if (block.owns_row(b)) ++count[block.particles[b]];
-                ++share[k];
-                const std::size_t i = particle_of(block.particles[b]), j = particle_of(block.j[k]);
-#pragma omp critical(periodic_pairs)
-                {
-                  ++swept[{std::min(i, j), std::max(i, j)}];
-                  image_rows[{std::min(i, j), std::max(i, j)}] += block.particles[b] >= n;
-                }
-              }
-          },
-          {}, shared, {}, nullptr, {}, &images);
-      // A pair is swept twice only as two copies whose rows are both images (no share at an
-      // image then).
-      std::size_t twice_with_a_persistent_row = 0, unexpected = 0;
-      for (const auto& [pair, times] : swept) {
-        twice_with_a_persistent_row += times == 2 && image_rows[pair] != 2;
-        unexpected += expected.count(pair) == 0 || times > 2;
-      }
-      CHECK(swept.size() == expected.size());
-      CHECK(twice_with_a_persistent_row == 0);
-      CHECK(unexpected == 0);
-      std::size_t wrong_counts = 0;
-      for (std::size_t a = 0; a < n; ++a) wrong_counts += count[a] != expected_neighbours[a];
-      CHECK(wrong_counts == 0);
-    }
-  }
 }

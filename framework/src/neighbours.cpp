@@ -689,46 +689,14 @@ std::size_t gather_block(const CellGrid& grid, const std::array<const double*, 3
   return n;
 }
 
-/// Of the pairs [from, n) of `a`, row particle i's, those across a periodic face that the
-/// sweep evaluates from their other copy (PeriodicImages) dropped: i is an image or has
-/// images. A copy's row is whichever of its two particles comes first in the cell order.
-/// Returns the new pair count.
-template <int D>
-std::size_t drop_pairs_swept_as_other_copy(const CellGrid& grid, SweepScratch::Arrays& a, std::size_t from,
-                                           std::size_t n, std::uint32_t i, const PeriodicImages& images) {
-  const std::uint32_t first_halo = static_cast<std::uint32_t>(images.first_halo);
-  const auto before = [&](std::uint32_t x, std::uint32_t y) { return grid.rank_of(x) < grid.rank_of(y); };
-  std::size_t kept = from;
-  for (std::size_t k = from; k < n; ++k) {
-    const std::uint32_t j = a.j[k];
-    bool keep = true;
-    if (i >= first_halo) {  // i is an image of q, j persistent (two halos are no pair)
-      const std::uint32_t q = images.source[i - first_halo];
-      const std::uint32_t other = images.image_of(j, -images.shift[i - first_halo]);  // j's image beside q
-      keep = other == UINT32_MAX || before(other, q);  // kept where the other copy's row is an image too
-    } else if (j >= first_halo && images.source[j - first_halo] != UINT32_MAX) {
-      const std::uint32_t q = images.source[j - first_halo];
-      const std::uint32_t other = images.image_of(i, -images.shift[j - first_halo]);
-      keep = other == UINT32_MAX || before(other, q) || i < q;
-    }
-    if (!keep) continue;
-    a.j[kept] = j;
-    a.r2[kept] = a.r2[k];
-    for (int d = 0; d < D; ++d) a.dx[d][kept] = a.dx[d][k];
-    ++kept;
-  }
-  return kept;
-}
-
 /// Gathers the pairs of the particles at positions [first, last) of the cell order with the
 /// candidates after them (sweep_pairs_once's half stencil) into `a`; returns the pair count.
-/// Pairs of two passive particles (indices from first_passive on) are dropped, with
-/// rigid_body those of two particles with one nonzero label, and with images a pair across a
-/// periodic face from one of its sides (PeriodicImages).
+/// Pairs of two passive particles (indices from first_passive on) are dropped, and with
+/// rigid_body those of two particles with one nonzero label.
 template <int D, int Lanes>
 std::size_t gather_forward_block(const CellGrid& grid, std::uint32_t first, std::uint32_t last, double radius_sq,
                                  std::size_t first_passive, const std::uint8_t* rigid_body, const std::uint8_t* bodies,
-                                 const PeriodicImages* images, SweepScratch::Arrays& a) {
+                                 SweepScratch::Arrays& a) {
   const std::uint32_t* start = grid.cell_start().data();
   const CellOrder<D> order(grid);
   const std::uint32_t* sorted = order.sorted;
@@ -786,13 +754,9 @@ std::size_t gather_forward_block(const CellGrid& grid, std::uint32_t first, std:
     // those of one rigid body add nothing.
     const auto index_below = i >= first_passive ? static_cast<std::uint32_t>(first_passive) : UINT32_MAX;
     const std::uint8_t body = rigid_body != nullptr ? rigid_body[i] : 0;
-    const std::size_t before = n;
     n = keep_rows_in_support<D, false, Lanes>(order, {row_begin.data(), rows}, {row_end.data(), rows}, candidates, xi,
                                               k, radius_sq, a, n, nullptr, 0, index_below, body != 0 ? bodies : nullptr,
                                               body);
-    if (images != nullptr &&
-        (i < images->first_halo ? images->has_image(i) : images->source[i - images->first_halo] != UINT32_MAX))
-      n = drop_pairs_swept_as_other_copy<D>(grid, a, before, n, i, *images);
     a.offsets[k - first + 1] = static_cast<std::uint32_t>(n);
   }
   return n;
@@ -1294,8 +1258,7 @@ void sweep_pairs(const CellGrid& grid, const ParticleSet& particles, std::size_t
 }
 
 using GatherForwardBlock = std::size_t (*)(const CellGrid&, std::uint32_t, std::uint32_t, double, std::size_t,
-                                           const std::uint8_t*, const std::uint8_t*, const PeriodicImages*,
-                                           SweepScratch::Arrays&);
+                                           const std::uint8_t*, const std::uint8_t*, SweepScratch::Arrays&);
 
 template <int Lanes>
 GatherForwardBlock gather_forward_block_for(int dimension) {
@@ -1414,7 +1377,7 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
                       const std::function<void(const PairOnceBlock&)>& on_block,
                       std::span<const double* const> gathered_fields, std::span<double* const> shared_fields,
                       std::span<const std::size_t> share_rows, const std::uint8_t* rigid_body,
-                      std::span<double* const> merged_fields, const PeriodicImages* images) {
+                      std::span<double* const> merged_fields) {
   const int D = grid.dimension();
   const double radius_sq = radius * radius;
   scratch.per_thread.resize(static_cast<std::size_t>(omp_get_max_threads()));
@@ -1497,7 +1460,7 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
       const std::uint32_t band_end = band_starts[band + 1];
       for (std::uint32_t first = band_starts[band]; first < band_end;) {
         const auto last = static_cast<std::uint32_t>(std::min<std::size_t>(band_end, first + kPairBlockSize));
-        const std::size_t pairs = gather(grid, first, last, radius_sq, first_passive, rigid_body, bodies, images, a);
+        const std::size_t pairs = gather(grid, first, last, radius_sq, first_passive, rigid_body, bodies, a);
         const std::uint32_t row_groups = uniform_row_groups(a.offsets.data(), last - first);
         const std::size_t padded = pad_pairs(a, D, pairs, row_groups, sorted[first]);
         kernel.evaluate(a.r2.data(), a.W.data(), a.F.data(), pairs);
@@ -1582,16 +1545,6 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
         while (take_block(colour_ranges[(thread + k) % threads], false, m)) run();
       if (!tiled || colour + 1 == colours) {
 #pragma omp barrier
-      }
-    }
-    if (images != nullptr && !shared_fields.empty()) {  // an image's shares are its source's
-#pragma omp single
-      for (std::size_t h = 0; h < std::min(images->source.size(), binned - images->first_halo); ++h) {
-        const std::uint32_t source = images->source[h];
-        if (source == UINT32_MAX) continue;
-        const double* from = scratch.share_records.data() + (images->first_halo + h) * share_width;
-        double* to = scratch.share_records.data() + std::size_t{source} * share_width;
-        for (std::size_t c = 0; c < share_width; ++c) to[c] += from[c];
       }
     }
     if (!shared_fields.empty()) {  // j's shares to their fields, after each particle's own sums

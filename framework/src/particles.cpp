@@ -66,7 +66,7 @@ void ParticleSet::order_keys(std::vector<double>& keys) const {
     for (std::ptrdiff_t h = 0; h < halos; ++h) {
       const std::size_t source = halo_source_[static_cast<std::size_t>(h)];
       key[persistent_rows + h] =
-          source == kRemoteSource ? remote_keys_[static_cast<std::size_t>(h)] : 2.0 * id[source] + 1.0 + kHaloKeys;
+          source == kRemoteSource ? remote_keys_[static_cast<std::size_t>(h)] : 2.0 * id[source] + 1.0;
     }
   }
 }

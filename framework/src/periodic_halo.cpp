@@ -19,12 +19,7 @@ void PeriodicHalo::migrate(ParticleSet& p) {
 
 void PeriodicHalo::append_halos(ParticleSet& p) {
   const SceneContext& c = context_;
-  const std::size_t persistent = p.persistent_count();
-  first_image_ = p.total_count();
-  moved_sources_.clear();
-  shift_codes_.clear();
-  int axis_code = 1;  // 3^a
-  for (int a = 0; a < c.dimension; ++a, axis_code *= 3) {
+  for (int a = 0; a < c.dimension; ++a) {
     if (!c.periodic[a]) continue;
     const double lo = c.domain_lo[a], hi = c.domain_hi[a], period = hi - lo, reach = c.support_radius;
     const std::size_t count = p.total_count();
@@ -45,13 +40,6 @@ void PeriodicHalo::append_halos(ParticleSet& p) {
     p.copy_particles(sources_, count);
     double* shifted = p.field(ParticleSet::position_names()[a]);
     for (std::size_t m = 0; m < sources_.size(); ++m) shifted[count + m] += shifts_[m];
-    for (std::size_t m = 0; m < sources_.size(); ++m) {  // an image of a ghost is no moved particle
-      const std::uint32_t k = sources_[m];
-      const bool image = k >= first_image_;
-      moved_sources_.push_back(k < persistent ? k : image ? moved_sources_[k - first_image_] : kNotMoved);
-      const int code = (image ? shift_codes_[k - first_image_] : 0) + (shifts_[m] > 0 ? axis_code : -axis_code);
-      shift_codes_.push_back(static_cast<std::int8_t>(code));
-    }
   }
 }
 

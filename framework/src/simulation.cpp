@@ -233,13 +233,7 @@ void Simulation::initialise() {
   if (wall_spec.layers > 0)
     for (const Wall& w : c.walls)
       (w.side == 0 ? escape_lo_ : escape_hi_)[w.axis] += w.outward_normal_sign() * 0.5 * c.spacing;
-  if (c.periodic[0] || c.periodic[1] || c.periodic[2]) {
-    auto periodic = std::make_unique<PeriodicHalo>(c);
-    // Two particles meet through one shift at most: the scene checks ask every period to be at
-    // least two supports.
-    if (!communicator_.distributed()) periodic_images_ = periodic.get();
-    halo_providers_.push_back(std::move(periodic));
-  }
+  if (c.periodic[0] || c.periodic[1] || c.periodic[2]) halo_providers_.push_back(std::make_unique<PeriodicHalo>(c));
   if (communicator_.distributed()) {  // every rank placed every particle: keep this rank's slab
     auto slabs = std::make_unique<SlabDecomposition>(grid_, c.gravity, communicator_);
     if (c.periodic[slabs->axis()])
@@ -271,7 +265,6 @@ void Simulation::refresh() {
   t = Clock::now();
   boundary_->update_ghosts(p);
   for (const auto& provider : halo_providers_) provider->append_halos(p);
-  if (periodic_images_ != nullptr) mark_periodic_images();
   phase_times_.boundary += seconds_since(t);
   t = Clock::now();
   {
@@ -473,10 +466,6 @@ void Simulation::sweep_once(const std::vector<PairTerm*>& terms) {
                                                   shared.begin());
           drops_of[t] |= share_rows[f] > fluid;
         }
-  // A term that drops its shares at passive particles itself would drop them at the images too.
-  const std::optional<PeriodicImages> images = periodic_images();
-  const bool fold_images =
-      images.has_value() && std::none_of(drops_of.begin(), drops_of.end(), [](char d) { return d != 0; });
   sweep_pairs_once(
       grid_, particles_, scene_.context.support_radius, first_passive, *kernel_, relative_velocity, sweep_scratch_,
       [&](const PairOnceBlock& block) {
@@ -491,7 +480,7 @@ void Simulation::sweep_once(const std::vector<PairTerm*>& terms) {
           terms[t]->accumulate_once(fluid_rows);
         }
       },
-      gathered, shared, share_rows, rigid_body_labels(wall_terms_), merged, fold_images ? &*images : nullptr);
+      gathered, shared, share_rows, rigid_body_labels(wall_terms_), merged);
 }
 
 void Simulation::sweep_kind(Kind kind, const std::vector<PairTerm*>& terms, SourceFilter source) {
@@ -703,30 +692,6 @@ std::string Simulation::crossed_face(std::size_t i) const {
     return "through the open '" + face + "' face (no wall there: add \"" + face + "\" to /domain/walls to close it)";
   }
   return "";
-}
-
-void Simulation::mark_periodic_images() {
-  const std::size_t persistent = particles_.persistent_count(), first = periodic_images_->first_image();
-  const std::vector<std::uint32_t>& moved = periodic_images_->moved_sources();
-  image_sources_.assign(particles_.halo_count(), PeriodicHalo::kNotMoved);
-  image_shifts_.assign(particles_.halo_count(), 0);
-  std::copy(moved.begin(), moved.end(), image_sources_.begin() + static_cast<std::ptrdiff_t>(first - persistent));
-  std::copy(periodic_images_->shift_codes().begin(), periodic_images_->shift_codes().end(),
-            image_shifts_.begin() + static_cast<std::ptrdiff_t>(first - persistent));
-  image_start_.assign(persistent + 1, 0);  // each persistent particle's images, in row order
-  for (const std::uint32_t source : moved)
-    if (source != PeriodicHalo::kNotMoved) ++image_start_[source + 1];
-  for (std::size_t i = 0; i < persistent; ++i) image_start_[i + 1] += image_start_[i];
-  images_.resize(image_start_[persistent]);
-  for (std::size_t m = 0; m < moved.size(); ++m)
-    if (moved[m] != PeriodicHalo::kNotMoved) images_[image_start_[moved[m]]++] = static_cast<std::uint32_t>(first + m);
-  for (std::size_t i = persistent; i > 0; --i) image_start_[i] = image_start_[i - 1];  // back to the starts
-  image_start_[0] = 0;
-}
-
-std::optional<PeriodicImages> Simulation::periodic_images() const {
-  if (periodic_images_ == nullptr) return std::nullopt;
-  return PeriodicImages{particles_.persistent_count(), image_sources_, image_shifts_, image_start_, images_};
 }
 
 void Simulation::remove_escaped() {

@@ -470,34 +470,6 @@ inline constexpr std::size_t kMaxSharedFields = 16;
 /// particle. Depends on the grid alone, never on the thread count.
 void sweep_bands(const CellGrid& grid, SweepBands& bands, std::size_t banded_from = kBandedFromParticles);
 
-/// The periodic images among the binned particles, so that sweep_pairs_once evaluates a pair
-/// across a periodic face once, not from both sides. Two particles p and q meet through two
-/// copies, (p, image of q) and (q, image of p); a term adds the row particle's sums to its row
-/// and the other's to its share, and an image's row is nobody's. So one copy with a
-/// persistent row is kept (of two, the one whose row has the lower index), its image's share
-/// added to the image's source; where both copies have an image as the row, both are kept (no
-/// image then takes a share). source[h], shift[h]: the persistent particle that halo
-/// first_halo + h is, moved by whole periods, and the shift's code (PeriodicHalo::shift_codes),
-/// or UINT32_MAX (a ghost, an image of one, another rank's particle); image_start (one entry
-/// per persistent particle, and one more) and images: each persistent particle's images, as
-/// rows. Only where two particles meet through at most one shift (every period at least twice
-/// the sweep's radius, as the scene checks ask), and where no term drops the shares at
-/// passive particles itself (PairOnceBlock::drop_passive_shares).
-struct PeriodicImages {
-  std::size_t first_halo = 0;
-  std::span<const std::uint32_t> source;
-  std::span<const std::int8_t> shift;
-  std::span<const std::uint32_t> image_start;
-  std::span<const std::uint32_t> images;
-  bool has_image(std::uint32_t i) const { return image_start[i + 1] > image_start[i]; }
-  /// The row of persistent particle i's image by the shift of code `code`, or UINT32_MAX.
-  std::uint32_t image_of(std::uint32_t i, int code) const {
-    for (std::uint32_t k = image_start[i]; k < image_start[i + 1]; ++k)
-      if (shift[images[k] - first_halo] == code) return images[k];
-    return UINT32_MAX;
-  }
-};
-
 /// Every pair of binned particles closer than `radius` once, except pairs of two particles
 /// from first_passive on (passive: wall particles the terms do not act on, halos): with i the one of the two that comes
 /// first in the grid's cell order, found in the half of i's stencil after it (the rest of its row of cells, the rows
@@ -517,8 +489,7 @@ struct PeriodicImages {
 /// share_rows[f]) (share_rows: one entry per shared field, each at most first_passive; empty:
 /// first_passive for all). With `rigid_body`, pairs of two particles of one rigid body are left
 /// out too (as by sweep_pairs). The vector fields whose first component is one of
-/// `merged_fields` (shared fields several terms add to) are summed by MergedSums. With
-/// `images`, a pair across a periodic face is swept once (PeriodicImages).
+/// `merged_fields` (shared fields several terms add to) are summed by MergedSums.
 /// An exception thrown by on_block is rethrown after the sweep, as by sweep_pairs (the shared
 /// fields then hold part of the shares; the scratch serves the next sweep).
 void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double radius, std::size_t first_passive,
@@ -526,6 +497,6 @@ void sweep_pairs_once(const CellGrid& grid, const ParticleSet& particles, double
                       const std::function<void(const PairOnceBlock&)>& on_block,
                       std::span<const double* const> gathered_fields = {}, std::span<double* const> shared_fields = {},
                       std::span<const std::size_t> share_rows = {}, const std::uint8_t* rigid_body = nullptr,
-                      std::span<double* const> merged_fields = {}, const PeriodicImages* images = nullptr);
+                      std::span<double* const> merged_fields = {});
 
 }  // namespace sphlab

@@ -137,13 +137,9 @@ class ParticleSet {
   std::vector<double>& remote_order_keys() { return remote_keys_; }
   /// The keys that order particles within a cell of the neighbour search (total_count()
   /// entries), so that the neighbour order depends neither on where a particle is stored nor
-  /// on which rank: 2 id for a persistent particle, 2 id + 1 + kHaloKeys for a halo (id of the
-  /// particle it copies), so that a cell's halos come after its persistent particles (which
-  /// sweeps more pairs across a periodic face from their persistent side: PeriodicImages); a
-  /// remote halo carries its key. Needs the "id" field.
+  /// on which rank: 2 id for a persistent particle, 2 id + 1 for a halo (id of the particle it
+  /// copies); a remote halo carries its key. Needs the "id" field.
   void order_keys(std::vector<double>& keys) const;
-  /// Above every key of a persistent particle (2 id, ids below 2^32), exact in a double.
-  static constexpr double kHaloKeys = 0x1p42;
 
  private:
   /// Resizes every field and the roles to `count` entries (growing with slack).

@@ -38,24 +38,10 @@ class PeriodicHalo : public HaloProvider {
   void migrate(ParticleSet& particles) override;
   void append_halos(ParticleSet& particles) override;
 
-  /// Marks an image of a particle that is no persistent one moved (a ghost's, a remote halo's).
-  static constexpr std::uint32_t kNotMoved = UINT32_MAX;
-  /// The first row of the last append_halos()'s images.
-  std::size_t first_image() const { return first_image_; }
-  /// For each of those images, in order: the persistent particle it is, moved by whole
-  /// periods (an image of it or of its image), or kNotMoved.
-  const std::vector<std::uint32_t>& moved_sources() const { return moved_sources_; }
-  /// For each of those images: its shift, sum_a k_a 3^a with k_a periods along axis a (-1, 0
-  /// or 1), so that the opposite shift is the negated code.
-  const std::vector<std::int8_t>& shift_codes() const { return shift_codes_; }
-
  private:
   SceneContext context_;
   std::vector<std::uint32_t> sources_;
   std::vector<double> shifts_;
-  std::size_t first_image_ = 0;
-  std::vector<std::uint32_t> moved_sources_;
-  std::vector<std::int8_t> shift_codes_;
 };
 
 }  // namespace sphlab

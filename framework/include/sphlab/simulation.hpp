@@ -13,7 +13,6 @@
 #include <functional>
 #include <map>
 #include <memory>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -195,11 +194,6 @@ class Simulation : private Stepper {
   /// Particles the boundary put back after they crossed a wall, summed over refreshes.
   std::size_t wall_corrections() const { return wall_corrections_; }
 
-  /// This refresh's periodic images, with which the each-pair-once sweeps evaluate a pair
-  /// across a periodic face once (PeriodicImages); null where they do not (no periodic axis,
-  /// several ranks).
-  std::optional<PeriodicImages> periodic_images() const;
-
   /// The composed solver: each slot's plugin and parameters, and the derived values.
   json composition() const;
   /// Whether the sweep of `stage` (by default the rate terms') evaluates each pair once
@@ -226,8 +220,6 @@ class Simulation : private Stepper {
   /// open face or a ghost/force wall, or past the first wall-particle layer; counts them and
   /// records the monitor's left_domain breach at the first.
   void remove_escaped();
-  /// image_sources_, image_shifts_, image_start_ and images_ from this refresh's periodic images.
-  void mark_periodic_images();
   /// neighbour_count() searched over every row instead of the grid, so that it holds between
   /// a step and its refresh (after a reordering, a migration), the halos being those of the
   /// last refresh; once per recorded breach.
@@ -267,12 +259,6 @@ class Simulation : private Stepper {
   const Communicator& communicator_;
   std::vector<std::unique_ptr<HaloProvider>> halo_providers_;  ///< after the boundary's ghosts
   SlabDecomposition* decomposition_ = nullptr;                 ///< in halo_providers_ (last)
-  /// In halo_providers_ where the pairs across its faces are swept once (PeriodicImages: one
-  /// process, every period at least twice the support radius), else null; with, per refresh,
-  /// each halo's moved source and shift, and each persistent particle's images.
-  PeriodicHalo* periodic_images_ = nullptr;
-  std::vector<std::uint32_t> image_sources_, image_start_, images_;
-  std::vector<std::int8_t> image_shifts_;
   std::vector<double> order_keys_;                             ///< scratch of refresh()
   mutable std::unique_ptr<ParticleSet> gathered_;              ///< gathered_particles() on rank 0
   std::vector<double> reorder_scratch_;
