@@ -1,5 +1,6 @@
 // Particle kinds: persistent fluid and wall ranges, rebuilt halos with roles, removal of
 // escaped fluid particles and the integrated state each kind declares.
+#include <algorithm>
 #include <atomic>
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -248,6 +249,9 @@ TEST_CASE("a particle leaving at a reordering step is recorded with the neighbou
   s->advance();
   REQUIRE(s->steps() % kReorderEvery == 0);
   REQUIRE(s->escaped_count() == 1);
+  // The step put the rows in cell order (removal alone keeps the ids increasing): the grid of
+  // before names other particles.
+  REQUIRE(!std::is_sorted(p.field("id"), p.field("id") + p.fluid_count()));
   const json breaches = s->stability_record()["breaches"];
   REQUIRE(breaches.size() == 1);
   CHECK(breaches[0]["criterion"] == "left_domain");
@@ -255,8 +259,10 @@ TEST_CASE("a particle leaving at a reordering step is recorded with the neighbou
   const auto at = breaches[0]["position"].get<std::array<double, 3>>();
   const double R = s->context().support_radius;
   std::size_t expected = 0;
-  for (std::size_t j = 0; j < p.total_count(); ++j)
-    expected += std::hypot(p.field("x")[j] - at[0], p.field("y")[j] - at[1]) < R;
+  for (std::size_t j = 0; j < p.total_count(); ++j) {
+    const double dx = p.field("x")[j] - at[0], dy = p.field("y")[j] - at[1];
+    expected += dx * dx + dy * dy < R * R;
+  }
   REQUIRE(expected >= 3);
   CHECK(breaches[0]["neighbours"].get<std::size_t>() == expected);
 }

@@ -441,13 +441,23 @@ void SceneResolver::derive_context() {
   if (c_.fluid_count > (std::size_t{1} << 30))
     issues_.add("/fluid", fmt::format("{} particles is beyond the supported 2^30", c_.fluid_count),
                 "use a coarser spacing");
-  const std::size_t memory = estimate_memory_bytes(c_);
+  const int subdivisions = cell_subdivisions(out_["run"]["cell_size"], D_);
+  const double cells = estimate_grid_cells(c_, subdivisions);
+  const std::size_t memory = estimate_memory_bytes(c_, subdivisions);
   const std::size_t available = physical_memory_bytes();
-  if (available > 0 && memory > available)
-    issues_.add("/fluid",
-                fmt::format("the run needs about {:.1f} GiB, more than this machine's {:.1f} GiB",
-                            memory / 1073741824.0, available / 1073741824.0),
-                "use a coarser spacing or a smaller fluid volume");
+  if (available > 0 && memory > available) {
+    if (4 * cells > 0.5 * static_cast<double>(memory))  // mostly the grid: the domain, not the fluid
+      issues_.add("/run/cell_size",
+                  fmt::format("the neighbour grid's {:.3g} cells over the domain need about {:.1f} GiB of the run's "
+                              "{:.1f} GiB, more than this machine's {:.1f} GiB",
+                              cells, 4 * cells / 1073741824.0, memory / 1073741824.0, available / 1073741824.0),
+                  "choose larger cells (support/2 or support), or a domain closer around the fluid");
+    else
+      issues_.add("/fluid",
+                  fmt::format("the run needs about {:.1f} GiB, more than this machine's {:.1f} GiB",
+                              memory / 1073741824.0, available / 1073741824.0),
+                  "use a coarser spacing or a smaller fluid volume");
+  }
   if (t_end_ > 0 && c_.output_interval > t_end_)
     issues_.add("/output/interval", fmt::format("interval {} s exceeds run.t_end {} s", c_.output_interval, t_end_),
                 "give an interval <= t_end");
@@ -499,10 +509,19 @@ void read_typed(Scene& scene) {
 
 }  // namespace
 
-std::size_t estimate_memory_bytes(const SceneContext& c) {
+double estimate_grid_cells(const SceneContext& c, int cell_subdivisions) {
+  double cells = 1;  // as CellGrid::configure counts them, with Simulation's least margin (R)
+  for (int a = 0; a < c.dimension; ++a)
+    cells *= std::ceil((c.domain_hi[a] - c.domain_lo[a] + 2 * c.support_radius) / c.support_radius * cell_subdivisions);
+  return cells;
+}
+
+std::size_t estimate_memory_bytes(const SceneContext& c, int cell_subdivisions) {
   // Per particle about 30 doubles (fields, integrator state, grid; docs/benchmarks.md measures
-  // 226-433 bytes); ghosts and slack: x1.5. No neighbour list is stored.
-  return static_cast<std::size_t>(1.5 * 30 * 8 * static_cast<double>(c.fluid_count) * (c.dimension == 3 ? 1.5 : 1.0));
+  // 226-433 bytes); ghosts and slack: x1.5. No neighbour list is stored. Per cell its start
+  // in the cell order (4 bytes).
+  const double particles = 1.5 * 30 * 8 * static_cast<double>(c.fluid_count) * (c.dimension == 3 ? 1.5 : 1.0);
+  return static_cast<std::size_t>(particles + 4 * estimate_grid_cells(c, cell_subdivisions));
 }
 
 Scene resolve_scene(const json& raw, const std::string& source) {
@@ -539,13 +558,15 @@ Scene load_scene(const std::filesystem::path& path, const std::vector<std::strin
   return resolve_scene(raw, path.string());
 }
 
-int Scene::cell_subdivisions() const {
-  if (cell_size == "auto") return context.dimension == 2 ? 1 : 2;
+int cell_subdivisions(const std::string& cell_size, int dimension) {
+  if (cell_size == "auto") return dimension == 2 ? 1 : 2;
   if (cell_size == "support") return 1;
   const std::string_view prefix = "support/";
   if (!cell_size.starts_with(prefix)) throw std::logic_error("Scene: run.cell_size " + cell_size + " is not resolved");
   return std::stoi(cell_size.substr(prefix.size()));
 }
+
+int Scene::cell_subdivisions() const { return sphlab::cell_subdivisions(cell_size, context.dimension); }
 
 // ---------------------------------------------------------------------------- SceneContext
 

@@ -641,29 +641,20 @@ void Simulation::update_trackers() {
 
 std::size_t Simulation::neighbour_count(std::size_t i) const {
   const auto x = particles_.vector_field(ParticleSet::position_names());
-  const double point[3] = {x[0][i], x[1][i], particles_.dimension() == 3 ? x[2][i] : 0.0};
-  const auto within = within_support(i);
-  std::size_t count = 0;
-  grid_.for_each_candidate(point, [&](std::uint32_t j) { count += j != i && within(j); });
-  return count;
+  return neighbours_around({x[0][i], x[1][i], particles_.dimension() == 3 ? x[2][i] : 0.0}, i);
 }
 
-std::size_t Simulation::neighbour_count_of_any_rows(std::size_t i) const {
-  const auto within = within_support(i);
-  std::size_t count = 0;
-  for (std::size_t j = 0; j < particles_.total_count(); ++j) count += j != i && within(j);
-  return count;
-}
-
-std::function<bool(std::size_t)> Simulation::within_support(std::size_t i) const {
+std::size_t Simulation::neighbours_around(const std::array<double, 3>& point, std::size_t except) const {
   const auto x = particles_.vector_field(ParticleSet::position_names());
   const int D = particles_.dimension();
   const double radius_sq = scene_.context.support_radius * scene_.context.support_radius;
-  return [x, D, radius_sq, i](std::size_t j) {
+  std::size_t count = 0;
+  grid_.for_each_candidate(point.data(), [&](std::uint32_t j) {
     double r2 = 0;
-    for (int d = 0; d < D; ++d) r2 += (x[d][i] - x[d][j]) * (x[d][i] - x[d][j]);
-    return r2 < radius_sq;
-  };
+    for (int d = 0; d < D; ++d) r2 += (point[d] - x[d][j]) * (point[d] - x[d][j]);
+    count += j != except && r2 < radius_sq;
+  });
+  return count;
 }
 
 void Simulation::reorder_particles() {
@@ -717,8 +708,8 @@ void Simulation::remove_escaped() {
   escape_flags_.assign(p.persistent_count(), 0);
   for (std::size_t i = first_escaped; i < n; ++i) escape_flags_[i] = outside(i);
   if (first_escaped < n)
-    record_breach("left_domain", first_escaped,
-                  "fluid particle left the domain " + crossed_face(first_escaped) + " (removed from the computation)");
+    hold_escape_breach(first_escaped, "fluid particle left the domain " + crossed_face(first_escaped) +
+                                          " (removed from the computation)");
   const auto removed =
       static_cast<std::size_t>(communicator_.sum(static_cast<double>(p.remove_persistent(escape_flags_))));
   escapes_.push_back({time_, steps_, removed});
@@ -735,6 +726,7 @@ void Simulation::advance() {
   for (const auto& provider : halo_providers_) provider->redistribute(particles_);
   remove_escaped();
   refresh();
+  record_escape_breach();
   phase_times_.steps += seconds_since(t);
 }
 

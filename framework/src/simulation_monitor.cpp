@@ -35,22 +35,43 @@ void Simulation::restore_last_good() {
   refresh();
 }
 
-void Simulation::record_breach(const std::string& criterion, std::size_t i, const std::string& detail) {
-  Monitor& m = *monitor_;
-  if (m.recorded(criterion)) return;
-  const ParticleSet& p = particles_;
-  const int D = p.dimension();
-  const auto x = p.vector_field(ParticleSet::position_names());
-  Monitor::Breach b{criterion, detail, time_, steps_, 0, {0, 0, 0}, 0};
+Simulation::Monitor::Breach Simulation::Monitor::breach_at(const ParticleSet& p, const std::string& criterion,
+                                                           std::size_t i, const std::string& detail, double time,
+                                                           std::size_t step) {
+  Breach b{criterion, detail, time, step, 0, {0, 0, 0}, 0};
   if (i < p.persistent_count()) {  // a run can lose every fluid particle
+    const auto x = p.vector_field(ParticleSet::position_names());
     b.particle = static_cast<std::size_t>(p.field("id")[i]);
-    b.position = {x[0][i], x[1][i], D == 3 ? x[2][i] : 0.0};
-    b.neighbours = neighbour_count_of_any_rows(i);  // remove_escaped() records before the refresh
+    b.position = {x[0][i], x[1][i], p.dimension() == 3 ? x[2][i] : 0.0};
   }
-  m.breaches.push_back(b);
+  return b;
+}
+
+void Simulation::Monitor::add(Breach b, int dimension) {
   spdlog::warn("stability: {} at t = {:.5f} s (step {}), particle {} at ({:.4g}, {:.4g}{}), {} neighbours: {}",
-               criterion, time_, steps_, b.particle, b.position[0], b.position[1],
-               D == 3 ? fmt::format(", {:.4g}", b.position[2]) : "", b.neighbours, detail);
+               b.criterion, b.time, b.step, b.particle, b.position[0], b.position[1],
+               dimension == 3 ? fmt::format(", {:.4g}", b.position[2]) : "", b.neighbours, b.detail);
+  breaches.push_back(std::move(b));
+}
+
+void Simulation::record_breach(const std::string& criterion, std::size_t i, const std::string& detail) {
+  if (monitor_->recorded(criterion)) return;
+  Monitor::Breach b = Monitor::breach_at(particles_, criterion, i, detail, time_, steps_);
+  if (i < particles_.persistent_count()) b.neighbours = neighbour_count(i);
+  monitor_->add(std::move(b), particles_.dimension());
+}
+
+void Simulation::hold_escape_breach(std::size_t i, const std::string& detail) {
+  if (!monitor_->recorded("left_domain"))
+    monitor_->pending_escape = Monitor::breach_at(particles_, "left_domain", i, detail, time_, steps_);
+}
+
+void Simulation::record_escape_breach() {
+  if (!monitor_->pending_escape) return;
+  Monitor::Breach b = std::move(*monitor_->pending_escape);
+  monitor_->pending_escape.reset();
+  b.neighbours = neighbours_around(b.position, SIZE_MAX);  // the particle itself is gone
+  monitor_->add(std::move(b), particles_.dimension());
 }
 
 json Simulation::stability_record() const { return monitor_->to_json(); }

@@ -1,6 +1,7 @@
 #pragma once
 // The stability monitor's state and the phase clock (private to the engine: simulation*.cpp).
 #include <chrono>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,7 +35,16 @@ struct Simulation::Monitor {
   double initial_energy = 0;
   double initial_potential = 0;
   std::vector<Breach> breaches;
+  /// A left_domain breach of this step, recorded once the step's refresh has rebuilt the grid
+  /// around where the particle left (Simulation::advance).
+  std::optional<Breach> pending_escape;
 
+  /// The record of a breach at particle i of `p` (none for i past the persistent particles),
+  /// without its neighbour count.
+  static Breach breach_at(const ParticleSet& p, const std::string& criterion, std::size_t i, const std::string& detail,
+                          double time, std::size_t step);
+  /// Logs the breach and adds it to the records.
+  void add(Breach b, int dimension);
   bool recorded(const std::string& criterion) const {
     for (const auto& b : breaches)
       if (b.criterion == criterion) return true;

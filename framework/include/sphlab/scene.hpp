@@ -85,7 +85,15 @@ Scene resolve_scene(const json& raw, const std::string& source = {});
 /// Convenience: read, override, resolve.
 Scene load_scene(const std::filesystem::path& path, const std::vector<std::string>& overrides = {});
 
-/// Bytes a run of this scene needs, estimated before anything is allocated.
-std::size_t estimate_memory_bytes(const SceneContext& context);
+/// Scene::cell_subdivisions() of a run.cell_size value in `dimension` dimensions.
+int cell_subdivisions(const std::string& cell_size, int dimension);
+
+/// Cells of the neighbour grid (cell_subdivisions per support radius) over the domain and a
+/// support radius around it, at the least (wall layers may widen the margin).
+double estimate_grid_cells(const SceneContext& context, int cell_subdivisions);
+
+/// Bytes a run of this scene needs, estimated before anything is allocated: its particles,
+/// and the neighbour grid's cells, which a large domain with little fluid leaves mostly empty.
+std::size_t estimate_memory_bytes(const SceneContext& context, int cell_subdivisions);
 
 }  // namespace sphlab

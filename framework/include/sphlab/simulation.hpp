@@ -10,7 +10,6 @@
 // and, when due, observed.
 #include <atomic>
 #include <filesystem>
-#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -129,9 +128,11 @@ class Simulation : private Stepper {
   /// an active `source` only the neighbours it passes are seen, else those of the kinds the
   /// terms read (PairTerm::reads_from).
   void sweep_kind(Kind kind, const std::vector<PairTerm*>& terms, SourceFilter source);
-  /// Number of particles within the support radius of fluid particle i, from the grid: on
-  /// the refreshed state only (cold path).
+  /// Number of particles within the support radius of row i, from the grid: on the refreshed
+  /// state only (cold path).
   std::size_t neighbour_count(std::size_t i) const;
+  /// Rows within the support radius of `point` but row `except` (SIZE_MAX: none), from the grid.
+  std::size_t neighbours_around(const std::array<double, 3>& point, std::size_t except) const;
   /// Which face of the domain fluid particle i is beyond, in words (wall or open face).
   std::string crossed_face(std::size_t i) const;
   /// Runs the trackers (diagnostic pair terms) on the refreshed state.
@@ -182,8 +183,8 @@ class Simulation : private Stepper {
   /// Fluid particles removed after leaving the domain, per step with removals, and in all.
   const std::vector<EscapeRecord>& escapes() const { return escapes_; }
   std::size_t escaped_count() const { return escaped_total_; }
-  /// The stability monitor's thresholds and the breaches recorded so far, as in
-  /// run_summary.json's stability section.
+  /// The stability monitor's thresholds and the breaches recorded so far: the monitor's part
+  /// of run_summary.json's stability section.
   json stability_record() const;
   double time() const { return time_; }
   /// Steps taken so far (restored with a checkpoint).
@@ -220,13 +221,15 @@ class Simulation : private Stepper {
   /// open face or a ghost/force wall, or past the first wall-particle layer; counts them and
   /// records the monitor's left_domain breach at the first.
   void remove_escaped();
-  /// neighbour_count() searched over every row instead of the grid, so that it holds between
-  /// a step and its refresh (after a reordering, a migration), the halos being those of the
-  /// last refresh; once per recorded breach.
-  std::size_t neighbour_count_of_any_rows(std::size_t i) const;
-  /// Whether row j lies closer than the support radius to row i (the rows' positions now).
-  std::function<bool(std::size_t)> within_support(std::size_t i) const;
+  /// Records the monitor's first breach of `criterion` at particle i (a row of the refreshed
+  /// state, or persistent_count() for none), with its neighbour count.
   void record_breach(const std::string& criterion, std::size_t i, const std::string& detail);
+  /// remove_escaped()'s left_domain breach at particle i, kept until the step's refresh has
+  /// rebuilt the grid (the rows are then reordered, migrated or sent to other ranks, and
+  /// the particle removed), when record_escape_breach() records it with its neighbours where
+  /// it left.
+  void hold_escape_breach(std::size_t i, const std::string& detail);
+  void record_escape_breach();
   /// Over several ranks: records here every breach criterion another rank recorded, so that
   /// every rank takes the same decision.
   void share_breaches();
