@@ -1470,5 +1470,5 @@ TEST_CASE("run.cell_size: auto bins by the support in 2D and half of it in 3D an
   raw = small_scene_in(3, {400, 400, 400});
   raw["run"]["cell_size"] = "support/4";
   CHECK_THROWS_AS(test::make_simulation(raw), InputError);
-  CHECK_THROWS_WITH(test::make_simulation(raw), Catch::Contains("/run/cell_size") && Catch::Contains("cells"));
+  CHECK_THROWS_WITH(test::make_simulation(raw), Catch::Contains("/run/cell_size") && Catch::Contains("2^31"));
 }

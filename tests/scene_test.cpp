@@ -224,15 +224,15 @@ TEST_CASE("bad overrides are refused with the path named") {
 
 TEST_CASE("the memory estimate covers the neighbour grid of a large domain with little fluid") {
   json scene = small_scene();
-  scene["domain"]["max"] = {20.0, 20.0};  // 100 particles in a 0.2 m square, 385 x 385 cells of R
+  scene["domain"]["max"] = {20.0, 20.0};  // 100 particles in a 0.2 m square, 387 x 387 cells of R
   for (const char* cell_size : {"support", "support/2"}) {
     INFO(cell_size);
     scene["run"]["cell_size"] = cell_size;
     const auto s = test::make_simulation(scene);
     const auto estimate = s->composition()["derived"]["memory_estimate_bytes"].get<std::size_t>();
     const CellGrid& grid = s->grid();
-    const std::size_t cell_starts = 4 * static_cast<std::size_t>(grid.cells(0)) * grid.cells(1);
-    CHECK(estimate >= cell_starts);
+    CHECK(estimate_grid_cells(s->context(), grid.reach()) == grid.cells(0) * grid.cells(1));
+    CHECK(estimate >= grid.memory_bytes());
     CHECK(estimate < 2 * grid.memory_bytes() + 100'000);  // not far above: the grid and 100 particles
   }
 }

@@ -7,7 +7,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <thread>
 
 #include "scene_checks.hpp"
 #include "sphlab/plugin_loader.hpp"
@@ -441,23 +443,29 @@ void SceneResolver::derive_context() {
   if (c_.fluid_count > (std::size_t{1} << 30))
     issues_.add("/fluid", fmt::format("{} particles is beyond the supported 2^30", c_.fluid_count),
                 "use a coarser spacing");
+  // The grid: at most 2^31 cells (CellGrid::configure), and all of it in memory.
   const int subdivisions = cell_subdivisions(out_["run"]["cell_size"], D_);
   const double cells = estimate_grid_cells(c_, subdivisions);
-  const std::size_t memory = estimate_memory_bytes(c_, subdivisions);
-  const std::size_t available = physical_memory_bytes();
-  if (available > 0 && memory > available) {
-    if (4 * cells > 0.5 * static_cast<double>(memory))  // mostly the grid: the domain, not the fluid
-      issues_.add("/run/cell_size",
-                  fmt::format("the neighbour grid's {:.3g} cells over the domain need about {:.1f} GiB of the run's "
-                              "{:.1f} GiB, more than this machine's {:.1f} GiB",
-                              cells, 4 * cells / 1073741824.0, memory / 1073741824.0, available / 1073741824.0),
-                  "choose larger cells (support/2 or support), or a domain closer around the fluid");
-    else
-      issues_.add("/fluid",
-                  fmt::format("the run needs about {:.1f} GiB, more than this machine's {:.1f} GiB",
-                              memory / 1073741824.0, available / 1073741824.0),
-                  "use a coarser spacing or a smaller fluid volume");
-  }
+  const std::string smaller_grid =
+      std::string(subdivisions > 1 ? "choose larger cells (run.cell_size: support), " : "") +
+      "use a coarser spacing or a domain closer around the fluid";
+  const double memory = estimate_memory_bytes(c_, subdivisions), grid = estimate_grid_bytes(c_, subdivisions);
+  const auto available = static_cast<double>(physical_memory_bytes());
+  if (cells > 0x1p31)
+    issues_.add("/run/cell_size",
+                fmt::format("the neighbour grid would have {:.3g} cells over the domain, more than 2^31", cells),
+                smaller_grid);
+  else if (available > 0 && memory > available && memory - grid <= available)  // the particles alone would fit
+    issues_.add("/run/cell_size",
+                fmt::format("the neighbour grid's {:.3g} cells over the domain need about {:.1f} GiB, the run {:.1f} "
+                            "GiB in all, more than this machine's {:.1f} GiB",
+                            cells, grid / 0x1p30, memory / 0x1p30, available / 0x1p30),
+                smaller_grid);
+  else if (available > 0 && memory > available)
+    issues_.add("/fluid",
+                fmt::format("the run needs about {:.1f} GiB, more than this machine's {:.1f} GiB", memory / 0x1p30,
+                            available / 0x1p30),
+                "use a coarser spacing or a smaller fluid volume");
   if (t_end_ > 0 && c_.output_interval > t_end_)
     issues_.add("/output/interval", fmt::format("interval {} s exceeds run.t_end {} s", c_.output_interval, t_end_),
                 "give an interval <= t_end");
@@ -509,19 +517,35 @@ void read_typed(Scene& scene) {
 
 }  // namespace
 
-double estimate_grid_cells(const SceneContext& c, int cell_subdivisions) {
-  double cells = 1;  // as CellGrid::configure counts them, with Simulation's least margin (R)
+namespace {
+
+/// estimate_grid_cells along each axis (1 past the dimension).
+std::array<double, 3> grid_cells_per_axis(const SceneContext& c, int cell_subdivisions) {
+  std::array<double, 3> cells{1, 1, 1};  // as CellGrid::configure counts them, with the margin R
   for (int a = 0; a < c.dimension; ++a)
-    cells *= std::ceil((c.domain_hi[a] - c.domain_lo[a] + 2 * c.support_radius) / c.support_radius * cell_subdivisions);
+    cells[a] =
+        std::ceil((c.domain_hi[a] - c.domain_lo[a] + 2 * c.support_radius) / c.support_radius * cell_subdivisions);
   return cells;
 }
 
-std::size_t estimate_memory_bytes(const SceneContext& c, int cell_subdivisions) {
+}  // namespace
+
+double estimate_grid_cells(const SceneContext& c, int cell_subdivisions) {
+  const auto cells = grid_cells_per_axis(c, cell_subdivisions);
+  return cells[0] * cells[1] * cells[2];
+}
+
+double estimate_grid_bytes(const SceneContext& c, int cell_subdivisions) {
+  const auto cells = grid_cells_per_axis(c, cell_subdivisions);
+  const double lines = cells[1] * cells[2], cores = std::max(1u, std::thread::hardware_concurrency());
+  return 4 * cells[0] * lines + 2 * 4 * (2 * cores) * lines;  // starts; line_counts_ and line_fill_
+}
+
+double estimate_memory_bytes(const SceneContext& c, int cell_subdivisions) {
   // Per particle about 30 doubles (fields, integrator state, grid; docs/benchmarks.md measures
-  // 226-433 bytes); ghosts and slack: x1.5. No neighbour list is stored. Per cell its start
-  // in the cell order (4 bytes).
+  // 226-433 bytes); ghosts and slack: x1.5. No neighbour list is stored.
   const double particles = 1.5 * 30 * 8 * static_cast<double>(c.fluid_count) * (c.dimension == 3 ? 1.5 : 1.0);
-  return static_cast<std::size_t>(particles + 4 * estimate_grid_cells(c, cell_subdivisions));
+  return particles + estimate_grid_bytes(c, cell_subdivisions);
 }
 
 Scene resolve_scene(const json& raw, const std::string& source) {

@@ -4,6 +4,7 @@
 #include "sphlab/simulation.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <stdexcept>
 
 #include "simulation_monitor.hpp"
@@ -718,6 +719,7 @@ void Simulation::remove_escaped() {
 
 void Simulation::advance() {
   const auto t = Clock::now();
+  monitor_->pending_escape.reset();  // one a step that threw may have left
   dt_ = time_step_->next_dt(*this);
   integrator_->step(*this, dt_);
   time_ += dt_;

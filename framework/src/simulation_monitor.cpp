@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <cstdint>
 #include <iterator>
 
 namespace sphlab {
@@ -84,7 +85,7 @@ void Simulation::check_stability() {
   const auto v = p.vector_field(ParticleSet::velocity_names());
   const double* rho = p.field("rho");
   const Monitor& m = *monitor_;
-  // Leaving the domain is recorded where the particle is removed (remove_escaped()).
+  // Leaving the domain is recorded by the step itself, after its refresh (advance()).
   for (std::size_t i = 0; i < p.fluid_count(); ++i) {
     double v2 = 0;
     bool finite = std::isfinite(rho[i]);

@@ -276,7 +276,8 @@ json Simulation::composition() const {
                   {"courant_number", time_step_->nominal_dt() * c.c0 / c.h},
                   {"stable_dt_acoustic_0.4h_over_c0", dt_acoustic},
                   {"stable_dt_force_0.25sqrt_h_over_g", std::isfinite(dt_force) ? json(dt_force) : json(nullptr)},
-                  {"memory_estimate_bytes", estimate_memory_bytes(c, scene_.cell_subdivisions())},
+                  {"memory_estimate_bytes",
+                   static_cast<std::size_t>(std::min(estimate_memory_bytes(c, scene_.cell_subdivisions()), 1e19))},
                   {"pair_sweep", pair_sweep_description()},
                   {"cell_size", grid_.cell_size()}};
   return {{"sphlab_version", kVersion}, {"build", builds_.back()}, {"scene", scene_.name},

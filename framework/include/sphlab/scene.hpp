@@ -89,11 +89,15 @@ Scene load_scene(const std::filesystem::path& path, const std::vector<std::strin
 int cell_subdivisions(const std::string& cell_size, int dimension);
 
 /// Cells of the neighbour grid (cell_subdivisions per support radius) over the domain and a
-/// support radius around it, at the least (wall layers may widen the margin).
+/// support radius around it, as CellGrid::configure counts them with the least margin the
+/// solver gives it (wall layers may widen it).
 double estimate_grid_cells(const SceneContext& context, int cell_subdivisions);
+/// Bytes of that grid that do not grow with the particles: each cell's start, and per line of
+/// cells (along x) the counters of two chunks per core (CellGrid::build).
+double estimate_grid_bytes(const SceneContext& context, int cell_subdivisions);
 
 /// Bytes a run of this scene needs, estimated before anything is allocated: its particles,
 /// and the neighbour grid's cells, which a large domain with little fluid leaves mostly empty.
-std::size_t estimate_memory_bytes(const SceneContext& context, int cell_subdivisions);
+double estimate_memory_bytes(const SceneContext& context, int cell_subdivisions);
 
 }  // namespace sphlab

@@ -8,6 +8,7 @@
 // reordered by cell now and then (kReorderEvery), fluid particles that left the domain are
 // removed (counted and reported), the state is refreshed, checked by the stability monitor
 // and, when due, observed.
+#include <array>
 #include <atomic>
 #include <filesystem>
 #include <map>
@@ -131,8 +132,6 @@ class Simulation : private Stepper {
   /// Number of particles within the support radius of row i, from the grid: on the refreshed
   /// state only (cold path).
   std::size_t neighbour_count(std::size_t i) const;
-  /// Rows within the support radius of `point` but row `except` (SIZE_MAX: none), from the grid.
-  std::size_t neighbours_around(const std::array<double, 3>& point, std::size_t except) const;
   /// Which face of the domain fluid particle i is beyond, in words (wall or open face).
   std::string crossed_face(std::size_t i) const;
   /// Runs the trackers (diagnostic pair terms) on the refreshed state.
@@ -219,17 +218,19 @@ class Simulation : private Stepper {
   void check_stage_fields(IssueList& issues) const;
   /// Removes fluid particles that left the domain (after the boundary's enforce()): beyond an
   /// open face or a ghost/force wall, or past the first wall-particle layer; counts them and
-  /// records the monitor's left_domain breach at the first.
+  /// holds the monitor's left_domain breach at the first (hold_escape_breach()).
   void remove_escaped();
   /// Records the monitor's first breach of `criterion` at particle i (a row of the refreshed
   /// state, or persistent_count() for none), with its neighbour count.
   void record_breach(const std::string& criterion, std::size_t i, const std::string& detail);
   /// remove_escaped()'s left_domain breach at particle i, kept until the step's refresh has
-  /// rebuilt the grid (the rows are then reordered, migrated or sent to other ranks, and
-  /// the particle removed), when record_escape_breach() records it with its neighbours where
-  /// it left.
+  /// rebuilt the grid (the grid of the last refresh no longer matches the rows: they have been
+  /// reordered, migrated or sent to other ranks since, and the particle is removed next), when
+  /// record_escape_breach() records it with its neighbours where it left.
   void hold_escape_breach(std::size_t i, const std::string& detail);
   void record_escape_breach();
+  /// Rows within the support radius of `point` but row `except` (SIZE_MAX: none), from the grid.
+  std::size_t neighbours_around(const std::array<double, 3>& point, std::size_t except) const;
   /// Over several ranks: records here every breach criterion another rank recorded, so that
   /// every rank takes the same decision.
   void share_breaches();
