@@ -43,8 +43,7 @@ void CellGrid::configure(int dimension, const std::array<double, 3>& lo, const s
     cells_[d] = d < dimension ? std::max(1, static_cast<int>(std::ceil((hi[d] - lo[d]) / cell_size))) : 1;
     total *= static_cast<std::size_t>(cells_[d]);
   }
-  if (total > (std::size_t{1} << 31))
-    throw std::length_error("CellGrid: " + std::to_string(total) + " cells, more than 2^31");
+  if (total > kMostCells) throw std::length_error("CellGrid: " + std::to_string(total) + " cells, more than 2^31");
   cell_start_.assign(total + 1, 0);
 }
 

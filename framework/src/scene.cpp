@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "scene_checks.hpp"
+#include "sphlab/neighbours.hpp"
 #include "sphlab/plugin_loader.hpp"
 #include "sphlab/registry.hpp"
 
@@ -443,7 +444,7 @@ void SceneResolver::derive_context() {
   if (c_.fluid_count > (std::size_t{1} << 30))
     issues_.add("/fluid", fmt::format("{} particles is beyond the supported 2^30", c_.fluid_count),
                 "use a coarser spacing");
-  // The grid: at most 2^31 cells (CellGrid::configure), and all of it in memory.
+  // The grid: at most CellGrid::kMostCells cells, and all of it in memory.
   const int subdivisions = cell_subdivisions(out_["run"]["cell_size"], D_);
   const double cells = estimate_grid_cells(c_, subdivisions);
   const std::string smaller_grid =
@@ -451,7 +452,7 @@ void SceneResolver::derive_context() {
       "use a coarser spacing or a domain closer around the fluid";
   const double memory = estimate_memory_bytes(c_, subdivisions), grid = estimate_grid_bytes(c_, subdivisions);
   const auto available = static_cast<double>(physical_memory_bytes());
-  if (cells > 0x1p31)
+  if (cells > static_cast<double>(CellGrid::kMostCells))
     issues_.add("/run/cell_size",
                 fmt::format("the neighbour grid would have {:.3g} cells over the domain, more than 2^31", cells),
                 smaller_grid);

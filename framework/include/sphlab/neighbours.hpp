@@ -30,6 +30,8 @@ namespace sphlab {
 class CellGrid {
  public:
   static constexpr int kMaxSubdivisions = 4;
+  /// The most cells a grid may have (its cell starts are 32-bit positions; configure refuses more).
+  static constexpr std::size_t kMostCells = std::size_t{1} << 31;
   /// A grid covering [lo, hi] with cells of at least radius / subdivisions, so that every
   /// pair closer than `radius` is at most `subdivisions` cells apart along each axis. Particles
   /// outside are clamped into the border cells (clamping never increases a cell distance).
