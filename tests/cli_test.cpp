@@ -115,6 +115,21 @@ TEST_CASE("a run writes run.log with the debug messages, -v shows them and the c
   CHECK_THAT(verbose.output, Catch::Contains("ms per step"));
 }
 
+TEST_CASE("a run warns of a neighbour grid with many more cells than particles") {
+  json scene = test::small_scene();  // 100 particles; about 450 cells of one support radius in its 1 m x 1 m domain
+  scene["run"]["t_end"] = 0.001;
+  scene["output"] = {{"interval", 0.001}};
+  const auto run = [&](const std::string& name) {
+    const auto result = test::run_sphlab("run " + test::write_scene(name, scene).string() + " --out " +
+                                         test::fresh_folder(name + "_out").string());
+    REQUIRE(result.exit_code == 0);
+    return result.output;
+  };
+  CHECK_THAT(run("compact_grid"), !Catch::Contains("neighbour grid has"));
+  scene["domain"]["max"] = {10, 10};  // about 38 000 cells, 380 per particle
+  CHECK_THAT(run("sparse_grid"), Catch::Contains("neighbour grid has 3.8e+04 cells for 100 particles (380 per"));
+}
+
 TEST_CASE("a scene that names no observers records energy, mean density and snapshots") {
   json scene = test::small_scene();
   scene["models"].erase("observers");

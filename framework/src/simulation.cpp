@@ -3,6 +3,8 @@
 // checkpoints in simulation_checkpoint.cpp).
 #include "sphlab/simulation.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <cstdint>
 #include <stdexcept>
@@ -28,6 +30,21 @@ std::unique_ptr<Interface> make_plugin(const ModelSelection& selection, const Sc
     for (const auto& issue : e.issues()) issues.add(selection.pointer + issue.pointer, issue.message, issue.fix);
   }
   return nullptr;
+}
+
+/// Binning writes every cell's start at each refresh and the sweep walks every strip, so a
+/// grid of many more cells than particles costs time: the main job's fluid ran at 0.97 / 0.90
+/// / 0.86 of its rate with 32 / 97 / 247 cells per particle (docs/scene-format.md, run.cell_size).
+constexpr double kSparseGridCellsPerParticle = 50;
+
+void warn_of_sparse_grid(const CellGrid& grid, std::size_t particles) {
+  double cells = 1;
+  for (int d = 0; d < grid.dimension(); ++d) cells *= grid.cells(d);
+  if (particles == 0 || cells <= kSparseGridCellsPerParticle * static_cast<double>(particles)) return;
+  spdlog::warn(
+      "the neighbour grid has {:.3g} cells for {} particles ({:.0f} per particle): each refresh visits every cell; "
+      "a domain closer around the fluid (/domain) would run faster",
+      cells, particles, cells / static_cast<double>(particles));
 }
 
 }  // namespace
@@ -226,6 +243,7 @@ void Simulation::initialise() {
   } catch (const std::length_error& e) {
     throw InputError("/run/cell_size", e.what(), "choose larger cells (support/2 or support), or a smaller domain");
   }
+  if (communicator_.is_root()) warn_of_sparse_grid(grid_, p.persistent_count());
   // Fluid leaves the computation beyond an open face, beyond a ghost or force wall's face, or
   // past the first layer of wall particles (half a spacing behind the face), which is inside
   // the solid.
