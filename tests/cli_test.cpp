@@ -116,7 +116,7 @@ TEST_CASE("a run writes run.log with the debug messages, -v shows them and the c
 }
 
 TEST_CASE("a run warns of a neighbour grid with many more cells than particles") {
-  json scene = test::small_scene();  // 100 particles; about 450 cells of one support radius in its 1 m x 1 m domain
+  json scene = test::small_scene();  // 100 particles; 22 x 22 cells of one support radius over its 1 m x 1 m domain
   scene["run"]["t_end"] = 0.001;
   scene["output"] = {{"interval", 0.001}};
   const auto run = [&](const std::string& name) {
@@ -127,7 +127,11 @@ TEST_CASE("a run warns of a neighbour grid with many more cells than particles")
   };
   CHECK_THAT(run("compact_grid"), !Catch::Contains("neighbour grid has"));
   scene["domain"]["max"] = {10, 10};  // about 38 000 cells, 380 per particle
-  CHECK_THAT(run("sparse_grid"), Catch::Contains("neighbour grid has 3.8e+04 cells for 100 particles (380 per"));
+  const std::string sparse = run("sparse_grid");
+  CHECK_THAT(sparse, Catch::Contains("neighbour grid has 3.8e+04 cells for 100 particles (380 per"));
+  CHECK_THAT(sparse, !Catch::Contains("larger cells"));  // its cells are of one support radius already
+  scene["run"]["cell_size"] = "support/2";
+  CHECK_THAT(run("sparse_half_cells"), Catch::Contains("(1513 per particle)") && Catch::Contains("larger cells"));
 }
 
 TEST_CASE("a scene that names no observers records energy, mean density and snapshots") {

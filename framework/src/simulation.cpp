@@ -34,7 +34,7 @@ std::unique_ptr<Interface> make_plugin(const ModelSelection& selection, const Sc
 
 /// Binning writes every cell's start at each refresh and the sweep walks every strip, so a
 /// grid of many more cells than particles costs time: the main job's fluid ran at 0.97 / 0.90
-/// / 0.86 of its rate with 32 / 97 / 247 cells per particle (docs/scene-format.md, run.cell_size).
+/// / 0.86 of its rate with 31 / 98 / 238 cells per particle (docs/scene-format.md, run.cell_size).
 constexpr double kSparseGridCellsPerParticle = 50;
 
 void warn_of_sparse_grid(const CellGrid& grid, std::size_t particles) {
@@ -43,8 +43,9 @@ void warn_of_sparse_grid(const CellGrid& grid, std::size_t particles) {
   if (particles == 0 || cells <= kSparseGridCellsPerParticle * static_cast<double>(particles)) return;
   spdlog::warn(
       "the neighbour grid has {:.3g} cells for {} particles ({:.0f} per particle): each refresh visits every cell; "
-      "a domain closer around the fluid (/domain) would run faster",
-      cells, particles, cells / static_cast<double>(particles));
+      "a domain closer around the fluid (/domain){} would run faster",
+      cells, particles, cells / static_cast<double>(particles),
+      grid.reach() > 1 ? " or larger cells (/run/cell_size: support)" : "");
 }
 
 }  // namespace
