@@ -38,8 +38,7 @@ std::unique_ptr<Interface> make_plugin(const ModelSelection& selection, const Sc
 constexpr double kSparseGridCellsPerParticle = 50;
 
 void warn_of_sparse_grid(const CellGrid& grid, std::size_t particles) {
-  double cells = 1;
-  for (int d = 0; d < grid.dimension(); ++d) cells *= grid.cells(d);
+  const auto cells = static_cast<double>(grid.cell_start().size() - 1);  // one start per cell, and the end
   if (particles == 0 || cells <= kSparseGridCellsPerParticle * static_cast<double>(particles)) return;
   spdlog::warn(
       "the neighbour grid has {:.3g} cells for {} particles ({:.0f} per particle): each refresh visits every cell; "
